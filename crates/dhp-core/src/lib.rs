@@ -1,0 +1,22 @@
+//! dhp-core: the numerics of dhp, free of Python and of I/O.
+//!
+//! Nouns of the domain, one module each: loss-map [`grid`]s built by [`gridfit`] from
+//! scattered data (with their data [`coverage`]), pump [`unit`]s that evaluate real
+//! flow and torque from those maps, [`pump`]s made of units, the operating-point
+//! [`search`] (one demand, or a [`batch`] on all cores), and the [`error`] they all
+//! report through.
+
+pub mod batch;
+pub mod coverage;
+pub mod error;
+pub mod grid;
+pub mod gridfit;
+pub mod pump;
+pub mod search;
+pub mod unit;
+
+pub use error::{CoreError, Result};
+pub use grid::{Axis, Grid2, Grid3};
+pub use pump::{DigitalPump, DigitalPumpConfig, VariableDisplacementPump};
+pub use search::{OperatingPoint, Status};
+pub use unit::{Efficiency, FixedUnit, VariableUnit};

@@ -1,0 +1,11 @@
+//! Pumps: several fixed units on one shaft ([`DigitalPump`]) or one variable unit at
+//! fixed speed ([`VariableDisplacementPump`]), each answering "which operating point
+//! serves this demand best?".
+
+mod combination;
+mod digital;
+mod variable;
+
+pub use combination::{Combination, CombinationTable};
+pub use digital::{DigitalPump, DigitalPumpConfig, SpeedMode, MAX_UNITS};
+pub use variable::VariableDisplacementPump;

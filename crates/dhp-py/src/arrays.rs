@@ -1,0 +1,77 @@
+//! Borrowing numpy arrays without copying where they are contiguous.
+
+use crate::errors::{input_error, DhpErr};
+use dhp_core::error::{require_all_non_negative, require_same_len};
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+use std::borrow::Cow;
+
+/// The array's data as a slice: borrowed when contiguous, copied otherwise.
+pub fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> Cow<'a, [f64]> {
+    match a.as_slice() {
+        Ok(s) => Cow::Borrowed(s),
+        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
+    }
+}
+
+/// An n-dimensional array flattened in C order, with its shape.
+pub fn flat_dyn(a: &PyReadonlyArrayDyn<'_, f64>) -> (Vec<f64>, Vec<usize>) {
+    let view = a.as_array();
+    (view.iter().copied().collect(), view.shape().to_vec())
+}
+
+/// Checks named argument arrays: one length, finite and non-negative.
+pub fn check_inputs(arrays: &[(&str, &[f64])]) -> Result<(), DhpErr> {
+    let (first_name, first) = arrays[0];
+    for &(name, values) in arrays {
+        require_same_len((first_name, first.len()), (name, values.len()))?;
+        require_all_non_negative(name, values)?;
+    }
+    Ok(())
+}
+
+/// Applies `f` pointwise over two input arrays (GIL released), returning a new array.
+pub fn map2<'py>(
+    py: Python<'py>,
+    names: (&str, &str),
+    a: PyReadonlyArray1<'py, f64>,
+    b: PyReadonlyArray1<'py, f64>,
+    f: impl Fn(f64, f64) -> f64 + Send + Sync,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (a, b) = (slice(&a), slice(&b));
+    check_inputs(&[(names.0, &a), (names.1, &b)])?;
+    let out: Vec<f64> = py.detach(|| a.iter().zip(b.iter()).map(|(&x, &y)| f(x, y)).collect());
+    Ok(PyArray1::from_vec(py, out))
+}
+
+/// Applies `f` pointwise over three input arrays (GIL released).
+pub fn map3<'py>(
+    py: Python<'py>,
+    names: (&str, &str, &str),
+    a: PyReadonlyArray1<'py, f64>,
+    b: PyReadonlyArray1<'py, f64>,
+    c: PyReadonlyArray1<'py, f64>,
+    f: impl Fn(f64, f64, f64) -> f64 + Send + Sync,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (a, b, c) = (slice(&a), slice(&b), slice(&c));
+    check_inputs(&[(names.0, &a), (names.1, &b), (names.2, &c)])?;
+    let out: Vec<f64> = py.detach(|| {
+        a.iter()
+            .zip(b.iter())
+            .zip(c.iter())
+            .map(|((&x, &y), &z)| f(x, y, z))
+            .collect()
+    });
+    Ok(PyArray1::from_vec(py, out))
+}
+
+/// Fails unless `shape` equals `expected`, naming the argument.
+pub fn check_shape(name: &str, shape: &[usize], expected: &[usize]) -> PyResult<()> {
+    if shape == expected {
+        Ok(())
+    } else {
+        Err(input_error(format!(
+            "{name}: shape {shape:?} does not match the axes {expected:?}"
+        )))
+    }
+}

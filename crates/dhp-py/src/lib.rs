@@ -1,0 +1,20 @@
+//! `dhp._dhp`: the thin binding of dhp-core. It converts arguments, releases the GIL
+//! around core work, and maps core errors onto the dhp exception tree. No physics here.
+
+mod arrays;
+mod errors;
+mod maps;
+mod units;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<units::PyFixedUnit>()?;
+    m.add_class::<units::PyVariableUnit>()?;
+    m.add_function(wrap_pyfunction!(maps::fit_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(maps::coverage, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,25 @@
+"""dhp: design and evaluate variable-speed digital hydraulic pumps.
+
+SI units throughout (m³/rad, rad/s, Pa, m³/s, N·m, W); see :mod:`dhp.units`.
+"""
+
+from dhp._dhp import (
+    DhpError,
+    InfeasibleError,
+    InputError,
+    MapError,
+    SimulationError,
+    __version__,
+)
+from dhp._unit import FixedUnit, VariableUnit
+
+__all__ = [
+    "DhpError",
+    "FixedUnit",
+    "InfeasibleError",
+    "InputError",
+    "MapError",
+    "SimulationError",
+    "VariableUnit",
+    "__version__",
+]
