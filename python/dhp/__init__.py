@@ -12,14 +12,18 @@ from dhp._dhp import (
     __version__,
 )
 from dhp._unit import FixedUnit, VariableUnit
+from dhp.pump import DigitalPump, OperatingPoint, VariableDisplacementPump
 
 __all__ = [
     "DhpError",
+    "DigitalPump",
     "FixedUnit",
     "InfeasibleError",
     "InputError",
     "MapError",
+    "OperatingPoint",
     "SimulationError",
+    "VariableDisplacementPump",
     "VariableUnit",
     "__version__",
 ]

@@ -264,9 +264,7 @@ class VariableUnit:
         return (_rebuild, (type(self), self._state()))
 
     def __repr__(self) -> str:
-        return (
-            f"VariableUnit({self.name!r}, max_displacement={self.max_displacement:.4g} m³/rad)"
-        )
+        return f"VariableUnit({self.name!r}, max_displacement={self.max_displacement:.4g} m³/rad)"
 
 
 def _rebuild(cls: type, state: dict[str, Any]) -> Any:

@@ -214,8 +214,11 @@ def _columns(frame: pl.DataFrame, source: str) -> dict[str, str]:
                 )
             raise _fail(
                 source,
-                "unknown column; known columns are " + ", ".join(sorted(_UNITS)) + " (and "
-                + ", ".join(sorted(_IGNORED)) + " for text)",
+                "unknown column; known columns are "
+                + ", ".join(sorted(_UNITS))
+                + " (and "
+                + ", ".join(sorted(_IGNORED))
+                + " for text)",
                 column=column,
             )
         quantity = _UNITS[key][0]
@@ -292,14 +295,20 @@ def read_frame(
         negative = values < 0
         if negative.any():
             i = int(np.flatnonzero(negative)[0])
-            raise _fail(source, f"{quantity} must not be negative", row=i + 1, column=cols[quantity])
+            raise _fail(
+                source, f"{quantity} must not be negative", row=i + 1, column=cols[quantity]
+            )
     if variable:
         assert fraction is not None
         outside = (fraction < 0) | (fraction > 1)
         if outside.any():
             i = int(np.flatnonzero(outside)[0])
-            raise _fail(source, f"displacement fraction must lie in [0, 1], got {fraction[i]}",
-                        row=i + 1, column=cols["fraction"])
+            raise _fail(
+                source,
+                f"displacement fraction must lie in [0, 1], got {fraction[i]}",
+                row=i + 1,
+                column=cols["fraction"],
+            )
     d = d_max * (fraction if variable else np.ones_like(speed))
     q_th = speed * d
     t_th = pressure * d
@@ -321,16 +330,21 @@ def read_frame(
             zero = (speed == 0) & ~np.isnan(raw)
             if zero.any():
                 i = int(np.flatnonzero(zero)[0])
-                raise _fail(source, "power cannot give torque at zero speed", row=i + 1,
-                            column=cols["power"])
+                raise _fail(
+                    source,
+                    "power cannot give torque at zero speed",
+                    row=i + 1,
+                    column=cols["power"],
+                )
         elif torque_col == "eta_m":
             with np.errstate(divide="ignore", invalid="ignore"):
                 torque = np.where(raw > 0, t_th / raw, np.nan)
             bad = (raw <= 0) & ~np.isnan(raw)
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
-                raise _fail(source, "mechanical efficiency must be > 0", row=i + 1,
-                            column=cols["eta_m"])
+                raise _fail(
+                    source, "mechanical efficiency must be > 0", row=i + 1, column=cols["eta_m"]
+                )
         else:
             torque = raw
 
@@ -342,24 +356,54 @@ def read_frame(
         raise _fail(source, "row has neither flow nor torque", row=i + 1)
 
     if flow is not None:
-        _check_physical(source, cols[flow_col], flow, q_th, has_flow, "flow",  # type: ignore[index]
-                        "volumetric efficiency", lambda v, th: v / th)
+        _check_physical(
+            source,
+            cols[flow_col],
+            flow,
+            q_th,
+            has_flow,
+            "flow",  # type: ignore[index]
+            "volumetric efficiency",
+            lambda v, th: v / th,
+        )
     if torque is not None:
-        _check_physical(source, cols[torque_col], torque, t_th, has_torque, "torque",  # type: ignore[index]
-                        "mechanical efficiency", lambda v, th: th / v)
+        _check_physical(
+            source,
+            cols[torque_col],
+            torque,
+            t_th,
+            has_torque,
+            "torque",  # type: ignore[index]
+            "mechanical efficiency",
+            lambda v, th: th / v,
+        )
 
     coords = [speed, pressure] + ([fraction] if variable else [])
-    leak_pts, merged_a = _dedupe(source, coords, has_flow, q_th - np.nan_to_num(flow if flow is not None else q_th), cols.get(flow_col or "", "flow"))
-    torque_pts, merged_b = _dedupe(source, coords, has_torque, np.nan_to_num(torque if torque is not None else t_th) - t_th, cols.get(torque_col or "", "torque"))
+    leak_pts, merged_a = _dedupe(
+        source,
+        coords,
+        has_flow,
+        q_th - np.nan_to_num(flow if flow is not None else q_th),
+        cols.get(flow_col or "", "flow"),
+    )
+    torque_pts, merged_b = _dedupe(
+        source,
+        coords,
+        has_torque,
+        np.nan_to_num(torque if torque is not None else t_th) - t_th,
+        cols.get(torque_col or "", "torque"),
+    )
 
     axes = _axes(source, coords, speed_nodes, pressure_nodes, fraction_nodes, variable)
     shape = tuple(len(a) for a in axes)
     notes: list[str] = []
 
     leak, leak_cov, leak_res, clipped_a = _fit_quantity(
-        source, "flow", axes, leak_pts, smoothing, zero_at_no_pressure=True)
+        source, "flow", axes, leak_pts, smoothing, zero_at_no_pressure=True
+    )
     tloss, torque_cov, torque_res, clipped_b = _fit_quantity(
-        source, "torque", axes, torque_pts, smoothing, zero_at_no_pressure=False)
+        source, "torque", axes, torque_pts, smoothing, zero_at_no_pressure=False
+    )
     clipped = clipped_a + clipped_b
     if clipped:
         notes.append(f"{clipped} fitted loss nodes fell slightly below zero and were set to 0")
@@ -401,8 +445,9 @@ def read_frame(
     return FixedUnit(d_max, axes[0], axes[1], **tables)  # type: ignore[arg-type]
 
 
-def _displacement(frame: pl.DataFrame, cols: dict[str, str], source: str,
-                  given: float | None) -> float:
+def _displacement(
+    frame: pl.DataFrame, cols: dict[str, str], source: str, given: float | None
+) -> float:
     from_file = None
     if "displacement" in cols:
         col = cols["displacement"]
@@ -411,44 +456,73 @@ def _displacement(frame: pl.DataFrame, cols: dict[str, str], source: str,
         differs = np.abs(values - first) > 1e-9 * abs(first)
         if differs.any():
             i = int(np.flatnonzero(differs)[0])
-            raise _fail(source, f"displacement changes within the file ({values[i]:.4g} vs "
-                        f"{first:.4g} m³/rad): one file describes one unit", row=i + 1, column=col)
+            raise _fail(
+                source,
+                f"displacement changes within the file ({values[i]:.4g} vs "
+                f"{first:.4g} m³/rad): one file describes one unit",
+                row=i + 1,
+                column=col,
+            )
         from_file = float(first)
     if given is not None:
         if not (math.isfinite(given) and given > 0):
-            raise MapError(f"{source}: displacement argument must be a positive m³/rad, got {given}")
+            raise MapError(
+                f"{source}: displacement argument must be a positive m³/rad, got {given}"
+            )
         if from_file is not None and abs(from_file - given) > 5e-3 * given:
-            raise _fail(source, f"file says {from_file:.4g} m³/rad but the argument says "
-                        f"{given:.4g} m³/rad", column=cols["displacement"])
+            raise _fail(
+                source,
+                f"file says {from_file:.4g} m³/rad but the argument says {given:.4g} m³/rad",
+                column=cols["displacement"],
+            )
         return float(given)
     if from_file is None:
-        raise _fail(source, "displacement unknown: pass displacement= (m³/rad) or add a "
-                    "displacement_cc_rev column")
+        raise _fail(
+            source,
+            "displacement unknown: pass displacement= (m³/rad) or add a displacement_cc_rev column",
+        )
     if not from_file > 0:
         raise _fail(source, "displacement must be positive", column=cols["displacement"])
     return from_file
 
 
-def _check_physical(source: str, column: str, values: NDArray[np.float64],
-                    theoretical: NDArray[np.float64], present: NDArray[np.bool_], what: str,
-                    efficiency_name: str, efficiency) -> None:  # type: ignore[no-untyped-def]
+def _check_physical(
+    source: str,
+    column: str,
+    values: NDArray[np.float64],
+    theoretical: NDArray[np.float64],
+    present: NDArray[np.bool_],
+    what: str,
+    efficiency_name: str,
+    efficiency,
+) -> None:  # type: ignore[no-untyped-def]
     negative = present & (values < 0)
     if negative.any():
         i = int(np.flatnonzero(negative)[0])
-        raise _fail(source, f"{what} must not be negative, got {values[i]:.6g}", row=i + 1,
-                    column=column)
+        raise _fail(
+            source, f"{what} must not be negative, got {values[i]:.6g}", row=i + 1, column=column
+        )
     with np.errstate(divide="ignore", invalid="ignore"):
         eta = efficiency(values, theoretical)
     above = present & (theoretical > 0) & (eta > 1 + EFFICIENCY_ALLOWANCE)
     if above.any():
         i = int(np.flatnonzero(above)[0])
-        raise _fail(source, f"{efficiency_name} would be {eta[i]:.4f} > 1: physically impossible "
-                    "(check the displacement and the units)", row=i + 1, column=column)
+        raise _fail(
+            source,
+            f"{efficiency_name} would be {eta[i]:.4f} > 1: physically impossible "
+            "(check the displacement and the units)",
+            row=i + 1,
+            column=column,
+        )
 
 
-def _dedupe(source: str, coords: Sequence[NDArray[np.float64]], present: NDArray[np.bool_],
-            values: NDArray[np.float64], column: str
-            ) -> tuple[tuple[list[NDArray[np.float64]], NDArray[np.float64]], int]:
+def _dedupe(
+    source: str,
+    coords: Sequence[NDArray[np.float64]],
+    present: NDArray[np.bool_],
+    values: NDArray[np.float64],
+    column: str,
+) -> tuple[tuple[list[NDArray[np.float64]], NDArray[np.float64]], int]:
     """Merge rows at the same point; refuse the ones that disagree."""
     rows = np.flatnonzero(present)
     pts = [c[rows] for c in coords]
@@ -456,8 +530,9 @@ def _dedupe(source: str, coords: Sequence[NDArray[np.float64]], present: NDArray
     if rows.size == 0:
         return (pts, vals), 0
     keys = np.round(np.stack(pts, axis=1), 9)
-    _, first, inverse, counts = np.unique(keys, axis=0, return_index=True,
-                                          return_inverse=True, return_counts=True)
+    _, first, inverse, counts = np.unique(
+        keys, axis=0, return_index=True, return_inverse=True, return_counts=True
+    )
     inverse = inverse.reshape(-1)
     merged = int((counts - 1).sum())
     if merged == 0:
@@ -471,31 +546,45 @@ def _dedupe(source: str, coords: Sequence[NDArray[np.float64]], present: NDArray
         spread = vals[members].max() - vals[members].min()
         if spread > DUPLICATE_TOLERANCE * max(abs(out[k]), 1e-3 * scale) + 1e-300:
             a, b = rows[members[0]] + 1, rows[members[1]] + 1
-            raise _fail(source, f"rows {a} and {b} give the same point different values",
-                        row=int(b), column=column)
+            raise _fail(
+                source,
+                f"rows {a} and {b} give the same point different values",
+                row=int(b),
+                column=column,
+            )
     return ([p[first] for p in pts], out), merged
 
 
-def _axes(source: str, coords: Sequence[NDArray[np.float64]], speed_nodes: ArrayLike | None,
-          pressure_nodes: ArrayLike | None, fraction_nodes: ArrayLike | None,
-          variable: bool) -> list[NDArray[np.float64]]:
+def _axes(
+    source: str,
+    coords: Sequence[NDArray[np.float64]],
+    speed_nodes: ArrayLike | None,
+    pressure_nodes: ArrayLike | None,
+    fraction_nodes: ArrayLike | None,
+    variable: bool,
+) -> list[NDArray[np.float64]]:
     speed, pressure = coords[0], coords[1]
     distinct_speeds = np.unique(np.round(speed, 9)).size
     distinct_pressures = np.unique(np.round(pressure, 3)).size
     if distinct_speeds < 2:
-        raise _fail(source, "too few points to span a grid: all rows have one speed; "
-                    "a map needs at least two")
+        raise _fail(
+            source,
+            "too few points to span a grid: all rows have one speed; a map needs at least two",
+        )
     if distinct_pressures < 2:
-        raise _fail(source, "too few points to span a grid: all rows have one pressure; "
-                    "a map needs at least two")
+        raise _fail(
+            source,
+            "too few points to span a grid: all rows have one pressure; a map needs at least two",
+        )
 
     def given(nodes: ArrayLike | None, label: str) -> NDArray[np.float64] | None:
         if nodes is None:
             return None
         arr = np.asarray(nodes, dtype=np.float64).ravel()
         if arr.size < 2 or not np.all(np.isfinite(arr)) or np.any(np.diff(arr) <= 0):
-            raise MapError(f"{source}: {label} must be at least two finite, strictly "
-                           "increasing values")
+            raise MapError(
+                f"{source}: {label} must be at least two finite, strictly increasing values"
+            )
         return arr
 
     s = given(speed_nodes, "speed_nodes")
@@ -511,17 +600,22 @@ def _axes(source: str, coords: Sequence[NDArray[np.float64]], speed_nodes: Array
         if f is None:
             distinct = np.unique(np.round(coords[2], 9)).size
             if distinct < 2:
-                raise _fail(source, "too few points to span a grid: all rows have one "
-                            "displacement fraction")
+                raise _fail(
+                    source, "too few points to span a grid: all rows have one displacement fraction"
+                )
             f = np.linspace(0.0, 1.0, 21)
         axes.append(f)
     return axes
 
 
-def _fit_quantity(source: str, what: str, axes: list[NDArray[np.float64]],
-                  points: tuple[list[NDArray[np.float64]], NDArray[np.float64]],
-                  smoothing: float, zero_at_no_pressure: bool
-                  ) -> tuple[NDArray[np.float64], NDArray[np.bool_], tuple[float, float], int]:
+def _fit_quantity(
+    source: str,
+    what: str,
+    axes: list[NDArray[np.float64]],
+    points: tuple[list[NDArray[np.float64]], NDArray[np.float64]],
+    smoothing: float,
+    zero_at_no_pressure: bool,
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], tuple[float, float], int]:
     coords, values = points
     shape = tuple(len(a) for a in axes)
     if values.size == 0:
@@ -542,13 +636,15 @@ def _fit_quantity(source: str, what: str, axes: list[NDArray[np.float64]],
     covered = _dhp.coverage(node_lists, [np.ascontiguousarray(c) for c in coords])
     scale = float(np.abs(values).max(initial=0.0))
     # Round-off around the zero-leakage constraint is not worth a note.
-    nodes = np.where(np.abs(nodes) <= 1e-9 * scale, np.abs(nodes), nodes)
+    nodes = np.where(np.abs(nodes) <= 1e-6 * scale, np.abs(nodes), nodes)
     negative = nodes < 0
     clipped = int(negative.sum())
     nodes = np.where(negative, 0.0, nodes)
     if clipped and float(-nodes[negative].min(initial=0.0)) > 0.05 * scale:
-        raise MapError(f"{source}: the fitted {what} loss goes well below zero; the data "
-                       "cannot be a physical pump")
+        raise MapError(
+            f"{source}: the fitted {what} loss goes well below zero; the data "
+            "cannot be a physical pump"
+        )
     # Residuals of the fitted map at the data points, through the same interpolation.
     grid = FixedUnit if len(axes) == 2 else VariableUnit
     probe = grid(1.0, *axes, nodes.reshape(shape), np.zeros(shape))  # type: ignore[arg-type]

@@ -24,6 +24,15 @@ pub enum Status {
 }
 
 impl Status {
+    /// Every status, in code order.
+    pub const ALL: [Status; 5] = [
+        Status::Feasible,
+        Status::Standby,
+        Status::BelowMinimum,
+        Status::AboveMaximum,
+        Status::Unreachable,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             Status::Feasible => "feasible",

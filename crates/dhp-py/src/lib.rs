@@ -4,6 +4,7 @@
 mod arrays;
 mod errors;
 mod maps;
+mod pumps;
 mod units;
 
 use pyo3::prelude::*;
@@ -14,6 +15,10 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<units::PyFixedUnit>()?;
     m.add_class::<units::PyVariableUnit>()?;
+    m.add_class::<pumps::PyOperatingPoint>()?;
+    m.add_class::<pumps::PyDigitalPump>()?;
+    m.add_class::<pumps::PyVariableDisplacementPump>()?;
+    m.add_function(wrap_pyfunction!(pumps::status_names, m)?)?;
     m.add_function(wrap_pyfunction!(maps::fit_grid, m)?)?;
     m.add_function(wrap_pyfunction!(maps::coverage, m)?)?;
     Ok(())

@@ -1,0 +1,385 @@
+//! `DigitalPump`, `VariableDisplacementPump` and the `OperatingPoint` they return.
+
+use crate::arrays::slice;
+use crate::errors::{guarded, input_error, DhpErr};
+use crate::units::{PyFixedUnit, PyVariableUnit};
+use dhp_core::pump::SpeedMode;
+use dhp_core::{DigitalPump, DigitalPumpConfig, OperatingPoint, Status, VariableDisplacementPump};
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::sync::Arc;
+
+/// One chosen operating point (immutable).
+#[pyclass(name = "OperatingPoint", module = "dhp", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyOperatingPoint {
+    point: OperatingPoint,
+    /// A variable pump reports its displacement fraction; a digital pump has none.
+    variable: bool,
+}
+
+#[pymethods]
+impl PyOperatingPoint {
+    /// "feasible", "standby", "below_minimum", "above_maximum" or "unreachable".
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.point.status.name()
+    }
+    /// Indices of the active units, ascending (empty when vented or not served).
+    #[getter]
+    fn combination<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let mask = self.point.combination;
+        let indices: Vec<u32> = (0..32).filter(|i| mask & (1 << i) != 0).collect();
+        PyTuple::new(py, if self.variable { vec![] } else { indices })
+    }
+    /// Bit i set: unit i active.
+    #[getter]
+    fn combination_mask(&self) -> u32 {
+        if self.variable {
+            0
+        } else {
+            self.point.combination
+        }
+    }
+    /// Shaft speed, rad/s.
+    #[getter]
+    fn speed(&self) -> f64 {
+        self.point.speed
+    }
+    /// Displacement fraction ε (variable pump), else None.
+    #[getter]
+    fn displacement_fraction(&self) -> Option<f64> {
+        self.variable.then_some(self.point.displacement_fraction)
+    }
+    /// Delivered flow, m³/s.
+    #[getter]
+    fn flow(&self) -> f64 {
+        self.point.flow
+    }
+    #[getter]
+    fn eta_v(&self) -> f64 {
+        self.point.eta_v
+    }
+    #[getter]
+    fn eta_m(&self) -> f64 {
+        self.point.eta_m
+    }
+    #[getter]
+    fn eta_g(&self) -> f64 {
+        self.point.eta_g
+    }
+    /// Shaft torque, N·m.
+    #[getter]
+    fn torque(&self) -> f64 {
+        self.point.torque
+    }
+    /// Shaft power, W.
+    #[getter]
+    fn power_in(&self) -> f64 {
+        self.point.power_in
+    }
+    /// Hydraulic power delivered, W.
+    #[getter]
+    fn power_out(&self) -> f64 {
+        self.point.power_out
+    }
+    /// Whether the demand is served (feasible or standby).
+    #[getter]
+    fn served(&self) -> bool {
+        self.point.status.is_served()
+    }
+
+    /// The fields as a dict.
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("status", self.status())?;
+        d.set_item("combination", self.combination(py)?)?;
+        d.set_item("speed", self.point.speed)?;
+        d.set_item("displacement_fraction", self.displacement_fraction())?;
+        d.set_item("flow", self.point.flow)?;
+        d.set_item("eta_v", self.point.eta_v)?;
+        d.set_item("eta_m", self.point.eta_m)?;
+        d.set_item("eta_g", self.point.eta_g)?;
+        d.set_item("torque", self.point.torque)?;
+        d.set_item("power_in", self.point.power_in)?;
+        d.set_item("power_out", self.point.power_out)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let p = &self.point;
+        let what = if self.variable {
+            format!("displacement_fraction={:.4}", p.displacement_fraction)
+        } else {
+            format!("combination={}", self.combination(py)?.repr()?)
+        };
+        Ok(format!(
+            "OperatingPoint(status='{}', {what}, speed={:.3} rad/s ({:.0} rpm), flow={:.4e} m³/s, \
+             eta_v={:.4}, eta_m={:.4}, eta_g={:.4}, torque={:.3} N·m, power_in={:.1} W, power_out={:.1} W)",
+            p.status.name(),
+            p.speed,
+            p.speed * 30.0 / std::f64::consts::PI,
+            p.flow,
+            p.eta_v,
+            p.eta_m,
+            p.eta_g,
+            p.torque,
+            p.power_in,
+            p.power_out
+        ))
+    }
+}
+
+/// Columns of many operating points, as numpy arrays keyed by field name.
+fn columns<'py>(
+    py: Python<'py>,
+    points: &[OperatingPoint],
+    variable: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let n = points.len();
+    let mut status = Vec::with_capacity(n);
+    let mut mask = Vec::with_capacity(n);
+    let mut f: [Vec<f64>; 9] = Default::default();
+    for v in f.iter_mut() {
+        v.reserve_exact(n);
+    }
+    for p in points {
+        status.push(p.status as u8);
+        mask.push(if variable { 0 } else { p.combination });
+        for (col, value) in f.iter_mut().zip([
+            p.speed,
+            p.displacement_fraction,
+            p.flow,
+            p.eta_v,
+            p.eta_m,
+            p.eta_g,
+            p.torque,
+            p.power_in,
+            p.power_out,
+        ]) {
+            col.push(value);
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("status", PyArray1::from_vec(py, status))?;
+    d.set_item("combination", PyArray1::from_vec(py, mask))?;
+    let names = [
+        "speed",
+        "displacement_fraction",
+        "flow",
+        "eta_v",
+        "eta_m",
+        "eta_g",
+        "torque",
+        "power_in",
+        "power_out",
+    ];
+    for (name, col) in names.iter().zip(f) {
+        d.set_item(name, PyArray1::from_vec(py, col))?;
+    }
+    Ok(d)
+}
+
+/// N fixed units on one shaft (compiled core). Use `dhp.DigitalPump` from Python.
+#[pyclass(name = "DigitalPump", module = "dhp._dhp", frozen)]
+pub struct PyDigitalPump {
+    inner: Arc<DigitalPump>,
+}
+
+#[pymethods]
+impl PyDigitalPump {
+    #[new]
+    #[pyo3(signature = (units, speed_min, speed_max, standby_speed, vent_pressure=0.0, speeds=None))]
+    fn new(
+        py: Python<'_>,
+        units: Vec<PyRef<'_, PyFixedUnit>>,
+        speed_min: f64,
+        speed_max: f64,
+        standby_speed: f64,
+        vent_pressure: f64,
+        speeds: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
+        guarded(|| {
+            let units: Vec<_> = units.iter().map(|u| (*u.inner).clone()).collect();
+            let config = DigitalPumpConfig {
+                speed_min,
+                speed_max,
+                standby_speed,
+                vent_pressure,
+                speeds,
+            };
+            let pump = py
+                .detach(|| DigitalPump::new(units, config))
+                .map_err(DhpErr)?;
+            Ok(PyDigitalPump {
+                inner: Arc::new(pump),
+            })
+        })
+    }
+
+    #[getter]
+    fn n_units(&self) -> usize {
+        self.inner.units().len()
+    }
+    #[getter]
+    fn speed_min(&self) -> f64 {
+        self.inner.config().speed_min
+    }
+    #[getter]
+    fn speed_max(&self) -> f64 {
+        self.inner.config().speed_max
+    }
+    #[getter]
+    fn standby_speed(&self) -> f64 {
+        self.inner.config().standby_speed
+    }
+    #[getter]
+    fn vent_pressure(&self) -> f64 {
+        self.inner.config().vent_pressure
+    }
+    /// The usable discrete speeds (sorted, within the range), or None in continuous mode.
+    #[getter]
+    fn speeds(&self) -> Option<Vec<f64>> {
+        match self.inner.mode() {
+            SpeedMode::Continuous => None,
+            SpeedMode::Discrete(s) => Some(s.clone()),
+        }
+    }
+    /// Masks of all non-empty combinations, by displacement.
+    fn combinations(&self) -> Vec<u32> {
+        self.inner
+            .table()
+            .combinations
+            .iter()
+            .map(|c| c.mask)
+            .collect()
+    }
+    /// Total displacement of the combination `mask`, m³/rad.
+    fn displacement_of(&self, mask: u32) -> PyResult<f64> {
+        self.inner
+            .table()
+            .combinations
+            .iter()
+            .find(|c| c.mask == mask)
+            .map(|c| c.displacement)
+            .ok_or_else(|| input_error(format!("combination: no combination with mask {mask}")))
+    }
+
+    fn best(&self, q: f64, p: f64) -> PyResult<PyOperatingPoint> {
+        let point = self.inner.best(q, p).map_err(DhpErr)?;
+        Ok(PyOperatingPoint {
+            point,
+            variable: false,
+        })
+    }
+
+    fn candidates(&self, py: Python<'_>, q: f64, p: f64) -> PyResult<Vec<PyOperatingPoint>> {
+        guarded(|| {
+            let points = py.detach(|| self.inner.candidates(q, p)).map_err(DhpErr)?;
+            Ok(points
+                .into_iter()
+                .map(|point| PyOperatingPoint {
+                    point,
+                    variable: false,
+                })
+                .collect())
+        })
+    }
+
+    fn evaluate(&self, mask: u32, omega: f64, p: f64) -> PyResult<PyOperatingPoint> {
+        let point = self.inner.evaluate(mask, omega, p).map_err(DhpErr)?;
+        Ok(PyOperatingPoint {
+            point,
+            variable: false,
+        })
+    }
+
+    fn standby(&self) -> PyOperatingPoint {
+        PyOperatingPoint {
+            point: self.inner.standby(),
+            variable: false,
+        }
+    }
+
+    /// (least, greatest) deliverable flow at pressure `p`, m³/s.
+    fn flow_range(&self, p: f64) -> PyResult<(f64, f64)> {
+        Ok(self.inner.flow_range(p).map_err(DhpErr)?)
+    }
+
+    /// Best points for arrays of demands: a dict of numpy columns. GIL released.
+    fn best_many<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        p: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        guarded(|| {
+            let (q, p) = (slice(&q), slice(&p));
+            let pump = &self.inner;
+            let points = py.detach(|| pump.best_many(&q, &p)).map_err(DhpErr)?;
+            columns(py, &points, false)
+        })
+    }
+}
+
+/// A variable-displacement unit at fixed speed (compiled core).
+#[pyclass(name = "VariableDisplacementPump", module = "dhp._dhp", frozen)]
+pub struct PyVariableDisplacementPump {
+    inner: Arc<VariableDisplacementPump>,
+}
+
+#[pymethods]
+impl PyVariableDisplacementPump {
+    #[new]
+    fn new(unit: PyRef<'_, PyVariableUnit>, speed: f64, tau: f64) -> PyResult<Self> {
+        guarded(|| {
+            let pump =
+                VariableDisplacementPump::new((*unit.inner).clone(), speed, tau).map_err(DhpErr)?;
+            Ok(PyVariableDisplacementPump {
+                inner: Arc::new(pump),
+            })
+        })
+    }
+    #[getter]
+    fn speed(&self) -> f64 {
+        self.inner.speed()
+    }
+    #[getter]
+    fn tau(&self) -> f64 {
+        self.inner.tau()
+    }
+    fn best(&self, q: f64, p: f64) -> PyResult<PyOperatingPoint> {
+        let point = self.inner.best(q, p).map_err(DhpErr)?;
+        Ok(PyOperatingPoint {
+            point,
+            variable: true,
+        })
+    }
+    fn evaluate(&self, eps: f64, p: f64) -> PyResult<PyOperatingPoint> {
+        let point = self.inner.evaluate(eps, p).map_err(DhpErr)?;
+        Ok(PyOperatingPoint {
+            point,
+            variable: true,
+        })
+    }
+    fn best_many<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        p: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        guarded(|| {
+            let (q, p) = (slice(&q), slice(&p));
+            let pump = &self.inner;
+            let points = py.detach(|| pump.best_many(&q, &p)).map_err(DhpErr)?;
+            columns(py, &points, true)
+        })
+    }
+}
+
+/// Status names in code order.
+#[pyfunction]
+pub fn status_names() -> Vec<&'static str> {
+    Status::ALL.iter().map(|s| s.name()).collect()
+}

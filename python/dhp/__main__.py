@@ -1,0 +1,7 @@
+"""``python -m dhp`` runs the command line."""
+
+import sys
+
+from dhp.cli import main
+
+sys.exit(main())

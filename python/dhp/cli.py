@@ -1,0 +1,246 @@
+"""The ``dhp`` command line.
+
+    dhp maps [FILE ...] [--out DIR] [--displacement CC_REV]
+    dhp point Q P [--units NAME_OR_FILE ...] [--vdp NAME_OR_FILE] [--speed-range LO HI]
+
+Quantities on the command line take an optional unit suffix: flows ``6`` or ``6lpm``
+(L/min, the default), ``1e-4m3s``; pressures ``10`` or ``10mpa`` (MPa, the default),
+``100bar``, ``1e7pa``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+
+from dhp import units as u
+
+_FLOW = {"lpm": u.M3S_PER_LPM, "m3s": 1.0, "": u.M3S_PER_LPM}
+_PRESSURE = {"mpa": 1e6, "bar": 1e5, "pa": 1.0, "kpa": 1e3, "": 1e6}
+
+
+def _quantity(text: str, table: dict[str, float], what: str) -> float:
+    match = re.fullmatch(r"\s*([-+0-9.eE]+)\s*([a-zA-Z0-9]*)\s*", text)
+    if not match or match.group(2).lower() not in table:
+        raise argparse.ArgumentTypeError(
+            f"{what} '{text}': a number with an optional unit ({', '.join(k for k in table if k)})"
+        )
+    try:
+        value = float(match.group(1))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{what} '{text}' is not a number") from None
+    return value * table[match.group(2).lower()]
+
+
+def _load_unit(spec: str, displacement_cc: float | None = None):  # type: ignore[no-untyped-def]
+    from dhp import catalog, maps
+
+    if spec in catalog.names():
+        return catalog.load(spec)
+    path = Path(spec)
+    if not path.exists():
+        raise SystemExit(
+            f"dhp: '{spec}' is neither a catalog unit ({', '.join(catalog.names())}) nor a file"
+        )
+    d = None if displacement_cc is None else u.cc_per_rev(displacement_cc)
+    return maps.read(path, displacement=d)
+
+
+def _summary(unit) -> dict[str, object]:  # type: ignore[no-untyped-def]
+    """One table row per map: ranges, best efficiency point within the data, extrapolation."""
+    from dhp import FixedUnit
+
+    r = unit.report
+    s = np.linspace(*r.speed_data, 97)
+    p = np.linspace(max(r.pressure_data[0], 1.0), r.pressure_data[1], 97)
+    if isinstance(unit, FixedUnit):
+        S, P = np.meshgrid(s, p)
+        _, _, eta = unit.efficiency(S, P)
+        k = np.unravel_index(np.argmax(eta), eta.shape)
+        best = {
+            "best_eta_g": float(eta[k]),
+            "at_rpm": float(u.to_rpm(S[k])),
+            "at_bar": float(u.to_bar(P[k])),
+            "at_fraction": None,
+        }
+        displacement = u.to_cc_per_rev(unit.displacement)
+    else:
+        e = np.linspace(*r.fraction_data, 61)
+        S, P, E = np.meshgrid(s, p, e)
+        _, _, eta = unit.efficiency(S, P, E)
+        k = np.unravel_index(np.argmax(eta), eta.shape)
+        best = {
+            "best_eta_g": float(eta[k]),
+            "at_rpm": float(u.to_rpm(S[k])),
+            "at_bar": float(u.to_bar(P[k])),
+            "at_fraction": float(E[k]),
+        }
+        displacement = u.to_cc_per_rev(unit.max_displacement)
+    return {
+        "unit": unit.name,
+        "kind": r.kind,
+        "cc_rev": round(displacement, 3),
+        "points": r.points,
+        "rpm_min": round(u.to_rpm(r.speed_data[0])),
+        "rpm_max": round(u.to_rpm(r.speed_data[1])),
+        "bar_min": round(u.to_bar(r.pressure_data[0]), 1),
+        "bar_max": round(u.to_bar(r.pressure_data[1]), 1),
+        **{k: (round(v, 4) if isinstance(v, float) else v) for k, v in best.items()},
+        "fit_flow_err_lpm": float(f"{u.to_lpm(r.flow_residual_max):.3g}"),
+        "fit_torque_err_nm": float(f"{r.torque_residual_max:.3g}"),
+        "extrapolated_nodes_pct": round(
+            100 * max(r.leakage_extrapolated, r.torque_extrapolated), 1
+        ),
+    }
+
+
+def cmd_maps(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from dhp import FixedUnit, catalog, plot
+
+    specs = args.files or catalog.names()
+    units = [_load_unit(s, args.displacement) for s in specs]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table = pl.DataFrame([_summary(unit) for unit in units])
+    with pl.Config(tbl_rows=-1, tbl_cols=-1, tbl_width_chars=200, tbl_hide_dataframe_shape=True):
+        print(table)
+    table.write_csv(out / "maps.csv")
+    for unit in units:
+        fig = plot.unit_map(unit)
+        fig.savefig(out / f"{unit.name}-map.png", dpi=110)
+        print(unit.report.describe())
+    fixed = [unit for unit in units if isinstance(unit, FixedUnit)]
+    if 1 < len(fixed) <= 6:
+        plot.combination_efficiency(fixed).savefig(out / "combinations.png", dpi=110)
+    print(f"wrote {out}/maps.csv and {len(units)} map figures")
+    return 0
+
+
+def cmd_point(args: argparse.Namespace) -> int:
+    from dhp import DigitalPump, VariableDisplacementPump
+
+    q, p = args.flow, args.pressure
+    rows = []
+    if args.vdp:
+        vdp = VariableDisplacementPump(_load_unit(args.vdp))
+        pt = vdp.best(q, p)
+        rows.append(
+            {
+                "pump": f"VDP {vdp.unit.name}",
+                "status": pt.status,
+                "combination": "-",
+                "fraction": pt.displacement_fraction,
+                **_fields(pt),
+            }
+        )
+    else:
+        units = [_load_unit(s) for s in args.units]
+        lo, hi = (u.rpm(v) for v in args.speed_range)
+        pump = DigitalPump(units, (lo, hi))
+        points = pump.candidates(q, p) or [pump.best(q, p)]
+        for rank, pt in enumerate(points, 1):
+            combo = " + ".join(units[i].name for i in pt.combination) or "-"
+            rows.append({"rank": rank, "status": pt.status, "combination": combo, **_fields(pt)})
+    print(f"demand {u.to_lpm(q):.4g} L/min at {u.to_mpa(p):.4g} MPa")
+    with pl.Config(
+        tbl_rows=-1,
+        tbl_cols=-1,
+        tbl_width_chars=200,
+        tbl_hide_dataframe_shape=True,
+        float_precision=4,
+    ):
+        print(pl.DataFrame(rows))
+    return 0
+
+
+def _fields(pt) -> dict[str, float | None]:  # type: ignore[no-untyped-def]
+    if not pt.served:
+        return {
+            "rpm": None,
+            "eta_v": None,
+            "eta_m": None,
+            "eta_g": None,
+            "torque_nm": None,
+            "power_in_kw": None,
+        }
+    return {
+        "rpm": round(u.to_rpm(pt.speed), 1),
+        "eta_v": pt.eta_v,
+        "eta_m": pt.eta_m,
+        "eta_g": pt.eta_g,
+        "torque_nm": pt.torque,
+        "power_in_kw": pt.power_in / 1e3,
+    }
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="dhp", description="Digital hydraulic pump design toolkit"
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    maps = sub.add_parser("maps", help="efficiency maps of pump data files (default: the catalog)")
+    maps.add_argument("files", nargs="*", help="CSV/Parquet data files or catalog names")
+    maps.add_argument("--out", default="dhp-maps", help="folder for maps.csv and figures")
+    maps.add_argument(
+        "--displacement",
+        type=float,
+        default=None,
+        help="displacement in cm³/rev, for files without a displacement column",
+    )
+    maps.set_defaults(run=cmd_maps)
+
+    point = sub.add_parser("point", help="candidates for one demand (flow, pressure)")
+    point.add_argument(
+        "flow",
+        type=lambda t: _quantity(t, _FLOW, "flow"),
+        help="demanded flow, e.g. 6 or 6lpm or 1e-4m3s",
+    )
+    point.add_argument(
+        "pressure",
+        type=lambda t: _quantity(t, _PRESSURE, "pressure"),
+        help="load pressure, e.g. 10 or 10mpa or 100bar",
+    )
+    point.add_argument(
+        "--units",
+        nargs="+",
+        default=["azpw-4", "azpw-5.5", "azpw-8"],
+        help="the digital pump's units: catalog names or files",
+    )
+    point.add_argument(
+        "--vdp", default=None, help="evaluate this variable unit at 1050 rpm instead"
+    )
+    point.add_argument(
+        "--speed-range",
+        nargs=2,
+        type=float,
+        default=(500.0, 1700.0),
+        metavar=("LO", "HI"),
+        help="shaft speed range, rpm",
+    )
+    point.set_defaults(run=cmd_point)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from dhp import DhpError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.run(args))
+    except (DhpError, FileNotFoundError) as exc:
+        print(f"dhp: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

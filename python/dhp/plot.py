@@ -1,0 +1,198 @@
+"""Figures. Each function takes computed objects (units, pumps, results) and an
+optional ``ax``/``axes`` to draw on, and returns the matplotlib Figure it drew on.
+Nothing here computes physics: it asks the core for values and draws them.
+
+Figures are built with :class:`matplotlib.figure.Figure` (no pyplot state), so they
+work headless and show in notebooks.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from dhp._unit import FixedUnit, VariableUnit
+from dhp.pump import DigitalPump
+from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
+
+__all__ = ["combination_efficiency", "flow_combinations", "flow_speed", "unit_map"]
+
+_LEVELS = np.array([0.3, 0.4, 0.5, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97])
+
+
+def _axes_row(
+    n: int, axes: Sequence[Axes] | Axes | None, width: float = 4.6, height: float = 3.8
+) -> tuple[Figure, list[Axes]]:
+    if axes is None:
+        fig = Figure(figsize=(width * n, height), layout="constrained")
+        return fig, list(np.atleast_1d(fig.subplots(1, n)))
+    listed = [axes] if isinstance(axes, Axes) else list(axes)
+    if len(listed) != n:
+        raise ValueError(f"this figure needs {n} axes, got {len(listed)}")
+    fig = listed[0].get_figure()
+    assert isinstance(fig, Figure)
+    return fig, listed
+
+
+def _label(unit: Any, fallback: str) -> str:
+    return getattr(unit, "name", None) or fallback
+
+
+def unit_map(
+    unit: FixedUnit | VariableUnit,
+    axes: Sequence[Axes] | None = None,
+    *,
+    speed: float | None = None,
+    resolution: int = 121,
+) -> Figure:
+    """Contours of η_v, η_m and η_g.
+
+    A fixed unit is drawn over speed × pressure (its data range); a variable unit over
+    pressure × displacement fraction at `speed` (rad/s; default the middle of its data,
+    e.g. 1050 rpm for the shipped A10VO). Hatching marks where the map extrapolates.
+    """
+    fig, ax = _axes_row(3, axes)
+    report = unit.report
+    if isinstance(unit, FixedUnit):
+        s_lo, s_hi = report.speed_data if report else (rpm(500), rpm(3000))
+        p_hi = report.pressure_data[1] if report else bar(250)
+        s = np.linspace(s_lo, s_hi, resolution)
+        p = np.linspace(p_hi / resolution, p_hi, resolution)
+        S, P = np.meshgrid(s, p)
+        effs = unit.efficiency(S, P)
+        extrap = unit.extrapolated(S, P)
+        x, y, xlabel, ylabel = to_rpm(S), to_bar(P), "speed [rpm]", "pressure [bar]"
+        title = unit.name
+    else:
+        if speed is None:
+            lo, hi = report.speed_data if report else (rpm(1050), rpm(1050))
+            speed = rpm(1050.0) if lo <= rpm(1050.0) <= hi else 0.5 * (lo + hi)
+        p_hi = report.pressure_data[1] if report else bar(280)
+        p = np.linspace(p_hi / resolution, p_hi, resolution)
+        e = np.linspace(0.02, 1.0, resolution)
+        P, E = np.meshgrid(p, e)
+        effs = unit.efficiency(speed, P, E)
+        extrap = unit.extrapolated(speed, P, E)
+        x, y, xlabel, ylabel = to_bar(P), E, "pressure [bar]", "displacement fraction ε [-]"
+        title = f"{unit.name} at {to_rpm(speed):.0f} rpm"
+    for a, values, name in zip(
+        ax, effs, ("η_v volumetric", "η_m mechanical", "η_g global"), strict=True
+    ):
+        filled = a.contourf(x, y, values, levels=np.r_[0.0, _LEVELS, 1.0], cmap="viridis")
+        lines = a.contour(x, y, values, levels=_LEVELS, colors="k", linewidths=0.5)
+        a.clabel(lines, fmt="%.2f", fontsize=7)
+        if extrap.any():
+            a.contourf(
+                x, y, extrap.astype(float), levels=[0.5, 1.5], colors="none", hatches=["////"]
+            )
+        a.set(xlabel=xlabel, ylabel=ylabel, title=f"{title}: {name}")
+    fig.colorbar(filled, ax=ax, shrink=0.85, label="efficiency [-]")
+    return fig
+
+
+def combination_efficiency(
+    units: Sequence[FixedUnit] | DigitalPump,
+    pressures: Sequence[float] = (10e6, 20e6),
+    axes: Sequence[Axes] | None = None,
+    *,
+    speed_range: tuple[float, float] | None = None,
+    points: int = 160,
+) -> Figure:
+    """η_g against delivered flow for each unit and each combination, one panel per
+    pressure (the paper's figure 7). Each curve runs over the speed range; vented units'
+    drag is included, as the controller sees it."""
+    pump = (
+        units
+        if isinstance(units, DigitalPump)
+        else (DigitalPump(units) if speed_range is None else DigitalPump(units, speed_range))
+    )
+    lo, hi = speed_range or pump.speed_range
+    speeds = np.linspace(lo, hi, points)
+    fig, ax = _axes_row(len(pressures), axes, width=5.2)
+    names = [u.name for u in pump.units]
+    for a, p in zip(ax, pressures, strict=True):
+        for combo in pump.combinations():
+            pts = [pump.evaluate(combo, w, p) for w in speeds]
+            flow = to_lpm(np.array([pt.flow for pt in pts]))
+            eta = np.array([pt.eta_g for pt in pts])
+            a.plot(flow, eta, lw=1.4, label=" + ".join(names[i] for i in combo))
+        a.set(
+            xlabel="delivered flow [L/min]",
+            ylabel="global efficiency η_g [-]",
+            title=f"{to_mpa(p):g} MPa, {to_rpm(lo):.0f}–{to_rpm(hi):.0f} rpm",
+            ylim=(0, 1),
+        )
+        a.grid(alpha=0.3)
+    ax[-1].legend(fontsize=7, loc="lower right")
+    return fig
+
+
+def flow_combinations(
+    pump: DigitalPump, ax: Axes | None = None, *, speed: float | None = None, pressure: float = 10e6
+) -> Figure:
+    """Flow of each combination at one speed (the paper's figure 3a): the discrete flows
+    a fixed-speed digital pump can deliver. `speed` defaults to the pump's single speed
+    or 1500 rpm."""
+    if speed is None:
+        speed = pump.speeds[0] if pump.speeds and len(pump.speeds) == 1 else rpm(1500.0)
+    fig, (a,) = _axes_row(1, ax, width=6.0)
+    combos = sorted(pump.combinations(), key=lambda c: pump.evaluate(c, speed, pressure).flow)
+    flows = [to_lpm(pump.evaluate(c, speed, pressure).flow) for c in combos]
+    ideal = [to_lpm(speed * pump.displacement_of(c)) for c in combos]
+    labels = ["+".join(f"P{i + 1}" for i in c) for c in combos]
+    xs = np.arange(len(combos))
+    a.bar(xs, ideal, color="0.85", label="theoretical (ω·D)")
+    a.bar(xs, flows, width=0.5, label=f"real at {to_mpa(pressure):g} MPa")
+    a.set_xticks(xs, labels, rotation=45 if len(xs) > 8 else 0, fontsize=8)
+    a.set(ylabel="flow [L/min]", title=f"Flow per combination at {to_rpm(speed):.0f} rpm")
+    a.legend(fontsize=8)
+    a.grid(axis="y", alpha=0.3)
+    return fig
+
+
+def flow_speed(
+    pump: DigitalPump, demand: float = lpm(6.0), ax: Axes | None = None, *, pressure: float = 10e6
+) -> Figure:
+    """Delivered flow against speed for every combination, the demand line, and the
+    feasible points where the lines cross it (the paper's figure 3b); the best is starred."""
+    fig, (a,) = _axes_row(1, ax, width=6.4, height=4.4)
+    lo, hi = pump.speed_range
+    speeds = np.linspace(0.5 * lo, 1.05 * hi, 200)
+    names = ["+".join(f"P{i + 1}" for i in c) for c in pump.combinations()]
+    for combo, name in zip(pump.combinations(), names, strict=True):
+        flow = [to_lpm(pump.evaluate(combo, w, pressure).flow) for w in speeds]
+        a.plot(speeds, flow, lw=1.2, label=name)
+    a.axhline(to_lpm(demand), color="k", ls="--", lw=1, label=f"demand {to_lpm(demand):.3g} L/min")
+    a.axvspan(0.5 * lo, lo, color="0.9")
+    a.axvspan(hi, 1.05 * hi, color="0.9")
+    cands = pump.candidates(demand, pressure)
+    if cands:
+        a.plot(
+            [c.speed for c in cands],
+            [to_lpm(c.flow) for c in cands],
+            "o",
+            color="k",
+            ms=5,
+            label="feasible",
+        )
+        a.plot(
+            [cands[0].speed],
+            [to_lpm(cands[0].flow)],
+            "*",
+            color="red",
+            ms=14,
+            label=f"best: η_g {cands[0].eta_g:.3f}",
+        )
+    a.set(
+        xlabel="shaft speed [rad/s]",
+        ylabel="flow [L/min]",
+        title=f"Combinations against speed at {to_mpa(pressure):g} MPa",
+        xlim=(0.5 * lo, 1.05 * hi),
+    )
+    a.legend(fontsize=7, ncol=2)
+    a.grid(alpha=0.3)
+    return fig

@@ -1,0 +1,249 @@
+"""Pumps that choose their own operating point.
+
+:class:`DigitalPump` — N fixed units on one shaft. For a demanded flow ``q`` (m³/s) at
+load pressure ``p`` (Pa) it tries every combination of active units, solves the shaft
+speed at which their real delivered flow (from the loss maps) equals ``q``, drops
+speeds outside the range, and keeps the combination with the least shaft power — the
+best global efficiency, since ``p·q`` is fixed (paper §2.4, §3.1). Vented units sit on
+the same shaft: their drag at the vent pressure counts. Ties go to fewer units, then
+the lower speed. Zero demand is standby: all units vented at the standby speed.
+
+:class:`VariableDisplacementPump` — one variable unit at fixed speed; the displacement
+fraction ε is solved for the demand (ε > 1 is infeasible).
+
+Each answer carries a ``status``: ``feasible``, ``standby``, ``below_minimum``,
+``above_maximum`` or ``unreachable`` (a gap between combinations). Bad input (NaN,
+negative flow or pressure) raises :class:`dhp.InputError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import polars as pl
+from numpy.typing import ArrayLike
+
+from dhp import _dhp
+from dhp._arrays import flat_inputs
+from dhp._dhp import OperatingPoint
+from dhp._unit import FixedUnit, VariableUnit
+from dhp.units import rpm
+
+__all__ = ["STATUS", "DigitalPump", "OperatingPoint", "VariableDisplacementPump"]
+
+STATUS = pl.Enum(_dhp.status_names())
+
+
+def _frame(columns: dict[str, np.ndarray], variable: bool) -> pl.DataFrame:
+    status = pl.Series("status", columns.pop("status")).replace_strict(
+        list(range(len(STATUS.categories))), STATUS.categories, return_dtype=STATUS
+    )
+    served = status.is_in(["feasible", "standby"]).to_numpy()
+    data: dict[str, pl.Series] = {"status": status}
+    mask = columns.pop("combination")
+    if variable:
+        columns.pop("speed")
+    else:
+        columns.pop("displacement_fraction")
+        data["combination"] = pl.Series("combination", mask, dtype=pl.UInt32)
+        data["n_active"] = pl.Series(
+            "n_active",
+            np.bitwise_count(mask)
+            if hasattr(np, "bitwise_count")
+            else np.array([bin(m).count("1") for m in mask]),
+            dtype=pl.UInt8,
+        )
+    for name, values in columns.items():
+        data[name] = (
+            pl.Series(name, values).set(pl.Series(~served), None)
+            if not served.all()
+            else pl.Series(name, values)
+        )
+    return pl.DataFrame(data)
+
+
+class DigitalPump:
+    """Several fixed units on one variable-speed shaft.
+
+    Args:
+        units: the units, in order; combinations name them by index.
+        speed_range: (lowest, highest) shaft speed, rad/s. Default 500–1700 rpm.
+        standby_speed: speed with no demand, rad/s. Default 1000 rpm.
+        speeds: restrict the speed to these values (rad/s): a stepped drive, or one speed
+            for the fixed-speed digital pump. The lowest listed speed delivering at least
+            the demand is used; the excess goes over the relief valve.
+        vent_pressure: pressure rise across vented units, Pa (default 0: tank).
+    """
+
+    __slots__ = ("_core", "_units")
+
+    def __init__(
+        self,
+        units: Sequence[FixedUnit],
+        speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+        standby_speed: float = rpm(1000.0),
+        speeds: Sequence[float] | None = None,
+        vent_pressure: float = 0.0,
+    ) -> None:
+        units = list(units)
+        for i, u in enumerate(units):
+            if not isinstance(u, FixedUnit):
+                raise _dhp.InputError(
+                    f"units[{i}]: a digital pump takes FixedUnit objects, got {type(u).__name__}"
+                )
+        lo, hi = (float(v) for v in speed_range)
+        self._units = tuple(units)
+        self._core = _dhp.DigitalPump(
+            [u._core for u in units],
+            lo,
+            hi,
+            float(standby_speed),
+            float(vent_pressure),
+            None if speeds is None else [float(s) for s in np.asarray(speeds, float).ravel()],
+        )
+
+    @property
+    def units(self) -> tuple[FixedUnit, ...]:
+        return self._units
+
+    @property
+    def speed_range(self) -> tuple[float, float]:
+        return (self._core.speed_min, self._core.speed_max)
+
+    @property
+    def standby_speed(self) -> float:
+        return self._core.standby_speed
+
+    @property
+    def speeds(self) -> list[float] | None:
+        """The usable discrete speeds, or None when the speed is continuous."""
+        return self._core.speeds
+
+    @property
+    def vent_pressure(self) -> float:
+        return self._core.vent_pressure
+
+    def combinations(self) -> list[tuple[int, ...]]:
+        """Every non-empty combination (unit indices), by total displacement."""
+        return [_indices(m) for m in self._core.combinations()]
+
+    def displacement_of(self, combination: Sequence[int]) -> float:
+        """Total displacement of a combination, m³/rad."""
+        return self._core.displacement_of(_mask(combination, len(self._units)))
+
+    def best(self, q: float, p: float) -> OperatingPoint:
+        """The best operating point for demand `q` (m³/s) at pressure `p` (Pa)."""
+        return self._core.best(q, p)
+
+    def candidates(self, q: float, p: float) -> list[OperatingPoint]:
+        """Every feasible combination with its speed and efficiencies, best first."""
+        return self._core.candidates(q, p)
+
+    def evaluate(self, combination: Sequence[int], omega: float, p: float) -> OperatingPoint:
+        """Combination `combination` at speed `omega` and pressure `p`, whatever it delivers."""
+        return self._core.evaluate(_mask(combination, len(self._units)), omega, p)
+
+    def flow_range(self, p: float) -> tuple[float, float]:
+        """(least, greatest) deliverable flow at pressure `p`, m³/s."""
+        return self._core.flow_range(p)
+
+    def best_many(self, q: ArrayLike, p: ArrayLike) -> pl.DataFrame:
+        """Best points for arrays of demands (broadcast), as a polars DataFrame.
+
+        Columns: ``status`` (Enum), ``combination`` (bit mask: bit i = unit i active),
+        ``n_active``, ``speed``, ``flow``, ``eta_v``, ``eta_m``, ``eta_g``, ``torque``,
+        ``power_in``, ``power_out``; numeric fields are null where the demand is not
+        served. Contiguous float64 input is not copied; the work runs on all cores
+        with the GIL released.
+        """
+        (qa, pa), _, _ = flat_inputs(q, p)
+        return _frame(self._core.best_many(qa, pa), variable=False)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (
+            DigitalPump,
+            (
+                list(self._units),
+                self.speed_range,
+                self.standby_speed,
+                self.speeds,
+                self.vent_pressure,
+            ),
+        )
+
+    def __repr__(self) -> str:
+        names = ", ".join(u.name for u in self._units)
+        lo, hi = (s * 30 / np.pi for s in self.speed_range)
+        return f"DigitalPump([{names}], {lo:.0f}–{hi:.0f} rpm)"
+
+
+class VariableDisplacementPump:
+    """One variable-displacement unit at fixed speed (the conventional baseline).
+
+    Args:
+        unit: the variable unit.
+        speed: shaft speed, rad/s (default 1050 rpm).
+        tau: swash-plate time constant τ_p of Eq. 10, s (used by the plant).
+    """
+
+    __slots__ = ("_core", "_unit")
+
+    def __init__(self, unit: VariableUnit, speed: float = rpm(1050.0), tau: float = 0.14) -> None:
+        if not isinstance(unit, VariableUnit):
+            raise _dhp.InputError(
+                "unit: a variable-displacement pump takes a VariableUnit, "
+                f"got {type(unit).__name__}"
+            )
+        self._unit = unit
+        self._core = _dhp.VariableDisplacementPump(unit._core, float(speed), float(tau))
+
+    @property
+    def unit(self) -> VariableUnit:
+        return self._unit
+
+    @property
+    def speed(self) -> float:
+        return self._core.speed
+
+    @property
+    def tau(self) -> float:
+        return self._core.tau
+
+    def best(self, q: float, p: float) -> OperatingPoint:
+        """The displacement setting that delivers `q` at `p`."""
+        return self._core.best(q, p)
+
+    def candidates(self, q: float, p: float) -> list[OperatingPoint]:
+        """The one way to serve the demand (a list, like :meth:`DigitalPump.candidates`)."""
+        point = self._core.best(q, p)
+        return [point] if point.status == "feasible" else []
+
+    def evaluate(self, eps: float, p: float) -> OperatingPoint:
+        """The pump at displacement fraction `eps` and pressure `p`."""
+        return self._core.evaluate(eps, p)
+
+    def best_many(self, q: ArrayLike, p: ArrayLike) -> pl.DataFrame:
+        """Like :meth:`DigitalPump.best_many`, with ``displacement_fraction`` for the setting."""
+        (qa, pa), _, _ = flat_inputs(q, p)
+        return _frame(self._core.best_many(qa, pa), variable=True)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (VariableDisplacementPump, (self._unit, self.speed, self.tau))
+
+    def __repr__(self) -> str:
+        return f"VariableDisplacementPump({self._unit.name}, {self.speed * 30 / np.pi:.0f} rpm)"
+
+
+def _indices(mask: int) -> tuple[int, ...]:
+    return tuple(i for i in range(32) if mask >> i & 1)
+
+
+def _mask(combination: Sequence[int], n: int) -> int:
+    mask = 0
+    for i in combination:
+        if not 0 <= int(i) < n:
+            raise _dhp.InputError(f"combination: unit index {i} is not in 0..{n - 1}")
+        mask |= 1 << int(i)
+    return mask
