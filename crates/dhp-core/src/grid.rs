@@ -97,7 +97,7 @@ impl Axis {
     }
 
     /// Locates `x` (finite) on the axis, clamping outside it.
-    #[inline]
+    #[inline(always)]
     pub fn locate(&self, x: f64) -> Located {
         let n = self.nodes.len();
         if n == 1 {
@@ -125,17 +125,35 @@ impl Axis {
                 clamped: x > self.nodes[last],
             };
         }
-        let lower = match self.uniform {
-            Some((x0, inv_step)) => (((x - x0) * inv_step) as usize).min(last - 1),
-            None => self.nodes.partition_point(|&v| v <= x) - 1,
-        };
-        let (a, b) = (self.nodes[lower], self.nodes[lower + 1]);
-        Located {
-            lower,
-            upper: lower + 1,
-            weight: ((x - a) / (b - a)).clamp(0.0, 1.0),
-            clamped: false,
+        match self.uniform {
+            // Uniform: index and weight by arithmetic, no division.
+            Some((x0, inv_step)) => {
+                let t = (x - x0) * inv_step;
+                let lower = (t as usize).min(last - 1);
+                Located {
+                    lower,
+                    upper: lower + 1,
+                    weight: (t - lower as f64).clamp(0.0, 1.0),
+                    clamped: false,
+                }
+            }
+            None => {
+                let lower = self.nodes.partition_point(|&v| v <= x) - 1;
+                let (a, b) = (self.nodes[lower], self.nodes[lower + 1]);
+                Located {
+                    lower,
+                    upper: lower + 1,
+                    weight: ((x - a) / (b - a)).clamp(0.0, 1.0),
+                    clamped: false,
+                }
+            }
         }
+    }
+
+    /// `1 / spacing` of a uniform axis.
+    #[inline]
+    pub fn inverse_step(&self) -> Option<f64> {
+        self.uniform.map(|(_, inv)| inv)
     }
 
     /// The union of two axes' nodes (merging nodes closer than 1e-9 of the span).

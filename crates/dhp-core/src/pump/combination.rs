@@ -5,30 +5,29 @@
 //! the load pressure, vented ones at the vent pressure), are themselves bilinear maps.
 //! Building them once on the union of the units' axes (an exact refinement of each)
 //! turns "evaluate N maps" into "evaluate one" for every demand.
+//!
+//! The tables of all combinations live in flat arrays (structure of arrays), so the
+//! search reads them without chasing a pointer per combination.
 
 use crate::error::{CoreError, Result};
 use crate::grid::{Axis, Grid2};
 use crate::unit::FixedUnit;
 
-/// Upper bound on stored table values (2 tables per combination): keeps N = 12 on
-/// differing grids from eating the machine.
+/// Upper bound on stored table values: keeps N = 12 on differing grids from eating
+/// the machine.
 const MAX_TABLE_VALUES: usize = 100_000_000;
 
-/// One combination of active units and its summed loss tables.
-#[derive(Debug, Clone)]
+/// One combination of active units.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Combination {
     /// Bit i set: unit i active.
     pub mask: u32,
     /// Σ D_i over active units, m³/rad.
     pub displacement: f64,
-    /// Active-unit leakage at (speed node, pressure node), row-major speed × pressure.
-    pub leakage: Vec<f64>,
-    /// Loss torque of all units: active at the pressure, vented at the vent pressure.
-    pub torque_loss: Vec<f64>,
-    /// Largest leakage anywhere in the table (for pruning).
-    pub leakage_max: f64,
-    /// Smallest loss torque anywhere in the table (for pruning).
-    pub torque_loss_min: f64,
+    /// 1 / displacement (0 for the vented state), so the search multiplies.
+    pub inverse_displacement: f64,
+    /// Its position in the table's flat arrays.
+    pub slot: usize,
 }
 
 impl Combination {
@@ -42,10 +41,22 @@ impl Combination {
 pub struct CombinationTable {
     pub speed: Axis,
     pub pressure: Axis,
-    /// Sorted by displacement, then by number of units, then by mask.
+    /// Sorted by displacement, then by number of units, then by mask; `slot` = index.
     pub combinations: Vec<Combination>,
-    /// All units vented (mask 0): the standby drag.
+    /// All units vented (mask 0): the standby drag. Its slot follows the others.
     pub vented: Combination,
+    /// Active-unit leakage, per slot a speed × pressure block (row-major).
+    leakage: Vec<f64>,
+    /// Loss torque of all units (active at the pressure, vented at the vent pressure).
+    torque_loss: Vec<f64>,
+    /// Per slot and pressure node, the least leakage over all speeds. Interpolation in
+    /// pressure at a fixed speed is a convex combination of two pressure nodes, so
+    /// per-node extremes over speed bound every evaluation.
+    leakage_min: Vec<f64>,
+    /// Per slot and pressure node, the greatest leakage over all speeds.
+    leakage_max: Vec<f64>,
+    /// Per slot and pressure node, the least loss torque over all speeds.
+    torque_loss_min: Vec<f64>,
 }
 
 fn union_axis<'a>(axes: impl Iterator<Item = &'a Axis>) -> Axis {
@@ -74,20 +85,21 @@ impl CombinationTable {
         );
         let (ns, np) = (speed.len(), pressure.len());
         let count = (1usize << n) - 1;
-        if 2 * (count + 1) * ns * np > MAX_TABLE_VALUES {
+        let block = ns * np;
+        if 2 * (count + 1) * block > MAX_TABLE_VALUES {
             return Err(CoreError::invalid(
                 "units",
                 format!(
                     "{n} units on a combined {ns}×{np} grid need {} table values; \
                      put the units' maps on common axes (e.g. dhp.maps.read with the same \
                      speed_nodes and pressure_nodes)",
-                    2 * (count + 1) * ns * np
+                    2 * (count + 1) * block
                 ),
             ));
         }
         // Per-unit tables on the shared grid (exact resampling).
         let resample = |g: &Grid2| -> Vec<f64> {
-            let mut v = Vec::with_capacity(ns * np);
+            let mut v = Vec::with_capacity(block);
             for &s in speed.nodes() {
                 for &p in pressure.nodes() {
                     v.push(g.eval(s, p));
@@ -108,13 +120,52 @@ impl CombinationTable {
             })
             .collect();
 
-        let make = |mask: u32| -> Combination {
-            let mut leakage = vec![0.0; ns * np];
-            let mut torque_loss = vec![0.0; ns * np];
-            let mut displacement = 0.0;
-            for (i, unit) in units.iter().enumerate() {
-                if mask & (1 << i) != 0 {
-                    displacement += unit.displacement();
+        let mut combinations: Vec<Combination> = (1..=count as u32)
+            .map(|mask| Combination {
+                mask,
+                displacement: (0..n)
+                    .filter(|i| mask & (1 << i) != 0)
+                    .map(|i| units[i].displacement())
+                    .sum(),
+                inverse_displacement: 0.0,
+                slot: 0,
+            })
+            .collect();
+        combinations.sort_by(|a, b| {
+            a.displacement
+                .total_cmp(&b.displacement)
+                .then(a.units().cmp(&b.units()))
+                .then(a.mask.cmp(&b.mask))
+        });
+        for (slot, c) in combinations.iter_mut().enumerate() {
+            c.slot = slot;
+            c.inverse_displacement = 1.0 / c.displacement;
+        }
+        let vented = Combination {
+            mask: 0,
+            displacement: 0.0,
+            inverse_displacement: 0.0,
+            slot: count,
+        };
+
+        let slots = count + 1;
+        let mut table = CombinationTable {
+            speed,
+            pressure,
+            combinations,
+            vented,
+            leakage: vec![0.0; slots * block],
+            torque_loss: vec![0.0; slots * block],
+            leakage_min: vec![0.0; slots * np],
+            leakage_max: vec![0.0; slots * np],
+            torque_loss_min: vec![0.0; slots * np],
+        };
+        let all: Vec<Combination> = table.combinations.iter().copied().chain([vented]).collect();
+        for c in all {
+            let leakage = &mut table.leakage[c.slot * block..(c.slot + 1) * block];
+            let torque_loss = &mut table.torque_loss[c.slot * block..(c.slot + 1) * block];
+            for i in 0..n {
+                if c.mask & (1 << i) != 0 {
                     for (acc, v) in leakage.iter_mut().zip(&leak[i]) {
                         *acc += v;
                     }
@@ -129,29 +180,53 @@ impl CombinationTable {
                     }
                 }
             }
-            let leakage_max = leakage.iter().copied().fold(0.0, f64::max);
-            let torque_loss_min = torque_loss.iter().copied().fold(f64::INFINITY, f64::min);
-            Combination {
-                mask,
-                displacement,
-                leakage,
-                torque_loss,
-                leakage_max,
-                torque_loss_min,
+            for j in 0..np {
+                let k = c.slot * np + j;
+                let (mut lmin, mut lmax, mut tmin) = (f64::INFINITY, 0.0f64, f64::INFINITY);
+                for s in 0..ns {
+                    lmin = lmin.min(leakage[s * np + j]);
+                    lmax = lmax.max(leakage[s * np + j]);
+                    tmin = tmin.min(torque_loss[s * np + j]);
+                }
+                table.leakage_min[k] = lmin;
+                table.leakage_max[k] = lmax;
+                table.torque_loss_min[k] = tmin;
             }
-        };
-        let mut combinations: Vec<Combination> = (1..=count as u32).map(make).collect();
-        combinations.sort_by(|a, b| {
-            a.displacement
-                .total_cmp(&b.displacement)
-                .then(a.units().cmp(&b.units()))
-                .then(a.mask.cmp(&b.mask))
-        });
-        Ok(CombinationTable {
-            speed,
-            pressure,
-            combinations,
-            vented: make(0),
-        })
+        }
+        Ok(table)
+    }
+
+    /// The leakage block of a combination (speed × pressure, row-major).
+    #[inline(always)]
+    pub fn leakage(&self, c: &Combination) -> &[f64] {
+        let block = self.speed.len() * self.pressure.len();
+        &self.leakage[c.slot * block..(c.slot + 1) * block]
+    }
+
+    /// The loss-torque block of a combination.
+    #[inline(always)]
+    pub fn torque_loss(&self, c: &Combination) -> &[f64] {
+        let block = self.speed.len() * self.pressure.len();
+        &self.torque_loss[c.slot * block..(c.slot + 1) * block]
+    }
+
+    /// Per pressure node bounds of a combination: (leakage min, leakage max, torque min).
+    #[inline(always)]
+    pub fn bounds(&self, c: &Combination) -> (&[f64], &[f64], &[f64]) {
+        let np = self.pressure.len();
+        let r = c.slot * np..(c.slot + 1) * np;
+        (
+            &self.leakage_min[r.clone()],
+            &self.leakage_max[r.clone()],
+            &self.torque_loss_min[r],
+        )
+    }
+
+    /// The combination with mask `mask` (0: all vented).
+    pub fn find(&self, mask: u32) -> Option<&Combination> {
+        if mask == 0 {
+            return Some(&self.vented);
+        }
+        self.combinations.iter().find(|c| c.mask == mask)
     }
 }

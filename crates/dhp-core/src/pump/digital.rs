@@ -61,8 +61,8 @@ pub struct DigitalPump {
     config: DigitalPumpConfig,
     mode: SpeedMode,
     table: CombinationTable,
-    /// Largest combination leakage anywhere (pruning bound).
-    leakage_max: f64,
+    /// Per pressure node, the greatest leakage of any combination (pruning bound).
+    leakage_max: Vec<f64>,
 }
 
 impl DigitalPump {
@@ -120,11 +120,16 @@ impl DigitalPump {
             }
         };
         let table = CombinationTable::build(&units, config.vent_pressure)?;
-        let leakage_max = table
-            .combinations
-            .iter()
-            .map(|c| c.leakage_max)
-            .fold(0.0, f64::max);
+        let np = table.pressure.len();
+        let leakage_max = (0..np)
+            .map(|j| {
+                table
+                    .combinations
+                    .iter()
+                    .map(|c| table.bounds(c).1[j])
+                    .fold(0.0, f64::max)
+            })
+            .collect();
         Ok(DigitalPump {
             units,
             config,
@@ -174,7 +179,10 @@ impl DigitalPump {
             .table
             .combinations
             .iter()
-            .filter_map(|c| self.serve(c, q, p, ly))
+            .filter_map(|c| {
+                let (omega, delivered, lx) = self.speed_for(c, q, ly)?;
+                Some(self.point(c, omega, delivered, p, lx, ly))
+            })
             .collect();
         out.sort_by(|a, b| {
             a.power_in
@@ -191,27 +199,20 @@ impl DigitalPump {
         require_non_negative("omega", omega)?;
         require_non_negative("p", p)?;
         let n = self.units.len();
-        if mask >= (1u32 << n) {
-            return Err(CoreError::invalid(
-                "combination",
-                format!("mask {mask:#b} names a unit beyond the pump's {n} units"),
-            ));
-        }
-        let combo = if mask == 0 {
-            &self.table.vented
-        } else {
-            self.table
-                .combinations
-                .iter()
-                .find(|c| c.mask == mask)
-                .expect("every non-empty mask is tabulated")
-        };
+        let combo = (mask < (1u32 << n))
+            .then(|| self.table.find(mask))
+            .flatten()
+            .ok_or_else(|| {
+                CoreError::invalid(
+                    "combination",
+                    format!("mask {mask:#b} names a unit beyond the pump's {n} units"),
+                )
+            })?;
         let (lx, ly) = (
             self.table.speed.locate(omega),
             self.table.pressure.locate(p),
         );
-        let leak = self.bilinear(&combo.leakage, lx, ly);
-        let q = omega * combo.displacement - leak;
+        let q = omega * combo.displacement - self.bilinear(self.table.leakage(combo), lx, ly);
         let mut point = self.point(combo, omega, q, p, lx, ly);
         if mask == 0 {
             point.status = Status::Standby;
@@ -225,7 +226,7 @@ impl DigitalPump {
         let omega = self.config.standby_speed;
         let lx = self.table.speed.locate(omega);
         let ly = self.table.pressure.locate(0.0);
-        let torque = self.bilinear(&self.table.vented.torque_loss, lx, ly);
+        let torque = self.bilinear(self.table.torque_loss(&self.table.vented), lx, ly);
         OperatingPoint {
             status: Status::Standby,
             combination: 0,
@@ -241,7 +242,7 @@ impl DigitalPump {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn bilinear(&self, table: &[f64], lx: Located, ly: Located) -> f64 {
         let np = self.table.pressure.len();
         let at = |i: usize| {
@@ -261,7 +262,7 @@ impl DigitalPump {
         lx: Located,
         ly: Located,
     ) -> OperatingPoint {
-        let torque_loss = self.bilinear(&c.torque_loss, lx, ly);
+        let torque_loss = self.bilinear(self.table.torque_loss(c), lx, ly);
         let t_th = p * c.displacement;
         let torque = t_th + torque_loss;
         let q_th = omega * c.displacement;
@@ -290,12 +291,13 @@ impl DigitalPump {
         }
     }
 
-    /// Combination `c` serving demand `q` at `p`, if it can within the speed limits.
-    #[inline]
-    fn serve(&self, c: &Combination, q: f64, p: f64, ly: Located) -> Option<OperatingPoint> {
+    /// The speed at which `c` serves `q` (and the flow it then delivers), if any.
+    #[inline(always)]
+    fn speed_for(&self, c: &Combination, q: f64, ly: Located) -> Option<(f64, f64, Located)> {
         let np = self.table.pressure.len();
+        let leakage = self.table.leakage(c);
         let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
-        let leak_row = |i: usize| c.leakage[i * np + lo] * (1.0 - w) + c.leakage[i * np + hi] * w;
+        let leak_row = |i: usize| leakage[i * np + lo] * (1.0 - w) + leakage[i * np + hi] * w;
         match &self.mode {
             SpeedMode::Continuous => {
                 let omega = solve_delivery(
@@ -308,52 +310,196 @@ impl DigitalPump {
                 if omega < self.config.speed_min {
                     return None;
                 }
-                let lx = self.table.speed.locate(omega);
-                Some(self.point(c, omega, q, p, lx, ly))
+                Some((omega, q, self.table.speed.locate(omega)))
             }
             SpeedMode::Discrete(speeds) => {
                 let start = speeds.partition_point(|&s| s * c.displacement < q);
                 speeds[start..].iter().find_map(|&omega| {
                     let lx = self.table.speed.locate(omega);
-                    let delivered = omega * c.displacement - self.bilinear(&c.leakage, lx, ly);
-                    (delivered >= q).then(|| self.point(c, omega, delivered, p, lx, ly))
+                    let delivered = omega * c.displacement - self.bilinear(leakage, lx, ly);
+                    (delivered >= q).then_some((omega, delivered, lx))
                 })
             }
         }
     }
 
+    /// Shaft power of combination `c` serving `q` in continuous mode, without branches
+    /// on the data: `(power, speed)`, power infinite when `c` cannot serve `q`, or NaN
+    /// when the fast path does not apply and [`Self::speed_for`] must decide.
+    ///
+    /// The delivered flow F(ω) = ω·D − L(ω) is piecewise linear with F <= ω·D, so the
+    /// root lies at or above ω₀ = q/D: on ω₀'s segment if F(next node) >= q, else
+    /// usually on the one after; there F is linear and one division is exact.
+    #[inline(always)]
+    fn fast_power(
+        &self,
+        c: &Combination,
+        q: f64,
+        p: f64,
+        ly: Located,
+        uniform: (f64, f64),
+    ) -> (f64, f64) {
+        let (s_first, inv_h) = uniform;
+        let nodes = self.table.speed.nodes();
+        let ns = nodes.len();
+        let np = self.table.pressure.len();
+        let leakage = self.table.leakage(c);
+        let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
+        let leak_row = |i: usize| leakage[i * np + lo] * (1.0 - w) + leakage[i * np + hi] * w;
+        let d = c.displacement;
+        let omega0 = q * c.inverse_displacement;
+        let t = (omega0 - s_first) * inv_h;
+        // Two segments must fit after ω₀'s node, else leave it to the general walk.
+        let inside = t >= 0.0 && t < (ns - 2) as f64;
+        let i = if inside { t as usize } else { 0 };
+        let (a, b, e) = (leak_row(i), leak_row(i + 1), leak_row(i + 2));
+        let first = nodes[i + 1] * d - b >= q;
+        let (i, a, b) = if first { (i, a, b) } else { (i + 1, b, e) };
+        let slope = (b - a) * inv_h;
+        let reached = nodes[i + 1] * d - b >= q;
+        let omega = ((q + a - slope * nodes[i]) / (d - slope)).clamp(nodes[i], nodes[i + 1]);
+        let solved = inside && reached && d > slope;
+        // Torque at ω on segment i.
+        let wx = ((omega - nodes[i]) * inv_h).clamp(0.0, 1.0);
+        let torque = self.table.torque_loss(c);
+        let row = |k: usize| torque[k * np + lo] * (1.0 - w) + torque[k * np + hi] * w;
+        let t_loss = row(i) * (1.0 - wx) + row(i + 1) * wx;
+        let power = (p * d + t_loss) * omega;
+        let in_range = omega >= self.config.speed_min && omega <= self.config.speed_max;
+        let too_fast = omega0 > self.config.speed_max;
+        let rejected = if too_fast || !in_range {
+            f64::INFINITY
+        } else {
+            power
+        };
+        (
+            if solved || too_fast {
+                rejected
+            } else {
+                f64::NAN
+            },
+            omega,
+        )
+    }
+
     /// `best` without input checks: `q` and `p` must be finite and >= 0.
+    ///
+    /// Only combinations with q/ω_max <= D <= (q + L_max)/ω_min can deliver q. Few of
+    /// them (the paper's 7) are all evaluated branch-free; many (N = 8: 255) go through
+    /// branch and bound, largest displacement (lowest speed, usually the winner) first,
+    /// solving a combination only when its lower bound on shaft power,
+    /// (p·D + T_min(p))·(q + L_min(p))/D, can beat the best so far.
+    /// Lower power wins; within a relative 1e-12, fewer units, then the lower speed.
     #[inline]
     pub fn best_unchecked(&self, q: f64, p: f64) -> OperatingPoint {
         if q == 0.0 {
             return self.standby();
         }
         let ly = self.table.pressure.locate(p);
+        let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
         let combos = &self.table.combinations;
-        // Only combinations with q/ω_max <= D <= (q + max leakage)/ω_min can deliver q.
+        // A handful of combinations: evaluate them all (the kernel rejects the ones out of
+        // range); searching for the band would cost more than it saves.
         let d_lo = q / self.config.speed_max;
-        let d_hi = (q + self.leakage_max) / self.config.speed_min;
-        let start = combos.partition_point(|c| c.displacement < d_lo * (1.0 - 1e-12));
-        let mut best: Option<OperatingPoint> = None;
-        for c in &combos[start..] {
-            if c.displacement > d_hi * (1.0 + 1e-12) {
-                break;
+        let d_hi = (q + self.leakage_max[lo].max(self.leakage_max[hi])) / self.config.speed_min;
+        let (start, end) = if combos.len() <= 16 {
+            // Counting beats binary search on a handful: no unpredictable branches.
+            let below = combos
+                .iter()
+                .map(|c| (c.displacement < d_lo * (1.0 - 1e-12)) as usize)
+                .sum();
+            let within = combos
+                .iter()
+                .map(|c| (c.displacement <= d_hi * (1.0 + 1e-12)) as usize)
+                .sum();
+            (below, within)
+        } else {
+            let start = combos.partition_point(|c| c.displacement < d_lo * (1.0 - 1e-12));
+            let end = combos.partition_point(|c| c.displacement <= d_hi * (1.0 + 1e-12));
+            (start, end)
+        };
+        let end = end.max(start);
+        let prune = end - start > 16;
+        let uniform = match (&self.mode, self.table.speed.inverse_step()) {
+            (SpeedMode::Continuous, Some(inv_h)) if self.table.speed.len() >= 3 => {
+                Some((self.table.speed.min(), inv_h))
             }
-            if let Some(b) = &best {
-                // Shaft power is at least p·q + T_loss,min·q/D (speed >= q/D).
-                let bound = p * q + c.torque_loss_min * q / c.displacement;
-                if bound > b.power_in * (1.0 + TIE) {
-                    continue;
+            _ => None,
+        };
+
+        // (slot, speed, delivered flow, shaft power)
+        let mut best = (usize::MAX, 0.0, 0.0, f64::INFINITY);
+        let consider = |c: &Combination,
+                        omega: f64,
+                        delivered: f64,
+                        power: f64,
+                        best: &mut (usize, f64, f64, f64)| {
+            let first = best.0 == usize::MAX;
+            let scale = power.max(best.3);
+            let lower = power < best.3 - TIE * scale;
+            let tie = !first && (power - best.3).abs() <= TIE * scale;
+            let fewer = tie && (c.units(), omega) < (combos[best.0].units(), best.1);
+            if first || lower || fewer {
+                *best = (c.slot, omega, delivered, power);
+            }
+        };
+        // General path: discrete speeds, uneven axes, roots off the fast segments.
+        let general = |c: &Combination, best: &mut (usize, f64, f64, f64)| {
+            if let Some((omega, delivered, lx)) = self.speed_for(c, q, ly) {
+                let power =
+                    (p * c.displacement + self.bilinear(self.table.torque_loss(c), lx, ly)) * omega;
+                consider(c, omega, delivered, power, best);
+            }
+        };
+        match uniform {
+            Some(u) if !prune => {
+                // Lockstep: every combination's solve is independent of the others, so
+                // computing them all before comparing lets the CPU overlap them.
+                const LANES: usize = 16;
+                let mut power = [f64::INFINITY; LANES];
+                let mut omega = [0.0; LANES];
+                for chunk_start in (start..end).step_by(LANES) {
+                    let chunk = &combos[chunk_start..end.min(chunk_start + LANES)];
+                    for (k, c) in chunk.iter().enumerate() {
+                        (power[k], omega[k]) = self.fast_power(c, q, p, ly, u);
+                    }
+                    for (k, c) in chunk.iter().enumerate() {
+                        if power[k].is_nan() {
+                            general(c, &mut best);
+                        } else if power[k].is_finite() {
+                            consider(c, omega[k], q, power[k], &mut best);
+                        }
+                    }
                 }
             }
-            if let Some(candidate) = self.serve(c, q, p, ly) {
-                best = Some(match best {
-                    Some(b) if !better(&candidate, &b) => b,
-                    _ => candidate,
-                });
+            _ => {
+                for c in combos[start..end].iter().rev() {
+                    if prune && best.3.is_finite() {
+                        let (lmin, _, tmin) = self.table.bounds(c);
+                        let at_p = |v: &[f64]| v[lo] * (1.0 - w) + v[hi] * w;
+                        let bound =
+                            (p * c.displacement + at_p(tmin)) * (q + at_p(lmin)) / c.displacement;
+                        if bound > best.3 * (1.0 + TIE) {
+                            continue;
+                        }
+                    }
+                    let (power, omega) = match uniform {
+                        Some(u) => self.fast_power(c, q, p, ly, u),
+                        None => (f64::NAN, 0.0),
+                    };
+                    if power.is_nan() {
+                        general(c, &mut best);
+                    } else if power.is_finite() {
+                        consider(c, omega, q, power, &mut best);
+                    }
+                }
             }
         }
-        best.unwrap_or_else(|| OperatingPoint::unserved(self.classify_unserved(q, ly)))
+        if best.0 == usize::MAX {
+            return OperatingPoint::unserved(self.classify_unserved(q, ly));
+        }
+        let c = &combos[best.0];
+        self.point(c, best.1, best.2, p, self.table.speed.locate(best.1), ly)
     }
 
     /// Why no combination serves `q`: too little, too much, or a gap in coverage.
@@ -363,7 +509,7 @@ impl DigitalPump {
             self.table
                 .combinations
                 .iter()
-                .map(move |c| omega * c.displacement - self.bilinear(&c.leakage, lx, ly))
+                .map(move |c| omega * c.displacement - self.bilinear(self.table.leakage(c), lx, ly))
         };
         let (slowest, fastest) = match &self.mode {
             SpeedMode::Continuous => (self.config.speed_min, self.config.speed_max),
@@ -401,7 +547,8 @@ impl DigitalPump {
             SpeedMode::Discrete(s) => (s[0], s[s.len() - 1]),
         };
         let flow = |c: &Combination, omega: f64| {
-            omega * c.displacement - self.bilinear(&c.leakage, self.table.speed.locate(omega), ly)
+            omega * c.displacement
+                - self.bilinear(self.table.leakage(c), self.table.speed.locate(omega), ly)
         };
         let least = self
             .table
@@ -418,16 +565,6 @@ impl DigitalPump {
             .fold(0.0, f64::max);
         Ok((if least.is_finite() { least } else { 0.0 }, most))
     }
-}
-
-/// Lower shaft power wins; within a tie, fewer active units, then the lower speed.
-#[inline]
-fn better(a: &OperatingPoint, b: &OperatingPoint) -> bool {
-    let scale = a.power_in.abs().max(b.power_in.abs());
-    if (a.power_in - b.power_in).abs() > TIE * scale {
-        return a.power_in < b.power_in;
-    }
-    (a.active_units(), a.speed) < (b.active_units(), b.speed)
 }
 
 #[cfg(test)]
@@ -536,7 +673,12 @@ mod tests {
             let all = pump.candidates(q, p).unwrap();
             match all.first() {
                 None => assert!(!best.status.is_served()),
-                Some(first) => assert_eq!(best, *first),
+                // Same choice; the fast path and the segment walk agree to rounding.
+                Some(first) => {
+                    assert_eq!(best.combination, first.combination);
+                    assert!((best.speed - first.speed).abs() <= 1e-12 * first.speed);
+                    assert!((best.power_in - first.power_in).abs() <= 1e-12 * first.power_in);
+                }
             }
         }
     }
