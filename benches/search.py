@@ -74,7 +74,8 @@ def numpy_reference(units, q, p, speed_range, iterations):
                 omega = (q + bilinear(lc, omega)) / d
             ok = (omega >= lo) & (omega <= hi)
             power = (p * d + bilinear(tc, omega)) * omega
-            better = ok & (power < best_power)
+            # ties (equal power to rounding) go to the combination found first: fewer units
+            better = ok & (power < best_power * (1 - 1e-12))
             best_power = np.where(better, power, best_power)
             best_mask = np.where(better, mask, best_mask)
             best_speed = np.where(better, omega, best_speed)
@@ -138,7 +139,9 @@ def main() -> None:
     print(f"machine: {machine()}")
     paper = [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]
     run(paper, "N = 3 (paper units)", args.points, args.repeat)
-    # Eight units scaled from the catalog maps onto the same grid.
+    # Eight units from the 4 cm³/rev catalog map on the same grid, scaled the way a pump
+    # family scales (small units leak and drag relatively more), so no two combinations
+    # tie exactly.
     sizes = (1.0, 1.5, 2.0, 3.0, 4.0, 5.5, 8.0, 11.0)
     base = catalog.load("azpw-4")
     eight = [
@@ -146,8 +149,8 @@ def main() -> None:
             u.cc_per_rev(cc),
             base.speed_nodes,
             base.pressure_nodes,
-            base.leakage_table * cc / 4.0,
-            base.torque_loss_table * cc / 4.0,
+            base.leakage_table * (cc / 4.0) ** 0.8,
+            base.torque_loss_table * (0.3 + 0.7 * cc / 4.0),
             name=f"{cc:g} cc",
         )
         for cc in sizes
