@@ -4,13 +4,19 @@
 //! scattered data (with their data [`coverage`]), pump [`unit`]s that evaluate real
 //! flow and torque from those maps, [`pump`]s made of units, the operating-point
 //! [`search`] (one demand, or a [`batch`] on all cores), and the [`error`] they all
-//! report through.
+//! report through. The [`plant`] simulates pumps in their test circuits over a
+//! [`cycle`].
+
+// Numerical loops index several arrays at once; iterator chains would hide that.
+#![allow(clippy::needless_range_loop)]
 
 pub mod batch;
 pub mod coverage;
+pub mod cycle;
 pub mod error;
 pub mod grid;
 pub mod gridfit;
+pub mod plant;
 pub mod pump;
 pub mod search;
 pub mod unit;

@@ -1,0 +1,248 @@
+//! Valve and volume laws of the test circuits (paper Eq. 5–9), with every parameter.
+//!
+//! Orifice laws `q ∝ √|Δp|` have an infinite slope at Δp = 0, which stalls any
+//! implicit solver; they are regularised as `q = K·Δp / (Δp² + Δp_ε²)^¼`, equal to the
+//! turbulent law to 0.1 % once |Δp| > 16·Δp_ε (Δp_ε = 1 kPa here).
+
+/// Smooth signed square root: `x / (x² + ε²)^¼`.
+#[inline]
+pub fn signed_sqrt(x: f64, eps: f64) -> f64 {
+    x / (x * x + eps * eps).sqrt().sqrt()
+}
+
+/// Regularisation pressure of the orifice laws, Pa.
+pub const DP_EPS: f64 = 1e3;
+
+/// Fluid and volumes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fluid {
+    /// Density ρ, kg/m³ (paper: 870).
+    pub density: f64,
+    /// Effective bulk modulus β, Pa. Not given in the paper; 1 GPa is typical of mineral
+    /// oil in steel lines with a little entrained air.
+    pub bulk_modulus: f64,
+}
+
+impl Default for Fluid {
+    fn default() -> Self {
+        Fluid {
+            density: 870.0,
+            bulk_modulus: 1e9,
+        }
+    }
+}
+
+/// The pressure relief valve that sets the load (Eq. 5–6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReliefValve {
+    /// Spool diameter d, m (paper: 0.0025).
+    pub diameter: f64,
+    /// Fraction of the circumference that opens, f (paper: 1).
+    pub opening_fraction: f64,
+    /// Discharge coefficient c_d. Not given for the relief valve; 0.67 as for the on/off valves.
+    pub discharge: f64,
+    /// Viscous friction B, N·s/m (paper: 1200).
+    pub damping: f64,
+    /// Spring rate k_s, N/m (paper: 10 000).
+    pub spring: f64,
+    /// Maximum opening x_max, m (paper: 0.0015).
+    pub max_opening: f64,
+    /// Spool mass M, kg. Not given; 0.01 kg (a 2.5 mm spool with its spring seat). With
+    /// B = 1200 N·s/m the spool is heavily overdamped: it follows the pressure with the
+    /// time constant B/k_s = 0.12 s, the mass only adds a fast pole at −B/M.
+    pub mass: f64,
+    /// Spring preload x₀, m: the valve cracks at p = k_s·x₀/A_c.
+    pub preload: f64,
+}
+
+impl ReliefValve {
+    /// The paper's relief valve set to crack at `cracking_pressure` (Pa).
+    pub fn paper(cracking_pressure: f64) -> Self {
+        let mut v = ReliefValve {
+            diameter: 0.0025,
+            opening_fraction: 1.0,
+            discharge: 0.67,
+            damping: 1200.0,
+            spring: 10_000.0,
+            max_opening: 0.0015,
+            mass: 0.01,
+            preload: 0.0,
+        };
+        v.preload = cracking_pressure * v.area() / v.spring;
+        v
+    }
+
+    /// Pressure actuation area A_c = π d²/4, m².
+    pub fn area(&self) -> f64 {
+        std::f64::consts::PI * self.diameter * self.diameter / 4.0
+    }
+
+    pub fn cracking_pressure(&self) -> f64 {
+        self.spring * self.preload / self.area()
+    }
+
+    /// Flow (m³/s) at opening `x` (m) and pressure difference `dp` (Pa), Eq. 5.
+    #[inline]
+    pub fn flow(&self, x: f64, dp: f64, density: f64) -> f64 {
+        let gain = self.discharge * std::f64::consts::PI * self.diameter * self.opening_fraction;
+        gain * x.clamp(0.0, self.max_opening) * (2.0 / density).sqrt() * signed_sqrt(dp, DP_EPS)
+    }
+
+    /// Spool acceleration (Eq. 6) at pressure `p`, opening `x`, velocity `v`.
+    #[inline]
+    pub fn acceleration(&self, p: f64, x: f64, v: f64) -> f64 {
+        (p * self.area() - self.damping * v - self.spring * (self.preload + x)) / self.mass
+    }
+
+    /// Static opening at pressure `p`: where spring and pressure balance, within the stops.
+    pub fn static_opening(&self, p: f64) -> f64 {
+        (p * self.area() / self.spring - self.preload).clamp(0.0, self.max_opening)
+    }
+
+    /// The pressure at which the valve passes `q` in steady state (bisection on the
+    /// static characteristic, which rises monotonically with pressure).
+    pub fn static_pressure(&self, q: f64, density: f64) -> f64 {
+        let crack = self.cracking_pressure();
+        if q <= 0.0 {
+            return crack;
+        }
+        let (mut lo, mut hi) = (crack, crack + 1e6);
+        while self.flow(self.static_opening(hi), hi, density) < q && hi < 1e10 {
+            hi = crack + 2.0 * (hi - crack);
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if self.flow(self.static_opening(mid), mid, density) < q {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            if hi - lo <= 1e-9 * hi {
+                break;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+/// A unit's check valve into the system (Eq. 7): `q = k_v·x·√Δp` for Δp > 0, with the
+/// opening x ∈ [0, 1] following a second-order lag (ω_n, ξ) to its static opening.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckValve {
+    /// Flow coefficient k_v, m³/(s·√Pa) (paper: 7.5e-7).
+    pub flow_coefficient: f64,
+    /// Cracking pressure, Pa (paper: 0.2 MPa).
+    pub cracking_pressure: f64,
+    /// Pressure above cracking at which the valve is fully open, Pa. Not given; 0.5 MPa.
+    /// (A steeper valve, fully open 0.1 MPa above cracking, chatters against the small
+    /// outlet volume: its loop gain from opening to pressure and back is about 10.)
+    pub opening_range: f64,
+    /// Natural frequency ω_n, rad/s (paper: 200) and damping ratio ξ (paper: 0.7).
+    pub natural_frequency: f64,
+    pub damping_ratio: f64,
+}
+
+impl Default for CheckValve {
+    fn default() -> Self {
+        CheckValve {
+            flow_coefficient: 7.5e-7,
+            cracking_pressure: 0.2e6,
+            opening_range: 0.5e6,
+            natural_frequency: 200.0,
+            damping_ratio: 0.7,
+        }
+    }
+}
+
+impl CheckValve {
+    /// Static opening fraction at pressure difference `dp` (inlet − outlet).
+    #[inline]
+    pub fn static_opening(&self, dp: f64) -> f64 {
+        ((dp - self.cracking_pressure) / self.opening_range).clamp(0.0, 1.0)
+    }
+
+    /// Forward flow at opening `x`; the valve blocks reverse flow.
+    #[inline]
+    pub fn flow(&self, x: f64, dp: f64) -> f64 {
+        self.flow_coefficient * x.clamp(0.0, 1.0) * signed_sqrt(dp.max(0.0), DP_EPS)
+    }
+}
+
+/// A unit's normally-open on/off valve to tank (Eq. 8–9). Energising closes it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OnOffValve {
+    /// Spool diameter d, m (paper: 0.046), opening fraction f (1), max opening x_max, m (0.001).
+    pub diameter: f64,
+    pub opening_fraction: f64,
+    pub max_opening: f64,
+    /// Discharge coefficient c_d (paper: 0.67).
+    pub discharge: f64,
+    /// Natural frequency when energised (closing: the unit becomes active), rad/s (paper: 206.9).
+    pub natural_frequency_on: f64,
+    /// Natural frequency when de-energised (opening), rad/s (paper: 600).
+    pub natural_frequency_off: f64,
+    /// Damping ratio of Eq. 9. Not given; 0.7 as for the check valves.
+    pub damping_ratio: f64,
+    /// Dead time between command and motion when energising, s (paper: 0.03).
+    pub delay_on: f64,
+    /// Dead time when de-energising, s (paper: 0.067).
+    pub delay_off: f64,
+}
+
+impl Default for OnOffValve {
+    fn default() -> Self {
+        OnOffValve {
+            diameter: 0.046,
+            opening_fraction: 1.0,
+            max_opening: 0.001,
+            discharge: 0.67,
+            natural_frequency_on: 206.9,
+            natural_frequency_off: 600.0,
+            damping_ratio: 0.7,
+            delay_on: 0.03,
+            delay_off: 0.067,
+        }
+    }
+}
+
+impl OnOffValve {
+    /// Flow to tank (m³/s) at spool position `y` (0 open … 1 closed) and pressure difference `dp`.
+    #[inline]
+    pub fn flow(&self, y: f64, dp: f64, density: f64) -> f64 {
+        let x = self.max_opening * (1.0 - y.clamp(0.0, 1.0));
+        self.discharge
+            * std::f64::consts::PI
+            * self.diameter
+            * self.opening_fraction
+            * x
+            * (2.0 / density).sqrt()
+            * signed_sqrt(dp, DP_EPS)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn signed_sqrt_is_the_square_root_away_from_zero() {
+        for &x in &[2e4, 1e5, 1e7] {
+            assert!((signed_sqrt(x, DP_EPS) - x.sqrt()).abs() < 1e-3 * x.sqrt());
+            assert!((signed_sqrt(-x, DP_EPS) + x.sqrt()).abs() < 1e-3 * x.sqrt());
+        }
+        assert_eq!(signed_sqrt(0.0, DP_EPS), 0.0);
+    }
+
+    #[test]
+    fn relief_static_characteristic() {
+        let v = ReliefValve::paper(10e6);
+        assert!((v.cracking_pressure() - 10e6).abs() < 1e-6);
+        let q = 25.0 / 60_000.0;
+        let p = v.static_pressure(q, 870.0);
+        // Hand check: opening x = q / (c_d π d √(2p/ρ)), and p = k_s (x0 + x)/A_c.
+        let x = q / (0.67 * std::f64::consts::PI * 0.0025 * (2.0 * p / 870.0).sqrt());
+        let p_check = v.spring * (v.preload + x) / v.area();
+        assert!((p - p_check).abs() < 1e-3 * p, "{p} vs {p_check}");
+        assert!(p > 10e6 && p < 12e6);
+    }
+}

@@ -1,0 +1,420 @@
+//! TR-BDF2: a one-step, L-stable, second-order implicit Runge–Kutta method for the stiff,
+//! switched plant (Hosea & Shampine 1996).
+//!
+//! Why this method: the circuits mix microsecond spool poles (the relief spool's −B/M,
+//! the stiff outlet volumes) with second-long swash-plate and relief-valve dynamics, and
+//! their inputs jump at every controller decision and valve dead time. A one-step
+//! method restarts cleanly at each jump (no history to rebuild, unlike BDF), both
+//! stages share one iteration matrix `I − d·h·J` (one LU per Jacobian), and L-stability
+//! damps the fast poles instead of ringing on them. The error estimate is filtered
+//! through the iteration matrix, as Hosea & Shampine recommend for stiff problems.
+//! Steps land exactly on the event times the caller passes.
+
+use nalgebra::{DMatrix, DVector};
+
+/// A continuous system with piecewise-constant inputs held by the implementor.
+pub trait System {
+    fn dim(&self) -> usize;
+    /// `dy = f(y)` for the current inputs.
+    fn rhs(&self, y: &[f64], dy: &mut [f64]);
+    /// Absolute tolerance per component (its natural scale).
+    fn atol(&self, i: usize) -> f64;
+    /// Puts the state back inside its bounds (spools at their end stops).
+    fn project(&self, y: &mut [f64]);
+}
+
+/// Step-size and accuracy settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Relative tolerance of the local error.
+    pub rtol: f64,
+    /// `Some(h)`: fixed steps of `h` seconds (no error control).
+    pub fixed_step: Option<f64>,
+    /// Largest step, s.
+    pub max_step: f64,
+    /// Smallest step before giving up, s.
+    pub min_step: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            rtol: 1e-4,
+            fixed_step: None,
+            max_step: 0.05,
+            min_step: 1e-12,
+        }
+    }
+}
+
+const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
+const D: f64 = GAMMA / 2.0;
+/// Error constant of the embedded estimate.
+const ERROR_K: f64 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
+
+/// Integrator state carried between calls: step size, Jacobian and its factorisation.
+pub struct Integrator {
+    pub settings: Settings,
+    h: f64,
+    jacobian: Option<DMatrix<f64>>,
+    lu: Option<(f64, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)>,
+    pub steps: usize,
+    pub rejected: usize,
+    /// Rejections because Newton did not converge (the rest failed the error test).
+    pub newton_failures: usize,
+    pub jacobians: usize,
+}
+
+/// One accepted step: endpoint state and derivatives, for dense output and quadrature.
+pub struct Step<'a> {
+    pub t0: f64,
+    pub t1: f64,
+    pub y0: &'a [f64],
+    pub y1: &'a [f64],
+    pub f0: &'a [f64],
+    pub f1: &'a [f64],
+}
+
+impl Step<'_> {
+    /// Cubic Hermite interpolation of the state at `t` in [t0, t1].
+    pub fn interpolate(&self, t: f64, out: &mut [f64]) {
+        let h = self.t1 - self.t0;
+        let s = if h > 0.0 {
+            ((t - self.t0) / h).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let (h00, h10, h01, h11) = (
+            (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s),
+            s * (1.0 - s) * (1.0 - s),
+            s * s * (3.0 - 2.0 * s),
+            s * s * (s - 1.0),
+        );
+        for i in 0..out.len() {
+            out[i] =
+                h00 * self.y0[i] + h10 * h * self.f0[i] + h01 * self.y1[i] + h11 * h * self.f1[i];
+        }
+    }
+}
+
+impl Integrator {
+    pub fn new(settings: Settings) -> Self {
+        let h = settings.fixed_step.unwrap_or(1e-5);
+        Integrator {
+            settings,
+            h,
+            jacobian: None,
+            lu: None,
+            steps: 0,
+            rejected: 0,
+            newton_failures: 0,
+            jacobians: 0,
+        }
+    }
+
+    /// Inputs changed: the Jacobian is stale and the next step starts small.
+    pub fn reset(&mut self) {
+        self.jacobian = None;
+        self.lu = None;
+        if self.settings.fixed_step.is_none() {
+            self.h = self.h.min(1e-4);
+        }
+    }
+
+    fn jacobian<S: System>(&mut self, sys: &S, y: &[f64], f: &[f64]) -> DMatrix<f64> {
+        let n = y.len();
+        let mut jac = DMatrix::zeros(n, n);
+        let mut yp = y.to_vec();
+        let mut fp = vec![0.0; n];
+        for j in 0..n {
+            let delta = (1e-7 * y[j].abs()).max(1e-3 * sys.atol(j));
+            yp[j] = y[j] + delta;
+            sys.rhs(&yp, &mut fp);
+            for i in 0..n {
+                jac[(i, j)] = (fp[i] - f[i]) / delta;
+            }
+            yp[j] = y[j];
+        }
+        self.jacobians += 1;
+        jac
+    }
+
+    fn factor(&mut self, h: f64) -> bool {
+        let Some(jac) = &self.jacobian else {
+            return false;
+        };
+        if let Some((hh, _)) = &self.lu {
+            if *hh == h {
+                return true;
+            }
+        }
+        let n = jac.nrows();
+        let m = DMatrix::identity(n, n) - jac * (D * h);
+        let lu = m.lu();
+        if !lu.is_invertible() {
+            return false;
+        }
+        self.lu = Some((h, lu));
+        true
+    }
+
+    fn norm<S: System>(&self, sys: &S, e: &[f64], y: &[f64]) -> f64 {
+        let n = e.len();
+        let sum: f64 = (0..n)
+            .map(|i| {
+                let w = sys.atol(i) + self.settings.rtol * y[i].abs();
+                (e[i] / w).powi(2)
+            })
+            .sum();
+        (sum / n as f64).sqrt()
+    }
+
+    /// Solves `z = c + d·h·f(z)` by modified Newton from `z` (in place).
+    fn newton<S: System>(
+        &mut self,
+        sys: &S,
+        c: &[f64],
+        z: &mut [f64],
+        fz: &mut [f64],
+        h: f64,
+    ) -> bool {
+        let n = z.len();
+        let mut previous = f64::INFINITY;
+        for _ in 0..8 {
+            sys.rhs(z, fz);
+            let residual = DVector::from_iterator(n, (0..n).map(|i| c[i] + D * h * fz[i] - z[i]));
+            let Some((_, lu)) = &self.lu else {
+                return false;
+            };
+            let Some(dz) = lu.solve(&residual) else {
+                return false;
+            };
+            for i in 0..n {
+                z[i] += dz[i];
+            }
+            let size = self.norm(sys, dz.as_slice(), z);
+            if !size.is_finite() {
+                return false;
+            }
+            if size < 1e-3 {
+                sys.rhs(z, fz);
+                return true;
+            }
+            if size > 0.9 * previous {
+                return false;
+            }
+            previous = size;
+        }
+        false
+    }
+
+    /// Advances `y` (with `f = f(y)` on entry and exit) from `t` to exactly `t_end`,
+    /// calling `on_step` after every accepted step. Fails with the time where the step
+    /// size collapsed.
+    pub fn advance<S: System>(
+        &mut self,
+        sys: &S,
+        t: &mut f64,
+        t_end: f64,
+        y: &mut Vec<f64>,
+        f: &mut Vec<f64>,
+        mut on_step: impl FnMut(&Step<'_>),
+    ) -> Result<(), String> {
+        let n = y.len();
+        let (mut yg, mut fg, mut y1, mut f1) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut c = vec![0.0; n];
+        let fixed = self.settings.fixed_step;
+        while *t < t_end - 1e-15 * t_end.abs().max(1.0) {
+            let h = fixed
+                .unwrap_or(self.h)
+                .min(self.settings.max_step)
+                .min(t_end - *t);
+            if self.jacobian.is_none() {
+                self.jacobian = Some(self.jacobian(sys, y, f));
+                self.lu = None;
+            }
+            if !self.factor(h) {
+                return Err(format!("singular iteration matrix at t = {t:.6} s"));
+            }
+            // Stage 1, trapezoidal rule to t + γh.
+            for i in 0..n {
+                c[i] = y[i] + D * h * f[i];
+                yg[i] = y[i] + GAMMA * h * f[i];
+            }
+            let mut ok = self.newton(sys, &c, &mut yg, &mut fg, h);
+            // Stage 2, BDF2 to t + h.
+            if ok {
+                let a = 1.0 / (GAMMA * (2.0 - GAMMA));
+                let b = (1.0 - GAMMA) * (1.0 - GAMMA) / (GAMMA * (2.0 - GAMMA));
+                for i in 0..n {
+                    c[i] = a * yg[i] - b * y[i];
+                    y1[i] = yg[i] + (1.0 - GAMMA) * h * fg[i];
+                }
+                ok = self.newton(sys, &c, &mut y1, &mut f1, h);
+            }
+            if !ok {
+                // Refresh the Jacobian at this state and try again smaller.
+                self.rejected += 1;
+                self.newton_failures += 1;
+                self.jacobian = Some(self.jacobian(sys, y, f));
+                self.lu = None;
+                let smaller = h * 0.25;
+                if smaller < self.settings.min_step {
+                    return Err(format!(
+                        "Newton iteration failed at t = {t:.6} s with step {h:.3e} s"
+                    ));
+                }
+                self.h = smaller;
+                if let Some(fh) = fixed {
+                    // Fixed-step mode cannot shrink: report instead of drifting.
+                    return Err(format!(
+                        "Newton iteration failed at t = {t:.6} s with fixed step {fh:.3e} s"
+                    ));
+                }
+                continue;
+            }
+            let mut error_ratio = 0.0;
+            if fixed.is_none() {
+                let e: Vec<f64> = (0..n)
+                    .map(|i| {
+                        ERROR_K
+                            * h
+                            * (f[i] / GAMMA - fg[i] / (GAMMA * (1.0 - GAMMA))
+                                + f1[i] / (1.0 - GAMMA))
+                    })
+                    .collect();
+                let Some((_, lu)) = &self.lu else {
+                    unreachable!()
+                };
+                let filtered = lu
+                    .solve(&DVector::from_vec(e))
+                    .unwrap_or_else(|| DVector::zeros(n));
+                error_ratio = self.norm(sys, filtered.as_slice(), &y1);
+                if error_ratio > 1.0 {
+                    self.rejected += 1;
+                    let shrink = (0.9 * error_ratio.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
+                    self.h = h * shrink;
+                    if self.h < self.settings.min_step {
+                        return Err(format!(
+                            "step size fell below {:.1e} s at t = {t:.6} s",
+                            self.settings.min_step
+                        ));
+                    }
+                    continue;
+                }
+            }
+            sys.project(&mut y1);
+            sys.rhs(&y1, &mut f1);
+            let t1 = if (t_end - (*t + h)).abs() <= 1e-12 * t_end.abs().max(1.0) {
+                t_end
+            } else {
+                *t + h
+            };
+            on_step(&Step {
+                t0: *t,
+                t1,
+                y0: y,
+                y1: &y1,
+                f0: f,
+                f1: &f1,
+            });
+            *t = t1;
+            std::mem::swap(y, &mut y1);
+            std::mem::swap(f, &mut f1);
+            self.steps += 1;
+            if fixed.is_none() {
+                let grow = if error_ratio > 0.0 {
+                    0.9 * error_ratio.powf(-1.0 / 3.0)
+                } else {
+                    4.0
+                };
+                self.h = h * grow.clamp(0.2, 4.0);
+                // A fresh Jacobian every so often keeps Newton fast as the state moves.
+                if self.steps.is_multiple_of(20) {
+                    self.jacobian = None;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = −k (y − cos t) with k = 1e4: stiff, with known smooth solution ~ cos t.
+    struct Prothero {
+        k: f64,
+        t: std::cell::Cell<f64>,
+    }
+    impl System for Prothero {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, y: &[f64], dy: &mut [f64]) {
+            // y[1] is time itself, so the system is autonomous.
+            dy[0] = -self.k * (y[0] - y[1].cos()) - y[1].sin();
+            dy[1] = 1.0;
+            let _ = self.t.get();
+        }
+        fn atol(&self, _: usize) -> f64 {
+            1e-9
+        }
+        fn project(&self, _: &mut [f64]) {}
+    }
+
+    #[test]
+    fn stiff_problem_is_solved_accurately_in_few_steps() {
+        let sys = Prothero {
+            k: 1e4,
+            t: Default::default(),
+        };
+        let mut it = Integrator::new(Settings {
+            rtol: 1e-8,
+            max_step: 1.0,
+            ..Default::default()
+        });
+        let mut y = vec![1.0, 0.0];
+        let mut f = vec![0.0; 2];
+        sys.rhs(&y, &mut f);
+        let mut t = 0.0;
+        it.advance(&sys, &mut t, 10.0, &mut y, &mut f, |_| {})
+            .unwrap();
+        assert_eq!(t, 10.0);
+        assert!((y[0] - 10f64.cos()).abs() < 1e-6, "{}", y[0]);
+        assert!(it.steps < 2000, "{} steps", it.steps);
+    }
+
+    #[test]
+    fn second_order_convergence_with_fixed_steps() {
+        // y' = −y: error ratio for h and h/2 should be ~4.
+        struct Decay;
+        impl System for Decay {
+            fn dim(&self) -> usize {
+                1
+            }
+            fn rhs(&self, y: &[f64], dy: &mut [f64]) {
+                dy[0] = -y[0];
+            }
+            fn atol(&self, _: usize) -> f64 {
+                1e-12
+            }
+            fn project(&self, _: &mut [f64]) {}
+        }
+        let run = |h: f64| {
+            let mut it = Integrator::new(Settings {
+                fixed_step: Some(h),
+                max_step: 1.0,
+                ..Default::default()
+            });
+            let (mut y, mut f, mut t) = (vec![1.0], vec![-1.0], 0.0);
+            it.advance(&Decay, &mut t, 1.0, &mut y, &mut f, |_| {})
+                .unwrap();
+            (y[0] - (-1f64).exp()).abs()
+        };
+        let ratio = run(0.02) / run(0.01);
+        assert!((ratio - 4.0).abs() < 0.2, "ratio {ratio}");
+    }
+}
