@@ -13,6 +13,7 @@ from dhp._dhp import (
 )
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.pump import DigitalPump, OperatingPoint, VariableDisplacementPump
+from dhp.simulation import SimulationResult, simulate
 
 __all__ = [
     "DhpError",
@@ -23,7 +24,9 @@ __all__ = [
     "MapError",
     "OperatingPoint",
     "SimulationError",
+    "SimulationResult",
     "VariableDisplacementPump",
     "VariableUnit",
     "__version__",
+    "simulate",
 ]

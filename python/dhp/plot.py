@@ -19,7 +19,7 @@ from dhp._unit import FixedUnit, VariableUnit
 from dhp.pump import DigitalPump
 from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
 
-__all__ = ["combination_efficiency", "flow_combinations", "flow_speed", "unit_map"]
+__all__ = ["combination_efficiency", "flow_combinations", "flow_speed", "simulation", "unit_map"]
 
 _LEVELS = np.array([0.3, 0.4, 0.5, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97])
 
@@ -195,4 +195,42 @@ def flow_speed(
     )
     a.legend(fontsize=7, ncol=2)
     a.grid(alpha=0.3)
+    return fig
+
+
+def simulation(result: Any, axes: Sequence[Axes] | None = None) -> Figure:
+    """A simulation over its cycle (the paper's figures 9–11): delivered flow against the
+    demand, system pressure, shaft speed (digital pump) or displacement setting
+    (variable pump), and the instantaneous global efficiency."""
+    frame = result.frame
+    digital = result.kind == "digital"
+    if axes is None:
+        fig = Figure(figsize=(9.0, 8.0), layout="constrained")
+        ax = list(fig.subplots(4, 1, sharex=True))
+    else:
+        fig, ax = _axes_row(4, axes)
+    t = frame["t"].to_numpy()
+    ax[0].plot(t, to_lpm(frame["demand"].to_numpy()), "k--", lw=1, label="demand")
+    ax[0].plot(t, to_lpm(frame["flow"].to_numpy()), lw=1.2, label="delivered")
+    ax[0].set(ylabel="flow [L/min]")
+    ax[0].legend(fontsize=8, loc="upper right")
+    ax[1].plot(t, to_mpa(frame["pressure"].to_numpy()), lw=1.2)
+    ax[1].set(ylabel="pressure [MPa]")
+    if digital:
+        ax[2].plot(t, frame["speed"].to_numpy(), lw=1.2)
+        ax[2].set(ylabel="speed [rad/s]")
+    else:
+        ax[2].plot(t, frame["displacement_fraction"].to_numpy(), lw=1.2)
+        ax[2].set(ylabel="displacement ε [-]")
+    eta = frame["eta_g"].to_numpy()
+    ax[3].plot(t, np.clip(eta, 0, 1), lw=1.2)
+    ax[3].set(ylabel="η_g [-]", xlabel="time [s]", ylim=(0, 1))
+    s = result.summary
+    ax[0].set_title(
+        f"{'Digital' if digital else 'Variable-displacement'} pump at "
+        f"{to_mpa(result.load_pressure):g} MPa: mean η_g {s.mean_eta_g:.3f}, "
+        f"cycle efficiency {s.cycle_efficiency:.3f}"
+    )
+    for a in ax:
+        a.grid(alpha=0.3)
     return fig

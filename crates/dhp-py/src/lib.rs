@@ -4,6 +4,7 @@
 mod arrays;
 mod errors;
 mod maps;
+mod plant;
 mod pumps;
 mod units;
 
@@ -19,6 +20,7 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pumps::PyDigitalPump>()?;
     m.add_class::<pumps::PyVariableDisplacementPump>()?;
     m.add_function(wrap_pyfunction!(pumps::status_names, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(maps::fit_grid, m)?)?;
     m.add_function(wrap_pyfunction!(maps::coverage, m)?)?;
     Ok(())

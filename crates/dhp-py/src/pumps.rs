@@ -184,7 +184,7 @@ fn columns<'py>(
 /// N fixed units on one shaft (compiled core). Use `dhp.DigitalPump` from Python.
 #[pyclass(name = "DigitalPump", module = "dhp._dhp", frozen)]
 pub struct PyDigitalPump {
-    inner: Arc<DigitalPump>,
+    pub inner: Arc<DigitalPump>,
 }
 
 #[pymethods]
@@ -326,7 +326,7 @@ impl PyDigitalPump {
 /// A variable-displacement unit at fixed speed (compiled core).
 #[pyclass(name = "VariableDisplacementPump", module = "dhp._dhp", frozen)]
 pub struct PyVariableDisplacementPump {
-    inner: Arc<VariableDisplacementPump>,
+    pub inner: Arc<VariableDisplacementPump>,
 }
 
 #[pymethods]

@@ -25,8 +25,13 @@ pub struct CircuitParams {
     /// System volume V_s, m³. The paper's VDP model uses 5e-3 m³; the same is used for
     /// the digital pump so both see the same load.
     pub system_volume: f64,
-    /// Outlet volume of each digital unit (pump to check valve), m³. Not given; 1e-4 m³
-    /// (0.1 L: a short hose and the valve block).
+    /// Outlet volume of each digital unit (pump to check valve), m³. Not given; 1e-5 m³
+    /// (10 cm³: the pump's outlet port and the valve block mounted on it). The volume
+    /// matters for the check valve: its opening, the outlet pressure and the opening's
+    /// second-order lag form a loop whose gain grows without bound as the valve nears
+    /// its cracking point; the loop stays stable only while the outlet pressure responds
+    /// much faster than the valve (β/V_o·∂q/∂p ≫ ω_n). With 0.1 L the valve chatters
+    /// at 2 L/min; with 10 cm³ it settles.
     pub unit_volume: f64,
     pub check: CheckValve,
     pub on_off: OnOffValve,
@@ -38,7 +43,7 @@ impl CircuitParams {
             fluid: Fluid::default(),
             relief: ReliefValve::paper(cracking_pressure),
             system_volume: 5e-3,
-            unit_volume: 1e-4,
+            unit_volume: 1e-5,
             check: CheckValve::default(),
             on_off: OnOffValve::default(),
         }

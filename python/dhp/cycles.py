@@ -1,0 +1,147 @@
+"""Duty cycles: demanded flow over time.
+
+:func:`paper` is dhp's reconstruction of the flow-demand cycle of COB-2021-1613 (its
+figure 9). The paper prints no numbers for it; what it shows is a cycle of about a
+minute spanning roughly 2 to 25 L/min with long low-flow periods, which is what this
+reconstruction has (60 s, 12 steps, 32 s of it at 3 L/min or less). Results on it are
+comparable with the paper's in kind, not to the decimal.
+
+:func:`read` takes a user's cycle from CSV or Parquet: a ``t_s`` column and a
+``flow_lpm`` or ``flow_m3s`` column.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import polars as pl
+from numpy.typing import ArrayLike, NDArray
+
+from dhp._dhp import InputError
+from dhp.units import M3S_PER_LPM
+
+__all__ = ["Cycle", "paper", "read"]
+
+
+@dataclass(frozen=True, eq=False)
+class Cycle:
+    """Demanded flow ``flows`` (m³/s) at ``times`` (s); ``step`` holds each value until
+    the next time, ``linear`` draws straight lines between points."""
+
+    times: NDArray[np.float64]
+    flows: NDArray[np.float64]
+    interpolation: Literal["step", "linear"] = "step"
+    name: str = "cycle"
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.times, dtype=np.float64).ravel()
+        q = np.asarray(self.flows, dtype=np.float64).ravel()
+        if t.shape != q.shape:
+            raise InputError(f"cycle '{self.name}': {q.size} flows for {t.size} times")
+        if t.size < 2:
+            raise InputError(f"cycle '{self.name}': needs at least two points")
+        bad = ~np.isfinite(t) | (t < 0)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InputError(f"cycle '{self.name}': times[{i}] = {t[i]} must be finite and >= 0")
+        rising = np.diff(t) > 0
+        if not rising.all():
+            i = int(np.flatnonzero(~rising)[0]) + 1
+            raise InputError(
+                f"cycle '{self.name}': time must increase, but times[{i}] = {t[i]} s "
+                f"follows {t[i - 1]} s"
+            )
+        bad = ~np.isfinite(q) | (q < 0)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InputError(f"cycle '{self.name}': flows[{i}] = {q[i]} must be finite and >= 0")
+        if self.interpolation not in ("step", "linear"):
+            raise InputError(
+                f"cycle '{self.name}': interpolation must be 'step' or 'linear', "
+                f"got {self.interpolation!r}"
+            )
+        t.flags.writeable = False
+        q.flags.writeable = False
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "flows", q)
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1] - self.times[0])
+
+    def demand(self, t: ArrayLike) -> NDArray[np.float64]:
+        """Demanded flow at times `t` (s), m³/s."""
+        t = np.asarray(t, dtype=np.float64)
+        if self.interpolation == "linear":
+            return np.interp(t, self.times, self.flows)
+        k = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.times.size - 1)
+        return self.flows[k]
+
+    def frame(self) -> pl.DataFrame:
+        return pl.DataFrame({"t_s": self.times, "flow_lpm": self.flows / M3S_PER_LPM})
+
+
+_PAPER_STEPS = (  # (start s, flow L/min)
+    (0.0, 2.0),
+    (6.0, 5.0),
+    (10.0, 2.0),
+    (16.0, 10.0),
+    (20.0, 15.0),
+    (24.0, 25.0),
+    (28.0, 2.0),
+    (34.0, 8.0),
+    (38.0, 20.0),
+    (42.0, 3.0),
+    (48.0, 12.0),
+    (52.0, 2.0),
+)
+
+
+def paper() -> Cycle:
+    """The reconstructed 60 s flow-demand cycle of the paper (see the module docs)."""
+    times = [t for t, _ in _PAPER_STEPS] + [60.0]
+    flows = [q for _, q in _PAPER_STEPS] + [_PAPER_STEPS[-1][1]]
+    return Cycle(np.array(times), np.array(flows) * M3S_PER_LPM, "step", name="paper")
+
+
+def read(path: str | Path, interpolation: Literal["step", "linear"] = "step") -> Cycle:
+    """A cycle from CSV/Parquet with ``t_s`` and ``flow_lpm`` (or ``flow_m3s``) columns."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    try:
+        if path.suffix.lower() in (".parquet", ".pq"):
+            frame = pl.read_parquet(path)
+        else:
+            frame = pl.read_csv(path, comment_prefix="#")
+    except (pl.exceptions.PolarsError, OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: cannot be read as a cycle table: {exc}") from exc
+    columns = {c.strip().lower(): c for c in frame.columns}
+    if "t_s" not in columns:
+        raise InputError(f"{path}: no 't_s' column (time in seconds); columns are {frame.columns}")
+    flow_col = next((columns[c] for c in ("flow_lpm", "flow_m3s") if c in columns), None)
+    if flow_col is None:
+        raise InputError(f"{path}: no 'flow_lpm' or 'flow_m3s' column")
+    unknown = [c for c in frame.columns if c not in (columns["t_s"], flow_col)]
+    if unknown:
+        raise InputError(
+            f"{path}: unknown column(s) {unknown}; a cycle has t_s and one flow column"
+        )
+    try:
+        t = frame.get_column(columns["t_s"]).cast(pl.Float64).to_numpy()
+        q = frame.get_column(flow_col).cast(pl.Float64).to_numpy()
+    except pl.exceptions.PolarsError as exc:
+        raise InputError(f"{path}: non-numeric values: {exc}") from exc
+    if np.isnan(t).any() or np.isnan(q).any():
+        col, arr = ("t_s", t) if np.isnan(t).any() else (flow_col, q)
+        i = int(np.flatnonzero(np.isnan(arr))[0])
+        raise InputError(f"{path}, row {i + 1}, column '{col}': value is missing or not a number")
+    if flow_col.strip().lower() == "flow_lpm":
+        q = q * M3S_PER_LPM
+    try:
+        return Cycle(t, q, interpolation, name=path.stem)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from exc
