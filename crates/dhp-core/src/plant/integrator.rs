@@ -169,7 +169,9 @@ impl Integrator {
         (sum / n as f64).sqrt()
     }
 
-    /// Solves `z = c + d·h·f(z)` by modified Newton from `z` (in place).
+    /// Solves `z = c + d·h·f(z)` by modified Newton from `z` (in place). Stops when the
+    /// predicted remaining error θ/(1−θ)·‖Δz‖ (θ the observed contraction) is below a
+    /// hundredth of the tolerance; fails when the iteration stops contracting.
     fn newton<S: System>(
         &mut self,
         sys: &S,
@@ -180,7 +182,7 @@ impl Integrator {
     ) -> bool {
         let n = z.len();
         let mut previous = f64::INFINITY;
-        for _ in 0..8 {
+        for k in 0..10 {
             sys.rhs(z, fz);
             let residual = DVector::from_iterator(n, (0..n).map(|i| c[i] + D * h * fz[i] - z[i]));
             let Some((_, lu)) = &self.lu else {
@@ -196,12 +198,18 @@ impl Integrator {
             if !size.is_finite() {
                 return false;
             }
-            if size < 1e-3 {
+            let converged = if k == 0 {
+                size < 1e-3
+            } else {
+                let theta = size / previous;
+                if theta >= 1.0 {
+                    return false;
+                }
+                theta / (1.0 - theta) * size < 1e-2
+            };
+            if converged || size < 1e-10 {
                 sys.rhs(z, fz);
                 return true;
-            }
-            if size > 0.9 * previous {
-                return false;
             }
             previous = size;
         }
@@ -225,6 +233,8 @@ impl Integrator {
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let mut c = vec![0.0; n];
         let fixed = self.settings.fixed_step;
+        // Whether the Jacobian was evaluated at the current step's start.
+        let mut fresh_jacobian = false;
         while *t < t_end - 1e-15 * t_end.abs().max(1.0) {
             let h = fixed
                 .unwrap_or(self.h)
@@ -233,6 +243,7 @@ impl Integrator {
             if self.jacobian.is_none() {
                 self.jacobian = Some(self.jacobian(sys, y, f));
                 self.lu = None;
+                fresh_jacobian = true;
             }
             if !self.factor(h) {
                 return Err(format!("singular iteration matrix at t = {t:.6} s"));
@@ -254,11 +265,22 @@ impl Integrator {
                 ok = self.newton(sys, &c, &mut y1, &mut f1, h);
             }
             if !ok {
-                // Refresh the Jacobian at this state and try again smaller.
+                // Refresh the Jacobian at this state and try again (smaller, if allowed).
                 self.rejected += 1;
                 self.newton_failures += 1;
+                let was_fresh = fresh_jacobian;
                 self.jacobian = Some(self.jacobian(sys, y, f));
                 self.lu = None;
+                fresh_jacobian = true;
+                if let Some(fh) = fixed {
+                    // Fixed-step mode cannot shrink: report instead of drifting.
+                    if was_fresh {
+                        return Err(format!(
+                            "Newton iteration failed at t = {t:.6} s with fixed step {fh:.3e} s"
+                        ));
+                    }
+                    continue;
+                }
                 let smaller = h * 0.25;
                 if smaller < self.settings.min_step {
                     return Err(format!(
@@ -266,12 +288,6 @@ impl Integrator {
                     ));
                 }
                 self.h = smaller;
-                if let Some(fh) = fixed {
-                    // Fixed-step mode cannot shrink: report instead of drifting.
-                    return Err(format!(
-                        "Newton iteration failed at t = {t:.6} s with fixed step {fh:.3e} s"
-                    ));
-                }
                 continue;
             }
             let mut error_ratio = 0.0;
@@ -320,6 +336,7 @@ impl Integrator {
                 f1: &f1,
             });
             *t = t1;
+            fresh_jacobian = false;
             std::mem::swap(y, &mut y1);
             std::mem::swap(f, &mut f1);
             self.steps += 1;

@@ -503,8 +503,8 @@ pub fn simulate_variable(
         if next_control <= t + 1e-12 {
             let reference = fraction_for(pump, cycle.demand(t), y[0]);
             if reference != circuit.fraction_ref {
+                // The swash plate lags its reference smoothly: the step size stands.
                 circuit.fraction_ref = reference;
-                integrator.reset();
                 circuit.rhs(&y, &mut f);
             }
             next_control += opts.control_period;

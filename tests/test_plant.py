@@ -1,0 +1,167 @@
+"""The plant: DHP and VDP in their test circuits over a duty cycle."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import polars as pl
+import pytest
+from scipy.optimize import brentq
+
+import dhp
+from dhp import cycles
+from dhp import units as u
+
+
+def _constant(q: float, duration: float) -> cycles.Cycle:
+    return cycles.Cycle(np.array([0.0, duration]), np.array([q, q]), name="constant")
+
+
+def _relief_static_pressure(q: float, cracking: float) -> float:
+    """The paper's relief valve (Eq. 5–6) in steady state, solved independently."""
+    d, cd, k, rho = 0.0025, 0.67, 10_000.0, 870.0
+    area = math.pi * d * d / 4
+    x0 = cracking * area / k
+
+    def excess(p: float) -> float:
+        x = min(max(p * area / k - x0, 0.0), 0.0015)
+        return cd * math.pi * d * x * math.sqrt(2 * p / rho) - q
+
+    return brentq(excess, cracking, cracking + 5e6, xtol=1e-3)
+
+
+@pytest.mark.parametrize("load", [10e6, 20e6])
+def test_steady_state_agrees_with_the_static_engine(paper_dhp, load):
+    q = u.lpm(10.0)
+    result = dhp.simulate(paper_dhp, _constant(q, 4.0), load)
+    end = result.frame.filter(pl.col("t") >= 3.5)
+    flow, pressure, speed = (end[c].mean() for c in ("flow", "pressure", "speed"))
+    # The relief valve's static characteristic gives the pressure for the flow.
+    assert pressure == pytest.approx(_relief_static_pressure(flow, load), rel=1e-3)
+    # The controller's choice at that pressure is the static engine's.
+    static = paper_dhp.best(q, pressure)
+    assert end["active"].to_list() == [static.combination_mask] * end.height
+    assert speed == pytest.approx(static.speed, rel=1e-6)
+    # Delivered flow: the demand, less the extra leakage at the check valve's pressure
+    # drop (the engine plans at system pressure; the units run ~0.3 MPa above it).
+    assert flow == pytest.approx(q, rel=5e-3)
+    assert flow <= q
+
+
+def test_vdp_steady_state(paper_vdp):
+    q = u.lpm(12.0)
+    result = dhp.simulate(paper_vdp, _constant(q, 4.0), u.mpa(10))
+    end = result.frame.filter(pl.col("t") >= 3.5)
+    pressure = end["pressure"].mean()
+    assert pressure == pytest.approx(_relief_static_pressure(q, u.mpa(10)), rel=1e-3)
+    assert end["flow"].mean() == pytest.approx(q, rel=1e-3)
+    static = paper_vdp.best(q, pressure)
+    assert end["displacement_fraction"].mean() == pytest.approx(static.displacement_fraction, rel=1e-3)
+
+
+@pytest.mark.parametrize("load", [10e6, 20e6])
+def test_energy_balance_over_the_paper_cycle(paper_dhp, paper_vdp, load):
+    for pump in (paper_dhp, paper_vdp):
+        s = dhp.simulate(pump, cycles.paper(), load).summary
+        accounted = (s.energy_pump_loss + s.energy_valve_loss + s.energy_relief
+                     + s.energy_stored_change)
+        assert accounted == pytest.approx(s.energy_in, rel=1e-2)
+        assert abs(s.energy_balance_error) < 1e-2
+        assert 0.3 < s.cycle_efficiency < 0.95
+
+
+def test_a_commutation_is_delayed_by_the_dead_times_and_settles(paper_dhp):
+    window = cycles.Cycle(np.array([5.0, 6.0, 8.0]), u.lpm(np.array([2.0, 5.0, 5.0])), name="step")
+    frame = dhp.simulate(paper_dhp, window, u.mpa(10), output_rate=1000.0).frame
+    before = frame.filter(pl.col("t") < 6.0)["active"].unique().to_list()
+    after = frame.filter(pl.col("t") > 6.02)["active"].unique().to_list()
+    assert len(before) == 1 and len(after) == 1 and before != after
+    (was,), (now,) = before, after
+    new = next(i for i in range(3) if now >> i & 1 and not was >> i & 1)
+    old = next(i for i in range(3) if was >> i & 1 and not now >> i & 1)
+    switch = frame.filter(pl.col("active") == now)["t"].min()  # the control instant
+    def flow_at(unit: int, t: float) -> float:
+        return frame.filter((pl.col("t") - t).abs() < 5e-4)[f"flow_unit_{unit}"].item()
+    final_new = frame.filter(pl.col("t") > 7.5)[f"flow_unit_{new}"].mean()
+    final_old = frame.filter(pl.col("t") < 5.9)[f"flow_unit_{old}"].mean()
+    # Energising takes 0.03 s before the spool moves: no delivery from the new unit yet.
+    assert flow_at(new, switch + 0.025) < 0.05 * final_new
+    assert flow_at(new, switch + 0.1) > 0.5 * final_new
+    # Releasing takes 0.067 s: the old unit keeps delivering until then.
+    assert flow_at(old, switch + 0.06) > 0.5 * final_old
+    assert flow_at(old, switch + 0.3) < 0.05 * final_old
+    # A flow transient at the commutation (the paper's figure 9 peaks), then it settles.
+    transient = frame.filter((pl.col("t") > switch) & (pl.col("t") < switch + 0.5))
+    error = (transient["flow"] - transient["demand"]).abs().max()
+    assert error > u.lpm(0.5)
+    late = frame.filter(pl.col("t") > 7.5)
+    assert ((late["flow"] - late["demand"]).abs() < u.lpm(0.05)).all()
+
+
+def test_swash_plate_reaches_63_percent_at_tau(paper_vdp):
+    step = cycles.Cycle(np.array([0.0, 1.0, 3.0]), u.lpm(np.array([5.0, 20.0, 20.0])), name="step")
+    frame = dhp.simulate(paper_vdp, step, u.mpa(10), output_rate=2000.0).frame
+    eps = frame["displacement_fraction"].to_numpy()
+    t = frame["t"].to_numpy()
+    e0 = eps[t < 1.0][-1]
+    e1 = eps[t > 2.8].mean()
+    start = 1.0  # the control instant at the step
+    crossing = t[np.argmax((t > start) & (eps >= e0 + (1 - math.exp(-1)) * (e1 - e0)))]
+    # ε_ref is re-solved every 10 ms at the measured pressure, so the target drifts a little.
+    assert crossing - start == pytest.approx(paper_vdp.tau, abs=0.012)
+
+
+def test_zero_demand_is_standby(paper_dhp):
+    frame = dhp.simulate(paper_dhp, _constant(0.0, 1.0), u.mpa(10)).frame
+    assert (frame["active"] == 0).all()
+    assert frame["speed"].to_numpy() == pytest.approx(u.rpm(1000))
+    assert frame["flow"].abs().max() < u.lpm(0.01)
+    assert (frame["power_in"] > 0).all()
+
+
+def test_motor_lag_smooths_the_speed(paper_dhp):
+    window = cycles.Cycle(np.array([0.0, 0.5, 1.5]), u.lpm(np.array([10.0, 20.0, 20.0])))
+    ideal = dhp.simulate(paper_dhp, window, u.mpa(10), output_rate=1000.0).frame
+    lagged = dhp.simulate(paper_dhp, window, u.mpa(10), output_rate=1000.0, motor_tau=0.05).frame
+    jump = lambda f: np.abs(np.diff(f["speed"].to_numpy())).max()  # noqa: E731
+    assert jump(lagged) < 0.2 * jump(ideal)
+    assert lagged["speed"][-1] == pytest.approx(ideal["speed"][-1], rel=1e-3)
+
+
+def test_fixed_step_mode_agrees_with_adaptive(paper_dhp):
+    window = cycles.Cycle(np.array([5.0, 6.0, 7.0]), u.lpm(np.array([2.0, 5.0, 5.0])))
+    adaptive = dhp.simulate(paper_dhp, window, u.mpa(10)).frame["pressure"].to_numpy()
+    fixed = dhp.simulate(paper_dhp, window, u.mpa(10), fixed_step=2e-5).frame["pressure"].to_numpy()
+    assert np.sqrt(np.mean((adaptive - fixed) ** 2)) / fixed.mean() < 1e-3
+
+
+def test_paper_cycle_is_a_reconstruction_in_the_stated_range():
+    c = cycles.paper()
+    assert c.duration == 60.0
+    assert u.to_lpm(c.flows.min()) == pytest.approx(2.0)
+    assert u.to_lpm(c.flows.max()) == pytest.approx(25.0)
+    t = np.linspace(0, 60, 60001)[:-1]
+    assert np.mean(c.demand(t) <= u.lpm(3.0)) > 0.5  # long low-flow periods
+
+
+def test_cycle_files_and_their_errors(tmp_path):
+    good = tmp_path / "cycle.csv"
+    good.write_text("t_s,flow_lpm\n0,2\n5,10\n10,2\n")
+    c = cycles.read(good)
+    assert c.name == "cycle" and c.demand(6.0) == pytest.approx(u.lpm(10))
+    assert cycles.read(good, "linear").demand(2.5) == pytest.approx(u.lpm(6))
+    back = tmp_path / "back.csv"
+    back.write_text("t_s,flow_lpm\n0,2\n5,10\n5,2\n")
+    with pytest.raises(dhp.InputError, match=r"back\.csv.*time must increase.*times\[2\]"):
+        cycles.read(back)
+    negative = tmp_path / "neg.csv"
+    negative.write_text("t_s,flow_m3s\n0,1e-4\n1,-1e-5\n")
+    with pytest.raises(dhp.InputError, match=r"flows\[1\]"):
+        cycles.read(negative)
+    missing = tmp_path / "nocol.csv"
+    missing.write_text("time,flow_lpm\n0,1\n1,2\n")
+    with pytest.raises(dhp.InputError, match="t_s"):
+        cycles.read(missing)
+    with pytest.raises(dhp.InputError, match="output_rate"):
+        dhp.simulate(dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)]), c, 1e7, output_rate=0)
