@@ -86,12 +86,12 @@ def iterations_needed(units, q, p, speed_range):
     """Fixed-point iterations until the delivered flow matches the demand to 1e-9."""
     pump = dhp.DigitalPump(units, speed_range)
     for it in range(1, 30):
-        mask, speed, _ = numpy_reference(units, q[:20000], p[:20000], speed_range, it)
+        mask, speed_, _ = numpy_reference(units, q[:20000], p[:20000], speed_range, it)
         served = mask > 0
         delivered = np.zeros(served.sum())
         for i, unit in enumerate(units):
             on = (mask[served] >> i) & 1 == 1
-            delivered += np.where(on, unit.flow(speed[served], p[:20000][served]), 0.0)
+            delivered += np.where(on, unit.flow(speed_[served], p[:20000][served]), 0.0)
         err = np.max(np.abs(delivered / q[:20000][served] - 1))
         if err < 1e-9:
             del pump

@@ -57,15 +57,18 @@ def test_vdp_steady_state(paper_vdp):
     assert pressure == pytest.approx(_relief_static_pressure(q, u.mpa(10)), rel=1e-3)
     assert end["flow"].mean() == pytest.approx(q, rel=1e-3)
     static = paper_vdp.best(q, pressure)
-    assert end["displacement_fraction"].mean() == pytest.approx(static.displacement_fraction, rel=1e-3)
+    assert end["displacement_fraction"].mean() == pytest.approx(
+        static.displacement_fraction, rel=1e-3
+    )
 
 
 @pytest.mark.parametrize("load", [10e6, 20e6])
 def test_energy_balance_over_the_paper_cycle(paper_dhp, paper_vdp, load):
     for pump in (paper_dhp, paper_vdp):
         s = dhp.simulate(pump, cycles.paper(), load).summary
-        accounted = (s.energy_pump_loss + s.energy_valve_loss + s.energy_relief
-                     + s.energy_stored_change)
+        accounted = (
+            s.energy_pump_loss + s.energy_valve_loss + s.energy_relief + s.energy_stored_change
+        )
         assert accounted == pytest.approx(s.energy_in, rel=1e-2)
         assert abs(s.energy_balance_error) < 1e-2
         assert 0.3 < s.cycle_efficiency < 0.95
@@ -81,8 +84,10 @@ def test_a_commutation_is_delayed_by_the_dead_times_and_settles(paper_dhp):
     new = next(i for i in range(3) if now >> i & 1 and not was >> i & 1)
     old = next(i for i in range(3) if was >> i & 1 and not now >> i & 1)
     switch = frame.filter(pl.col("active") == now)["t"].min()  # the control instant
+
     def flow_at(unit: int, t: float) -> float:
         return frame.filter((pl.col("t") - t).abs() < 5e-4)[f"flow_unit_{unit}"].item()
+
     final_new = frame.filter(pl.col("t") > 7.5)[f"flow_unit_{new}"].mean()
     final_old = frame.filter(pl.col("t") < 5.9)[f"flow_unit_{old}"].mean()
     # Energising takes 0.03 s before the spool moves: no delivery from the new unit yet.

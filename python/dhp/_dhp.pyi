@@ -19,6 +19,8 @@ __all__ = [
     "__version__",
     "coverage",
     "fit_grid",
+    "relief_static_pressure",
+    "simulate",
     "status_names",
 ]
 
@@ -182,6 +184,21 @@ class VariableDisplacementPump:
     def best_many(self, q: _F64, p: _F64) -> dict[str, np.ndarray]: ...
 
 def status_names() -> list[str]: ...
+def simulate(
+    pump: DigitalPump | VariableDisplacementPump,
+    times: list[float],
+    flows: list[float],
+    linear: bool,
+    load_pressure: float,
+    control_period: float = 0.01,
+    output_period: float = 0.01,
+    motor_tau: float | None = None,
+    switch_margin: float = 0.01,
+    rtol: float = 0.0001,
+    fixed_step: float | None = None,
+    max_step: float = 0.05,
+) -> dict[str, object]: ...
+def relief_static_pressure(cracking_pressure: float, flow: float) -> float: ...
 def fit_grid(
     axes: list[list[float]], coords: list[_F64], values: _F64, smoothing: float = ...
 ) -> _F64: ...

@@ -1,5 +1,7 @@
 """The ``dhp`` command line.
 
+    dhp study [--out DIR] [--pressures MPA ...] [--cycle FILE] [--units NAME_OR_FILE ...]
+              [--vdp NAME_OR_FILE] [--speed-range LO HI] [--quasi-static]
     dhp maps [FILE ...] [--out DIR] [--displacement CC_REV]
     dhp point Q P [--units NAME_OR_FILE ...] [--vdp NAME_OR_FILE] [--speed-range LO HI]
 
@@ -182,11 +184,90 @@ def _fields(pt) -> dict[str, float | None]:  # type: ignore[no-untyped-def]
     }
 
 
+def cmd_study(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from dhp import cycles, study
+
+    units = [_load_unit(s) for s in args.units]
+    vdp = _load_unit(args.vdp)
+    cycle = cycles.read(args.cycle) if args.cycle else None
+    result = study.run(
+        pressures=[u.mpa(p) for p in args.pressures],
+        cycle=cycle,
+        units=units,
+        vdp=vdp,
+        speed_range=(u.rpm(args.speed_range[0]), u.rpm(args.speed_range[1])),
+        quasi_static=args.quasi_static,
+        progress=study.main_progress,
+    )
+    written = study.write(result, args.out)
+    shown = result.table.select(
+        "pump",
+        "load_mpa",
+        "mean_eta_g",
+        "paper_mean_eta_g",
+        "cycle_efficiency",
+        "useful_efficiency",
+        "eta_g_low_flow",
+        "eta_g_high_flow",
+        "energy_in_kj",
+    )
+    with pl.Config(
+        tbl_rows=-1,
+        tbl_cols=-1,
+        tbl_width_chars=200,
+        tbl_hide_dataframe_shape=True,
+        float_precision=3,
+        tbl_hide_column_data_types=True,
+    ):
+        print(shown)
+    print(
+        f"wrote {len(written)} files to {args.out} (report: {Path(args.out) / 'report.html'}) "
+        f"in {result.elapsed:.1f} s"
+    )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="dhp", description="Digital hydraulic pump design toolkit"
     )
     sub = parser.add_subparsers(dest="command", required=True)
+
+    study = sub.add_parser("study", help="the paper's study end to end: tables, figures, report")
+    study.add_argument("--out", default="dhp-study", help="output folder (default ./dhp-study)")
+    study.add_argument(
+        "--pressures",
+        nargs="+",
+        type=float,
+        default=[10.0, 20.0],
+        metavar="MPA",
+        help="load pressures, MPa (default 10 20)",
+    )
+    study.add_argument("--cycle", default=None, help="duty cycle file (t_s, flow_lpm)")
+    study.add_argument(
+        "--units",
+        nargs="+",
+        default=["azpw-4", "azpw-5.5", "azpw-8"],
+        help="the digital pump's units: catalog names or files",
+    )
+    study.add_argument("--vdp", default="a10vo-28", help="the variable unit of the baseline")
+    study.add_argument(
+        "--speed-range",
+        nargs=2,
+        type=float,
+        default=(500.0, 1700.0),
+        metavar=("LO", "HI"),
+        help="shaft speed range, rpm",
+    )
+    study.add_argument(
+        "--quasi-static",
+        action="store_true",
+        help="skip the plant: the static engine along the cycle (fast look)",
+    )
+    study.set_defaults(run=cmd_study)
 
     maps = sub.add_parser("maps", help="efficiency maps of pump data files (default: the catalog)")
     maps.add_argument("files", nargs="*", help="CSV/Parquet data files or catalog names")

@@ -52,7 +52,7 @@ from dhp._dhp import MapError
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, PA_PER_BAR, RAD_S_PER_RPM
 
-__all__ = ["DEFAULT_SMOOTHING", "MapError", "MapReport", "read", "read_frame"]
+__all__ = ["DEFAULT_SMOOTHING", "MapError", "MapReport", "read", "read_frame", "scaled"]
 
 DEFAULT_SMOOTHING = 1e-2
 EFFICIENCY_ALLOWANCE = 1e-3  # rounding in data sheets: η up to 1.001 is accepted
@@ -651,3 +651,28 @@ def _fit_quantity(
     fitted = probe.leakage(*coords)
     residual = np.abs(np.asarray(fitted) - values)
     return nodes, covered, (float(residual.max()), float(np.sqrt(np.mean(residual**2)))), clipped
+
+
+def scaled(unit: FixedUnit, displacement: float, name: str | None = None) -> FixedUnit:
+    """A unit of another size from the same family: the loss maps scaled by displacement.
+
+    Scaling law (geometric similarity at equal speed and pressure, lengths ∝ D^⅓): the
+    leakage paths and the rubbing areas grow with the unit's width and diameter, which
+    for a family of gear pumps that differ mostly in gear width is close to linear in D.
+    So ``q_loss' = q_loss·D'/D`` and ``T_loss' = T_loss·D'/D``: volumetric and mechanical
+    efficiency maps are unchanged. Use it to explore sizes, not to replace a data sheet.
+    """
+    if not (np.isfinite(displacement) and displacement > 0):
+        raise MapError(f"scaled: displacement must be a positive m³/rad, got {displacement}")
+    ratio = displacement / unit.displacement
+    return FixedUnit(
+        displacement,
+        unit.speed_nodes,
+        unit.pressure_nodes,
+        unit.leakage_table * ratio,
+        unit.torque_loss_table * ratio,
+        leakage_covered=unit._core.leakage_covered,
+        torque_covered=unit._core.torque_covered,
+        name=name or f"{unit.name}×{ratio:.3g}",
+        report=unit.report,
+    )

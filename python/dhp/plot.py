@@ -19,7 +19,15 @@ from dhp._unit import FixedUnit, VariableUnit
 from dhp.pump import DigitalPump
 from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
 
-__all__ = ["combination_efficiency", "flow_combinations", "flow_speed", "simulation", "unit_map"]
+__all__ = [
+    "combination_efficiency",
+    "cycle_traces",
+    "energy_bars",
+    "flow_combinations",
+    "flow_speed",
+    "simulation",
+    "unit_map",
+]
 
 _LEVELS = np.array([0.3, 0.4, 0.5, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97])
 
@@ -233,4 +241,63 @@ def simulation(result: Any, axes: Sequence[Axes] | None = None) -> Figure:
     )
     for a in ax:
         a.grid(alpha=0.3)
+    return fig
+
+
+def cycle_traces(
+    results: Sequence[Any],
+    quantities: Sequence[str] = ("flow", "eta_g"),
+    axes: Sequence[Axes] | None = None,
+) -> Figure:
+    """Signals of several simulations over the same cycle (one line per load), one panel
+    per quantity: ``flow`` (with the demand), ``eta_g``, ``speed``, ``pressure`` or
+    ``displacement_fraction``."""
+    labels = {
+        "flow": "flow [L/min]",
+        "eta_g": "η_g [-]",
+        "speed": "speed [rad/s]",
+        "pressure": "pressure [MPa]",
+        "displacement_fraction": "ε [-]",
+    }
+    if axes is None:
+        fig = Figure(figsize=(9.0, 2.6 * len(quantities) + 0.6), layout="constrained")
+        ax = list(np.atleast_1d(fig.subplots(len(quantities), 1, sharex=True)))
+    else:
+        fig, ax = _axes_row(len(quantities), axes)
+    for a, name in zip(ax, quantities, strict=True):
+        if name == "flow" and results:
+            f = results[0].frame
+            a.plot(f["t"].to_numpy(), to_lpm(f["demand"].to_numpy()), "k--", lw=1, label="demand")
+        for r in results:
+            f = r.frame
+            y = f[name].to_numpy()
+            y = to_lpm(y) if name == "flow" else to_mpa(y) if name == "pressure" else y
+            if name == "eta_g":
+                y = np.clip(y, 0, 1)
+            a.plot(f["t"].to_numpy(), y, lw=1.1, label=f"{to_mpa(r.load_pressure):g} MPa")
+        a.set(ylabel=labels.get(name, name))
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8, loc="upper right")
+    ax[-1].set(xlabel="time [s]")
+    return fig
+
+
+def energy_bars(table: Any, ax: Axes | None = None) -> Figure:
+    """Energy drawn over the cycle by each pump at each load (from a study table)."""
+    fig, (a,) = _axes_row(1, ax, width=8.0, height=4.0)
+    pumps = list(dict.fromkeys(table["pump"].to_list()))
+    loads = sorted(set(table["load_mpa"].to_list()))
+    width = 0.8 / max(len(loads), 1)
+    for k, load in enumerate(loads):
+        sub = {
+            r["pump"]: r["energy_in_kj"]
+            for r in table.iter_rows(named=True)
+            if r["load_mpa"] == load
+        }
+        xs = np.arange(len(pumps)) + (k - (len(loads) - 1) / 2) * width
+        a.bar(xs, [sub.get(p, 0.0) for p in pumps], width, label=f"{load:g} MPa")
+    a.set_xticks(np.arange(len(pumps)), pumps, fontsize=8)
+    a.set(ylabel="shaft energy over the cycle [kJ]", title="Energy drawn per pump")
+    a.legend(fontsize=8)
+    a.grid(axis="y", alpha=0.3)
     return fig

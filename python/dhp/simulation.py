@@ -32,12 +32,15 @@ class Summary:
 
     ``mean_eta_g`` is the paper's metric: the time mean of the instantaneous global
     efficiency ``p·q / (T·ω)`` over the samples with a demand. ``cycle_efficiency`` is
-    energy-based: ∫P_out dt / ∫P_in dt. ``flow_error_*`` compare delivered and demanded
-    flow (m³/s). Energies in J.
+    energy-based: ∫P_out dt / ∫P_in dt (what the pump delivered); ``useful_efficiency``
+    counts only the demanded flow, so a pump that must oversupply pays for it.
+    ``flow_error_*`` compare delivered and demanded flow (m³/s). Energies in J.
     """
 
     mean_eta_g: float
     cycle_efficiency: float
+    # ∫ p·q_demand dt / ∫P_in dt: oversupply counts as loss
+    useful_efficiency: float
     flow_error_rms: float
     flow_error_peak: float
     commutations: int
@@ -149,6 +152,7 @@ def simulate(
     summary = Summary(
         mean_eta_g=float(eta[demanded].mean()) if demanded.any() else 0.0,
         cycle_efficiency=e["output"] / e["shaft"] if e["shaft"] > 0 else 0.0,
+        useful_efficiency=e["demanded"] / e["shaft"] if e["shaft"] > 0 else 0.0,
         flow_error_rms=float(np.sqrt(np.mean(error**2))),
         flow_error_peak=float(np.max(np.abs(error))),
         commutations=int(raw["commutations"]),

@@ -21,6 +21,7 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pumps::PyVariableDisplacementPump>()?;
     m.add_function(wrap_pyfunction!(pumps::status_names, m)?)?;
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(maps::fit_grid, m)?)?;
     m.add_function(wrap_pyfunction!(maps::coverage, m)?)?;
     Ok(())

@@ -3,6 +3,7 @@
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
 use dhp_core::cycle::{Cycle, Interpolation};
+use dhp_core::plant::components::ReliefValve;
 use dhp_core::plant::{
     simulate_digital, simulate_variable, Settings, SimulationOptions, SimulationOutput,
 };
@@ -124,4 +125,21 @@ pub fn simulate<'py>(
         d.set_item("jacobians", out.jacobians)?;
         Ok(d)
     })
+}
+
+/// System pressure (Pa) at which the paper's relief valve, cracking at
+/// `cracking_pressure`, passes `flow` (m³/s) in steady state.
+#[pyfunction]
+pub fn relief_static_pressure(cracking_pressure: f64, flow: f64) -> PyResult<f64> {
+    if !(cracking_pressure.is_finite() && cracking_pressure > 0.0) {
+        return Err(input_error(format!(
+            "cracking_pressure: must be > 0 Pa, got {cracking_pressure}"
+        )));
+    }
+    if !(flow.is_finite() && flow >= 0.0) {
+        return Err(input_error(format!(
+            "flow: must be finite and >= 0, got {flow}"
+        )));
+    }
+    Ok(ReliefValve::paper(cracking_pressure).static_pressure(flow, 870.0))
 }

@@ -182,7 +182,11 @@ impl Integrator {
     ) -> bool {
         let n = z.len();
         let mut previous = f64::INFINITY;
-        for k in 0..10 {
+        // With fixed steps, a slow contraction (the Jacobian far from the iterate's after a
+        // jump through a nonlinear valve law) re-evaluates the Jacobian there, a few times
+        // at most; adaptive steps rather retry smaller.
+        let mut refreshes = 0;
+        for k in 0..12 {
             sys.rhs(z, fz);
             let residual = DVector::from_iterator(n, (0..n).map(|i| c[i] + D * h * fz[i] - z[i]));
             let Some((_, lu)) = &self.lu else {
@@ -198,18 +202,33 @@ impl Integrator {
             if !size.is_finite() {
                 return false;
             }
+            let theta = size / previous;
             let converged = if k == 0 {
                 size < 1e-3
             } else {
-                let theta = size / previous;
-                if theta >= 1.0 {
-                    return false;
-                }
-                theta / (1.0 - theta) * size < 1e-2
+                theta < 1.0 && theta / (1.0 - theta) * size < 1e-2
             };
             if converged || size < 1e-10 {
                 sys.rhs(z, fz);
                 return true;
+            }
+            if k > 0 && theta >= 1.0 && self.settings.fixed_step.is_none() {
+                // Adaptive steps: cheaper to retry with a smaller step.
+                return false;
+            }
+            if k > 0 && theta > 0.5 && self.settings.fixed_step.is_some() {
+                if refreshes == 3 {
+                    return false;
+                }
+                refreshes += 1;
+                sys.rhs(z, fz);
+                self.jacobian = Some(self.jacobian(sys, z, fz));
+                self.lu = None;
+                if !self.factor(h) {
+                    return false;
+                }
+                previous = f64::INFINITY;
+                continue;
             }
             previous = size;
         }

@@ -225,6 +225,20 @@ pub fn simulate_digital(
     let check_drop = steady_check_drop(&circuit, mask, speed, p0);
     for i in 0..n {
         let b = DIGITAL_OFFSET + UNIT_STATES * i;
+        if mask & (1 << i) == 0 {
+            // Vented: the pressure at which the open on/off valve passes the unit's flow.
+            let on_off = &circuit.params.on_off;
+            let (mut lo, mut hi) = (0.0, 1e7);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if on_off.flow(0.0, mid, rho) < circuit.units[i].flow(speed, mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            y[b] = 0.5 * (lo + hi);
+        }
         if mask & (1 << i) != 0 {
             y[b] = p0 + check_drop[i];
             y[b + 1] = 1.0;
@@ -234,6 +248,7 @@ pub fn simulate_digital(
         }
     }
 
+    let y_start = y.clone();
     let mut integrator = Integrator::new(opts.integrator.clone());
     let mut f = vec![0.0; y.len()];
     circuit.rhs(&y, &mut f);
@@ -341,7 +356,7 @@ pub fn simulate_digital(
     }
     let mut energies = rec.energies;
     let end = circuit.measures(&y);
-    let start_stored = stored_at_start(&circuit, p0, mask, &check_drop);
+    let start_stored = circuit.measures(&y_start).stored;
     energies.stored_change = end.stored - start_stored;
     Ok(SimulationOutput {
         trace: rec.trace,
@@ -376,19 +391,6 @@ fn steady_check_drop(circuit: &DigitalCircuit, mask: u32, omega: f64, p0: f64) -
             0.5 * (lo + hi)
         })
         .collect()
-}
-
-fn stored_at_start(circuit: &DigitalCircuit, p0: f64, mask: u32, check_drop: &[f64]) -> f64 {
-    let pr = &circuit.params;
-    let beta = pr.fluid.bulk_modulus;
-    let mut e = p0 * p0 * pr.system_volume / (2.0 * beta);
-    for i in 0..circuit.units.len() {
-        if mask & (1 << i) != 0 {
-            let p = p0 + check_drop[i];
-            e += p * p * pr.unit_volume / (2.0 * beta);
-        }
-    }
-    e
 }
 
 /// The controller's decision for the digital pump: the engine's best point (kept on the

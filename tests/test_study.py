@@ -1,0 +1,168 @@
+"""The study end to end: dhp study / dhp.study.run."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+import pytest
+
+import dhp
+from dhp import cycles, study
+from dhp import units as u
+
+FIGURES = {
+    "fig3a_flow_combinations",
+    "fig3b_flow_speed",
+    "fig7_combination_efficiency",
+    "fig8_vdp_maps",
+    "fig9_dhp_flow_efficiency",
+    "fig10_dhp_speed",
+    "fig11_vdp_flow_efficiency",
+    "energy",
+}
+
+
+@pytest.fixture(scope="module")
+def dynamic(tmp_path_factory):
+    result = study.run()
+    out = tmp_path_factory.mktemp("study")
+    written = study.write(result, out)
+    return result, out, written
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path.name} is not a PNG"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def test_every_file_is_written_and_well_formed(dynamic):
+    result, out, written = dynamic
+    names = {p.name for p in written}
+    assert {"results.csv", "results.md", "report.html"} <= names
+    for fig in FIGURES:
+        assert f"{fig}.png" in names and f"{fig}.svg" in names
+        w, h = _png_size(out / f"{fig}.png")
+        expected = result.figures[fig].get_size_inches() * 110
+        assert (w, h) == pytest.approx(tuple(expected), abs=2)
+        assert (out / f"{fig}.svg").read_text().lstrip().startswith("<?xml")
+    table = pl.read_csv(out / "results.csv")
+    assert table.height == 8  # four pumps × two loads
+    assert set(table["pump"]) == {study.DHP, study.VDP, study.DHP_FIXED, study.SINGLE}
+    assert "| pump |" in (out / "results.md").read_text()
+
+
+def test_the_report_embeds_every_image_and_links_nothing_else(dynamic):
+    _, out, _ = dynamic
+    page = (out / "report.html").read_text()
+    sources = re.findall(r'src="([^"]+)"', page)
+    assert len(sources) == len(FIGURES)
+    assert all(s.startswith("data:image/png;base64,") for s in sources)
+    assert not re.search(r'href="(?!#)', page)
+    assert "agrees" in page or "differs" in page
+    assert "representative" in page and "reconstruction" in page
+
+
+def test_numbers_equal_those_of_simulate_called_directly(dynamic):
+    result, _, _ = dynamic
+    pump = result.pumps[study.DHP]
+    direct = dhp.simulate(pump, cycles.paper(), u.mpa(20)).summary
+    row = result.table.filter((pl.col("pump") == study.DHP) & (pl.col("load_mpa") == 20.0)).row(
+        0, named=True
+    )
+    assert row["mean_eta_g"] == direct.mean_eta_g
+    assert row["cycle_efficiency"] == direct.cycle_efficiency
+    assert row["energy_in_kj"] == direct.energy_in / 1e3
+    assert row["paper_mean_eta_g"] == 0.65
+
+
+def test_the_same_inputs_give_the_same_numbers(dynamic):
+    result, _, _ = dynamic
+    again = study.run(pressures=(u.mpa(10),))
+    first = result.table.filter(pl.col("load_mpa") == 10.0)
+    assert again.table.select(first.columns).equals(first)
+
+
+def test_quasi_static_agrees_with_the_dynamic_run(dynamic):
+    """The plant adds valve losses (check valves, ~3 % of the power at 10 MPa) and the
+    commutation transients; the engine alone does not see them. Stated tolerance:
+    0.06 on energy-based cycle efficiency."""
+    result, _, _ = dynamic
+    quick = study.run(quasi_static=True)
+    for name in (study.DHP, study.VDP):
+        for load in (10.0, 20.0):
+            where = (pl.col("pump") == name) & (pl.col("load_mpa") == load)
+            slow = result.table.filter(where).row(0, named=True)
+            fast = quick.table.filter(where).row(0, named=True)
+            assert fast["cycle_efficiency"] == pytest.approx(slow["cycle_efficiency"], abs=0.06)
+            assert fast["cycle_efficiency"] >= slow["cycle_efficiency"] - 0.01
+
+
+def test_options_change_what_they_say(tmp_path):
+    cycle_file = tmp_path / "short.csv"
+    cycle_file.write_text("t_s,flow_lpm\n0,4\n2,12\n4,12\n")
+    result = study.run(
+        pressures=(u.mpa(15),),
+        cycle=cycles.read(cycle_file),
+        quasi_static=True,
+        speed_range=(u.rpm(600), u.rpm(1500)),
+    )
+    assert result.table["load_mpa"].to_list() == [15.0] * 4
+    assert "600–1500 rpm" in result.setup["speed range"]
+    with pytest.raises(dhp.InputError, match="pressures"):
+        study.run(pressures=(-1.0,), quasi_static=True)
+
+
+def test_cli_study_quasi_static(tmp_path, capsys):
+    from dhp.cli import main
+
+    assert main(["study", "--quasi-static", "--pressures", "10", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "report.html").exists()
+    assert "DHP (variable speed)" in capsys.readouterr().out
+
+
+def _browser() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome", "chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def test_report_renders_in_a_headless_browser(dynamic, tmp_path):
+    browser = _browser()
+    if browser is None:
+        print(
+            "no headless browser (chromium) on this machine: render check skipped", file=sys.stderr
+        )
+        pytest.skip("no chromium installed; .ci/run installs Debian's chromium so CI runs this")
+    _, out, _ = dynamic
+    shot = tmp_path / "report.png"
+    run = subprocess.run(
+        [
+            browser,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            f"--screenshot={shot}",
+            "--window-size=1200,3000",
+            (out / "report.html").as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert shot.exists(), run.stderr
+    w, h = _png_size(shot)
+    assert (w, h) == (1200, 3000)
+    # Not a blank page: the rendered screenshot has figure ink in it.
+    data = shot.read_bytes()
+    assert len(data) > 50_000
+    assert np.frombuffer(data, np.uint8).std() > 10
