@@ -109,7 +109,7 @@ def run(units, label, points, repeat):
     iters, err = iterations_needed(units, q, p, speed_range)
 
     t_dhp, frame = median_time(lambda: pump.best_many(q, p), repeat=repeat)
-    t_np, (mask, speed, power) = median_time(
+    t_np, (mask, _speed, power) = median_time(
         lambda: numpy_reference(units, q, p, speed_range, iters), repeat=max(1, repeat // 2)
     )
 
