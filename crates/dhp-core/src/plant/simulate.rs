@@ -532,3 +532,76 @@ fn fraction_for(pump: &VariableDisplacementPump, q: f64, p: f64) -> f64 {
         _ => point.displacement_fraction,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cycle::Interpolation;
+    use crate::grid::{Axis, Grid2};
+    use crate::pump::DigitalPumpConfig;
+    use crate::unit::FixedUnit;
+
+    fn gear_unit(cc: f64) -> FixedUnit {
+        let d = cc * 1e-6 / (2.0 * std::f64::consts::PI);
+        let rpm = std::f64::consts::PI / 30.0;
+        let speed = Axis::uniform("speed", 400.0 * rpm, 2000.0 * rpm, 9).unwrap();
+        let pressure = Axis::uniform("pressure", 0.0, 25e6, 6).unwrap();
+        let (mut leak, mut torque) = (vec![], vec![]);
+        for &w in speed.nodes() {
+            for &p in pressure.nodes() {
+                leak.push(p / 0.026 * (6.8e-9 * d + 4.3e-15));
+                torque.push(0.026 * w * (6.0e4 * d + 0.025) + p * 0.21 * d + 0.35);
+            }
+        }
+        FixedUnit::new(
+            d,
+            Grid2::new("leak", speed.clone(), pressure.clone(), leak).unwrap(),
+            Grid2::new("torque", speed, pressure, torque).unwrap(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn energy_is_conserved_and_the_demand_is_tracked() {
+        let pump = DigitalPump::new(
+            [4.0, 5.5, 8.0].iter().map(|&c| gear_unit(c)).collect(),
+            DigitalPumpConfig::default(),
+        )
+        .unwrap();
+        let lpm = 1.0 / 60_000.0;
+        let cycle = Cycle::new(
+            vec![0.0, 1.0, 2.5],
+            vec![3.0 * lpm, 12.0 * lpm, 12.0 * lpm],
+            Interpolation::Step,
+        )
+        .unwrap();
+        let out =
+            simulate_digital(&pump, &cycle, 10e6, None, &SimulationOptions::default()).unwrap();
+        let e = &out.energies;
+        let accounted = e.pump_loss + e.valve_loss + e.relief + e.stored_change;
+        assert!(
+            (e.shaft - accounted).abs() < 1e-3 * e.shaft,
+            "{} vs {accounted}",
+            e.shaft
+        );
+        assert!(out.commutations >= 1);
+        let last = out.trace.flow.len() - 1;
+        assert!((out.trace.flow[last] - 12.0 * lpm).abs() < 0.01 * 12.0 * lpm);
+        // Samples every 10 ms from 0 to 2.5 s inclusive.
+        assert_eq!(out.trace.t.len(), 251);
+    }
+
+    #[test]
+    fn bad_options_are_errors() {
+        let pump = DigitalPump::new(vec![gear_unit(4.0)], DigitalPumpConfig::default()).unwrap();
+        let cycle = Cycle::new(vec![0.0, 1.0], vec![0.0, 0.0], Interpolation::Step).unwrap();
+        let bad = SimulationOptions {
+            control_period: 0.0,
+            ..Default::default()
+        };
+        assert!(simulate_digital(&pump, &cycle, 10e6, None, &bad).is_err());
+        assert!(
+            simulate_digital(&pump, &cycle, -1.0, None, &SimulationOptions::default()).is_err()
+        );
+    }
+}

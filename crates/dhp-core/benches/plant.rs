@@ -1,0 +1,94 @@
+//! Plant simulation: the paper-like 60 s cycle (2–25 L/min, long low-flow periods) with
+//! full valve dynamics, for the digital pump (3 gear units) and the VDP, at 10 MPa.
+//! Wilson-form maps on the catalog's grid. Run with `cargo bench` from the root.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use dhp_core::cycle::{Cycle, Interpolation};
+use dhp_core::plant::{simulate_digital, simulate_variable, SimulationOptions};
+use dhp_core::{
+    Axis, DigitalPump, DigitalPumpConfig, FixedUnit, Grid2, Grid3, VariableDisplacementPump,
+    VariableUnit,
+};
+use std::hint::black_box;
+
+const RPM: f64 = std::f64::consts::PI / 30.0;
+const CC_REV: f64 = 1e-6 / (2.0 * std::f64::consts::PI);
+const LPM: f64 = 1.0 / 60_000.0;
+
+fn gear_unit(cc: f64) -> FixedUnit {
+    let d = cc * CC_REV;
+    let speed = Axis::uniform("speed", 400.0 * RPM, 2000.0 * RPM, 17).unwrap();
+    let pressure = Axis::uniform("pressure", 0.0, 25e6, 26).unwrap();
+    let (mut leak, mut torque) = (vec![], vec![]);
+    for &w in speed.nodes() {
+        for &p in pressure.nodes() {
+            leak.push(p / 0.026 * (6.8e-9 * d + 4.3e-15));
+            torque.push(0.026 * w * (6.0e4 * d + 0.025) + p * 0.21 * d + 0.35);
+        }
+    }
+    FixedUnit::new(
+        d,
+        Grid2::new("leak", speed.clone(), pressure.clone(), leak).unwrap(),
+        Grid2::new("torque", speed, pressure, torque).unwrap(),
+    )
+    .unwrap()
+}
+
+fn piston_unit() -> VariableUnit {
+    let d = 28.0 * CC_REV;
+    let s = Axis::uniform("speed", 700.0 * RPM, 1800.0 * RPM, 5).unwrap();
+    let p = Axis::uniform("pressure", 0.0, 28e6, 15).unwrap();
+    let f = Axis::uniform("fraction", 0.0, 1.0, 11).unwrap();
+    let (mut leak, mut torque) = (vec![], vec![]);
+    for &w in s.nodes() {
+        for &pp in p.nodes() {
+            for &e in f.nodes() {
+                leak.push(pp / 0.026 * 7.5e-9 * d);
+                torque.push(0.026 * w * 1.5e5 * d + pp * (0.004 + 0.011 * e) * d + 2.0);
+            }
+        }
+    }
+    VariableUnit::new(
+        d,
+        Grid3::new("leak", s.clone(), p.clone(), f.clone(), leak).unwrap(),
+        Grid3::new("torque", s, p, f, torque).unwrap(),
+    )
+    .unwrap()
+}
+
+fn paper_like_cycle() -> Cycle {
+    let steps = [
+        2.0, 5.0, 2.0, 10.0, 15.0, 25.0, 2.0, 8.0, 20.0, 3.0, 12.0, 2.0,
+    ];
+    let starts = [
+        0.0, 6.0, 10.0, 16.0, 20.0, 24.0, 28.0, 34.0, 38.0, 42.0, 48.0, 52.0,
+    ];
+    let mut times = starts.to_vec();
+    times.push(60.0);
+    let mut flows: Vec<f64> = steps.iter().map(|q| q * LPM).collect();
+    flows.push(2.0 * LPM);
+    Cycle::new(times, flows, Interpolation::Step).unwrap()
+}
+
+fn bench_plant(c: &mut Criterion) {
+    let cycle = paper_like_cycle();
+    let dhp = DigitalPump::new(
+        [4.0, 5.5, 8.0].iter().map(|&cc| gear_unit(cc)).collect(),
+        DigitalPumpConfig::default(),
+    )
+    .unwrap();
+    let vdp = VariableDisplacementPump::new(piston_unit(), 1050.0 * RPM, 0.14).unwrap();
+    let opts = SimulationOptions::default();
+    let mut group = c.benchmark_group("plant_60s_cycle");
+    group.sample_size(10);
+    group.bench_function("dhp_10MPa", |b| {
+        b.iter(|| black_box(simulate_digital(&dhp, &cycle, 10e6, None, &opts).unwrap()))
+    });
+    group.bench_function("vdp_10MPa", |b| {
+        b.iter(|| black_box(simulate_variable(&vdp, &cycle, 10e6, None, &opts).unwrap()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_plant);
+criterion_main!(benches);
