@@ -133,15 +133,24 @@ impl DigitalCircuit {
     }
 
     pub fn measures(&self, y: &[f64]) -> Measures {
+        let mut m = Measures::default();
+        self.measure_into(y, &mut m);
+        m
+    }
+
+    /// [`Self::measures`] into an existing buffer (no allocation in the step loop).
+    pub fn measure_into(&self, y: &[f64], m: &mut Measures) {
         let pr = &self.params;
         let (ps, xr, omega) = (y[0], y[1], y[3]);
         let rho = pr.fluid.density;
         let relief_flow = pr.relief.flow(xr, ps, rho);
-        let mut m = Measures {
+        let mut unit_flows = std::mem::take(&mut m.unit_flows);
+        unit_flows.clear();
+        *m = Measures {
             relief_flow,
             relief_power: ps * relief_flow,
             stored: ps * ps * pr.system_volume / (2.0 * pr.fluid.bulk_modulus),
-            unit_flows: Vec::with_capacity(self.units.len()),
+            unit_flows,
             ..Default::default()
         };
         for (i, unit) in self.units.iter().enumerate() {
@@ -163,7 +172,6 @@ impl DigitalCircuit {
             }
         }
         m.power_out = ps * m.flow;
-        m
     }
 }
 

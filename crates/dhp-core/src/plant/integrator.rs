@@ -186,15 +186,18 @@ impl Integrator {
         // jump through a nonlinear valve law) re-evaluates the Jacobian there, a few times
         // at most; adaptive steps rather retry smaller.
         let mut refreshes = 0;
+        let mut dz = DVector::zeros(n);
         for k in 0..12 {
             sys.rhs(z, fz);
-            let residual = DVector::from_iterator(n, (0..n).map(|i| c[i] + D * h * fz[i] - z[i]));
+            for i in 0..n {
+                dz[i] = c[i] + D * h * fz[i] - z[i];
+            }
             let Some((_, lu)) = &self.lu else {
                 return false;
             };
-            let Some(dz) = lu.solve(&residual) else {
+            if !lu.solve_mut(&mut dz) {
                 return false;
-            };
+            }
             for i in 0..n {
                 z[i] += dz[i];
             }
@@ -365,7 +368,13 @@ impl Integrator {
                 } else {
                     4.0
                 };
-                self.h = h * grow.clamp(0.2, 4.0);
+                // Small growth is not worth a new factorisation of the iteration matrix.
+                let grow = grow.clamp(0.2, 4.0);
+                if !(1.0..1.5).contains(&grow) {
+                    self.h = h * grow;
+                } else if h >= self.h * (1.0 - 1e-12) {
+                    self.h = h;
+                }
                 // A fresh Jacobian every so often keeps Newton fast as the state moves.
                 if self.steps.is_multiple_of(20) {
                     self.jacobian = None;

@@ -259,6 +259,7 @@ pub fn simulate_digital(
     let mut next_control = t0 + opts.control_period;
     let mut t = t0;
     let mut measures = circuit.measures(&y);
+    let mut next_measures = measures.clone();
     rec.sample(t, &measures, y[0], y[3], circuit.active, 1.0, q0);
     rec.next_output = t0 + opts.output_period;
 
@@ -274,10 +275,11 @@ pub fn simulate_digital(
                 &mut y,
                 &mut f,
                 |step: &Step<'_>| {
-                    let m1 = circuit_ref.measures(step.y1);
+                    circuit_ref.measure_into(step.y1, &mut next_measures);
+                    let m1 = &next_measures;
                     let h = step.t1 - step.t0;
                     let d = (cycle.demand(step.t0), cycle.demand(step.t1));
-                    rec.integrate(h, &measures, &m1, d, (step.y0[0], step.y1[0]));
+                    rec.integrate(h, &measures, m1, d, (step.y0[0], step.y1[0]));
                     let mut state = vec![0.0; step.y0.len()];
                     while rec.next_output <= step.t1 + 1e-12 && rec.next_output <= rec.t_end + 1e-12
                     {
@@ -295,7 +297,7 @@ pub fn simulate_digital(
                         );
                         rec.next_output = to + rec.output_period;
                     }
-                    measures = m1;
+                    std::mem::swap(&mut measures, &mut next_measures);
                 },
             )
         };
