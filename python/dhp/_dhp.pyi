@@ -18,10 +18,13 @@ __all__ = [
     "VariableUnit",
     "__version__",
     "coverage",
+    "family_unit",
     "fit_grid",
     "relief_static_pressure",
+    "score_cycle",
     "simulate",
     "status_names",
+    "sweep",
 ]
 
 __version__: str
@@ -198,7 +201,28 @@ def simulate(
     fixed_step: float | None = None,
     max_step: float = 0.05,
 ) -> dict[str, object]: ...
+def family_unit(family: list[FixedUnit], displacement: float) -> FixedUnit: ...
 def relief_static_pressure(cracking_pressure: float, flow: float) -> float: ...
+def sweep(
+    family: list[FixedUnit],
+    designs: list[list[float]],
+    speed_min: float,
+    speed_max: float,
+    standby_speed: float,
+    times: list[float],
+    flows: list[float],
+    linear: bool,
+    loads: list[float],
+    dt: float = 0.1,
+) -> dict[str, np.ndarray]: ...
+def score_cycle(
+    pump: DigitalPump,
+    times: list[float],
+    flows: list[float],
+    linear: bool,
+    load: float,
+    dt: float = 0.1,
+) -> dict[str, np.ndarray]: ...
 def fit_grid(
     axes: list[list[float]], coords: list[_F64], values: _F64, smoothing: float = ...
 ) -> _F64: ...

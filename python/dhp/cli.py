@@ -2,6 +2,7 @@
 
     dhp study [--out DIR] [--pressures MPA ...] [--cycle FILE] [--units NAME_OR_FILE ...]
               [--vdp NAME_OR_FILE] [--speed-range LO HI] [--quasi-static]
+    dhp sweep CONFIG.toml --out DIR [--verify K]
     dhp maps [FILE ...] [--out DIR] [--displacement CC_REV]
     dhp point Q P [--units NAME_OR_FILE ...] [--vdp NAME_OR_FILE] [--speed-range LO HI]
 
@@ -230,6 +231,105 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _designs_from(config: dict, source: str) -> list[tuple[float, ...]]:
+    from dhp import sweep
+
+    d = config.get("designs", {})
+    family = d.get("family", "grid")
+    counts = d.get("n", [3])
+    counts = [counts] if isinstance(counts, int) else list(counts)
+    try:
+        if family == "grid":
+            return sweep.grid(d["sizes_cc"], counts)
+        if family == "list":
+            return [tuple(u.cc_per_rev(float(x)) for x in design) for design in d["designs_cc"]]
+        if family == "binary":
+            return [sweep.binary(k, float(d["smallest_cc"])) for k in counts]
+        if family == "equal":
+            return [sweep.equal(k, float(d["total_cc"])) for k in counts]
+        if family == "geometric":
+            return [sweep.geometric(k, float(d["ratio"]), float(d["total_cc"])) for k in counts]
+    except KeyError as exc:
+        raise SystemExit(
+            f"dhp: {source}: [designs] family '{family}' needs '{exc.args[0]}'"
+        ) from None
+    raise SystemExit(
+        f"dhp: {source}: [designs] family '{family}' is not one of grid, list, "
+        "binary, equal, geometric"
+    )
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        raise SystemExit("dhp: dhp sweep needs Python >= 3.11 (tomllib)") from None
+    from dhp import DigitalPump, cycles, simulate, sweep
+
+    path = Path(args.config)
+    try:
+        config = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise SystemExit(f"dhp: {path}: {exc}") from None
+    designs = _designs_from(config, str(path))
+    source = config.get("cycle", {}).get("source", "paper")
+    cycle = cycles.paper() if source == "paper" else cycles.read(path.parent / source)
+    pressures = [u.mpa(float(p)) for p in config.get("loads", {}).get("pressures_mpa", [10, 20])]
+    pump_cfg = config.get("pump", {})
+    lo, hi = (u.rpm(float(v)) for v in pump_cfg.get("speed_range_rpm", [500, 1700]))
+    family = [_load_unit(n) for n in pump_cfg.get("family", ["azpw-4", "azpw-5.5", "azpw-8"])]
+    total = len(designs)
+
+    def progress(done: int, of: int) -> None:
+        if sys.stderr.isatty():
+            print(f"\rdhp sweep: {done}/{of} designs", end="", file=sys.stderr, flush=True)
+
+    frame = sweep.run(
+        designs,
+        cycle,
+        pressures,
+        family=family,
+        speed_range=(lo, hi),
+        out=args.out,
+        progress=progress,
+    )
+    if sys.stderr.isatty():
+        print(file=sys.stderr)
+    first = frame.filter(pl.col("load_mpa") == pressures[0] / 1e6)
+    ranked = first.filter(pl.col("covers_cycle")).sort("useful_efficiency", descending=True)
+    print(f"{total} designs × {len(pressures)} loads on '{cycle.name}'; results in {args.out}")
+    with pl.Config(
+        tbl_rows=12, tbl_width_chars=160, tbl_hide_dataframe_shape=True, float_precision=3
+    ):
+        print(
+            ranked.select(
+                "displacements_cc",
+                "load_mpa",
+                "useful_efficiency",
+                "mean_eta_g",
+                "flow_resolution_lpm",
+                "commutations",
+            ).head(10)
+        )
+    if args.verify:
+        rows = []
+        for r in ranked.head(args.verify).iter_rows(named=True):
+            units = [sweep.family_unit(family, u.cc_per_rev(x)) for x in r["displacements_cc"]]
+            result = simulate(DigitalPump(units, (lo, hi)), cycle, pressures[0])
+            rows.append(
+                {
+                    "displacements_cc": " + ".join(f"{x:g}" for x in r["displacements_cc"]),
+                    "quasi_static_useful": r["useful_efficiency"],
+                    "dynamic_useful": result.summary.useful_efficiency,
+                    "dynamic_mean_eta_g": result.summary.mean_eta_g,
+                }
+            )
+        verified = pl.DataFrame(rows)
+        verified.write_csv(Path(args.out) / "verify.csv")
+        print(verified)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="dhp", description="Digital hydraulic pump design toolkit"
@@ -268,6 +368,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="skip the plant: the static engine along the cycle (fast look)",
     )
     study.set_defaults(run=cmd_study)
+
+    sw = sub.add_parser("sweep", help="score many designs over a cycle (TOML config)")
+    sw.add_argument("config", help="sweep configuration, e.g. examples/sweep.toml")
+    sw.add_argument("--out", default="sweep-results", help="folder of Parquet chunks (resumable)")
+    sw.add_argument(
+        "--verify",
+        type=int,
+        default=0,
+        metavar="K",
+        help="re-run the K best designs through the full plant",
+    )
+    sw.set_defaults(run=cmd_sweep)
 
     maps = sub.add_parser("maps", help="efficiency maps of pump data files (default: the catalog)")
     maps.add_argument("files", nargs="*", help="CSV/Parquet data files or catalog names")

@@ -101,25 +101,39 @@ def _pumps(
 
 
 def _quasi_static(
-    pump: DigitalPump | VariableDisplacementPump, cycle: Cycle, load: float, rate: float = 100.0
+    pump: DigitalPump | VariableDisplacementPump, cycle: Cycle, load: float
 ) -> dict[str, float]:
-    """The engine alone along the cycle: each sample at the relief valve's static pressure."""
-    t = np.arange(cycle.times[0], cycle.times[-1] + 0.5 / rate, 1.0 / rate)
+    """The engine alone along the cycle: each demand level at the relief valve's static
+    pressure, weighted by how long it is held (the same scoring as :mod:`dhp.sweep`)."""
+    if isinstance(pump, DigitalPump):
+        raw = _dhp.score_cycle(
+            pump._core,
+            [float(t) for t in cycle.times],
+            [float(q) for q in cycle.flows],
+            cycle.interpolation == "linear",
+            float(load),
+        )
+        energy_in = float(raw["energy_in"][0])
+        return {
+            "mean_eta_g": float(raw["mean_eta_g"][0]),
+            "cycle_efficiency": float(raw["energy_out"][0]) / energy_in,
+            "useful_efficiency": float(raw["energy_useful"][0]) / energy_in,
+            "energy_in": energy_in,
+        }
+    # The VDP: its engine along 100 Hz samples of the cycle.
+    rate = 100.0
+    t = np.arange(cycle.times[0], cycle.times[-1], 1.0 / rate)
     q = cycle.demand(t)
     p = np.array([_dhp.relief_static_pressure(load, float(x)) for x in q])
     frame = pump.best_many(q, p)
-    served = frame["status"].is_in(["feasible", "standby"]).to_numpy()
     power_in = frame["power_in"].fill_null(0.0).to_numpy()
     power_out = frame["power_out"].fill_null(0.0).to_numpy()
     eta = frame["eta_g"].fill_null(0.0).to_numpy()
     demanded = q > 0
     return {
-        "mean_eta_g": float(eta[demanded & served].mean()) if (demanded & served).any() else 0.0,
-        "cycle_efficiency": float(power_out.sum() / power_in.sum()) if power_in.sum() else 0.0,
-        "useful_efficiency": float((p * q)[served].sum() / power_in.sum())
-        if power_in.sum()
-        else 0.0,
-        "unserved_share": float(1 - served.mean()),
+        "mean_eta_g": float(eta[demanded].mean()) if demanded.any() else 0.0,
+        "cycle_efficiency": float(power_out.sum() / power_in.sum()),
+        "useful_efficiency": float(np.minimum(p * q, power_out).sum() / power_in.sum()),
         "energy_in": float(power_in.sum() / rate),
     }
 

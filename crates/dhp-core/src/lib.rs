@@ -5,7 +5,7 @@
 //! flow and torque from those maps, [`pump`]s made of units, the operating-point
 //! [`search`] (one demand, or a [`batch`] on all cores), and the [`error`] they all
 //! report through. The [`plant`] simulates pumps in their test circuits over a
-//! [`cycle`].
+//! [`cycle`]; [`sweep`] scores many designs over a cycle.
 
 // Numerical loops index several arrays at once; iterator chains would hide that.
 #![allow(clippy::needless_range_loop)]
@@ -19,6 +19,7 @@ pub mod gridfit;
 pub mod plant;
 pub mod pump;
 pub mod search;
+pub mod sweep;
 pub mod unit;
 
 pub use error::{CoreError, Result};

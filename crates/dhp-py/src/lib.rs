@@ -6,6 +6,7 @@ mod errors;
 mod maps;
 mod plant;
 mod pumps;
+mod sweep;
 mod units;
 
 use pyo3::prelude::*;
@@ -22,6 +23,9 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pumps::status_names, m)?)?;
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::score_cycle, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::family_unit, m)?)?;
     m.add_function(wrap_pyfunction!(maps::fit_grid, m)?)?;
     m.add_function(wrap_pyfunction!(maps::coverage, m)?)?;
     Ok(())

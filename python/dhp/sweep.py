@@ -1,0 +1,264 @@
+"""Design sweeps: which units, which sizes, for this duty cycle?
+
+A design is a tuple of unit displacements (m³/rad). Each unit's loss maps come from a
+*family* of units (default: the shipped gear series azpw-4, azpw-5.5, azpw-8): at a
+member's displacement its own maps, between members their loss maps blended linearly in
+displacement, outside the family the nearest member scaled ∝ D (gear pumps of one series
+differ mostly in gear width). Every design is scored at every load pressure over
+the cycle, quasi-statically, by the compiled core on all cores:
+
+- ``useful_efficiency`` — demanded hydraulic energy / shaft energy (a design that must
+  oversupply at low flow pays for the excess it relieves);
+- ``cycle_efficiency`` — delivered hydraulic energy / shaft energy;
+- ``mean_eta_g`` — time mean of η_g while there is a demand (the paper's metric);
+- ``energy_in_kj``, ``unserved_s`` (time the demand could not be met exactly) and
+  ``covers_cycle`` (no such time: filter on it before ranking, or undersized designs
+  that simply cannot deliver the peak look efficient),
+  ``commutations``, ``flow_min_lpm`` / ``flow_max_lpm`` (coverage at the load),
+  ``flow_resolution_lpm`` (largest gap between the combinations' flows at the lowest
+  speed: the paper's figure 3a problem), ``total_cc``.
+
+:func:`run` can write results to a folder of Parquet chunks as they finish; a rerun
+with the same inputs skips the finished chunks (a killed sweep loses nothing finished,
+duplicates nothing, and a chunk that does not read back is recomputed).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import os
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+
+from dhp import _dhp, catalog
+from dhp._unit import FixedUnit
+from dhp.cycles import Cycle, paper
+from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, rpm
+
+__all__ = ["binary", "equal", "family_unit", "geometric", "grid", "pareto", "run"]
+
+Design = tuple[float, ...]
+
+
+def _cc(values: Iterable[float]) -> Design:
+    return tuple(float(v) * M3RAD_PER_CC_REV for v in values)
+
+
+def binary(n: int, smallest_cc: float) -> Design:
+    """Binary-coded sizes 1 : 2 : 4 … from `smallest_cc` (cm³/rev)."""
+    return _cc(smallest_cc * 2**i for i in range(n))
+
+
+def equal(n: int, total_cc: float) -> Design:
+    """`n` equal units summing to `total_cc`."""
+    return _cc([total_cc / n] * n)
+
+
+def geometric(n: int, ratio: float, total_cc: float) -> Design:
+    """Sizes in geometric progression with `ratio`, scaled to sum to `total_cc`."""
+    raw = np.array([ratio**i for i in range(n)])
+    return _cc(raw / raw.sum() * total_cc)
+
+
+def grid(sizes_cc: Sequence[float], n: int | Sequence[int]) -> list[Design]:
+    """Every multiset of `n` sizes from `sizes_cc` (ascending within a design)."""
+    counts = [n] if isinstance(n, int) else list(n)
+    sizes = sorted(float(s) for s in sizes_cc)
+    return [_cc(c) for k in counts for c in itertools.combinations_with_replacement(sizes, k)]
+
+
+def family_unit(
+    family: Sequence[FixedUnit], displacement: float, name: str | None = None
+) -> FixedUnit:
+    """The unit of `displacement` (m³/rad) a sweep builds from `family`."""
+    unit = FixedUnit.__new__(FixedUnit)
+    unit._core = _dhp.family_unit([m._core for m in family], float(displacement))
+    unit.name = name or f"{displacement / M3RAD_PER_CC_REV:.3g} cc/rev"
+    unit.report = None
+    return unit
+
+
+def _fingerprint(
+    designs: Sequence[Design],
+    cycles: Sequence[Cycle],
+    pressures: Sequence[float],
+    family: Sequence[FixedUnit],
+    speed_range: tuple[float, float],
+    chunk_size: int,
+) -> str:
+    h = hashlib.sha256()
+    h.update(np.asarray([d for design in designs for d in (*design, -1.0)]).tobytes())
+    for c in cycles:
+        h.update(c.times.tobytes() + c.flows.tobytes() + c.interpolation.encode())
+    h.update(np.asarray([*pressures, *speed_range, chunk_size]).tobytes())
+    for unit in family:
+        h.update(np.asarray([unit.displacement]).tobytes())
+        h.update(unit.leakage_table.tobytes() + unit.torque_loss_table.tobytes())
+    return h.hexdigest()[:16]
+
+
+def _score_chunk(
+    family: Sequence[FixedUnit],
+    designs: Sequence[Design],
+    cycles: Sequence[Cycle],
+    pressures: Sequence[float],
+    speed_range: tuple[float, float],
+    first_id: int,
+) -> pl.DataFrame:
+    frames = []
+    lo, hi = speed_range
+    for cycle in cycles:
+        raw = _dhp.sweep(
+            [u._core for u in family],
+            [list(d) for d in designs],
+            lo,
+            hi,
+            rpm(1000.0),
+            [float(t) for t in cycle.times],
+            [float(q) for q in cycle.flows],
+            cycle.interpolation == "linear",
+            [float(p) for p in pressures],
+        )
+        n, m = len(designs), len(pressures)
+        ids = np.repeat(np.arange(first_id, first_id + n), m)
+        energy_in = raw["energy_in"]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            useful = np.where(energy_in > 0, raw["energy_useful"] / energy_in, 0.0)
+            delivered = np.where(energy_in > 0, raw["energy_out"] / energy_in, 0.0)
+        frames.append(
+            pl.DataFrame(
+                {
+                    "design_id": ids,
+                    "n_units": np.repeat([len(d) for d in designs], m).astype(np.int32),
+                    "displacements_cc": [
+                        [round(x / M3RAD_PER_CC_REV, 6) for x in d]
+                        for d in designs
+                        for _ in range(m)
+                    ],
+                    "total_cc": np.repeat([sum(d) / M3RAD_PER_CC_REV for d in designs], m),
+                    "cycle": [cycle.name] * (n * m),
+                    "load_mpa": np.tile(np.asarray(pressures) / 1e6, n),
+                    "useful_efficiency": useful,
+                    "cycle_efficiency": delivered,
+                    "mean_eta_g": raw["mean_eta_g"],
+                    "energy_in_kj": energy_in / 1e3,
+                    "unserved_s": raw["unserved_time"],
+                    "covers_cycle": raw["unserved_time"] == 0.0,
+                    "commutations": raw["commutations"].astype(np.int32),
+                    "flow_min_lpm": raw["flow_min"] / M3S_PER_LPM,
+                    "flow_max_lpm": raw["flow_max"] / M3S_PER_LPM,
+                    "flow_resolution_lpm": raw["flow_resolution"] / M3S_PER_LPM,
+                }
+            )
+        )
+    return pl.concat(frames)
+
+
+def run(
+    designs: Sequence[Design],
+    cycles: Sequence[Cycle] | Cycle | None = None,
+    pressures: Sequence[float] = (10e6, 20e6),
+    *,
+    family: Sequence[FixedUnit] | FixedUnit | None = None,
+    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+    out: str | Path | None = None,
+    chunk_size: int = 20_000,
+    progress: Callable[[int, int], None] | None = None,
+) -> pl.DataFrame:
+    """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `pressures` (Pa).
+
+    With `out` (a folder), each chunk of `chunk_size` designs is written as a Parquet file
+    when it finishes; rerunning with the same inputs resumes. Returns all rows, ordered by
+    design, cycle and load.
+    """
+    designs = [tuple(float(x) for x in d) for d in designs]
+    for k, d in enumerate(designs):
+        if not d or any(not (np.isfinite(x) and x > 0) for x in d):
+            raise _dhp.InputError(f"designs[{k}]: displacements must be positive numbers, got {d}")
+    if cycles is None:
+        cycles = [paper()]
+    elif isinstance(cycles, Cycle):
+        cycles = [cycles]
+    if family is None:
+        family = [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]  # type: ignore[misc]
+    elif isinstance(family, FixedUnit):
+        family = [family]
+    family = list(family)  # type: ignore[arg-type]
+    if not family or not all(isinstance(u, FixedUnit) for u in family):
+        raise _dhp.InputError("family: the sweep builds its units from fixed units' maps")
+    if chunk_size < 1:
+        raise _dhp.InputError(f"chunk_size: must be >= 1, got {chunk_size}")
+    chunks = [designs[i : i + chunk_size] for i in range(0, len(designs), chunk_size)]
+    folder = None if out is None else Path(out)
+    done: dict[int, pl.DataFrame] = {}
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+        fingerprint = _fingerprint(designs, cycles, pressures, family, speed_range, chunk_size)
+        manifest = folder / "sweep.json"
+        if manifest.exists():
+            previous = json.loads(manifest.read_text()).get("fingerprint")
+            if previous != fingerprint:
+                raise _dhp.InputError(
+                    f"{folder}: holds a different sweep (inputs changed); use another folder"
+                )
+        else:
+            manifest.write_text(
+                json.dumps(
+                    {"fingerprint": fingerprint, "chunks": len(chunks), "designs": len(designs)}
+                )
+            )
+        for stale in folder.glob("*.tmp"):
+            stale.unlink()
+        for path in folder.glob("chunk-*.parquet"):
+            index = int(path.stem.split("-")[1])
+            try:
+                frame = pl.read_parquet(path)
+                expected = len(chunks[index]) * len(cycles) * len(pressures)
+                if frame.height != expected:
+                    raise ValueError("wrong row count")
+                done[index] = frame
+            except Exception:  # a torn or corrupted chunk: recompute it
+                path.unlink()
+    for index, chunk in enumerate(chunks):
+        if index in done:
+            continue
+        frame = _score_chunk(family, chunk, cycles, pressures, speed_range, index * chunk_size)
+        if folder is not None:
+            tmp = folder / f"chunk-{index:06d}.parquet.tmp"
+            frame.write_parquet(tmp)
+            os.replace(tmp, folder / f"chunk-{index:06d}.parquet")
+        done[index] = frame
+        if progress is not None:
+            progress(sum(len(chunks[i]) for i in done), len(designs))
+    if not done:
+        return _score_chunk(family, [], cycles, pressures, speed_range, 0)
+    return pl.concat([done[i] for i in sorted(done)]).sort(["design_id", "cycle", "load_mpa"])
+
+
+def pareto(frame: pl.DataFrame, objectives: dict[str, str]) -> pl.DataFrame:
+    """The non-dominated rows: `objectives` maps column → ``"max"`` or ``"min"``."""
+    if not objectives:
+        raise _dhp.InputError("pareto: name at least one objective")
+    for column, sense in objectives.items():
+        if column not in frame.columns:
+            raise _dhp.InputError(f"pareto: no column '{column}'")
+        if sense not in ("max", "min"):
+            raise _dhp.InputError(f"pareto: objective '{column}' must be 'max' or 'min'")
+    values = np.column_stack(
+        [frame[c].to_numpy() * (-1.0 if s == "max" else 1.0) for c, s in objectives.items()]
+    )  # all minimised
+    order = np.lexsort(values.T[::-1])
+    keep: list[int] = []
+    front = np.empty((0, values.shape[1]))
+    for i in order:
+        v = values[i]
+        dominated = np.any(np.all(front <= v, axis=1) & np.any(front < v, axis=1))
+        if not dominated:
+            keep.append(int(i))
+            front = np.vstack([front, v])
+    return frame[sorted(keep)]

@@ -1,0 +1,132 @@
+"""Design sweeps: families, scoring, Pareto fronts, resuming."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+import time
+
+import numpy as np
+import polars as pl
+import pytest
+
+import dhp
+from dhp import cycles, study, sweep
+from dhp import units as u
+
+
+def test_families():
+    assert sweep.binary(3, 2.0) == pytest.approx(tuple(u.cc_per_rev(np.array([2.0, 4.0, 8.0]))))
+    assert sum(sweep.equal(4, 20.0)) == pytest.approx(u.cc_per_rev(20.0))
+    g = sweep.geometric(3, 1.5, 19.0)
+    assert g[1] / g[0] == pytest.approx(1.5) and sum(g) == pytest.approx(u.cc_per_rev(19.0))
+    assert len(sweep.grid([4, 5.5, 8], 2)) == 6  # multisets of two from three sizes
+    assert len(sweep.grid([4, 5.5, 8], [1, 2, 3])) == 3 + 6 + 10
+
+
+def test_a_small_grid_whose_best_design_is_known():
+    """Ideal units, a cycle at 6 and 12 L/min: every design that covers the cycle
+    without oversupply scores exactly 1; one that cannot go down to 6 L/min at 500 rpm
+    oversupplies and scores the demanded over the delivered flow."""
+    c = cycles.Cycle(np.array([0.0, 10.0, 20.0]), u.lpm(np.array([6.0, 12.0, 12.0])))
+    base = dhp.FixedUnit.ideal(u.cc_per_rev(1.0))
+    designs = [sweep._cc([4.0, 8.0]), sweep._cc([16.0]), sweep._cc([2.0])]
+    f = sweep.run(designs, c, [u.mpa(10)], family=base)
+    by = {tuple(r["displacements_cc"]): r for r in f.iter_rows(named=True)}
+    assert by[(4.0, 8.0)]["useful_efficiency"] == pytest.approx(1.0, rel=1e-12)
+    assert by[(4.0, 8.0)]["covers_cycle"]
+    # 16 cm³/rev at 500 rpm gives 8 L/min: 10 s at 6 L/min oversupplied, 10 s exact,
+    # each at the relief valve's static pressure for the demanded flow.
+    p6, p12 = (dhp._dhp.relief_static_pressure(u.mpa(10), u.lpm(q)) for q in (6.0, 12.0))
+    expected = (6 * p6 + 12 * p12) / (8 * p6 + 12 * p12)
+    assert by[(16.0,)]["useful_efficiency"] == pytest.approx(expected, rel=1e-9)
+    # 2 cm³/rev reaches 3.4 L/min at 1700 rpm: it never covers the cycle.
+    assert not by[(2.0,)]["covers_cycle"]
+    assert by[(4.0, 8.0)]["flow_resolution_lpm"] == pytest.approx(2.0, rel=1e-9)
+
+
+def test_pareto_on_a_known_set():
+    frame = pl.DataFrame({"a": [1.0, 2.0, 3.0, 2.0, 0.5], "b": [5.0, 3.0, 4.0, 1.0, 6.0]})
+    front = sweep.pareto(frame, {"a": "max", "b": "min"})
+    assert sorted(zip(front["a"], front["b"], strict=True)) == [(2.0, 1.0), (3.0, 4.0)]
+    with pytest.raises(dhp.InputError, match="'max' or 'min'"):
+        sweep.pareto(frame, {"a": "up"})
+
+
+def test_the_papers_design_scores_as_the_quasi_static_study():
+    design = sweep._cc([4.0, 5.5, 8.0])
+    f = sweep.run([design], cycles.paper(), [u.mpa(10), u.mpa(20)])
+    qs = study.run(quasi_static=True).table.filter(pl.col("pump") == study.DHP)
+    for load in (10.0, 20.0):
+        a = f.filter(pl.col("load_mpa") == load).row(0, named=True)
+        b = qs.filter(pl.col("load_mpa") == load).row(0, named=True)
+        assert a["cycle_efficiency"] == pytest.approx(b["cycle_efficiency"], rel=1e-9)
+        assert a["mean_eta_g"] == pytest.approx(b["mean_eta_g"], rel=1e-9)
+
+
+def test_bad_designs_name_themselves():
+    with pytest.raises(dhp.InputError, match=r"designs\[1\]"):
+        sweep.run([sweep._cc([4.0]), (1e-6, -1.0)])
+    with pytest.raises(dhp.InputError, match=r"designs\[0\]"):
+        sweep.run([()])
+
+
+def _designs():
+    return sweep.grid([2, 3, 4, 5, 5.5, 6, 8, 10, 12], [1, 2, 3])
+
+
+def test_resume_skips_finished_chunks(tmp_path):
+    out = tmp_path / "sweep"
+    full = sweep.run(_designs(), out=out, chunk_size=40)
+    files = sorted(out.glob("chunk-*.parquet"))
+    assert len(files) == -(-len(_designs()) // 40)
+    # Lose one chunk and corrupt another: the rerun recomputes both, nothing else.
+    files[0].unlink()
+    files[1].write_bytes(b"not parquet")
+    stamps = {p: p.stat().st_mtime_ns for p in files[2:]}
+    again = sweep.run(_designs(), out=out, chunk_size=40)
+    assert again.equals(full)
+    assert all(p.stat().st_mtime_ns == t for p, t in stamps.items())
+    with pytest.raises(dhp.InputError, match="different sweep"):
+        sweep.run(_designs()[:10], out=out, chunk_size=40)
+
+
+def _sweep_forever(out: str) -> None:
+    # Small chunks so a kill lands mid-sweep.
+    sweep.run(_designs() * 8, out=out, chunk_size=8)
+
+
+def test_a_killed_sweep_resumes_to_the_full_result(tmp_path):
+    out = tmp_path / "killed"
+    reference = sweep.run(_designs() * 8, chunk_size=8)
+    ctx = mp.get_context("spawn")
+    for _ in range(2):
+        proc = ctx.Process(target=_sweep_forever, args=(str(out),))
+        proc.start()
+        deadline = time.time() + 60
+        while time.time() < deadline and len(list(out.glob("chunk-*.parquet"))) < 3:
+            time.sleep(0.02)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.join()
+    resumed = sweep.run(_designs() * 8, out=out, chunk_size=8)
+    assert resumed.height == reference.height
+    assert resumed.drop("design_id").equals(reference.drop("design_id"))
+    assert resumed["design_id"].n_unique() == len(_designs()) * 8
+
+
+def test_cli_sweep_with_the_example_config(tmp_path, capsys):
+    from pathlib import Path
+
+    from dhp.cli import main
+
+    config = Path(__file__).resolve().parents[1] / "examples" / "sweep.toml"
+    out = tmp_path / "results"
+    assert main(["sweep", str(config), "--out", str(out), "--verify", "1"]) == 0
+    frame = pl.read_parquet(out / "*.parquet")
+    assert frame.height == 2 * len(sweep.grid([2, 3, 4, 5.5, 6, 8, 10, 12, 14], [2, 3, 4]))
+    verified = pl.read_csv(out / "verify.csv")
+    assert verified["dynamic_useful"][0] == pytest.approx(
+        verified["quasi_static_useful"][0], abs=0.05
+    )
+    assert "designs" in capsys.readouterr().out
