@@ -119,13 +119,19 @@ def run(units, label, points, repeat):
     both = feasible & (dhp_mask == mask)
     rel = np.abs(frame["power_in"].to_numpy()[both] / power[both] - 1)
     print(f"{label}: {points:,} random demands (0–{u.to_lpm(1.05 * q_max):.1f} L/min, 1–25 MPa)")
-    print(f"  numpy reference: {points / t_np / 1e6:8.2f} M decisions/s  "
-          f"(median {t_np * 1e3:.0f} ms, {iters} fixed-point iterations, flow error {err:.1e})")
-    print(f"  dhp best_many  : {points / t_dhp / 1e6:8.2f} M decisions/s  "
-          f"(median {t_dhp * 1e3:.1f} ms, DataFrame included)")
+    print(
+        f"  numpy reference: {points / t_np / 1e6:8.2f} M decisions/s  "
+        f"(median {t_np * 1e3:.0f} ms, {iters} fixed-point iterations, flow error {err:.1e})"
+    )
+    print(
+        f"  dhp best_many  : {points / t_dhp / 1e6:8.2f} M decisions/s  "
+        f"(median {t_dhp * 1e3:.1f} ms, DataFrame included)"
+    )
     print(f"  ratio          : {t_np / t_dhp:8.1f}×")
-    print(f"  agreement      : combination {100 * agree:.3f} %, "
-          f"shaft power max rel. diff {rel.max():.1e}")
+    print(
+        f"  agreement      : combination {100 * agree:.3f} %, "
+        f"shaft power max rel. diff {rel.max():.1e}"
+    )
     assert agree > 0.999, "dhp and the numpy reference disagree"
     assert rel.max() < 1e-6
     return points / t_dhp, t_np / t_dhp
