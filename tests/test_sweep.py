@@ -130,3 +130,51 @@ def test_cli_sweep_with_the_example_config(tmp_path, capsys):
         verified["quasi_static_useful"][0], abs=0.05
     )
     assert "designs" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("processes", [False, True])
+def test_dask_local_cluster_gives_the_identical_frame(processes):
+    distributed = pytest.importorskip("distributed")
+    designs = sweep.grid([2, 4, 5.5, 8, 12], [2, 3])
+    local = sweep.run(designs, chunk_size=7)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=processes, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        remote = sweep.run(designs, chunk_size=7, executor=client)
+    assert remote.equals(local)
+
+
+def test_pumps_and_designs_pickle_for_workers(paper_dhp):
+    import pickle
+
+    assert pickle.loads(pickle.dumps(paper_dhp)).best(1e-4, 1e7) == paper_dhp.best(1e-4, 1e7)
+    c = pickle.loads(pickle.dumps(cycles.paper()))
+    assert np.array_equal(c.flows, cycles.paper().flows)
+
+
+def test_optimize_beats_or_matches_the_grid():
+    grid_best = sweep.run(sweep.grid([1, 2, 4, 6, 8, 12, 16], 2))
+    grid_best = (
+        grid_best.filter(pl.col("covers_cycle"))
+        .group_by("design_id")
+        .agg(pl.col("useful_efficiency").mean())["useful_efficiency"]
+        .max()
+    )
+    found = sweep.optimize(2, bounds_cc=(1.0, 16.0), maxiter=25, seed=1)
+    assert found["useful_efficiency"] >= grid_best - 1e-3
+    assert found["rows"]["covers_cycle"].all()
+
+
+def test_sweep_plots():
+    from dhp import plot
+
+    frame = sweep.run(sweep.grid([2, 3, 4, 5.5, 8, 10], [2, 3])).filter(pl.col("load_mpa") == 10)
+    front = sweep.pareto(
+        frame.filter(pl.col("covers_cycle")),
+        {"useful_efficiency": "max", "flow_resolution_lpm": "min"},
+    )
+    assert plot.pareto_front(frame, front=front).axes
+    assert plot.design_map(frame).axes

@@ -2,7 +2,7 @@
 
     dhp study [--out DIR] [--pressures MPA ...] [--cycle FILE] [--units NAME_OR_FILE ...]
               [--vdp NAME_OR_FILE] [--speed-range LO HI] [--quasi-static]
-    dhp sweep CONFIG.toml --out DIR [--verify K]
+    dhp sweep CONFIG.toml --out DIR [--dask ADDRESS|local] [--verify K]
     dhp maps [FILE ...] [--out DIR] [--displacement CC_REV]
     dhp point Q P [--units NAME_OR_FILE ...] [--vdp NAME_OR_FILE] [--speed-range LO HI]
 
@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 

@@ -22,9 +22,11 @@ from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
 __all__ = [
     "combination_efficiency",
     "cycle_traces",
+    "design_map",
     "energy_bars",
     "flow_combinations",
     "flow_speed",
+    "pareto_front",
     "simulation",
     "unit_map",
 ]
@@ -300,4 +302,73 @@ def energy_bars(table: Any, ax: Axes | None = None) -> Figure:
     a.set(ylabel="shaft energy over the cycle [kJ]", title="Energy drawn per pump")
     a.legend(fontsize=8)
     a.grid(axis="y", alpha=0.3)
+    return fig
+
+
+def pareto_front(
+    frame: Any,
+    x: str = "flow_resolution_lpm",
+    y: str = "useful_efficiency",
+    ax: Axes | None = None,
+    *,
+    front: Any = None,
+) -> Figure:
+    """A sweep's designs in the (`x`, `y`) plane coloured by number of units, with the
+    non-dominated front (`front`, e.g. from :func:`dhp.sweep.pareto`) drawn over them."""
+    fig, (a,) = _axes_row(1, ax, width=7.0, height=4.6)
+    n = frame["n_units"].to_numpy()
+    points = a.scatter(
+        frame[x].to_numpy(), frame[y].to_numpy(), c=n, s=8, cmap="viridis", alpha=0.6
+    )
+    fig.colorbar(points, ax=a, label="units")
+    if front is not None and front.height:
+        ordered = front.sort(x)
+        a.plot(
+            ordered[x].to_numpy(), ordered[y].to_numpy(), "r.-", lw=1.5, ms=8, label="Pareto front"
+        )
+        a.legend(fontsize=8)
+    a.set(xlabel=x, ylabel=y, title="Design sweep")
+    a.grid(alpha=0.3)
+    return fig
+
+
+def design_map(
+    frame: Any,
+    value: str = "useful_efficiency",
+    ax: Axes | None = None,
+    *,
+    mark: Sequence[float] | None = (4.0, 5.5, 8.0),
+) -> Figure:
+    """Heat map of `value` over the design space of two- or three-unit designs: the two
+    smallest sizes on the axes (for three units, the best over the largest size), with
+    `mark` (cm³/rev, default the paper's design) drawn on it."""
+    fig, (a,) = _axes_row(1, ax, width=6.4, height=5.0)
+    rows = [r for r in frame.iter_rows(named=True) if len(r["displacements_cc"]) in (2, 3)]
+    if not rows:
+        raise ValueError("design_map needs two- or three-unit designs")
+    best: dict[tuple[float, float], float] = {}
+    for r in rows:
+        key = (r["displacements_cc"][0], r["displacements_cc"][1])
+        best[key] = max(best.get(key, -np.inf), r[value])
+    xs = sorted({k[0] for k in best})
+    ys = sorted({k[1] for k in best})
+    grid_values = np.full((len(ys), len(xs)), np.nan)
+    for (d1, d2), v in best.items():
+        grid_values[ys.index(d2), xs.index(d1)] = v
+    mesh = a.pcolormesh(xs, ys, grid_values, shading="nearest", cmap="viridis")
+    fig.colorbar(mesh, ax=a, label=value)
+    if mark is not None:
+        a.plot(
+            [mark[0]],
+            [mark[1]],
+            "r*",
+            ms=16,
+            label="paper design " + "/".join(f"{m:g}" for m in mark),
+        )
+        a.legend(fontsize=8)
+    a.set(
+        xlabel="smallest unit [cm³/rev]",
+        ylabel="second unit [cm³/rev]",
+        title=f"{value} over the design space",
+    )
     return fig

@@ -31,6 +31,7 @@ import json
 import os
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import polars as pl
@@ -40,7 +41,7 @@ from dhp._unit import FixedUnit
 from dhp.cycles import Cycle, paper
 from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, rpm
 
-__all__ = ["binary", "equal", "family_unit", "geometric", "grid", "pareto", "run"]
+__all__ = ["binary", "equal", "family_unit", "geometric", "grid", "optimize", "pareto", "run"]
 
 Design = tuple[float, ...]
 
@@ -168,6 +169,7 @@ def run(
     speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
     out: str | Path | None = None,
     chunk_size: int = 20_000,
+    executor: Any = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> pl.DataFrame:
     """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `pressures` (Pa).
@@ -175,6 +177,12 @@ def run(
     With `out` (a folder), each chunk of `chunk_size` designs is written as a Parquet file
     when it finishes; rerunning with the same inputs resumes. Returns all rows, ordered by
     design, cycle and load.
+
+    `executor`: None runs the chunks here (each on all cores); a Dask
+    ``distributed.Client`` (or the string ``"local"`` for a two-worker LocalCluster on
+    this machine) spreads them over its workers. Units, cycles and designs pickle, so
+    process and remote workers receive them; results are written here as they return,
+    so resuming works the same way.
     """
     designs = [tuple(float(x) for x in d) for d in designs]
     for k, d in enumerate(designs):
@@ -224,10 +232,8 @@ def run(
                 done[index] = frame
             except Exception:  # a torn or corrupted chunk: recompute it
                 path.unlink()
-    for index, chunk in enumerate(chunks):
-        if index in done:
-            continue
-        frame = _score_chunk(family, chunk, cycles, pressures, speed_range, index * chunk_size)
+
+    def finished(index: int, frame: pl.DataFrame) -> None:
         if folder is not None:
             tmp = folder / f"chunk-{index:06d}.parquet.tmp"
             frame.write_parquet(tmp)
@@ -235,9 +241,136 @@ def run(
         done[index] = frame
         if progress is not None:
             progress(sum(len(chunks[i]) for i in done), len(designs))
+
+    todo = [i for i in range(len(chunks)) if i not in done]
+    if executor is None:
+        for index in todo:
+            finished(
+                index,
+                _score_chunk(
+                    family, chunks[index], cycles, pressures, speed_range, index * chunk_size
+                ),
+            )
+    else:
+        with _dask_client(executor) as client:
+            from distributed import as_completed
+
+            shared = client.scatter([family, cycles, list(pressures)], broadcast=True)
+            futures = {
+                client.submit(
+                    _score_chunk,
+                    shared[0],
+                    chunks[i],
+                    shared[1],
+                    shared[2],
+                    speed_range,
+                    i * chunk_size,
+                    pure=False,
+                ): i
+                for i in todo
+            }
+            for future in as_completed(futures):
+                finished(futures[future], future.result())
     if not done:
         return _score_chunk(family, [], cycles, pressures, speed_range, 0)
     return pl.concat([done[i] for i in sorted(done)]).sort(["design_id", "cycle", "load_mpa"])
+
+
+class _dask_client:
+    """A context giving a distributed Client: the one passed, or a LocalCluster of two
+    single-threaded worker processes for ``"local"`` (closed afterwards)."""
+
+    def __init__(self, executor: Any) -> None:
+        self.executor = executor
+        self.owned: list[Any] = []
+
+    def __enter__(self) -> Any:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError as exc:
+            raise _dhp.InputError(
+                "executor: Dask sweeps need the 'distributed' package "
+                "(pip install 'dask[distributed]')"
+            ) from exc
+        if isinstance(self.executor, str):
+            if self.executor == "local":
+                cluster = LocalCluster(
+                    n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+                )
+                self.owned.append(cluster)
+                client = Client(cluster)
+            else:
+                client = Client(self.executor)
+            self.owned.insert(0, client)
+            return client
+        return self.executor
+
+    def __exit__(self, *exc: object) -> None:
+        for thing in self.owned:
+            thing.close()
+
+
+def optimize(
+    n_units: int,
+    cycles: Sequence[Cycle] | Cycle | None = None,
+    pressures: Sequence[float] = (10e6, 20e6),
+    *,
+    bounds_cc: tuple[float, float] = (1.0, 16.0),
+    max_total_cc: float | None = None,
+    family: Sequence[FixedUnit] | None = None,
+    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+    seed: int = 0,
+    maxiter: int = 60,
+    popsize: int = 15,
+) -> dict[str, Any]:
+    """Search continuous displacements for the best mean useful efficiency over the loads,
+    with scipy's differential evolution (each generation scored in one core sweep).
+
+    Constraints: every size within `bounds_cc`, the total within `max_total_cc` (if given)
+    and the design must cover the cycle (no time it cannot serve); designs that break
+    them are penalised, not scored. Returns the best design, its score rows and the
+    optimiser's result.
+    """
+    from scipy.optimize import differential_evolution
+
+    if not 1 <= n_units <= 8:
+        raise _dhp.InputError(f"n_units: 1 to 8, got {n_units}")
+    lo, hi = bounds_cc
+    if not 0 < lo < hi:
+        raise _dhp.InputError(f"bounds_cc: need 0 < low < high, got {bounds_cc}")
+
+    def objective(population: np.ndarray) -> np.ndarray:
+        pop = np.atleast_2d(population.T)  # (members, n_units)
+        designs = [_cc(np.sort(member)) for member in pop]
+        frame = run(designs, cycles, pressures, family=family, speed_range=speed_range)
+        scores = frame.group_by("design_id", maintain_order=True).agg(
+            pl.col("useful_efficiency").mean(), pl.col("covers_cycle").all()
+        )
+        value = -scores["useful_efficiency"].to_numpy()
+        value = np.where(scores["covers_cycle"].to_numpy(), value, 1.0)
+        if max_total_cc is not None:
+            value = np.where(pop.sum(axis=1) <= max_total_cc, value, 1.0)
+        return value
+
+    result = differential_evolution(
+        objective,
+        [(lo, hi)] * n_units,
+        seed=seed,
+        maxiter=maxiter,
+        popsize=popsize,
+        vectorized=True,
+        polish=False,
+        tol=1e-6,
+        updating="deferred",
+    )
+    best = tuple(float(x) for x in np.sort(result.x))
+    rows = run([_cc(best)], cycles, pressures, family=family, speed_range=speed_range)
+    return {
+        "design_cc": best,
+        "useful_efficiency": float(-result.fun),
+        "rows": rows,
+        "result": result,
+    }
 
 
 def pareto(frame: pl.DataFrame, objectives: dict[str, str]) -> pl.DataFrame:
