@@ -281,9 +281,21 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     family = [_load_unit(n) for n in pump_cfg.get("family", ["azpw-4", "azpw-5.5", "azpw-8"])]
     total = len(designs)
 
+    started = time.perf_counter()
+
     def progress(done: int, of: int) -> None:
-        if sys.stderr.isatty():
-            print(f"\rdhp sweep: {done}/{of} designs", end="", file=sys.stderr, flush=True)
+        if not sys.stderr.isatty():
+            return
+        elapsed = time.perf_counter() - started
+        rate = done / elapsed if elapsed > 0 else 0.0
+        eta = (of - done) / rate if rate > 0 else float("inf")
+        bar = "#" * int(30 * done / max(of, 1))
+        print(
+            f"\rdhp sweep [{bar:<30}] {done}/{of} designs, {rate * 60:,.0f}/min, ETA {eta:,.0f} s",
+            end="",
+            file=sys.stderr,
+            flush=True,
+        )
 
     frame = sweep.run(
         designs,
@@ -293,6 +305,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         speed_range=(lo, hi),
         out=args.out,
         progress=progress,
+        executor=args.dask,
+        chunk_size=args.chunk_size,
     )
     if sys.stderr.isatty():
         print(file=sys.stderr)
@@ -373,6 +387,16 @@ def build_parser() -> argparse.ArgumentParser:
     sw = sub.add_parser("sweep", help="score many designs over a cycle (TOML config)")
     sw.add_argument("config", help="sweep configuration, e.g. examples/sweep.toml")
     sw.add_argument("--out", default="sweep-results", help="folder of Parquet chunks (resumable)")
+    sw.add_argument(
+        "--dask",
+        default=None,
+        metavar="ADDRESS",
+        help="run on a Dask cluster: a scheduler address, or 'local' for a "
+        "LocalCluster on this machine",
+    )
+    sw.add_argument(
+        "--chunk-size", type=int, default=20_000, help="designs per task and per Parquet chunk"
+    )
     sw.add_argument(
         "--verify",
         type=int,
