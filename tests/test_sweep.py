@@ -23,6 +23,8 @@ def test_families():
     assert g[1] / g[0] == pytest.approx(1.5) and sum(g) == pytest.approx(u.cc_per_rev(19.0))
     assert len(sweep.grid([4, 5.5, 8], 2)) == 6  # multisets of two from three sizes
     assert len(sweep.grid([4, 5.5, 8], [1, 2, 3])) == 3 + 6 + 10
+    bounded = sweep.grid([4, 5.5, 8], 2, min_total_cc=10, max_total_cc=13)
+    assert sorted(round(sum(d) / u.cc_per_rev(1.0), 6) for d in bounded) == [11.0, 12.0]
 
 
 def test_a_small_grid_whose_best_design_is_known():
@@ -124,7 +126,10 @@ def test_cli_sweep_with_the_example_config(tmp_path, capsys):
     out = tmp_path / "results"
     assert main(["sweep", str(config), "--out", str(out), "--verify", "1"]) == 0
     frame = pl.read_parquet(out / "*.parquet")
-    assert frame.height == 2 * len(sweep.grid([2, 3, 4, 5.5, 6, 8, 10, 12, 14], [2, 3, 4]))
+    expected = sweep.grid(
+        [2, 3, 4, 5.5, 6, 8, 10, 12, 14], [2, 3, 4], min_total_cc=12, max_total_cc=30
+    )
+    assert frame.height == 2 * len(expected)
     verified = pl.read_csv(out / "verify.csv")
     assert verified["dynamic_useful"][0] == pytest.approx(
         verified["quasi_static_useful"][0], abs=0.05

@@ -241,7 +241,12 @@ def _designs_from(config: dict, source: str) -> list[tuple[float, ...]]:
     counts = [counts] if isinstance(counts, int) else list(counts)
     try:
         if family == "grid":
-            return sweep.grid(d["sizes_cc"], counts)
+            return sweep.grid(
+                d["sizes_cc"],
+                counts,
+                min_total_cc=d.get("min_total_cc"),
+                max_total_cc=d.get("max_total_cc"),
+            )
         if family == "list":
             return [tuple(u.cc_per_rev(float(x)) for x in design) for design in d["designs_cc"]]
         if family == "binary":

@@ -66,11 +66,25 @@ def geometric(n: int, ratio: float, total_cc: float) -> Design:
     return _cc(raw / raw.sum() * total_cc)
 
 
-def grid(sizes_cc: Sequence[float], n: int | Sequence[int]) -> list[Design]:
-    """Every multiset of `n` sizes from `sizes_cc` (ascending within a design)."""
+def grid(
+    sizes_cc: Sequence[float],
+    n: int | Sequence[int],
+    *,
+    min_total_cc: float | None = None,
+    max_total_cc: float | None = None,
+) -> list[Design]:
+    """Every multiset of `n` sizes from `sizes_cc` (ascending within a design), optionally
+    only those whose total displacement lies within [`min_total_cc`, `max_total_cc`]."""
     counts = [n] if isinstance(n, int) else list(n)
     sizes = sorted(float(s) for s in sizes_cc)
-    return [_cc(c) for k in counts for c in itertools.combinations_with_replacement(sizes, k)]
+    lo = -np.inf if min_total_cc is None else min_total_cc
+    hi = np.inf if max_total_cc is None else max_total_cc
+    return [
+        _cc(c)
+        for k in counts
+        for c in itertools.combinations_with_replacement(sizes, k)
+        if lo <= sum(c) <= hi
+    ]
 
 
 def family_unit(
