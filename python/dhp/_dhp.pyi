@@ -17,6 +17,7 @@ __all__ = [
     "VariableDisplacementPump",
     "VariableUnit",
     "__version__",
+    "_internal_error_for_tests",
     "coverage",
     "family_unit",
     "fit_grid",
@@ -187,6 +188,7 @@ class VariableDisplacementPump:
     def best_many(self, q: _F64, p: _F64) -> dict[str, np.ndarray]: ...
 
 def status_names() -> list[str]: ...
+def _internal_error_for_tests() -> None: ...
 def simulate(
     pump: DigitalPump | VariableDisplacementPump,
     times: list[float],

@@ -135,3 +135,14 @@ pub fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
         }
     }
 }
+
+/// Panics inside [`guarded`], for the test that proves a Rust panic reaches Python as a
+/// `DhpError` (never a `PanicException`). Not part of the API.
+#[pyfunction]
+pub fn _internal_error_for_tests() -> PyResult<()> {
+    guarded(|| {
+        let empty: Vec<f64> = Vec::new();
+        let index = empty.len() + 1;
+        Ok(empty[index] as i64).map(|_| ())
+    })
+}

@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    m.add_function(wrap_pyfunction!(errors::_internal_error_for_tests, m)?)?;
     m.add_class::<units::PyFixedUnit>()?;
     m.add_class::<units::PyVariableUnit>()?;
     m.add_class::<pumps::PyOperatingPoint>()?;

@@ -267,10 +267,12 @@ impl PyDigitalPump {
     }
 
     fn best(&self, q: f64, p: f64) -> PyResult<PyOperatingPoint> {
-        let point = self.inner.best(q, p).map_err(DhpErr)?;
-        Ok(PyOperatingPoint {
-            point,
-            variable: false,
+        guarded(|| {
+            let point = self.inner.best(q, p).map_err(DhpErr)?;
+            Ok(PyOperatingPoint {
+                point,
+                variable: false,
+            })
         })
     }
 

@@ -755,4 +755,26 @@ mod tests {
             assert!((x.power_in - y.power_in).abs() <= 1e-12 * x.power_in.max(1.0));
         }
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// For any finite demand: no panic, efficiencies in [0, 1], and a feasible point
+        /// runs within the speed range delivering the demand.
+        #[test]
+        fn search_invariants(q in 0.0f64..1e-3, p in 0.0f64..4e7) {
+            let pump = DigitalPump::new(PAPER.iter().map(|&d| lossy_unit(d)).collect(), DigitalPumpConfig::default()).unwrap();
+            let best = pump.best(q, p).unwrap();
+            proptest::prop_assert!((0.0..=1.0).contains(&best.eta_g));
+            proptest::prop_assert!(best.eta_v <= 1.0 && best.eta_m <= 1.0);
+            if best.status == Status::Feasible {
+                let cfg = pump.config();
+                proptest::prop_assert!(best.speed >= cfg.speed_min && best.speed <= cfg.speed_max);
+                let delivered: f64 = (0..3)
+                    .filter(|i| best.combination & (1 << i) != 0)
+                    .map(|i| pump.units()[i].flow(best.speed, p))
+                    .sum();
+                proptest::prop_assert!((delivered - q).abs() <= 1e-9 * q);
+            }
+        }
+    }
 }
