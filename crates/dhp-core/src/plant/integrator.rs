@@ -369,7 +369,7 @@ impl Integrator {
                     4.0
                 };
                 // Small growth is not worth a new factorisation of the iteration matrix.
-                let grow = grow.clamp(0.2, 4.0);
+                let grow = grow.clamp(0.2, 2.5);
                 if !(1.0..1.5).contains(&grow) {
                     self.h = h * grow;
                 } else if h >= self.h * (1.0 - 1e-12) {
