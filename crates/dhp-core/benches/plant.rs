@@ -4,36 +4,16 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use dhp_core::cycle::{Cycle, Interpolation};
+use dhp_core::fixtures::gear_unit;
 use dhp_core::plant::{simulate_digital, simulate_variable, SimulationOptions};
 use dhp_core::{
-    Axis, DigitalPump, DigitalPumpConfig, FixedUnit, Grid2, Grid3, VariableDisplacementPump,
-    VariableUnit,
+    Axis, DigitalPump, DigitalPumpConfig, Grid3, VariableDisplacementPump, VariableUnit,
 };
 use std::hint::black_box;
 
 const RPM: f64 = std::f64::consts::PI / 30.0;
 const CC_REV: f64 = 1e-6 / (2.0 * std::f64::consts::PI);
 const LPM: f64 = 1.0 / 60_000.0;
-
-fn gear_unit(cc: f64) -> FixedUnit {
-    let d = cc * CC_REV;
-    let speed = Axis::uniform("speed", 400.0 * RPM, 2000.0 * RPM, 17).unwrap();
-    let pressure = Axis::uniform("pressure", 0.0, 25e6, 26).unwrap();
-    let (mut leak, mut torque) = (vec![], vec![]);
-    for &w in speed.nodes() {
-        for &p in pressure.nodes() {
-            leak.push(p / 0.026 * (6.8e-9 * d + 4.3e-15));
-            torque.push(0.026 * w * (6.0e4 * d + 0.025) + p * 0.21 * d + 0.35);
-        }
-    }
-    FixedUnit::new(
-        d,
-        Grid2::new("leak", speed.clone(), pressure.clone(), leak).unwrap(),
-        Grid2::new("torque", speed, pressure, torque).unwrap(),
-    )
-    .unwrap()
-}
-
 fn piston_unit() -> VariableUnit {
     let d = 28.0 * CC_REV;
     let s = Axis::uniform("speed", 700.0 * RPM, 1800.0 * RPM, 5).unwrap();

@@ -6,31 +6,9 @@
 //! `dhp.catalog` units. Run with `cargo bench` from the repository root.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use dhp_core::{Axis, DigitalPump, DigitalPumpConfig, FixedUnit, Grid2};
+use dhp_core::fixtures::gear_unit;
+use dhp_core::{DigitalPump, DigitalPumpConfig};
 use std::hint::black_box;
-
-const RPM: f64 = std::f64::consts::PI / 30.0;
-const CC_REV: f64 = 1e-6 / (2.0 * std::f64::consts::PI);
-
-/// A gear unit of `cc` cm³/rev with laminar leakage and viscous + Coulomb drag.
-fn gear_unit(cc: f64) -> FixedUnit {
-    let d = cc * CC_REV;
-    let speed = Axis::uniform("speed", 400.0 * RPM, 2000.0 * RPM, 17).unwrap();
-    let pressure = Axis::uniform("pressure", 0.0, 25e6, 26).unwrap();
-    let (mut leak, mut torque) = (vec![], vec![]);
-    for &w in speed.nodes() {
-        for &p in pressure.nodes() {
-            leak.push(p / 0.026 * (6.8e-9 * d + 4.3e-15));
-            torque.push(0.026 * w * (6.0e4 * d + 0.025) + p * 0.21 * d + 0.35);
-        }
-    }
-    FixedUnit::new(
-        d,
-        Grid2::new("leak", speed.clone(), pressure.clone(), leak).unwrap(),
-        Grid2::new("torque", speed, pressure, torque).unwrap(),
-    )
-    .unwrap()
-}
 
 /// Deterministic demands spread over the pump's range (a simple LCG, no extra crates).
 fn demands(n: usize, q_max: f64) -> (Vec<f64>, Vec<f64>) {

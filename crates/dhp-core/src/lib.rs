@@ -14,6 +14,7 @@ pub mod batch;
 pub mod coverage;
 pub mod cycle;
 pub mod error;
+pub mod fixtures;
 pub mod grid;
 pub mod gridfit;
 pub mod plant;

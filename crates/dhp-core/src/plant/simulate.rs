@@ -539,29 +539,8 @@ fn fraction_for(pump: &VariableDisplacementPump, q: f64, p: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::cycle::Interpolation;
-    use crate::grid::{Axis, Grid2};
+    use crate::fixtures::gear_unit;
     use crate::pump::DigitalPumpConfig;
-    use crate::unit::FixedUnit;
-
-    fn gear_unit(cc: f64) -> FixedUnit {
-        let d = cc * 1e-6 / (2.0 * std::f64::consts::PI);
-        let rpm = std::f64::consts::PI / 30.0;
-        let speed = Axis::uniform("speed", 400.0 * rpm, 2000.0 * rpm, 9).unwrap();
-        let pressure = Axis::uniform("pressure", 0.0, 25e6, 6).unwrap();
-        let (mut leak, mut torque) = (vec![], vec![]);
-        for &w in speed.nodes() {
-            for &p in pressure.nodes() {
-                leak.push(p / 0.026 * (6.8e-9 * d + 4.3e-15));
-                torque.push(0.026 * w * (6.0e4 * d + 0.025) + p * 0.21 * d + 0.35);
-            }
-        }
-        FixedUnit::new(
-            d,
-            Grid2::new("leak", speed.clone(), pressure.clone(), leak).unwrap(),
-            Grid2::new("torque", speed, pressure, torque).unwrap(),
-        )
-        .unwrap()
-    }
 
     #[test]
     fn energy_is_conserved_and_the_demand_is_tracked() {
