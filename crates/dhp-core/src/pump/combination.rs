@@ -57,6 +57,10 @@ pub struct CombinationTable {
     leakage_max: Vec<f64>,
     /// Per slot and pressure node, the least loss torque over all speeds.
     torque_loss_min: Vec<f64>,
+    /// Per slot, at (speed node i, pressure node j): the least loss torque at speed nodes
+    /// i and above. Whatever speed at or above node i a combination turns out to need,
+    /// its loss torque is at least this.
+    torque_loss_floor: Vec<f64>,
 }
 
 fn union_axis<'a>(axes: impl Iterator<Item = &'a Axis>) -> Axis {
@@ -159,6 +163,7 @@ impl CombinationTable {
             leakage_min: vec![0.0; slots * np],
             leakage_max: vec![0.0; slots * np],
             torque_loss_min: vec![0.0; slots * np],
+            torque_loss_floor: vec![0.0; slots * block],
         };
         let all: Vec<Combination> = table.combinations.iter().copied().chain([vented]).collect();
         for c in all {
@@ -191,6 +196,11 @@ impl CombinationTable {
                 table.leakage_min[k] = lmin;
                 table.leakage_max[k] = lmax;
                 table.torque_loss_min[k] = tmin;
+                let mut floor = f64::INFINITY;
+                for s in (0..ns).rev() {
+                    floor = floor.min(torque_loss[s * np + j]);
+                    table.torque_loss_floor[c.slot * block + s * np + j] = floor;
+                }
             }
         }
         Ok(table)
@@ -220,6 +230,13 @@ impl CombinationTable {
             &self.leakage_max[r.clone()],
             &self.torque_loss_min[r],
         )
+    }
+
+    /// The loss-torque floor block of a combination (see the field).
+    #[inline(always)]
+    pub fn torque_loss_floor(&self, c: &Combination) -> &[f64] {
+        let block = self.speed.len() * self.pressure.len();
+        &self.torque_loss_floor[c.slot * block..(c.slot + 1) * block]
     }
 
     /// The combination with mask `mask` (0: all vented).

@@ -419,7 +419,7 @@ impl DigitalPump {
             (start, end)
         };
         let end = end.max(start);
-        let prune = end - start > 16;
+        let prune = end - start > 1;
         let uniform = match (&self.mode, self.table.speed.inverse_step()) {
             (SpeedMode::Continuous, Some(inv_h)) if self.table.speed.len() >= 3 => {
                 Some((self.table.speed.min(), inv_h))
@@ -475,10 +475,16 @@ impl DigitalPump {
             _ => {
                 for c in combos[start..end].iter().rev() {
                     if prune && best.3.is_finite() {
-                        let (lmin, _, tmin) = self.table.bounds(c);
+                        // Speed is at least ω_lb = (q + L_min(p))/D; the loss torque at
+                        // or above it at least its floor: power >= (p·D + floor)·ω_lb.
+                        let (lmin, _, _) = self.table.bounds(c);
                         let at_p = |v: &[f64]| v[lo] * (1.0 - w) + v[hi] * w;
-                        let bound =
-                            (p * c.displacement + at_p(tmin)) * (q + at_p(lmin)) / c.displacement;
+                        let omega_lb = (q + at_p(lmin)) * c.inverse_displacement;
+                        let np = self.table.pressure.len();
+                        let floor = self.table.torque_loss_floor(c);
+                        let i = self.table.speed.locate(omega_lb).lower;
+                        let t_floor = floor[i * np + lo] * (1.0 - w) + floor[i * np + hi] * w;
+                        let bound = (p * c.displacement + t_floor) * omega_lb;
                         if bound > best.3 * (1.0 + TIE) {
                             continue;
                         }
