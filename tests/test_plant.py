@@ -170,3 +170,9 @@ def test_cycle_files_and_their_errors(tmp_path):
         cycles.read(missing)
     with pytest.raises(dhp.InputError, match="output_rate"):
         dhp.simulate(dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)]), c, 1e7, output_rate=0)
+
+
+def test_a_coarse_fixed_step_is_flagged_by_the_energy_balance(paper_dhp):
+    window = cycles.Cycle(np.array([5.5, 6.0, 7.5]), u.lpm(np.array([2.0, 5.0, 5.0])))
+    with pytest.warns(RuntimeWarning, match="energy balance"):
+        dhp.simulate(paper_dhp, window, u.mpa(20), fixed_step=1e-4)

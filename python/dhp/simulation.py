@@ -7,11 +7,12 @@ lag, feeding a system volume that discharges through the relief valve that sets 
 load. A controller in the loop asks the operating-point engine every control period.
 Parameters are the paper's; where it gives none, the choices are documented in
 ``crates/dhp-core/src/plant/components.rs`` and ``circuit.rs`` (β = 1 GPa, relief spool
-0.01 kg, unit outlet volumes 0.1 L, check valve fully open 0.5 MPa above cracking).
+0.01 kg, unit outlet volumes 10 cm³, check valve fully open 0.5 MPa above cracking).
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -166,6 +167,15 @@ def simulate(
         steps=int(raw["steps"]),
         rejected_steps=int(raw["rejected_steps"]),
     )
+    if abs(summary.energy_balance_error) > 1e-3:
+        warnings.warn(
+            f"dhp.simulate: the energy balance closes only to {summary.energy_balance_error:.1e} "
+            "of the shaft energy; the integration is too coarse here (a fixed_step larger "
+            "than the fast valve and outlet-volume time constants?). Use the adaptive "
+            "default or a smaller step.",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     options = {
         "control_period": control_period,
         "output_rate": output_rate,
