@@ -26,3 +26,12 @@ def test_main_command_is_a_real_subcommand():
 
     sub = main_command.split("&& dhp ")[1].split()
     build_parser().parse_args(sub)
+
+
+def test_quick_start_snippets_run(tmp_path, monkeypatch):
+    text = (ROOT / "README.md").read_text()
+    start, end = text.index("## Quick start"), text.index("## Which design")
+    code = "\n".join(re.findall(r"```python\n(.*?)```", text[start:end], flags=re.S))
+    monkeypatch.chdir(tmp_path)  # savefig("p1.png") lands here
+    exec(compile(code, "README.md", "exec"), {})
+    assert (tmp_path / "p1.png").exists()
