@@ -176,6 +176,43 @@ impl Recorder {
         }
     }
 
+    /// One accepted step: its energies (trapezoidal, from the measures at both ends) and
+    /// the samples at the output times it crosses, from the interpolated state.
+    /// `probe` reads (pressure, speed, active mask, displacement fraction) off a state.
+    fn record_step(
+        &mut self,
+        step: &Step<'_>,
+        cycle: &Cycle,
+        (start, end): (&Measures, &Measures),
+        measure: impl Fn(&[f64]) -> Measures,
+        probe: impl Fn(&[f64]) -> (f64, f64, u32, f64),
+    ) {
+        let demand = (cycle.demand(step.t0), cycle.demand(step.t1));
+        self.integrate(
+            step.t1 - step.t0,
+            start,
+            end,
+            demand,
+            (step.y0[0], step.y1[0]),
+        );
+        let mut state = vec![0.0; step.y0.len()];
+        while self.next_output <= step.t1 + 1e-12 && self.next_output <= self.t_end + 1e-12 {
+            let to = self.next_output;
+            step.interpolate(to, &mut state);
+            let (pressure, speed, active, eps) = probe(&state);
+            self.sample(
+                to,
+                &measure(&state),
+                pressure,
+                speed,
+                active,
+                eps,
+                cycle.demand(to),
+            );
+            self.next_output = to + self.output_period;
+        }
+    }
+
     fn integrate(
         &mut self,
         h: f64,
@@ -276,27 +313,13 @@ pub fn simulate_digital(
                 &mut f,
                 |step: &Step<'_>| {
                     circuit_ref.measure_into(step.y1, &mut next_measures);
-                    let m1 = &next_measures;
-                    let h = step.t1 - step.t0;
-                    let d = (cycle.demand(step.t0), cycle.demand(step.t1));
-                    rec.integrate(h, &measures, m1, d, (step.y0[0], step.y1[0]));
-                    let mut state = vec![0.0; step.y0.len()];
-                    while rec.next_output <= step.t1 + 1e-12 && rec.next_output <= rec.t_end + 1e-12
-                    {
-                        let to = rec.next_output;
-                        step.interpolate(to, &mut state);
-                        let m = circuit_ref.measures(&state);
-                        rec.sample(
-                            to,
-                            &m,
-                            state[0],
-                            state[3],
-                            circuit_ref.active,
-                            1.0,
-                            cycle.demand(to),
-                        );
-                        rec.next_output = to + rec.output_period;
-                    }
+                    rec.record_step(
+                        step,
+                        cycle,
+                        (&measures, &next_measures),
+                        |state| circuit_ref.measures(state),
+                        |state| (state[0], state[3], circuit_ref.active, 1.0),
+                    );
                     std::mem::swap(&mut measures, &mut next_measures);
                 },
             )
@@ -484,22 +507,13 @@ pub fn simulate_variable(
             let c = &circuit;
             integrator.advance(c, &mut t, target, &mut y, &mut f, |step: &Step<'_>| {
                 let m1 = c.measures(step.y1);
-                let d = (cycle.demand(step.t0), cycle.demand(step.t1));
-                rec.integrate(
-                    step.t1 - step.t0,
-                    &measures,
-                    &m1,
-                    d,
-                    (step.y0[0], step.y1[0]),
+                rec.record_step(
+                    step,
+                    cycle,
+                    (&measures, &m1),
+                    |state| c.measures(state),
+                    |state| (state[0], c.speed, 1, state[3]),
                 );
-                let mut state = vec![0.0; step.y0.len()];
-                while rec.next_output <= step.t1 + 1e-12 && rec.next_output <= rec.t_end + 1e-12 {
-                    let to = rec.next_output;
-                    step.interpolate(to, &mut state);
-                    let m = c.measures(&state);
-                    rec.sample(to, &m, state[0], c.speed, 1, state[3], cycle.demand(to));
-                    rec.next_output = to + rec.output_period;
-                }
                 measures = m1;
             })
         };
