@@ -350,6 +350,24 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_pump_options(sub: argparse.ArgumentParser) -> None:
+    """The digital pump's units and speed range, as `study` and `point` take them."""
+    sub.add_argument(
+        "--units",
+        nargs="+",
+        default=["azpw-4", "azpw-5.5", "azpw-8"],
+        help="the digital pump's units: catalog names or files",
+    )
+    sub.add_argument(
+        "--speed-range",
+        nargs=2,
+        type=float,
+        default=(500.0, 1700.0),
+        metavar=("LO", "HI"),
+        help="shaft speed range, rpm",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="dhp", description="Digital hydraulic pump design toolkit"
@@ -367,21 +385,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="load pressures, MPa (default 10 20)",
     )
     study.add_argument("--cycle", default=None, help="duty cycle file (t_s, flow_lpm)")
-    study.add_argument(
-        "--units",
-        nargs="+",
-        default=["azpw-4", "azpw-5.5", "azpw-8"],
-        help="the digital pump's units: catalog names or files",
-    )
     study.add_argument("--vdp", default="a10vo-28", help="the variable unit of the baseline")
-    study.add_argument(
-        "--speed-range",
-        nargs=2,
-        type=float,
-        default=(500.0, 1700.0),
-        metavar=("LO", "HI"),
-        help="shaft speed range, rpm",
-    )
+    _add_pump_options(study)
     study.add_argument(
         "--quasi-static",
         action="store_true",
@@ -433,22 +438,9 @@ def build_parser() -> argparse.ArgumentParser:
         type=lambda t: _quantity(t, _PRESSURE, "pressure"),
         help="load pressure, e.g. 10 or 10mpa or 100bar",
     )
-    point.add_argument(
-        "--units",
-        nargs="+",
-        default=["azpw-4", "azpw-5.5", "azpw-8"],
-        help="the digital pump's units: catalog names or files",
-    )
+    _add_pump_options(point)
     point.add_argument(
         "--vdp", default=None, help="evaluate this variable unit at 1050 rpm instead"
-    )
-    point.add_argument(
-        "--speed-range",
-        nargs=2,
-        type=float,
-        default=(500.0, 1700.0),
-        metavar=("LO", "HI"),
-        help="shaft speed range, rpm",
     )
     point.set_defaults(run=cmd_point)
     return parser

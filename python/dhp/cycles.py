@@ -80,6 +80,10 @@ class Cycle:
         k = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.times.size - 1)
         return self.flows[k]
 
+    def core_args(self) -> tuple[list[float], list[float], bool]:
+        """(times, flows, linear?) as the compiled core's cycle functions take them."""
+        return self.times.tolist(), self.flows.tolist(), self.interpolation == "linear"
+
     def frame(self) -> pl.DataFrame:
         return pl.DataFrame({"t_s": self.times, "flow_lpm": self.flows / M3S_PER_LPM})
 

@@ -112,9 +112,7 @@ def simulate(
         raise _dhp.InputError(f"output_rate: must be > 0 samples/s, got {output_rate}")
     raw = _dhp.simulate(
         pump._core,
-        [float(t) for t in cycle.times],
-        [float(q) for q in cycle.flows],
-        cycle.interpolation == "linear",
+        *cycle.core_args(),
         float(load_pressure),
         float(control_period),
         1.0 / float(output_rate),

@@ -108,9 +108,7 @@ def _quasi_static(
     if isinstance(pump, DigitalPump):
         raw = _dhp.score_cycle(
             pump._core,
-            [float(t) for t in cycle.times],
-            [float(q) for q in cycle.flows],
-            cycle.interpolation == "linear",
+            *cycle.core_args(),
             float(load),
         )
         energy_in = float(raw["energy_in"][0])

@@ -134,9 +134,7 @@ def _score_chunk(
             lo,
             hi,
             rpm(1000.0),
-            [float(t) for t in cycle.times],
-            [float(q) for q in cycle.flows],
-            cycle.interpolation == "linear",
+            *cycle.core_args(),
             [float(p) for p in pressures],
         )
         n, m = len(designs), len(pressures)
