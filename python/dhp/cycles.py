@@ -21,6 +21,7 @@ import polars as pl
 from numpy.typing import ArrayLike, NDArray
 
 from dhp._dhp import InputError
+from dhp.maps import _drop_blank_tail, _duplicated_header, _not_utf8_text
 from dhp.units import M3S_PER_LPM
 
 __all__ = ["Cycle", "paper", "read"]
@@ -111,18 +112,50 @@ def paper() -> Cycle:
     return Cycle(np.array(times), np.array(flows) * M3S_PER_LPM, "step", name="paper")
 
 
+def _numbers(frame: pl.DataFrame, column: str, path: Path) -> NDArray[np.float64]:
+    """A column as floats (NaN where empty), refusing text and non-numeric types."""
+    series = frame.get_column(column)
+    if series.dtype == pl.String:
+        text = series.str.strip_chars()
+        cast = text.cast(pl.Float64, strict=False)
+        bad = cast.is_null() & text.is_not_null() & (text != "")
+        if bad.any():
+            i = int(bad.arg_true()[0])
+            raise InputError(
+                f"{path}, row {i + 1}, column '{column}': '{series[i]}' is not a number"
+            )
+        series = cast
+    elif series.dtype != pl.Null and not series.dtype.is_numeric():
+        raise InputError(f"{path}, column '{column}': expected numbers, got {series.dtype}")
+    return series.cast(pl.Float64).to_numpy().astype(np.float64, copy=True)
+
+
 def read(path: str | Path, interpolation: Literal["step", "linear"] = "step") -> Cycle:
     """A cycle from CSV/Parquet with ``t_s`` and ``flow_lpm`` (or ``flow_m3s``) columns."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such file")
+    parquet = path.suffix.lower() in (".parquet", ".pq")
+    kind = "Parquet" if parquet else "CSV (UTF-8)"
     try:
-        if path.suffix.lower() in (".parquet", ".pq"):
+        if parquet:
             frame = pl.read_parquet(path)
         else:
-            frame = pl.read_csv(path, comment_prefix="#")
-    except (pl.exceptions.PolarsError, OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot be read as a cycle table: {exc}") from exc
+            why = _not_utf8_text(path)
+            if why is not None:
+                raise InputError(f"{path}: cannot be read as a cycle table ({kind}): {why}")
+            frame = _drop_blank_tail(pl.read_csv(path, comment_prefix="#"))
+    except (
+        pl.exceptions.PolarsError,
+        pl.exceptions.PanicException,  # a damaged Parquet file can make the reader panic
+        OSError,
+        UnicodeDecodeError,
+    ) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InputError(f"{path}: cannot be read as a cycle table ({kind}): {first}") from exc
+    repeated = _duplicated_header(frame.columns)
+    if repeated is not None:
+        raise InputError(f"{path}, column '{repeated}': appears more than once in the header")
     columns = {c.strip().lower(): c for c in frame.columns}
     if "t_s" not in columns:
         raise InputError(f"{path}: no 't_s' column (time in seconds); columns are {frame.columns}")
@@ -134,15 +167,18 @@ def read(path: str | Path, interpolation: Literal["step", "linear"] = "step") ->
         raise InputError(
             f"{path}: unknown column(s) {unknown}; a cycle has t_s and one flow column"
         )
-    try:
-        t = frame.get_column(columns["t_s"]).cast(pl.Float64).to_numpy()
-        q = frame.get_column(flow_col).cast(pl.Float64).to_numpy()
-    except pl.exceptions.PolarsError as exc:
-        raise InputError(f"{path}: non-numeric values: {exc}") from exc
-    if np.isnan(t).any() or np.isnan(q).any():
-        col, arr = ("t_s", t) if np.isnan(t).any() else (flow_col, q)
-        i = int(np.flatnonzero(np.isnan(arr))[0])
-        raise InputError(f"{path}, row {i + 1}, column '{col}': value is missing or not a number")
+    t = _numbers(frame, columns["t_s"], path)
+    q = _numbers(frame, flow_col, path)
+    for col, arr in ((columns["t_s"], t), (flow_col, q)):
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            what = (
+                "value is missing or not a number"
+                if np.isnan(arr[i])
+                else f"value must be finite, got {arr[i]}"
+            )
+            raise InputError(f"{path}, row {i + 1}, column '{col}': {what}")
     if flow_col.strip().lower() == "flow_lpm":
         q = q * M3S_PER_LPM
     try:

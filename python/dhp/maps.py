@@ -33,12 +33,15 @@ and where, and :meth:`dhp.FixedUnit.extrapolated` flags evaluations there.
 unknown or ambiguous columns, columns whose unit cannot be told, non-finite or empty
 required values, negative speed, pressure, flow or torque, an efficiency above 1 (beyond
 a 0.1 % rounding allowance), duplicate points that disagree (by more than 0.5 %), and too
-few points to span a grid.
+few points to span a grid. A CSV file must be UTF-8 text (a byte-order mark and CRLF line
+ends are fine, blank lines at its end are ignored); UTF-16, Latin-1 bytes, repeated
+header names and blank lines inside the table are refused.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -142,6 +145,37 @@ def _fail(source: str, message: str, row: int | None = None, column: str | None 
     return MapError(f"{where}: {message}")
 
 
+_DUPLICATED = re.compile(r"^(.*)_duplicated_\d+$")  # polars' name for a repeated header
+
+
+def _not_utf8_text(path: Path) -> str | None:
+    """Why a CSV file is certainly not UTF-8 text (UTF-16, NUL bytes), or None."""
+    with path.open("rb") as fh:
+        head = fh.read(4096)
+    if head.startswith((b"\xff\xfe", b"\xfe\xff")):
+        return "it is UTF-16 text; save it as UTF-8"
+    if b"\x00" in head:
+        return "it holds NUL bytes (UTF-16 or binary data?); save it as UTF-8 text"
+    return None
+
+
+def _drop_blank_tail(frame: pl.DataFrame) -> pl.DataFrame:
+    """Blank lines at the end of a CSV (polars reads them as all-empty rows)."""
+    if frame.width == 0 or frame.height == 0:
+        return frame
+    filled = np.flatnonzero(~frame.select(pl.all_horizontal(pl.all().is_null())).to_series())
+    return frame.head(int(filled[-1]) + 1 if filled.size else 0)
+
+
+def _duplicated_header(columns: Sequence[str]) -> str | None:
+    """The first column name a CSV header repeats (polars renamed the repeat), or None."""
+    for column in columns:
+        match = _DUPLICATED.match(column)
+        if match and match.group(1) in columns:
+            return match.group(1)
+    return None
+
+
 def _load(path: Path) -> pl.DataFrame:
     source = str(path)
     if not path.exists():
@@ -153,8 +187,19 @@ def _load(path: Path) -> pl.DataFrame:
         if suffix in (".parquet", ".pq"):
             return pl.read_parquet(path)
         if suffix in (".csv", ".txt", ""):
-            return pl.read_csv(path, infer_schema_length=None, comment_prefix="#")
-    except (pl.exceptions.PolarsError, OSError, UnicodeDecodeError) as exc:
+            why = _not_utf8_text(path)
+            if why is not None:
+                raise _fail(source, f"cannot be read as CSV (UTF-8): {why}")
+            frame = pl.read_csv(path, infer_schema_length=None, comment_prefix="#")
+            return _drop_blank_tail(frame)
+    # A damaged Parquet file can make the reader panic (PanicException is not an
+    # Exception): it is a file that cannot be read like any other.
+    except (
+        pl.exceptions.PolarsError,
+        pl.exceptions.PanicException,
+        OSError,
+        UnicodeDecodeError,
+    ) as exc:
         kind = "Parquet" if suffix in (".parquet", ".pq") else "CSV (UTF-8)"
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise _fail(source, f"cannot be read as {kind}: {first}") from exc
@@ -200,6 +245,9 @@ def read(
 def _columns(frame: pl.DataFrame, source: str) -> dict[str, str]:
     """Map quantity -> column name, refusing unknown, unit-less and ambiguous columns."""
     found: dict[str, str] = {}
+    repeated = _duplicated_header(frame.columns)
+    if repeated is not None:
+        raise _fail(source, "appears more than once in the header", column=repeated)
     for column in frame.columns:
         key = column.strip().lower()
         if key in _IGNORED:
@@ -452,7 +500,9 @@ def _displacement(
     if "displacement" in cols:
         col = cols["displacement"]
         values = _numeric(frame, col, source, True) * _UNITS[col.strip().lower()][1]
-        first = values[0]
+        # The file's displacement is its most common value, so a wrong one is named.
+        distinct, counts = np.unique(values, return_counts=True)
+        first = distinct[np.argmax(counts)]
         differs = np.abs(values - first) > 1e-9 * abs(first)
         if differs.any():
             i = int(np.flatnonzero(differs)[0])
