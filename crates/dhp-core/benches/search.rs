@@ -59,8 +59,22 @@ fn bench_search(c: &mut Criterion) {
         });
         group.throughput(Throughput::Elements(q.len() as u64));
         group.sample_size(10);
+        // The first batch builds the shortlist; the bench measures the calls after it.
+        pump.prepare_shortlist();
         group.bench_function(BenchmarkId::new("best_many_1M", name), |b| {
             b.iter(|| black_box(pump.best_many(&q, &p).unwrap()))
+        });
+        group.throughput(Throughput::Elements(1));
+        group.sample_size(50);
+        group.bench_function(BenchmarkId::new("best_shortlisted", name), |b| {
+            let mut k = 0usize;
+            b.iter(|| {
+                k = (k + 1) & ((1 << 20) - 1);
+                black_box(pump.best(black_box(q[k]), black_box(p[k])).unwrap())
+            })
+        });
+        group.bench_function(BenchmarkId::new("build_shortlist", name), |b| {
+            b.iter(|| black_box(pump.clone_without_shortlist().prepare_shortlist()))
         });
     }
     group.finish();

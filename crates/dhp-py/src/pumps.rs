@@ -3,6 +3,7 @@
 use crate::arrays::slice;
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::units::{PyFixedUnit, PyVariableUnit};
+use dhp_core::batch::PointColumns;
 use dhp_core::pump::SpeedMode;
 use dhp_core::{DigitalPump, DigitalPumpConfig, OperatingPoint, Status, VariableDisplacementPump};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -131,51 +132,33 @@ impl PyOperatingPoint {
     }
 }
 
-/// Columns of many operating points, as numpy arrays keyed by field name.
+/// Columns of many operating points, as numpy arrays keyed by field name (moved, not
+/// copied).
 fn columns<'py>(
     py: Python<'py>,
-    points: &[OperatingPoint],
+    points: PointColumns,
     variable: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let n = points.len();
-    let mut status = Vec::with_capacity(n);
-    let mut mask = Vec::with_capacity(n);
-    let mut f: [Vec<f64>; 9] = Default::default();
-    for v in f.iter_mut() {
-        v.reserve_exact(n);
-    }
-    for p in points {
-        status.push(p.status as u8);
-        mask.push(if variable { 0 } else { p.combination });
-        for (col, value) in f.iter_mut().zip([
-            p.speed,
-            p.displacement_fraction,
-            p.flow,
-            p.eta_v,
-            p.eta_m,
-            p.eta_g,
-            p.torque,
-            p.power_in,
-            p.power_out,
-        ]) {
-            col.push(value);
-        }
-    }
     let d = PyDict::new(py);
-    d.set_item("status", PyArray1::from_vec(py, status))?;
+    d.set_item("status", PyArray1::from_vec(py, points.status))?;
+    let mask = if variable {
+        vec![0u32; points.combination.len()]
+    } else {
+        points.combination
+    };
     d.set_item("combination", PyArray1::from_vec(py, mask))?;
-    let names = [
-        "speed",
-        "displacement_fraction",
-        "flow",
-        "eta_v",
-        "eta_m",
-        "eta_g",
-        "torque",
-        "power_in",
-        "power_out",
+    let named = [
+        ("speed", points.speed),
+        ("displacement_fraction", points.displacement_fraction),
+        ("flow", points.flow),
+        ("eta_v", points.eta_v),
+        ("eta_m", points.eta_m),
+        ("eta_g", points.eta_g),
+        ("torque", points.torque),
+        ("power_in", points.power_in),
+        ("power_out", points.power_out),
     ];
-    for (name, col) in names.iter().zip(f) {
+    for (name, col) in named {
         d.set_item(name, PyArray1::from_vec(py, col))?;
     }
     Ok(d)
@@ -320,7 +303,7 @@ impl PyDigitalPump {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
             let points = py.detach(|| pump.best_many(&q, &p)).map_err(DhpErr)?;
-            columns(py, &points, false)
+            columns(py, points, false)
         })
     }
 }
@@ -375,7 +358,7 @@ impl PyVariableDisplacementPump {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
             let points = py.detach(|| pump.best_many(&q, &p)).map_err(DhpErr)?;
-            columns(py, &points, true)
+            columns(py, points, true)
         })
     }
 }

@@ -2,10 +2,13 @@
 //! vented to tank, the shaft speed free within a range (or restricted to a set).
 
 use super::combination::{Combination, CombinationTable};
+use super::shortlist::Shortlist;
+use crate::batch::{ColumnsMut, PointColumns};
 use crate::error::{require_finite, require_non_negative, require_positive, CoreError, Result};
 use crate::grid::Located;
 use crate::search::{solve_delivery, OperatingPoint, Status};
 use crate::unit::FixedUnit;
+use std::sync::OnceLock;
 
 /// Most units a digital pump may have (4095 combinations).
 pub const MAX_UNITS: usize = 12;
@@ -13,6 +16,39 @@ pub const MAX_UNITS: usize = 12;
 /// Relative power difference below which two candidates tie (then fewer units win,
 /// then the lower speed).
 const TIE: f64 = 1e-12;
+
+/// Batches at least this long build the pump's shortlist first (it costs about as much
+/// as this many full searches, and is kept for every later call).
+const SHORTLIST_BATCH: usize = 50_000;
+
+/// Points per block of the batch kernel, and the candidate evaluations it holds.
+const BLOCK: usize = 256;
+const BLOCK_PAIRS: usize = 8 * BLOCK;
+
+/// The best candidate so far.
+#[derive(Debug, Clone, Copy)]
+struct Best {
+    /// Combination slot; `usize::MAX` while there is none.
+    slot: usize,
+    omega: f64,
+    delivered: f64,
+    power: f64,
+    /// Loss torque at the point (kept, so the point is built from the same numbers).
+    torque_loss: f64,
+}
+
+impl Best {
+    const NONE: Best = Best {
+        slot: usize::MAX,
+        omega: 0.0,
+        delivered: 0.0,
+        power: f64::INFINITY,
+        torque_loss: 0.0,
+    };
+    fn found(&self) -> bool {
+        self.slot != usize::MAX
+    }
+}
 
 /// Settings of a digital pump, SI units.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,6 +99,8 @@ pub struct DigitalPump {
     table: CombinationTable,
     /// Per pressure node, the greatest leakage of any combination (pruning bound).
     leakage_max: Vec<f64>,
+    /// Built on the first large batch (continuous speed only); `None` inside: not worth it.
+    shortlist: OnceLock<Option<Shortlist>>,
 }
 
 impl DigitalPump {
@@ -136,6 +174,7 @@ impl DigitalPump {
             mode,
             table,
             leakage_max,
+            shortlist: OnceLock::new(),
         })
     }
 
@@ -263,6 +302,20 @@ impl DigitalPump {
         ly: Located,
     ) -> OperatingPoint {
         let torque_loss = self.bilinear(self.table.torque_loss(c), lx, ly);
+        self.solved_point(c, omega, q, p, torque_loss)
+    }
+
+    /// The point of combination `c` at `omega`, delivering `q` against `p`, with loss
+    /// torque `torque_loss`.
+    #[inline(always)]
+    fn solved_point(
+        &self,
+        c: &Combination,
+        omega: f64,
+        q: f64,
+        p: f64,
+        torque_loss: f64,
+    ) -> OperatingPoint {
         let t_th = p * c.displacement;
         let torque = t_th + torque_loss;
         let q_th = omega * c.displacement;
@@ -324,7 +377,7 @@ impl DigitalPump {
     }
 
     /// Shaft power of combination `c` serving `q` in continuous mode, without branches
-    /// on the data: `(power, speed)`, power infinite when `c` cannot serve `q`, or NaN
+    /// on the data: `(power, speed, loss torque)`, power infinite when `c` cannot serve `q`, or NaN
     /// when the fast path does not apply and [`Self::speed_for`] must decide.
     ///
     /// The delivered flow F(ω) = ω·D − L(ω) is piecewise linear with F <= ω·D, so the
@@ -338,7 +391,7 @@ impl DigitalPump {
         p: f64,
         ly: Located,
         uniform: (f64, f64),
-    ) -> (f64, f64) {
+    ) -> (f64, f64, f64) {
         let (s_first, inv_h) = uniform;
         let nodes = self.table.speed.nodes();
         let ns = nodes.len();
@@ -379,6 +432,7 @@ impl DigitalPump {
                 f64::NAN
             },
             omega,
+            t_loss,
         )
     }
 
@@ -396,6 +450,18 @@ impl DigitalPump {
             return self.standby();
         }
         let ly = self.table.pressure.locate(p);
+        if let Some(Some(shortlist)) = self.shortlist.get() {
+            if let Some(slots) = shortlist.candidates(q, p) {
+                if let Some(point) = self.best_of_shortlist(slots, q, p, ly) {
+                    return point;
+                }
+            }
+        }
+        self.full_search(q, p, ly)
+    }
+
+    /// The search over every combination that can deliver `q` (`q` > 0).
+    fn full_search(&self, q: f64, p: f64, ly: Located) -> OperatingPoint {
         let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
         let combos = &self.table.combinations;
         // A handful of combinations: evaluate them all (the kernel rejects the ones out of
@@ -420,61 +486,36 @@ impl DigitalPump {
         };
         let end = end.max(start);
         let prune = end - start > 1;
-        let uniform = match (&self.mode, self.table.speed.inverse_step()) {
-            (SpeedMode::Continuous, Some(inv_h)) if self.table.speed.len() >= 3 => {
-                Some((self.table.speed.min(), inv_h))
-            }
-            _ => None,
+        let uniform = self.uniform_speed();
+        let mut best = Best::NONE;
+        let consider = |c: &Combination, omega, delivered, power, t_loss, best: &mut Best| {
+            self.consider(c, omega, delivered, power, t_loss, best)
         };
-
-        // (slot, speed, delivered flow, shaft power)
-        let mut best = (usize::MAX, 0.0, 0.0, f64::INFINITY);
-        let consider = |c: &Combination,
-                        omega: f64,
-                        delivered: f64,
-                        power: f64,
-                        best: &mut (usize, f64, f64, f64)| {
-            let first = best.0 == usize::MAX;
-            let scale = power.max(best.3);
-            let lower = power < best.3 - TIE * scale;
-            let tie = !first && (power - best.3).abs() <= TIE * scale;
-            let fewer = tie && (c.units(), omega) < (combos[best.0].units(), best.1);
-            if first || lower || fewer {
-                *best = (c.slot, omega, delivered, power);
-            }
-        };
-        // General path: discrete speeds, uneven axes, roots off the fast segments.
-        let general = |c: &Combination, best: &mut (usize, f64, f64, f64)| {
-            if let Some((omega, delivered, lx)) = self.speed_for(c, q, ly) {
-                let power =
-                    (p * c.displacement + self.bilinear(self.table.torque_loss(c), lx, ly)) * omega;
-                consider(c, omega, delivered, power, best);
-            }
-        };
+        let general = |c: &Combination, best: &mut Best| self.general(c, q, p, ly, best);
         match uniform {
             Some(u) if !prune => {
                 // Lockstep: every combination's solve is independent of the others, so
                 // computing them all before comparing lets the CPU overlap them.
                 const LANES: usize = 16;
-                let mut power = [f64::INFINITY; LANES];
-                let mut omega = [0.0; LANES];
+                let mut solved = [(f64::INFINITY, 0.0, 0.0); LANES];
                 for chunk_start in (start..end).step_by(LANES) {
                     let chunk = &combos[chunk_start..end.min(chunk_start + LANES)];
                     for (k, c) in chunk.iter().enumerate() {
-                        (power[k], omega[k]) = self.fast_power(c, q, p, ly, u);
+                        solved[k] = self.fast_power(c, q, p, ly, u);
                     }
                     for (k, c) in chunk.iter().enumerate() {
-                        if power[k].is_nan() {
+                        let (power, omega, t_loss) = solved[k];
+                        if power.is_nan() {
                             general(c, &mut best);
-                        } else if power[k].is_finite() {
-                            consider(c, omega[k], q, power[k], &mut best);
+                        } else if power.is_finite() {
+                            consider(c, omega, q, power, t_loss, &mut best);
                         }
                     }
                 }
             }
             _ => {
                 for c in combos[start..end].iter().rev() {
-                    if prune && best.3.is_finite() {
+                    if prune && best.power.is_finite() {
                         // Speed is at least ω_lb = (q + L_min(p))/D; the loss torque at
                         // or above it at least its floor: power >= (p·D + floor)·ω_lb.
                         let (lmin, _, _) = self.table.bounds(c);
@@ -485,27 +526,221 @@ impl DigitalPump {
                         let i = self.table.speed.locate(omega_lb).lower;
                         let t_floor = floor[i * np + lo] * (1.0 - w) + floor[i * np + hi] * w;
                         let bound = (p * c.displacement + t_floor) * omega_lb;
-                        if bound > best.3 * (1.0 + TIE) {
+                        if bound > best.power * (1.0 + TIE) {
                             continue;
                         }
                     }
-                    let (power, omega) = match uniform {
+                    let (power, omega, t_loss) = match uniform {
                         Some(u) => self.fast_power(c, q, p, ly, u),
-                        None => (f64::NAN, 0.0),
+                        None => (f64::NAN, 0.0, 0.0),
                     };
                     if power.is_nan() {
                         general(c, &mut best);
                     } else if power.is_finite() {
-                        consider(c, omega, q, power, &mut best);
+                        consider(c, omega, q, power, t_loss, &mut best);
                     }
                 }
             }
         }
-        if best.0 == usize::MAX {
+        if !best.found() {
             return OperatingPoint::unserved(self.classify_unserved(q, ly));
         }
-        let c = &combos[best.0];
-        self.point(c, best.1, best.2, p, self.table.speed.locate(best.1), ly)
+        self.best_point(&best, p)
+    }
+
+    #[inline(always)]
+    fn best_point(&self, best: &Best, p: f64) -> OperatingPoint {
+        let c = &self.table.combinations[best.slot];
+        self.solved_point(c, best.omega, best.delivered, p, best.torque_loss)
+    }
+
+    /// The fast kernel's grid parameters (first node, 1/step) when it applies.
+    #[inline(always)]
+    fn uniform_speed(&self) -> Option<(f64, f64)> {
+        match (&self.mode, self.table.speed.inverse_step()) {
+            (SpeedMode::Continuous, Some(inv_h)) if self.table.speed.len() >= 3 => {
+                Some((self.table.speed.min(), inv_h))
+            }
+            _ => None,
+        }
+    }
+
+    /// Keeps candidate `c` if it beats `best`: lower power, or within a relative
+    /// [`TIE`] fewer units, then the lower speed. Symmetric, so the order of
+    /// candidates does not change the winner.
+    #[inline(always)]
+    fn consider(
+        &self,
+        c: &Combination,
+        omega: f64,
+        delivered: f64,
+        power: f64,
+        torque_loss: f64,
+        best: &mut Best,
+    ) {
+        let first = !best.found();
+        let scale = power.max(best.power);
+        let lower = power < best.power - TIE * scale;
+        let tie = !first && (power - best.power).abs() <= TIE * scale;
+        let fewer =
+            tie && (c.units(), omega) < (self.table.combinations[best.slot].units(), best.omega);
+        if first || lower || fewer {
+            *best = Best {
+                slot: c.slot,
+                omega,
+                delivered,
+                power,
+                torque_loss,
+            };
+        }
+    }
+
+    /// General path: discrete speeds, uneven axes, roots off the fast segments.
+    #[inline]
+    fn general(&self, c: &Combination, q: f64, p: f64, ly: Located, best: &mut Best) {
+        if let Some((omega, delivered, lx)) = self.speed_for(c, q, ly) {
+            let t_loss = self.bilinear(self.table.torque_loss(c), lx, ly);
+            let power = (p * c.displacement + t_loss) * omega;
+            self.consider(c, omega, delivered, power, t_loss, best);
+        }
+    }
+
+    /// The best of the shortlisted `slots` (certified to contain the winner, see
+    /// [`Shortlist`]), or `None` if none of them serves the demand.
+    #[inline(always)]
+    fn best_of_shortlist(
+        &self,
+        slots: &[u16],
+        q: f64,
+        p: f64,
+        ly: Located,
+    ) -> Option<OperatingPoint> {
+        let combos = &self.table.combinations;
+        let mut best = Best::NONE;
+        for &slot in slots {
+            let c = &combos[slot as usize];
+            match self.uniform_speed() {
+                Some(u) => {
+                    let (power, omega, t_loss) = self.fast_power(c, q, p, ly, u);
+                    if power.is_nan() {
+                        self.general(c, q, p, ly, &mut best);
+                    } else if power.is_finite() {
+                        self.consider(c, omega, q, power, t_loss, &mut best);
+                    }
+                }
+                None => self.general(c, q, p, ly, &mut best),
+            }
+        }
+        best.found().then(|| self.best_point(&best, p))
+    }
+
+    /// Best points for a task's demands (checked) into `rows`.
+    ///
+    /// With a shortlist on a uniform speed axis, a block of demands is answered in three
+    /// passes: look up every demand's candidates, solve all (demand, candidate) pairs in
+    /// one branch-free loop (the pairs are independent, so the CPU overlaps them), then
+    /// pick each demand's winner. Demands the shortlist does not cover take the one-by-one
+    /// path. Results are those of [`Self::best_unchecked`], bit for bit.
+    fn best_rows(&self, q: &[f64], p: &[f64], rows: &mut ColumnsMut<'_>) {
+        let (Some(Some(shortlist)), Some(u)) = (self.shortlist.get(), self.uniform_speed()) else {
+            for k in 0..q.len() {
+                rows.set(k, &self.best_unchecked(q[k], p[k]));
+            }
+            return;
+        };
+        let combos = &self.table.combinations;
+        let mut located = [self.table.pressure.locate(0.0); BLOCK];
+        // Per demand, its pairs are first[k]..first[k + 1]; u32::MAX: one by one.
+        let mut first = [0u32; BLOCK + 1];
+        let mut pair_slot = [0u16; BLOCK_PAIRS];
+        let mut pair_demand = [0u16; BLOCK_PAIRS];
+        let mut solved = [(0.0, 0.0, 0.0); BLOCK_PAIRS];
+        let mut alone = [false; BLOCK];
+        for block in (0..q.len()).step_by(BLOCK) {
+            let n = (q.len() - block).min(BLOCK);
+            let (q, p) = (&q[block..block + n], &p[block..block + n]);
+            let mut pairs = 0usize;
+            for k in 0..n {
+                first[k] = pairs as u32;
+                located[k] = self.table.pressure.locate(p[k]);
+                let slots = if q[k] > 0.0 {
+                    shortlist.candidates(q[k], p[k])
+                } else {
+                    None
+                };
+                alone[k] = true;
+                if let Some(slots) = slots {
+                    if pairs + slots.len() <= BLOCK_PAIRS {
+                        alone[k] = false;
+                        for &slot in slots {
+                            pair_slot[pairs] = slot;
+                            pair_demand[pairs] = k as u16;
+                            pairs += 1;
+                        }
+                    }
+                }
+            }
+            first[n] = pairs as u32;
+            for j in 0..pairs {
+                let k = pair_demand[j] as usize;
+                let c = &combos[pair_slot[j] as usize];
+                solved[j] = self.fast_power(c, q[k], p[k], located[k], u);
+            }
+            for k in 0..n {
+                let point = if alone[k] {
+                    self.best_unchecked(q[k], p[k])
+                } else {
+                    let mut best = Best::NONE;
+                    for j in first[k] as usize..first[k + 1] as usize {
+                        let c = &combos[pair_slot[j] as usize];
+                        let (power, omega, t_loss) = solved[j];
+                        if power.is_nan() {
+                            self.general(c, q[k], p[k], located[k], &mut best);
+                        } else if power.is_finite() {
+                            self.consider(c, omega, q[k], power, t_loss, &mut best);
+                        }
+                    }
+                    if best.found() {
+                        self.best_point(&best, p[k])
+                    } else {
+                        self.full_search(q[k], p[k], located[k])
+                    }
+                };
+                rows.set(block + k, &point);
+            }
+        }
+    }
+
+    /// Builds the shortlist now (continuous speed only); later searches use it. Returns
+    /// whether one is in use.
+    pub fn prepare_shortlist(&self) -> bool {
+        self.shortlist
+            .get_or_init(|| match self.mode {
+                SpeedMode::Continuous => {
+                    Shortlist::build(&self.table, self.config.speed_min, self.config.speed_max)
+                }
+                SpeedMode::Discrete(_) => None,
+            })
+            .is_some()
+    }
+
+    /// The shortlisted slots for a demand, if a shortlist is built and covers it.
+    pub fn shortlist_candidates(&self, q: f64, p: f64) -> Option<&[u16]> {
+        self.shortlist.get()?.as_ref()?.candidates(q, p)
+    }
+
+    /// A copy that has not built its shortlist (for benchmarks of the build).
+    pub fn clone_without_shortlist(&self) -> Self {
+        DigitalPump {
+            shortlist: OnceLock::new(),
+            ..self.clone()
+        }
+    }
+
+    /// The shortlist's mean candidates per filled bin and share of refined bins, if one
+    /// is built.
+    pub fn shortlist_stats(&self) -> Option<(f64, f64)> {
+        self.shortlist.get()?.as_ref().map(|s| s.stats())
     }
 
     /// Why no combination serves `q`: too little, too much, or a gap in coverage.
@@ -534,11 +769,14 @@ impl DigitalPump {
         }
     }
 
-    /// Best points for many demands, in parallel over all cores.
-    pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<Vec<OperatingPoint>> {
+    /// Best points for many demands, in parallel over all cores, as columns.
+    pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
         crate::batch::check_demands(q, p)?;
-        Ok(crate::batch::map_parallel(q, p, |q, p| {
-            self.best_unchecked(q, p)
+        if q.len() >= SHORTLIST_BATCH {
+            self.prepare_shortlist();
+        }
+        Ok(crate::batch::fill_parallel(q, p, |q, p, rows| {
+            self.best_rows(q, p, rows)
         }))
     }
 
@@ -605,6 +843,100 @@ mod tests {
             Grid2::new("torque", s, p, torque).unwrap(),
         )
         .unwrap()
+    }
+
+    /// Deterministic demands over the whole flow range (and beyond), 0–30 MPa.
+    fn demands(n: usize, q_max: f64) -> Vec<(f64, f64)> {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| {
+                // Half uniform, half log-uniform, so low flows are well represented.
+                let u = next();
+                let q = if next() < 0.5 {
+                    1.05 * q_max * u
+                } else {
+                    q_max * 10f64.powf(-3.5 * u)
+                };
+                (q, 30e6 * next())
+            })
+            .collect()
+    }
+
+    fn assert_shortlist_agrees(pump: DigitalPump, points: usize) {
+        let full = pump.clone();
+        assert!(pump.prepare_shortlist(), "shortlist built");
+        let q_max = full.flow_range(0.0).unwrap().1;
+        let mut shortlisted = 0;
+        for (q, p) in demands(points, q_max) {
+            let expected = full.best_unchecked(q, p);
+            let got = pump.best_unchecked(q, p);
+            assert_eq!(got, expected, "q = {q:e} m³/s, p = {p:e} Pa");
+            let list = pump.shortlist.get().unwrap().as_ref().unwrap();
+            shortlisted += list.candidates(q, p).is_some() as usize;
+        }
+        // The shortlist must actually serve most demands, or it is not doing its job.
+        assert!(
+            shortlisted > points / 3,
+            "{shortlisted} of {points} shortlisted"
+        );
+        // The batch kernel (blocks of pairs) answers exactly the same.
+        let (q, p): (Vec<f64>, Vec<f64>) = demands(points, q_max).into_iter().unzip();
+        let columns = pump.best_many(&q, &p).unwrap();
+        for k in 0..points {
+            assert_eq!(
+                columns.get(k),
+                full.best_unchecked(q[k], p[k]),
+                "batch row {k}"
+            );
+        }
+    }
+
+    #[test]
+    fn shortlist_agrees_with_the_full_search_n3() {
+        let units = [4.0, 5.5, 8.0].map(crate::fixtures::gear_unit).to_vec();
+        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+        assert_shortlist_agrees(pump, 200_000);
+    }
+
+    #[test]
+    fn shortlist_agrees_with_the_full_search_n8_coarse_maps() {
+        let units = [1e-7, 1.5e-7, 2e-7, 3e-7, 4e-7, 6e-7, 8e-7, 1.2e-6]
+            .iter()
+            .map(|&d| lossy_unit(d))
+            .collect();
+        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+        assert!(pump.clone().prepare_shortlist());
+        assert_shortlist_agrees(pump, 100_000);
+    }
+
+    #[test]
+    fn shortlist_agrees_on_ideal_units_with_exact_ties() {
+        // Ideal units: combinations of equal displacement tie exactly.
+        let lossless = |d: f64| {
+            let s = Axis::uniform("speed", 0.0, 300.0, 2).unwrap();
+            let p = Axis::uniform("pressure", 0.0, 30e6, 2).unwrap();
+            let zero = |name| Grid2::new(name, s.clone(), p.clone(), vec![0.0; 4]).unwrap();
+            FixedUnit::new(d, zero("leakage"), zero("torque_loss")).unwrap()
+        };
+        let units = [1e-6, 1e-6, 2e-6].map(lossless).to_vec();
+        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+        assert_shortlist_agrees(pump, 50_000);
+    }
+
+    #[test]
+    fn discrete_speeds_build_no_shortlist() {
+        let config = DigitalPumpConfig {
+            speeds: Some(vec![100.0, 150.0]),
+            ..Default::default()
+        };
+        let pump = DigitalPump::new(vec![lossy_unit(1e-6)], config).unwrap();
+        assert!(!pump.prepare_shortlist());
     }
 
     #[test]

@@ -4,8 +4,10 @@
 
 mod combination;
 mod digital;
+mod shortlist;
 mod variable;
 
 pub use combination::{Combination, CombinationTable};
 pub use digital::{DigitalPump, DigitalPumpConfig, SpeedMode, MAX_UNITS};
+pub use shortlist::Shortlist;
 pub use variable::VariableDisplacementPump;

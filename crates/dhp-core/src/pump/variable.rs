@@ -122,7 +122,7 @@ impl VariableDisplacementPump {
         }
     }
 
-    pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<Vec<OperatingPoint>> {
+    pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<crate::batch::PointColumns> {
         crate::batch::check_demands(q, p)?;
         Ok(crate::batch::map_parallel(q, p, |q, p| {
             self.best_unchecked(q, p)

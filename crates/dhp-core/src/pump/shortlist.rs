@@ -1,0 +1,293 @@
+//! A certified shortlist of the combinations that can win, per demand bin.
+//!
+//! Over a small box of demands (q in [q0, q1], p in [p0, p1]) every combination's speed
+//! and loss power are bounded by interval arithmetic on its loss tables. A bilinear
+//! table is linear along each axis inside a cell, so its extremes over a box lie on the
+//! box corners, where the box edges cross grid lines, or at grid nodes inside the box:
+//! evaluating those points gives the exact range. The speed solving ω·D = q + L(ω, p)
+//! therefore lies in [(q0 + L_min)/D, (q1 + L_max)/D], a bracket that tightens when L
+//! is bounded again over it. Shaft power is p·q (the same for every combination) plus
+//! the loss power E = p·L + T·ω, and E is bounded over the box and the bracket.
+//!
+//! A combination is dropped from a bin only when its least E exceeds the greatest E of
+//! a combination that is feasible everywhere in the bin. It then loses at every demand
+//! of the bin, so searching only the shortlist gives exactly the answer of the full
+//! search (the same candidates evaluated by the same code; see the
+//! `shortlist_agrees_with_the_full_search` tests). Demands outside the binned range,
+//! and bins where nothing is certainly feasible, fall back to the full search.
+//!
+//! Flow bins are geometric (a fixed number per octave) because the relative width of a
+//! bin sets the bracket's width; they come from the float's bits, with no logarithm.
+//! Pressure bins are uniform over the pressure axis. A bin left with several
+//! candidates (near a boundary between winners) is split into 8 × 8 sub-bins, each
+//! shortlisted from its parent's candidates.
+
+use super::combination::{Combination, CombinationTable};
+use crate::grid::Axis;
+
+/// Coarse flow bins per octave, as a power of two: 2^4 = 16.
+const BITS_PER_OCTAVE: u32 = 4;
+const SHIFT: u32 = 52 - BITS_PER_OCTAVE;
+/// A refined bin splits each axis into 2^3 = 8.
+const SUB_BITS: u32 = 3;
+const SUB: usize = 1 << SUB_BITS;
+/// The binned flows span this many octaves below the pump's largest flow.
+const OCTAVES: u32 = 10;
+/// Coarse pressure bins over the pressure axis.
+const PRESSURE_BINS: usize = 24;
+/// Relative safety margin on every bound against rounding in the search's arithmetic
+/// (which is exact to a few ulps, 1e-15).
+const MARGIN: f64 = 1e-9;
+
+/// A bin's candidates `slots[start..start + len]`, or with `refined`, its sub-bins
+/// `sub[start..start + SUB²]`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Bin {
+    start: u32,
+    len: u16,
+    refined: bool,
+}
+
+/// For each demand bin, the combination slots that can win there.
+#[derive(Debug, Clone)]
+pub struct Shortlist {
+    /// Bits (shifted) of the lowest binned flow.
+    q_base: u64,
+    q_bins: usize,
+    p_first: f64,
+    p_inverse_width: f64,
+    /// Index q bin · PRESSURE_BINS + p bin.
+    bins: Vec<Bin>,
+    /// Sub-bins of refined bins, index (sub q) · SUB + (sub p).
+    sub: Vec<Bin>,
+    slots: Vec<u16>,
+}
+
+/// A box of demands.
+#[derive(Debug, Clone, Copy)]
+struct DemandBox {
+    q: (f64, f64),
+    p: (f64, f64),
+}
+
+impl Shortlist {
+    /// Builds the shortlist for continuous-speed search on `table` within
+    /// [speed_min, speed_max]. `None` when it would not pay (too many combinations).
+    pub fn build(table: &CombinationTable, speed_min: f64, speed_max: f64) -> Option<Self> {
+        use rayon::prelude::*;
+        let combos = &table.combinations;
+        if combos.len() > 1023 || table.pressure.len() < 2 {
+            return None;
+        }
+        let d_total = combos.iter().map(|c| c.displacement).fold(0.0, f64::max);
+        let q_top = d_total * speed_max;
+        let q_bottom = q_top / f64::from(1u32 << OCTAVES);
+        let q_base = q_bottom.to_bits() >> SHIFT;
+        let q_bins = ((q_top.to_bits() >> SHIFT) - q_base + 1) as usize;
+        let (p_first, p_last) = (table.pressure.min(), table.pressure.max());
+        let p_width = (p_last - p_first) / PRESSURE_BINS as f64;
+        let speeds = (speed_min, speed_max);
+        let all: Vec<u16> = (0..combos.len() as u16).collect();
+        // Per coarse bin: its candidates, and for a refined one its sub-bins' candidates.
+        type Built = (Vec<u16>, Option<Vec<Vec<u16>>>);
+        let built: Vec<Built> = (0..q_bins * PRESSURE_BINS)
+            .into_par_iter()
+            .map(|b| {
+                let (qb, pb) = (b / PRESSURE_BINS, b % PRESSURE_BINS);
+                let q0 = f64::from_bits((q_base + qb as u64) << SHIFT);
+                let q1 = f64::from_bits((q_base + qb as u64 + 1) << SHIFT);
+                let p0 = p_first + pb as f64 * p_width;
+                let coarse = DemandBox {
+                    q: (q0, q1),
+                    p: (p0, p0 + p_width),
+                };
+                let kept = bin_candidates(table, &all, coarse, speeds);
+                if kept.len() <= 1 {
+                    return (kept, None);
+                }
+                let subs = (0..SUB * SUB)
+                    .map(|s| {
+                        let (sq, sp) = ((s / SUB) as u64, s % SUB);
+                        // Sub flow bins: the next SUB_BITS bits of the mantissa.
+                        let bits =
+                            |k: u64| ((q_base + qb as u64) << SHIFT) + (k << (SHIFT - SUB_BITS));
+                        let sw = p_width / SUB as f64;
+                        let fine = DemandBox {
+                            q: (f64::from_bits(bits(sq)), f64::from_bits(bits(sq + 1))),
+                            p: (p0 + sp as f64 * sw, p0 + (sp + 1) as f64 * sw),
+                        };
+                        bin_candidates(table, &kept, fine, speeds)
+                    })
+                    .collect();
+                (kept, Some(subs))
+            })
+            .collect();
+        let mut bins = Vec::with_capacity(built.len());
+        let (mut sub, mut slots) = (Vec::new(), Vec::new());
+        let push = |list: &[u16], slots: &mut Vec<u16>| {
+            let bin = Bin {
+                start: slots.len() as u32,
+                len: list.len() as u16,
+                refined: false,
+            };
+            slots.extend_from_slice(list);
+            bin
+        };
+        for (kept, subs) in &built {
+            match subs {
+                None => bins.push(push(kept, &mut slots)),
+                Some(subs) => {
+                    bins.push(Bin {
+                        start: sub.len() as u32,
+                        len: 0,
+                        refined: true,
+                    });
+                    for list in subs {
+                        sub.push(push(list, &mut slots));
+                    }
+                }
+            }
+        }
+        Some(Shortlist {
+            q_base,
+            q_bins,
+            p_first,
+            p_inverse_width: 1.0 / p_width,
+            bins,
+            sub,
+            slots,
+        })
+    }
+
+    /// The slots that can win for demand (q, p), highest displacement first; `None`
+    /// outside the binned range or where the full search must decide. `q` > 0 finite.
+    #[inline(always)]
+    pub fn candidates(&self, q: f64, p: f64) -> Option<&[u16]> {
+        let bits = q.to_bits();
+        let qb = (bits >> SHIFT).wrapping_sub(self.q_base) as usize;
+        let t = (p - self.p_first) * self.p_inverse_width;
+        if qb >= self.q_bins || !(0.0..PRESSURE_BINS as f64).contains(&t) {
+            return None;
+        }
+        let pb = t as usize;
+        let mut bin = self.bins[qb * PRESSURE_BINS + pb];
+        if bin.refined {
+            let sq = ((bits >> (SHIFT - SUB_BITS)) as usize) & (SUB - 1);
+            let sp = (((t - pb as f64) * SUB as f64) as usize).min(SUB - 1);
+            bin = self.sub[bin.start as usize + sq * SUB + sp];
+        }
+        let start = bin.start as usize;
+        (bin.len > 0).then(|| &self.slots[start..start + bin.len as usize])
+    }
+
+    /// Mean number of candidates per leaf bin that has any, and the share of coarse
+    /// bins that were refined (for reports and tests).
+    pub fn stats(&self) -> (f64, f64) {
+        let leaves = self.bins.iter().filter(|b| !b.refined).chain(&self.sub);
+        let (mut filled, mut total) = (0usize, 0usize);
+        for b in leaves {
+            filled += (b.len > 0) as usize;
+            total += b.len as usize;
+        }
+        let refined = self.bins.iter().filter(|b| b.refined).count();
+        (
+            total as f64 / filled.max(1) as f64,
+            refined as f64 / self.bins.len() as f64,
+        )
+    }
+}
+
+/// Exact range of the bilinear `table` (speed × pressure, row-major) over the box
+/// [x0, x1] × [y0, y1]: the extremes lie on the corners, the crossings of the box edges
+/// with grid lines, or the grid nodes inside.
+fn table_range(table: &[f64], xa: &Axis, ya: &Axis, x: (f64, f64), y: (f64, f64)) -> (f64, f64) {
+    fn breakpoints(axis: &Axis, (a, b): (f64, f64), out: &mut Vec<f64>) {
+        // Outside the axis the table is constant: clamp.
+        let (a, b) = (
+            a.clamp(axis.min(), axis.max()),
+            b.clamp(axis.min(), axis.max()),
+        );
+        out.clear();
+        out.push(a);
+        out.extend(axis.nodes().iter().copied().filter(|&v| v > a && v < b));
+        out.push(b);
+    }
+    let (mut xs, mut ys) = (Vec::with_capacity(8), Vec::with_capacity(8));
+    breakpoints(xa, x, &mut xs);
+    breakpoints(ya, y, &mut ys);
+    let np = ya.len();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &xv in &xs {
+        let lx = xa.locate(xv);
+        for &yv in &ys {
+            let ly = ya.locate(yv);
+            let at = |i: usize| {
+                table[i * np + ly.lower] * (1.0 - ly.weight) + table[i * np + ly.upper] * ly.weight
+            };
+            let v = at(lx.lower) * (1.0 - lx.weight) + at(lx.upper) * lx.weight;
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    (lo, hi)
+}
+
+/// The slots among `from` that can win somewhere in the box, highest first.
+fn bin_candidates(
+    table: &CombinationTable,
+    from: &[u16],
+    b: DemandBox,
+    (speed_min, speed_max): (f64, f64),
+) -> Vec<u16> {
+    // A demand's bin comes from rounded arithmetic: widen the pressures slightly.
+    let (p0, p1) = (
+        b.p.0 - 1e-6 * (b.p.1 - b.p.0),
+        b.p.1 + 1e-6 * (b.p.1 - b.p.0),
+    );
+    let (q0, q1) = b.q;
+    let (sa, pa) = (&table.speed, &table.pressure);
+    let everywhere = (f64::NEG_INFINITY, f64::INFINITY);
+    // (slot, least E, greatest E if feasible everywhere in the box)
+    let mut possible: Vec<(u16, f64, Option<f64>)> = Vec::with_capacity(from.len());
+    for &slot in from {
+        let c: &Combination = &table.combinations[slot as usize];
+        let (leak, torque) = (table.leakage(c), table.torque_loss(c));
+        let d = c.displacement;
+        // Every root of ω·D = q + L(ω, p), wherever it is; then tighter over the bracket.
+        let (l_lo, l_hi) = table_range(leak, sa, pa, everywhere, (p0, p1));
+        let (mut w0, mut w1) = ((q0 + l_lo) / d, (q1 + l_hi) / d);
+        for _ in 0..2 {
+            let (l_lo, l_hi) = table_range(leak, sa, pa, (w0, w1), (p0, p1));
+            w0 = w0.max((q0 + l_lo) / d);
+            w1 = w1.min((q1 + l_hi) / d);
+        }
+        let (w0, w1) = (w0 * (1.0 - MARGIN), w1 * (1.0 + MARGIN));
+        if w0 > speed_max || w1 < speed_min {
+            continue; // no demand in the box is served by c
+        }
+        // Feasible results run within the speed range.
+        let (f0, f1) = (w0.max(speed_min), w1.min(speed_max));
+        let (l_lo, l_hi) = table_range(leak, sa, pa, (f0, f1), (p0, p1));
+        let (t_lo, t_hi) = table_range(torque, sa, pa, (f0, f1), (p0, p1));
+        let least = p0.max(0.0) * l_lo + t_lo * f0;
+        let surely = w0 >= speed_min && w1 <= speed_max;
+        let greatest = surely.then_some(p1 * l_hi + t_hi * f1);
+        possible.push((slot, least, greatest));
+    }
+    let ceiling = possible
+        .iter()
+        .filter_map(|&(_, _, g)| g)
+        .fold(f64::INFINITY, f64::min);
+    if !ceiling.is_finite() {
+        return Vec::new(); // nothing certainly feasible: the full search decides
+    }
+    // The search's rounding is relative to the whole power, not to E.
+    let slack = 2.0 * MARGIN * (p1 * q1 + ceiling);
+    let mut kept: Vec<u16> = possible
+        .iter()
+        .filter(|&&(_, least, _)| least <= ceiling + slack)
+        .map(|&(slot, _, _)| slot)
+        .collect();
+    kept.sort_unstable_by(|a, b| b.cmp(a));
+    kept
+}
