@@ -20,15 +20,20 @@ the cycle, quasi-statically, by the compiled core on all cores:
 
 :func:`run` can write results to a folder of Parquet chunks as they finish; a rerun
 with the same inputs skips the finished chunks (a killed sweep loses nothing finished,
-duplicates nothing, and a chunk that does not read back is recomputed).
+duplicates nothing, and a chunk that does not read back is recomputed). Each chunk is
+written to a ``.tmp`` file and renamed, and its name carries a digest of its bytes
+(``chunk-000012-<sha256[:16]>.parquet``): a damaged file, or one not holding that chunk's
+rows and columns, is recomputed rather than reused.
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
 import itertools
 import json
 import os
+import re
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -166,7 +171,8 @@ def _score_chunk(
                     "flow_min_lpm": raw["flow_min"] / M3S_PER_LPM,
                     "flow_max_lpm": raw["flow_max"] / M3S_PER_LPM,
                     "flow_resolution_lpm": raw["flow_resolution"] / M3S_PER_LPM,
-                }
+                },
+                schema_overrides={"displacements_cc": pl.List(pl.Float64), "cycle": pl.String},
             )
         )
     return pl.concat(frames)
@@ -220,39 +226,66 @@ def run(
         folder.mkdir(parents=True, exist_ok=True)
         fingerprint = _fingerprint(designs, cycles, pressures, family, speed_range, chunk_size)
         manifest = folder / "sweep.json"
+        previous = None
         if manifest.exists():
-            previous = json.loads(manifest.read_text()).get("fingerprint")
-            if previous != fingerprint:
-                raise _dhp.InputError(
-                    f"{folder}: holds a different sweep (inputs changed); use another folder"
-                )
-        else:
-            manifest.write_text(
+            try:
+                previous = json.loads(manifest.read_text())["fingerprint"]
+            except (ValueError, KeyError, TypeError) as exc:
+                if any(folder.glob("chunk-*.parquet")):
+                    raise _dhp.InputError(
+                        f"{manifest}: cannot be read ({exc}); the chunks beside it cannot be "
+                        "matched to these inputs: use another folder"
+                    ) from exc
+                # Torn by a kill before any chunk was written (older dhp): start afresh.
+        if previous is None:
+            _write_atomically(
+                manifest,
                 json.dumps(
                     {"fingerprint": fingerprint, "chunks": len(chunks), "designs": len(designs)}
-                )
+                ).encode(),
+            )
+        elif previous != fingerprint:
+            raise _dhp.InputError(
+                f"{folder}: holds a different sweep (inputs changed); use another folder"
             )
         for stale in folder.glob("*.tmp"):
             stale.unlink()
-        for path in folder.glob("chunk-*.parquet"):
-            index = int(path.stem.split("-")[1])
+        schema = _score_chunk(family, [], cycles, pressures, speed_range, 0).schema
+        for path in sorted(folder.glob("chunk-*.parquet")):
+            name = _CHUNK_NAME.fullmatch(path.name)
+            if name is None:
+                continue  # not a chunk file of a sweep
+            index, digest = int(name.group(1)), name.group(2)
             try:
-                frame = pl.read_parquet(path)
-                expected = len(chunks[index]) * len(cycles) * len(pressures)
-                if frame.height != expected:
-                    raise ValueError("wrong row count")
+                if index >= len(chunks) or index in done:
+                    raise ValueError("no such chunk, or a second file for it")
+                data = path.read_bytes()
+                # The digest in the name is checked before the bytes reach the Parquet
+                # reader: damaged files are refused without being parsed.
+                if digest is not None and hashlib.sha256(data).hexdigest()[:16] != digest:
+                    raise ValueError("contents do not match the digest in the name")
+                frame = pl.read_parquet(io.BytesIO(data))
+                keys = _chunk_keys(index * chunk_size, len(chunks[index]), cycles, pressures)
+                if frame.schema != schema or not frame.select(keys.columns).equals(keys):
+                    raise ValueError("not the rows of this chunk")
                 done[index] = frame
-            except Exception:  # a torn or corrupted chunk: recompute it
-                path.unlink()
+            except (Exception, pl.exceptions.PanicException):
+                path.unlink()  # a torn, damaged or foreign chunk: recompute it
+
+    finished_designs = sum(len(chunks[i]) for i in done)
 
     def finished(index: int, frame: pl.DataFrame) -> None:
+        nonlocal finished_designs
         if folder is not None:
-            tmp = folder / f"chunk-{index:06d}.parquet.tmp"
-            frame.write_parquet(tmp)
-            os.replace(tmp, folder / f"chunk-{index:06d}.parquet")
+            buffer = io.BytesIO()
+            frame.write_parquet(buffer)
+            data = buffer.getvalue()
+            digest = hashlib.sha256(data).hexdigest()[:16]
+            _write_atomically(folder / f"chunk-{index:06d}-{digest}.parquet", data)
         done[index] = frame
+        finished_designs += len(chunks[index])
         if progress is not None:
-            progress(sum(len(chunks[i]) for i in done), len(designs))
+            progress(finished_designs, len(designs))
 
     todo = [i for i in range(len(chunks)) if i not in done]
     if executor is None:
@@ -286,6 +319,32 @@ def run(
     if not done:
         return _score_chunk(family, [], cycles, pressures, speed_range, 0)
     return pl.concat([done[i] for i in sorted(done)]).sort(["design_id", "cycle", "load_mpa"])
+
+
+_CHUNK_NAME = re.compile(r"chunk-(\d+)(?:-([0-9a-f]{16}))?\.parquet")
+
+
+def _write_atomically(path: Path, data: bytes) -> None:
+    """Write to a temporary file and rename it: a kill leaves the old file or the new
+    one, never a torn one (only a stray ``.tmp``, removed by the next run)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def _chunk_keys(
+    first_id: int, n: int, cycles: Sequence[Cycle], pressures: Sequence[float]
+) -> pl.DataFrame:
+    """design_id, cycle and load_mpa of a chunk's rows, in the order it writes them."""
+    m = len(pressures)
+    return pl.DataFrame(
+        {
+            "design_id": np.tile(np.repeat(np.arange(first_id, first_id + n), m), len(cycles)),
+            "cycle": [c.name for c in cycles for _ in range(n * m)],
+            "load_mpa": np.tile(np.asarray(pressures) / 1e6, n * len(cycles)),
+        },
+        schema_overrides={"design_id": pl.Int64, "cycle": pl.String, "load_mpa": pl.Float64},
+    )
 
 
 class _dask_client:
