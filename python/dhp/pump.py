@@ -36,11 +36,17 @@ __all__ = ["STATUS", "DigitalPump", "OperatingPoint", "VariableDisplacementPump"
 STATUS = pl.Enum(_dhp.status_names())
 
 
+_STATUS_VALUES = pl.Series("status", STATUS.categories, dtype=STATUS)
+# Codes of the served statuses (feasible, standby) are the first two.
+_SERVED = (_dhp.status_names().index("feasible"), _dhp.status_names().index("standby"))
+assert _SERVED == (0, 1)
+
+
 def _frame(columns: dict[str, np.ndarray], variable: bool) -> pl.DataFrame:
-    status = pl.Series("status", columns.pop("status")).replace_strict(
-        list(range(len(STATUS.categories))), STATUS.categories, return_dtype=STATUS
-    )
-    served = status.is_in(["feasible", "standby"]).to_numpy()
+    codes = columns.pop("status")
+    # Enum from its codes: a gather from the categories (no string work per row).
+    status = _STATUS_VALUES.gather(pl.Series(codes))
+    served = codes <= 1
     data: dict[str, pl.Series] = {"status": status}
     mask = columns.pop("combination")
     if variable:
@@ -55,12 +61,10 @@ def _frame(columns: dict[str, np.ndarray], variable: bool) -> pl.DataFrame:
             else np.array([bin(m).count("1") for m in mask]),
             dtype=pl.UInt8,
         )
+    unserved = None if served.all() else pl.Series(~served)
     for name, values in columns.items():
-        data[name] = (
-            pl.Series(name, values).set(pl.Series(~served), None)
-            if not served.all()
-            else pl.Series(name, values)
-        )
+        column = pl.Series(name, values)
+        data[name] = column if unserved is None else column.set(unserved, None)
     return pl.DataFrame(data)
 
 

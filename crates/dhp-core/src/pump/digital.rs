@@ -17,9 +17,11 @@ pub const MAX_UNITS: usize = 12;
 /// then the lower speed).
 const TIE: f64 = 1e-12;
 
-/// Batches at least this long build the pump's shortlist first (it costs about as much
-/// as this many full searches, and is kept for every later call).
-const SHORTLIST_BATCH: usize = 50_000;
+/// Batches of at least this many demands per combination (and at least
+/// [`SHORTLIST_BATCH_MIN`]) build the pump's shortlist first: its cost grows with the
+/// number of combinations, and it is kept for every later call.
+const SHORTLIST_BATCH_PER_COMBINATION: usize = 2_000;
+const SHORTLIST_BATCH_MIN: usize = 50_000;
 
 /// Points per block of the batch kernel, and the candidate evaluations it holds.
 const BLOCK: usize = 256;
@@ -772,7 +774,9 @@ impl DigitalPump {
     /// Best points for many demands, in parallel over all cores, as columns.
     pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
         crate::batch::check_demands(q, p)?;
-        if q.len() >= SHORTLIST_BATCH {
+        let worth =
+            SHORTLIST_BATCH_MIN.max(SHORTLIST_BATCH_PER_COMBINATION * self.combination_count());
+        if q.len() >= worth {
             self.prepare_shortlist();
         }
         Ok(crate::batch::fill_parallel(q, p, |q, p, rows| {

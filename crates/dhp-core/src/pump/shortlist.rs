@@ -23,7 +23,7 @@
 //! shortlisted from its parent's candidates.
 
 use super::combination::{Combination, CombinationTable};
-use crate::grid::Axis;
+use crate::grid::{Axis, Located};
 
 /// Coarse flow bins per octave, as a power of two: 2^4 = 16.
 const BITS_PER_OCTAVE: u32 = 4;
@@ -197,38 +197,59 @@ impl Shortlist {
     }
 }
 
-/// Exact range of the bilinear `table` (speed × pressure, row-major) over the box
+/// Calls `f` with the located breakpoints of [a, b] on `axis`: both ends (clamped, as
+/// the maps are constant outside their axes) and every node between them.
+#[inline(always)]
+fn for_each_break(axis: &Axis, (a, b): (f64, f64), mut f: impl FnMut(Located)) {
+    let (a, b) = (
+        a.clamp(axis.min(), axis.max()),
+        b.clamp(axis.min(), axis.max()),
+    );
+    let (la, lb) = (axis.locate(a), axis.locate(b));
+    f(la);
+    for i in la.lower + 1..=lb.lower {
+        f(Located {
+            lower: i,
+            upper: i,
+            weight: 0.0,
+            clamped: false,
+        });
+    }
+    f(lb);
+}
+
+/// Exact ranges of the bilinear `tables` (speed × pressure, row-major) over the box
 /// [x0, x1] × [y0, y1]: the extremes lie on the corners, the crossings of the box edges
 /// with grid lines, or the grid nodes inside.
-fn table_range(table: &[f64], xa: &Axis, ya: &Axis, x: (f64, f64), y: (f64, f64)) -> (f64, f64) {
-    fn breakpoints(axis: &Axis, (a, b): (f64, f64), out: &mut Vec<f64>) {
-        // Outside the axis the table is constant: clamp.
-        let (a, b) = (
-            a.clamp(axis.min(), axis.max()),
-            b.clamp(axis.min(), axis.max()),
-        );
-        out.clear();
-        out.push(a);
-        out.extend(axis.nodes().iter().copied().filter(|&v| v > a && v < b));
-        out.push(b);
-    }
-    let (mut xs, mut ys) = (Vec::with_capacity(8), Vec::with_capacity(8));
-    breakpoints(xa, x, &mut xs);
-    breakpoints(ya, y, &mut ys);
+#[inline]
+fn table_ranges<const K: usize>(
+    tables: [&[f64]; K],
+    xa: &Axis,
+    ya: &Axis,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> [(f64, f64); K] {
     let np = ya.len();
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &xv in &xs {
-        let lx = xa.locate(xv);
-        for &yv in &ys {
-            let ly = ya.locate(yv);
-            let at = |i: usize| {
-                table[i * np + ly.lower] * (1.0 - ly.weight) + table[i * np + ly.upper] * ly.weight
-            };
-            let v = at(lx.lower) * (1.0 - lx.weight) + at(lx.upper) * lx.weight;
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-    }
+    let mut out = [(f64::INFINITY, f64::NEG_INFINITY); K];
+    for_each_break(xa, x, |lx| {
+        for_each_break(ya, y, |ly| {
+            for (table, range) in tables.iter().zip(out.iter_mut()) {
+                let at = |i: usize| {
+                    table[i * np + ly.lower] * (1.0 - ly.weight)
+                        + table[i * np + ly.upper] * ly.weight
+                };
+                let v = at(lx.lower) * (1.0 - lx.weight) + at(lx.upper) * lx.weight;
+                range.0 = range.0.min(v);
+                range.1 = range.1.max(v);
+            }
+        })
+    });
+    out
+}
+
+fn extremes(min: &[f64], max: &[f64], r: std::ops::RangeInclusive<usize>) -> (f64, f64) {
+    let lo = min[r.clone()].iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = max[r].iter().copied().fold(f64::NEG_INFINITY, f64::max);
     (lo, hi)
 }
 
@@ -246,18 +267,29 @@ fn bin_candidates(
     );
     let (q0, q1) = b.q;
     let (sa, pa) = (&table.speed, &table.pressure);
-    let everywhere = (f64::NEG_INFINITY, f64::INFINITY);
     // (slot, least E, greatest E if feasible everywhere in the box)
     let mut possible: Vec<(u16, f64, Option<f64>)> = Vec::with_capacity(from.len());
     for &slot in from {
         let c: &Combination = &table.combinations[slot as usize];
-        let (leak, torque) = (table.leakage(c), table.torque_loss(c));
         let d = c.displacement;
-        // Every root of ω·D = q + L(ω, p), wherever it is; then tighter over the bracket.
-        let (l_lo, l_hi) = table_range(leak, sa, pa, everywhere, (p0, p1));
+        // Delivered flow never exceeds ω·D: too small a combination cannot serve q0.
+        if d * speed_max < q0 * (1.0 - MARGIN) {
+            continue;
+        }
+        let (leak, torque) = (table.leakage(c), table.torque_loss(c));
+        // Every root of ω·D = q + L(ω, p), wherever it is (bounded by the per-pressure-
+        // node extremes over all speeds); then tighter over the bracket.
+        let (l_lo, l_hi) = {
+            let (lmin, lmax, _) = table.bounds(c);
+            let nodes = pa.locate(p0).lower..=pa.locate(p1).upper;
+            extremes(lmin, lmax, nodes)
+        };
+        if (q1 + l_hi) / d < speed_min * (1.0 - MARGIN) {
+            continue;
+        }
         let (mut w0, mut w1) = ((q0 + l_lo) / d, (q1 + l_hi) / d);
         for _ in 0..2 {
-            let (l_lo, l_hi) = table_range(leak, sa, pa, (w0, w1), (p0, p1));
+            let [(l_lo, l_hi)] = table_ranges([leak], sa, pa, (w0, w1), (p0, p1));
             w0 = w0.max((q0 + l_lo) / d);
             w1 = w1.min((q1 + l_hi) / d);
         }
@@ -267,8 +299,7 @@ fn bin_candidates(
         }
         // Feasible results run within the speed range.
         let (f0, f1) = (w0.max(speed_min), w1.min(speed_max));
-        let (l_lo, l_hi) = table_range(leak, sa, pa, (f0, f1), (p0, p1));
-        let (t_lo, t_hi) = table_range(torque, sa, pa, (f0, f1), (p0, p1));
+        let [(l_lo, l_hi), (t_lo, t_hi)] = table_ranges([leak, torque], sa, pa, (f0, f1), (p0, p1));
         let least = p0.max(0.0) * l_lo + t_lo * f0;
         let surely = w0 >= speed_min && w1 <= speed_max;
         let greatest = surely.then_some(p1 * l_hi + t_hi * f1);
