@@ -80,6 +80,16 @@ pub fn fit_grid(
         .unwrap_or(0);
     let band = corner_span.max(curvature_span);
 
+    // The fit is linear in the values: solve for values / 2^k (an exact scaling) so
+    // that data near f64::MAX cannot overflow the normal equations or the solve.
+    let magnitude = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let unit = if magnitude.is_normal() {
+        // 2^⌊log2 magnitude⌋: the exponent bits alone.
+        f64::from_bits(magnitude.to_bits() & 0x7ff0_0000_0000_0000)
+    } else {
+        1.0
+    };
+
     let mut normal = BandedSpd::zeros(n, band);
     let mut rhs = vec![0.0; n];
     let mut data_norm2 = 0.0;
@@ -100,7 +110,7 @@ pub fn fit_grid(
         }
         corners.retain(|&(_, w)| w != 0.0);
         for &(a, wa) in &corners {
-            rhs[a] += wa * values[k];
+            rhs[a] += wa * (values[k] / unit);
             data_norm2 += wa * wa;
             for &(b, wb) in &corners {
                 if b <= a {
@@ -158,7 +168,15 @@ pub fn fit_grid(
                 .join("×")
         ))
     })?;
-    Ok(normal.solve(rhs))
+    let nodes: Vec<f64> = normal.solve(rhs).into_iter().map(|z| z * unit).collect();
+    if let Some(i) = nodes.iter().position(|z| !z.is_finite()) {
+        return Err(CoreError::Map(format!(
+            "the fitted grid overflows at node {i} ({}): the values (up to {magnitude:e}) \
+             are too large for the grid's extrapolation",
+            nodes[i]
+        )));
+    }
+    Ok(nodes)
 }
 
 /// A symmetric positive-definite matrix stored by its lower band, factored in place.
@@ -328,5 +346,47 @@ mod tests {
 
         let err = fit_grid(&ax[..2], &[&[0.5], &[0.5]], &[1.0], 1e-2).unwrap_err();
         assert!(err.to_string().contains("too few points"), "{err}");
+    }
+
+    /// Found by `fuzz/` (map_from_table): values near f64::MAX overflowed the normal
+    /// equations, and fit_grid returned Ok with NaN nodes.
+    #[test]
+    fn huge_values_fit_or_fail_but_never_give_nan() {
+        let xs = Axis::uniform("speed", 0.0, 1.0, 4).unwrap();
+        let ys = Axis::uniform("pressure", 0.0, 1.0, 3).unwrap();
+        let (mut s, mut p) = (vec![], vec![]);
+        for k in 0..20 {
+            s.push((k % 5) as f64 / 4.0);
+            p.push((k % 4) as f64 / 3.0);
+        }
+        // A constant just below f64::MAX: reproduced exactly (the penalty vanishes on it).
+        let v = vec![1e308; s.len()];
+        let z = fit_grid(&[xs.clone(), ys.clone()], &[&s, &p], &v, 1e-2).unwrap();
+        assert!(
+            z.iter().all(|&z| (z - 1e308).abs() <= 1e-9 * 1e308),
+            "{z:?}"
+        );
+        // Tiny values scale the other way and fit just as well.
+        for tiny in [1e-300, 5e-324] {
+            let v = vec![tiny; s.len()];
+            let z = fit_grid(&[xs.clone(), ys.clone()], &[&s, &p], &v, 1e-2).unwrap();
+            assert!(z.iter().all(|&z| z.is_finite() && z >= 0.0), "{z:?}");
+        }
+        // The fuzzer's input: f64::MAX at a clamped point next to small values on a
+        // tiny speed span, with dhp.maps' zero-leakage rows at Δp = 0.
+        let xs = Axis::uniform("speed", 0.0, 1.52e-18, 6).unwrap();
+        let ys = Axis::uniform("pressure", 0.0, 16.0, 23).unwrap();
+        let mut s = vec![0.0, 0.0, 1.52e-18];
+        let mut p = vec![-6.875073743334775e303, 1.3, 1.3];
+        let mut v = vec![f64::MAX, 4.0, 0.0];
+        for &x in xs.nodes() {
+            s.push(x);
+            p.push(0.0);
+            v.push(0.0);
+        }
+        match fit_grid(&[xs, ys], &[&s, &p], &v, 0.104) {
+            Ok(z) => assert!(z.iter().all(|z| z.is_finite()), "{z:?}"),
+            Err(e) => assert!(matches!(e, CoreError::Map(_)), "{e}"),
+        }
     }
 }
