@@ -154,6 +154,7 @@ fn main() {
         speeds: None,
         demands: demands.clone(),
         evaluations: vec![(0b101, 100.0, 1e7), (0, 50.0, 0.0)],
+        shortlist: false,
     };
     write("search", "paper_wilson", &base);
     let mut ideal = base.clone();
@@ -201,6 +202,12 @@ fn main() {
         .collect();
     eight.demands = (1..12).map(|k| (2e-5 * k as f64, 2e6 * k as f64)).collect();
     write("search", "eight_units", &eight);
+    let mut eight_shortlist = eight.clone();
+    eight_shortlist.shortlist = true;
+    write("search", "eight_units_shortlist", &eight_shortlist);
+    let mut shortlisted = base.clone();
+    shortlisted.shortlist = true;
+    write("search", "paper_wilson_shortlist", &shortlisted);
 
     write(
         "cycle",

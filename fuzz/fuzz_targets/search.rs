@@ -1,14 +1,16 @@
 //! The operating-point search of a digital pump: `DigitalPump::new` from 1–12 fuzzed
 //! units (lossless, the fixtures' gear units, Wilson-form or raw tables on a shared or
-//! an own grid) and settings, then `best`, `candidates`, `best_many`, `flow_range`,
-//! `evaluate` and `standby` on fuzzed demands (NaN, ±inf and negatives included).
+//! an own grid) and settings, optionally with its shortlist built, then `best`,
+//! `candidates`, `best_many`, `flow_range`, `evaluate` and `standby` on fuzzed demands
+//! (NaN, ±inf and negatives included).
 //!
 //! Properties: nothing panics; invalid demands are refused with an error and valid
 //! ones answered; a feasible point runs within the speed range (on a listed speed in
-//! discrete mode), has efficiencies in [0, 1], > 0 under load, and its active units
-//! deliver the demand (exactly to 1e-9 of the theoretical flow in continuous mode, at
-//! least the demand in discrete mode); an unserved point is all zeros; `best` matches
-//! the best of `candidates` in shaft power, and `best_many` matches `best` exactly.
+//! discrete mode), has efficiencies in [0, 1], > 0 under load, and its active units,
+//! each evaluated on its own maps, deliver the demand (to 1e-9 of the size of the
+//! flows involved in continuous mode, at least the demand in discrete mode); an
+//! unserved point is all zeros; `best` matches the best of `candidates` in shaft
+//! power, and `best_many` gives `best`'s answers (same status, power to 1e-9).
 #![no_main]
 
 use dhp_core::fixtures::gear_unit;
@@ -261,6 +263,12 @@ fuzz_target!(|input: SearchInput| {
     );
     assert_eq!(pump.combination_count(), (1 << count) - 1);
 
+    if input.shortlist {
+        // Continuous speed only; later searches then go through the shortlist.
+        let used = pump.prepare_shortlist();
+        assert!(!used || matches!(pump.mode(), SpeedMode::Continuous));
+    }
+
     let standby = pump.standby();
     assert!(
         standby.power_in.is_finite() && standby.power_in >= 0.0,
@@ -323,7 +331,8 @@ fuzz_target!(|input: SearchInput| {
         }
     }
 
-    // The batch path: refused as a whole for any bad demand, else identical to `best`.
+    // The batch path: refused as a whole for any bad demand, else the same answers as
+    // `best` (its own kernel, so equal up to rounding and ties).
     let (qs, ps): (Vec<f64>, Vec<f64>) = input.demands.iter().copied().unzip();
     let many = pump.best_many(&qs, &ps);
     assert_eq!(
@@ -332,8 +341,25 @@ fuzz_target!(|input: SearchInput| {
         "best_many"
     );
     if let Ok(many) = many {
-        for (k, pt) in many.iter().enumerate() {
-            assert_eq!(*pt, pump.best(qs[k], ps[k]).unwrap(), "best_many[{k}]");
+        assert_eq!(many.len(), qs.len());
+        for k in 0..many.len() {
+            let (pt, one) = (many.get(k), pump.best(qs[k], ps[k]).unwrap());
+            assert_eq!(
+                pt.status, one.status,
+                "best_many[{k}] {pt:?} vs best {one:?}"
+            );
+            match pt.status {
+                Status::Feasible => {
+                    check_served(&pump, &pt, qs[k], ps[k], "best_many");
+                    let scale = pt.power_in.abs().max(one.power_in.abs());
+                    assert!(
+                        (pt.power_in - one.power_in).abs() <= 1e-9 * scale,
+                        "best_many[{k}] {pt:?} vs best {one:?}"
+                    );
+                }
+                Status::Standby => assert_eq!(pt, one, "best_many[{k}]"),
+                _ => check_unserved(&pt),
+            }
         }
     }
     // Mismatched lengths are an error, not a panic.

@@ -65,6 +65,9 @@ pub struct SearchInput {
     pub demands: Vec<(f64, f64)>,
     /// (mask, ω, p) points for `DigitalPump::evaluate`.
     pub evaluations: Vec<(u16, f64, f64)>,
+    /// Build the pump's shortlist (`DigitalPump::prepare_shortlist`) before searching.
+    /// Read last, so inputs written before it existed decode as they did.
+    pub shortlist: bool,
 }
 
 impl Codec for GridSpec {
@@ -167,6 +170,7 @@ impl Codec for SearchInput {
         let demands = (0..n).map(|_| (r.num(), r.num())).collect();
         let n = r.len(4);
         let evaluations = (0..n).map(|_| (r.u16(), r.num(), r.num())).collect();
+        let shortlist = r.flag();
         SearchInput {
             grid,
             units,
@@ -177,6 +181,7 @@ impl Codec for SearchInput {
             speeds,
             demands,
             evaluations,
+            shortlist,
         }
     }
     fn write(&self, w: &mut Writer) {
@@ -208,5 +213,6 @@ impl Codec for SearchInput {
             w.num(o);
             w.num(p);
         }
+        w.flag(self.shortlist);
     }
 }

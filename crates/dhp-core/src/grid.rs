@@ -201,6 +201,9 @@ pub struct Grid2 {
     values: Vec<f64>,
     /// Per node: does data support it? `is_extrapolated` reports cells with unsupported corners.
     covered: Vec<bool>,
+    /// Made by [`Grid2::constant`] (no data, nothing to extrapolate), unlike a one-node
+    /// grid built from data, which is extrapolated everywhere but at its node.
+    constant: bool,
 }
 
 impl Grid2 {
@@ -212,6 +215,7 @@ impl Grid2 {
             y,
             values,
             covered,
+            constant: false,
         })
     }
 
@@ -234,6 +238,7 @@ impl Grid2 {
             y: Axis::new("y", vec![0.0]).expect("one finite node"),
             values: vec![value],
             covered: vec![true],
+            constant: true,
         }
     }
 
@@ -249,9 +254,9 @@ impl Grid2 {
     pub fn covered(&self) -> &[bool] {
         &self.covered
     }
-    /// True for the one-node grids of [`Grid2::constant`]: no axis, nothing to extrapolate.
+    /// True for the grids of [`Grid2::constant`]: no axis, nothing to extrapolate.
     pub fn is_constant(&self) -> bool {
-        self.values.len() == 1
+        self.constant
     }
 
     #[inline]
@@ -305,6 +310,7 @@ impl Grid2 {
             y: y.clone(),
             values,
             covered,
+            constant: false,
         }
     }
 }
@@ -317,6 +323,8 @@ pub struct Grid3 {
     z: Axis,
     values: Vec<f64>,
     covered: Vec<bool>,
+    /// Made by [`Grid3::constant`] (see [`Grid2`]'s flag).
+    constant: bool,
 }
 
 impl Grid3 {
@@ -329,6 +337,7 @@ impl Grid3 {
             z,
             values,
             covered,
+            constant: false,
         })
     }
 
@@ -351,6 +360,7 @@ impl Grid3 {
             z: axis(),
             values: vec![value],
             covered: vec![true],
+            constant: true,
         }
     }
 
@@ -369,8 +379,9 @@ impl Grid3 {
     pub fn covered(&self) -> &[bool] {
         &self.covered
     }
+    /// True for the grids of [`Grid3::constant`].
     pub fn is_constant(&self) -> bool {
-        self.values.len() == 1
+        self.constant
     }
 
     #[inline]
@@ -410,6 +421,7 @@ impl Grid3 {
             y: self.z.clone(),
             values,
             covered,
+            constant: self.constant,
         }
     }
 
@@ -468,6 +480,27 @@ mod tests {
         assert_eq!(g.eval(5.0, 5.0), 3.0);
         assert!(g.is_extrapolated(-5.0, 0.5));
         assert!(!g.is_extrapolated(1.0, 1.0));
+    }
+
+    /// Found by `fuzz/` (map_from_table): a one-node grid built from data was taken for
+    /// a constant one and never reported extrapolation, however far from its node.
+    #[test]
+    fn a_one_node_data_grid_is_extrapolated_off_its_node() {
+        let x = Axis::new("speed", vec![1.8247e23]).unwrap();
+        let y = Axis::new("pressure", vec![0.0]).unwrap();
+        let g = Grid2::new("g", x.clone(), y.clone(), vec![20.0]).unwrap();
+        assert!(!g.is_constant());
+        assert!(g.is_extrapolated(0.0, 0.0));
+        assert!(!g.is_extrapolated(1.8247e23, 0.0));
+        assert_eq!(g.eval(0.0, 0.0), 20.0);
+        let z = Axis::new("fraction", vec![1.0]).unwrap();
+        let g3 = Grid3::new("g", x, y, z, vec![20.0]).unwrap();
+        assert!(g3.is_extrapolated(0.0, 0.0, 1.0));
+        assert!(g3.slice_x(0.0).is_extrapolated(0.0, 1.0) || !g3.slice_x(0.0).covered()[0]);
+        // The ideal units' grids stay constant: never extrapolated.
+        assert!(!Grid2::constant(0.0).is_extrapolated(1e9, -1e9));
+        assert!(!Grid3::constant(0.0).is_extrapolated(1e9, -1e9, 5.0));
+        assert!(!Grid3::constant(0.0).slice_x(3.0).is_extrapolated(1e9, 2.0));
     }
 
     #[test]
