@@ -202,12 +202,11 @@ fn main() {
         .collect();
     eight.demands = (1..12).map(|k| (2e-5 * k as f64, 2e6 * k as f64)).collect();
     write("search", "eight_units", &eight);
-    let mut eight_shortlist = eight.clone();
-    eight_shortlist.shortlist = true;
-    write("search", "eight_units_shortlist", &eight_shortlist);
+    // The shortlist is built for at most 2 units (see the target).
     let mut shortlisted = base.clone();
+    shortlisted.units.truncate(2);
     shortlisted.shortlist = true;
-    write("search", "paper_wilson_shortlist", &shortlisted);
+    write("search", "two_units_shortlist", &shortlisted);
 
     write(
         "cycle",

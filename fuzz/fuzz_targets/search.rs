@@ -31,6 +31,9 @@ fn strict() -> bool {
 /// as 2^N × the union grid), and the fixtures' 17×26 grid likewise.
 const MAX_UNITS_OWN_GRID: usize = 4;
 const MAX_UNITS_GEAR: usize = 6;
+/// Building the shortlist is meant to pay off over 50 000 demands: it costs about a
+/// second for 3 units and several for 8, too slow to fuzz beyond 2 units.
+const MAX_UNITS_SHORTLIST: usize = 2;
 
 fn axes(g: &GridSpec) -> Option<(Axis, Axis)> {
     let count = |n: u8| 2 + (n % (MAX_GRID_NODES - 1)) as usize;
@@ -145,13 +148,23 @@ fn delivered(pump: &DigitalPump, mask: u32, omega: f64, p: f64) -> (f64, f64) {
 }
 
 fn check_served(pump: &DigitalPump, pt: &OperatingPoint, q: f64, p: f64, what: &str) {
-    let cfg = pump.config();
     let n = pump.units().len();
     assert_eq!(pt.status, Status::Feasible, "{what}: {pt:?}");
     assert!(
         pt.combination != 0 && pt.combination < (1 << n),
         "{what}: mask {:#b}",
         pt.combination
+    );
+    check_flow_and_speed(pump, pt, q, p, what);
+    if !(pt.torque.is_finite() && pt.power_in.is_finite()) && !strict() {
+        // KNOWN (reported; reproducer artifacts/search/nan_efficiency_at_huge_pressure):
+        // when p·D overflows, torque and power are inf and η_m = inf/inf = NaN. Only
+        // the speed and the flow are checked then.
+        return;
+    }
+    assert!(
+        pt.torque.is_finite() && pt.power_in.is_finite(),
+        "{what}: {pt:?}"
     );
     for (name, v) in [
         ("eta_v", pt.eta_v),
@@ -174,6 +187,11 @@ fn check_served(pump: &DigitalPump, pt: &OperatingPoint, q: f64, p: f64, what: &
             "{what}: zero efficiency under load: q {q} p {p}: {pt:?}"
         );
     }
+}
+
+/// The speed is allowed and the active units deliver the demand.
+fn check_flow_and_speed(pump: &DigitalPump, pt: &OperatingPoint, q: f64, p: f64, what: &str) {
+    let cfg = pump.config();
     let (flow, size) = delivered(pump, pt.combination, pt.speed, p);
     let tol = 1e-9 * q.max(size);
     match pump.mode() {
@@ -209,10 +227,6 @@ fn check_served(pump: &DigitalPump, pt: &OperatingPoint, q: f64, p: f64, what: &
             );
         }
     }
-    assert!(
-        pt.torque.is_finite() && pt.power_in.is_finite(),
-        "{what}: {pt:?}"
-    );
 }
 
 fn check_unserved(pt: &OperatingPoint) {
@@ -263,7 +277,7 @@ fuzz_target!(|input: SearchInput| {
     );
     assert_eq!(pump.combination_count(), (1 << count) - 1);
 
-    if input.shortlist {
+    if input.shortlist && count <= MAX_UNITS_SHORTLIST {
         // Continuous speed only; later searches then go through the shortlist.
         let used = pump.prepare_shortlist();
         assert!(!used || matches!(pump.mode(), SpeedMode::Continuous));
@@ -322,6 +336,9 @@ fuzz_target!(|input: SearchInput| {
                     continue;
                 }
                 check_served(&pump, &best, q, p, "best");
+                if !(first.power_in.is_finite() && best.power_in.is_finite()) && !strict() {
+                    continue; // the overflow above: powers do not compare
+                }
                 let scale = first.power_in.abs().max(best.power_in.abs());
                 assert!(
                     (best.power_in - first.power_in).abs() <= 1e-9 * scale,
@@ -351,6 +368,9 @@ fuzz_target!(|input: SearchInput| {
             match pt.status {
                 Status::Feasible => {
                     check_served(&pump, &pt, qs[k], ps[k], "best_many");
+                    if !(pt.power_in.is_finite() && one.power_in.is_finite()) && !strict() {
+                        continue;
+                    }
                     let scale = pt.power_in.abs().max(one.power_in.abs());
                     assert!(
                         (pt.power_in - one.power_in).abs() <= 1e-9 * scale,

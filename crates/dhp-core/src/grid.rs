@@ -156,16 +156,21 @@ impl Axis {
         self.uniform.map(|(_, inv)| inv)
     }
 
-    /// The union of two axes' nodes (merging nodes closer than 1e-9 of the span).
-    /// A piecewise-linear function on either axis is exactly piecewise linear on the
-    /// union, so maps resampled onto it interpolate to the same values.
+    /// The union of two axes' nodes (merging nodes that agree to 1e-12 of their
+    /// magnitude, i.e. to rounding). A piecewise-linear function on either axis is
+    /// exactly piecewise linear on the union, so maps resampled onto it interpolate to
+    /// the same values. The tolerance is relative to the nodes themselves, not to the
+    /// union's span: an axis of a far narrower span (0–25 MPa next to one reaching
+    /// 1e17 Pa) keeps all its nodes.
     pub fn union(&self, other: &Axis) -> Axis {
         let mut all: Vec<f64> = self.nodes.iter().chain(&other.nodes).copied().collect();
         all.sort_by(f64::total_cmp);
-        let span = (all[all.len() - 1] - all[0]).max(f64::MIN_POSITIVE);
         let mut nodes: Vec<f64> = Vec::with_capacity(all.len());
         for x in all {
-            if nodes.last().is_none_or(|&l| x - l > 1e-9 * span) {
+            if nodes
+                .last()
+                .is_none_or(|&l| x - l > 1e-12 * l.abs().max(x.abs()))
+            {
                 nodes.push(x);
             }
         }
@@ -550,6 +555,28 @@ mod tests {
                 assert!((g.eval(x, yy) - r.eval(x, yy)).abs() < 1e-12);
             }
         }
+    }
+
+    /// Found by `fuzz/` (search): merging union nodes closer than 1e-9 of the union's
+    /// span collapsed a 0–25 MPa axis into one node next to an axis reaching 1.6e17 Pa,
+    /// so a digital pump's combined table lost that unit's pressure dependence.
+    #[test]
+    fn union_keeps_a_narrow_axis_beside_a_wide_one() {
+        let narrow = Axis::uniform("p", 0.0, 25e6, 26).unwrap();
+        let wide = Axis::uniform("p", 0.0, 1.6388e17, 6).unwrap();
+        let u = narrow.union(&wide);
+        assert_eq!(u.len(), 26 + 5);
+        let s = Axis::new("s", vec![0.0]).unwrap();
+        let values: Vec<f64> = narrow.nodes().iter().map(|&p| 2.5e-12 * p).collect();
+        let g = Grid2::new("g", s.clone(), narrow, values).unwrap();
+        let r = g.resample(&s, &u);
+        for &p in &[78.0, 1.5e6, 24.9e6, 1e12] {
+            assert!((r.eval(0.0, p) - g.eval(0.0, p)).abs() <= 1e-12 * g.eval(0.0, p));
+        }
+        // Nodes that agree to rounding still merge.
+        let a = Axis::new("a", vec![0.1 + 0.2, 1.0]).unwrap();
+        let b = Axis::new("b", vec![0.3, 1.0]).unwrap();
+        assert_eq!(a.union(&b).len(), 2);
     }
 
     #[test]
