@@ -2,7 +2,7 @@
 //! vented to tank, the shaft speed free within a range (or restricted to a set).
 
 use super::combination::{Combination, CombinationTable};
-use super::shortlist::Shortlist;
+use super::shortlist::{Lookup, Shortlist};
 use crate::batch::{ColumnsMut, PointColumns};
 use crate::error::{require_finite, require_non_negative, require_positive, CoreError, Result};
 use crate::grid::Located;
@@ -453,10 +453,14 @@ impl DigitalPump {
         }
         let ly = self.table.pressure.locate(p);
         if let Some(Some(shortlist)) = self.shortlist.get() {
-            if let Some(slots) = shortlist.candidates(q, p) {
-                if let Some(point) = self.best_of_shortlist(slots, q, p, ly) {
-                    return point;
+            match shortlist.lookup(q, p) {
+                Lookup::Candidates(slots) => {
+                    if let Some(point) = self.best_of_shortlist(slots, q, p, ly) {
+                        return point;
+                    }
                 }
+                Lookup::Unserved(status) => return OperatingPoint::unserved(status),
+                Lookup::Search => {}
             }
         }
         self.full_search(q, p, ly)
@@ -657,7 +661,8 @@ impl DigitalPump {
         let mut pair_slot = [0u16; BLOCK_PAIRS];
         let mut pair_demand = [0u16; BLOCK_PAIRS];
         let mut solved = [(0.0, 0.0, 0.0); BLOCK_PAIRS];
-        let mut alone = [false; BLOCK];
+        // Per demand: answered by the pairs (None), or one by one / already (Some).
+        let mut alone: [Option<Option<Status>>; BLOCK] = [None; BLOCK];
         for block in (0..q.len()).step_by(BLOCK) {
             let n = (q.len() - block).min(BLOCK);
             let (q, p) = (&q[block..block + n], &p[block..block + n]);
@@ -665,22 +670,23 @@ impl DigitalPump {
             for k in 0..n {
                 first[k] = pairs as u32;
                 located[k] = self.table.pressure.locate(p[k]);
-                let slots = if q[k] > 0.0 {
-                    shortlist.candidates(q[k], p[k])
+                let lookup = if q[k] > 0.0 {
+                    shortlist.lookup(q[k], p[k])
                 } else {
-                    None
+                    Lookup::Search
                 };
-                alone[k] = true;
-                if let Some(slots) = slots {
-                    if pairs + slots.len() <= BLOCK_PAIRS {
-                        alone[k] = false;
+                alone[k] = match lookup {
+                    Lookup::Candidates(slots) if pairs + slots.len() <= BLOCK_PAIRS => {
                         for &slot in slots {
                             pair_slot[pairs] = slot;
                             pair_demand[pairs] = k as u16;
                             pairs += 1;
                         }
+                        None
                     }
-                }
+                    Lookup::Unserved(status) => Some(Some(status)),
+                    _ => Some(None),
+                };
             }
             first[n] = pairs as u32;
             for j in 0..pairs {
@@ -689,8 +695,11 @@ impl DigitalPump {
                 solved[j] = self.fast_power(c, q[k], p[k], located[k], u);
             }
             for k in 0..n {
-                let point = if alone[k] {
-                    self.best_unchecked(q[k], p[k])
+                let point = if let Some(answer) = alone[k] {
+                    match answer {
+                        Some(status) => OperatingPoint::unserved(status),
+                        None => self.best_unchecked(q[k], p[k]),
+                    }
                 } else {
                     let mut best = Best::NONE;
                     for j in first[k] as usize..first[k + 1] as usize {
@@ -931,6 +940,68 @@ mod tests {
         let units = [1e-6, 1e-6, 2e-6].map(lossless).to_vec();
         let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
         assert_shortlist_agrees(pump, 50_000);
+    }
+
+    #[test]
+    fn shortlist_agrees_on_random_pumps() {
+        // Random sizes, loss levels (up to leakage that eats the whole flow at low
+        // speed), grids and speed ranges.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..12 {
+            let n = 1 + case % 6;
+            let ns = 3 + (next() * 20.0) as usize;
+            let np = 2 + (next() * 20.0) as usize;
+            let leak_k = 10f64.powf(-13.0 + 2.5 * next());
+            let drag = 2.0 * next();
+            let units: Vec<FixedUnit> = (0..n)
+                .map(|_| {
+                    let d = 1e-7 + 2e-6 * next();
+                    let s = Axis::uniform("speed", 0.0, 250.0, ns).unwrap();
+                    let p = Axis::uniform("pressure", 0.0, 30e6, np).unwrap();
+                    let (mut leak, mut torque) = (vec![], vec![]);
+                    for &w in s.nodes() {
+                        for &dp in p.nodes() {
+                            let wiggle = 1.0 + 0.3 * next();
+                            leak.push(leak_k * dp * (d / 1e-6) * (1.0 + w / 300.0) * wiggle);
+                            torque.push(drag * (0.2 + 0.003 * w) * wiggle + 0.1 * dp * d);
+                        }
+                    }
+                    FixedUnit::new(
+                        d,
+                        Grid2::new("leakage", s.clone(), p.clone(), leak).unwrap(),
+                        Grid2::new("torque_loss", s, p, torque).unwrap(),
+                    )
+                    .unwrap()
+                })
+                .collect();
+            let low = 20.0 + 80.0 * next();
+            let config = DigitalPumpConfig {
+                speed_min: low,
+                speed_max: low + 20.0 + 150.0 * next(),
+                ..Default::default()
+            };
+            let pump = DigitalPump::new(units, config).unwrap();
+            let full = pump.clone();
+            pump.prepare_shortlist();
+            let q_max = 1.2 * full.flow_range(0.0).unwrap().1;
+            let (q, p): (Vec<f64>, Vec<f64>) = demands(20_000, q_max).into_iter().unzip();
+            let columns = pump.best_many(&q, &p).unwrap();
+            for k in 0..q.len() {
+                let expected = full.best_unchecked(q[k], p[k]);
+                assert_eq!(
+                    pump.best_unchecked(q[k], p[k]),
+                    expected,
+                    "case {case}, {k}"
+                );
+                assert_eq!(columns.get(k), expected, "case {case}, batch row {k}");
+            }
+        }
     }
 
     #[test]

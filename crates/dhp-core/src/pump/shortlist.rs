@@ -24,6 +24,7 @@
 
 use super::combination::{Combination, CombinationTable};
 use crate::grid::{Axis, Located};
+use crate::search::Status;
 
 /// Coarse flow bins per octave, as a power of two: 2^4 = 16.
 const BITS_PER_OCTAVE: u32 = 4;
@@ -40,12 +41,36 @@ const PRESSURE_BINS: usize = 24;
 const MARGIN: f64 = 1e-9;
 
 /// A bin's candidates `slots[start..start + len]`, or with `refined`, its sub-bins
-/// `sub[start..start + SUB²]`.
+/// `sub[start..start + SUB²]`; with `unserved`, no demand in it is served, for that
+/// reason.
 #[derive(Debug, Clone, Copy, Default)]
 struct Bin {
     start: u32,
     len: u16,
     refined: bool,
+    unserved: Option<Status>,
+}
+
+/// What the shortlist knows about a demand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Lookup<'a> {
+    /// The winner is among these slots (highest first), and one of them serves it.
+    Candidates(&'a [u16]),
+    /// No combination serves it, for this reason.
+    Unserved(Status),
+    /// Outside the shortlist, or undecided there: the full search decides.
+    Search,
+}
+
+/// What a box of demands was found to be.
+#[derive(Debug, Clone)]
+enum BoxAnswer {
+    /// The winner is among these (one of them serves every demand of the box).
+    Decided(Vec<u16>),
+    /// No combination serves any demand of the box.
+    Unserved(Status),
+    /// These combinations may serve some demands; none surely serves all.
+    Undecided(Vec<u16>),
 }
 
 /// For each demand bin, the combination slots that can win there.
@@ -80,7 +105,9 @@ impl Shortlist {
             return None;
         }
         let d_total = combos.iter().map(|c| c.displacement).fold(0.0, f64::max);
-        let q_top = d_total * speed_max;
+        // No combination delivers more than d_total·ω_max: one octave above it, bins
+        // are certainly above the maximum.
+        let q_top = 2.0 * d_total * speed_max;
         let q_bottom = q_top / f64::from(1u32 << OCTAVES);
         let q_base = q_bottom.to_bits() >> SHIFT;
         let q_bins = ((q_top.to_bits() >> SHIFT) - q_base + 1) as usize;
@@ -88,8 +115,8 @@ impl Shortlist {
         let p_width = (p_last - p_first) / PRESSURE_BINS as f64;
         let speeds = (speed_min, speed_max);
         let all: Vec<u16> = (0..combos.len() as u16).collect();
-        // Per coarse bin: its candidates, and for a refined one its sub-bins' candidates.
-        type Built = (Vec<u16>, Option<Vec<Vec<u16>>>);
+        // Per coarse bin: its answer, and for a refined one its sub-bins' answers.
+        type Built = (BoxAnswer, Option<Vec<BoxAnswer>>);
         let built: Vec<Built> = (0..q_bins * PRESSURE_BINS)
             .into_par_iter()
             .map(|b| {
@@ -101,49 +128,54 @@ impl Shortlist {
                     q: (q0, q1),
                     p: (p0, p0 + p_width),
                 };
-                let kept = bin_candidates(table, &all, coarse, speeds);
-                if kept.len() <= 1 {
-                    return (kept, None);
-                }
-                let subs = (0..SUB * SUB)
-                    .map(|s| {
-                        let (sq, sp) = ((s / SUB) as u64, s % SUB);
-                        // Sub flow bins: the next SUB_BITS bits of the mantissa.
-                        let bits =
-                            |k: u64| ((q_base + qb as u64) << SHIFT) + (k << (SHIFT - SUB_BITS));
-                        let sw = p_width / SUB as f64;
-                        let fine = DemandBox {
-                            q: (f64::from_bits(bits(sq)), f64::from_bits(bits(sq + 1))),
-                            p: (p0 + sp as f64 * sw, p0 + (sp + 1) as f64 * sw),
-                        };
-                        bin_candidates(table, &kept, fine, speeds)
-                    })
-                    .collect();
-                (kept, Some(subs))
+                let answer = classify_box(table, &all, coarse, speeds);
+                // Refine near boundaries: between winners, or between served and not.
+                let from = match &answer {
+                    BoxAnswer::Decided(kept) if kept.len() > 1 => kept.clone(),
+                    BoxAnswer::Undecided(possible) => possible.clone(),
+                    _ => return (answer, None),
+                };
+                let mut subs = vec![BoxAnswer::Undecided(Vec::new()); SUB * SUB];
+                let refine = Refine {
+                    table,
+                    speeds,
+                    q_bits: (q_base + qb as u64) << SHIFT,
+                    p0,
+                    sub_width: p_width / SUB as f64,
+                };
+                refine.split(&from, (0, 0), SUB, &mut subs);
+                (answer, Some(subs))
             })
             .collect();
         let mut bins = Vec::with_capacity(built.len());
         let (mut sub, mut slots) = (Vec::new(), Vec::new());
-        let push = |list: &[u16], slots: &mut Vec<u16>| {
-            let bin = Bin {
-                start: slots.len() as u32,
-                len: list.len() as u16,
-                refined: false,
-            };
-            slots.extend_from_slice(list);
-            bin
+        let leaf = |answer: &BoxAnswer, slots: &mut Vec<u16>| match answer {
+            BoxAnswer::Decided(list) => {
+                let bin = Bin {
+                    start: slots.len() as u32,
+                    len: list.len() as u16,
+                    ..Bin::default()
+                };
+                slots.extend_from_slice(list);
+                bin
+            }
+            BoxAnswer::Unserved(status) => Bin {
+                unserved: Some(*status),
+                ..Bin::default()
+            },
+            BoxAnswer::Undecided(_) => Bin::default(),
         };
-        for (kept, subs) in &built {
+        for (answer, subs) in &built {
             match subs {
-                None => bins.push(push(kept, &mut slots)),
+                None => bins.push(leaf(answer, &mut slots)),
                 Some(subs) => {
                     bins.push(Bin {
                         start: sub.len() as u32,
-                        len: 0,
                         refined: true,
+                        ..Bin::default()
                     });
-                    for list in subs {
-                        sub.push(push(list, &mut slots));
+                    for answer in subs {
+                        sub.push(leaf(answer, &mut slots));
                     }
                 }
             }
@@ -159,15 +191,14 @@ impl Shortlist {
         })
     }
 
-    /// The slots that can win for demand (q, p), highest displacement first; `None`
-    /// outside the binned range or where the full search must decide. `q` > 0 finite.
+    /// What the shortlist knows about demand (q, p); `q` > 0 and finite.
     #[inline(always)]
-    pub fn candidates(&self, q: f64, p: f64) -> Option<&[u16]> {
+    pub fn lookup(&self, q: f64, p: f64) -> Lookup<'_> {
         let bits = q.to_bits();
         let qb = (bits >> SHIFT).wrapping_sub(self.q_base) as usize;
         let t = (p - self.p_first) * self.p_inverse_width;
         if qb >= self.q_bins || !(0.0..PRESSURE_BINS as f64).contains(&t) {
-            return None;
+            return Lookup::Search;
         }
         let pb = t as usize;
         let mut bin = self.bins[qb * PRESSURE_BINS + pb];
@@ -177,7 +208,19 @@ impl Shortlist {
             bin = self.sub[bin.start as usize + sq * SUB + sp];
         }
         let start = bin.start as usize;
-        (bin.len > 0).then(|| &self.slots[start..start + bin.len as usize])
+        match (bin.len, bin.unserved) {
+            (0, Some(status)) => Lookup::Unserved(status),
+            (0, None) => Lookup::Search,
+            (len, _) => Lookup::Candidates(&self.slots[start..start + len as usize]),
+        }
+    }
+
+    /// The candidate slots for (q, p), if the shortlist has them.
+    pub fn candidates(&self, q: f64, p: f64) -> Option<&[u16]> {
+        match self.lookup(q, p) {
+            Lookup::Candidates(slots) => Some(slots),
+            _ => None,
+        }
     }
 
     /// Mean number of candidates per leaf bin that has any, and the share of coarse
@@ -194,6 +237,56 @@ impl Shortlist {
             total as f64 / filled.max(1) as f64,
             refined as f64 / self.bins.len() as f64,
         )
+    }
+}
+
+/// Quad-tree refinement of one coarse bin into SUB × SUB sub-bins: a box is split in
+/// four until its answer is final (one candidate, or unserved) or it is one sub-bin;
+/// each part is classified from its parent's candidates only.
+struct Refine<'a> {
+    table: &'a CombinationTable,
+    speeds: (f64, f64),
+    /// Bits of the coarse bin's lowest flow.
+    q_bits: u64,
+    p0: f64,
+    sub_width: f64,
+}
+
+impl Refine<'_> {
+    /// Sub-bin `(sq, sp)` to `(sq + size, sp + size)` as a box of demands.
+    fn demand_box(&self, (sq, sp): (usize, usize), size: usize) -> DemandBox {
+        // Sub flow bins: the next SUB_BITS bits of the mantissa.
+        let q = |k: usize| f64::from_bits(self.q_bits + ((k as u64) << (SHIFT - SUB_BITS)));
+        let p = |k: usize| self.p0 + k as f64 * self.sub_width;
+        DemandBox {
+            q: (q(sq), q(sq + size)),
+            p: (p(sp), p(sp + size)),
+        }
+    }
+
+    /// Splits the region at `corner` of `size` sub-bins (whose candidates are `from`)
+    /// into four and answers each, writing the leaves to `out` (index sq · SUB + sp).
+    fn split(&self, from: &[u16], corner: (usize, usize), size: usize, out: &mut [BoxAnswer]) {
+        let half = size / 2;
+        for (dq, dp) in [(0, 0), (0, half), (half, 0), (half, half)] {
+            let at = (corner.0 + dq, corner.1 + dp);
+            let answer = classify_box(self.table, from, self.demand_box(at, half), self.speeds);
+            let next = match &answer {
+                BoxAnswer::Decided(kept) if kept.len() > 1 && half > 1 => Some(kept),
+                BoxAnswer::Undecided(possible) if half > 1 => Some(possible),
+                _ => None,
+            };
+            match next {
+                Some(next) => self.split(next, at, half, out),
+                None => {
+                    for sq in at.0..at.0 + half {
+                        for sp in at.1..at.1 + half {
+                            out[sq * SUB + sp] = answer.clone();
+                        }
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -230,19 +323,31 @@ fn table_ranges<const K: usize>(
     y: (f64, f64),
 ) -> [(f64, f64); K] {
     let np = ya.len();
+    // The pressure breakpoints once, as (lower, upper, weight); few, so on the stack.
+    const INLINE: usize = 16;
+    let mut inline = [(0usize, 0usize, 0.0f64); INLINE];
+    let mut spill = Vec::new();
+    let mut count = 0;
+    for_each_break(ya, y, |ly| {
+        let entry = (ly.lower, ly.upper, ly.weight);
+        if count < INLINE {
+            inline[count] = entry;
+        } else {
+            spill.push(entry);
+        }
+        count += 1;
+    });
+    let ys = inline[..count.min(INLINE)].iter().chain(&spill);
     let mut out = [(f64::INFINITY, f64::NEG_INFINITY); K];
     for_each_break(xa, x, |lx| {
-        for_each_break(ya, y, |ly| {
+        for &(lower, upper, w) in ys.clone() {
             for (table, range) in tables.iter().zip(out.iter_mut()) {
-                let at = |i: usize| {
-                    table[i * np + ly.lower] * (1.0 - ly.weight)
-                        + table[i * np + ly.upper] * ly.weight
-                };
+                let at = |i: usize| table[i * np + lower] * (1.0 - w) + table[i * np + upper] * w;
                 let v = at(lx.lower) * (1.0 - lx.weight) + at(lx.upper) * lx.weight;
                 range.0 = range.0.min(v);
                 range.1 = range.1.max(v);
             }
-        })
+        }
     });
     out
 }
@@ -253,13 +358,14 @@ fn extremes(min: &[f64], max: &[f64], r: std::ops::RangeInclusive<usize>) -> (f6
     (lo, hi)
 }
 
-/// The slots among `from` that can win somewhere in the box, highest first.
-fn bin_candidates(
+/// What the box is: the slots among `from` that can win there (highest first), or
+/// why none serves it. `from` must hold every combination that may serve the box.
+fn classify_box(
     table: &CombinationTable,
     from: &[u16],
     b: DemandBox,
     (speed_min, speed_max): (f64, f64),
-) -> Vec<u16> {
+) -> BoxAnswer {
     // A demand's bin comes from rounded arithmetic: widen the pressures slightly.
     let (p0, p1) = (
         b.p.0 - 1e-6 * (b.p.1 - b.p.0),
@@ -267,6 +373,9 @@ fn bin_candidates(
     );
     let (q0, q1) = b.q;
     let (sa, pa) = (&table.speed, &table.pressure);
+    // Shaft power is p·q (common to every combination) plus the loss power
+    // E = p·L + T·ω, since ω·D = q + L at the solved speed. Bounding E, not the power,
+    // keeps the common term's spread over the box out of the comparison.
     // (slot, least E, greatest E if feasible everywhere in the box)
     let mut possible: Vec<(u16, f64, Option<f64>)> = Vec::with_capacity(from.len());
     for &slot in from {
@@ -305,12 +414,19 @@ fn bin_candidates(
         let greatest = surely.then_some(p1 * l_hi + t_hi * f1);
         possible.push((slot, least, greatest));
     }
+    if possible.is_empty() {
+        return match unserved_status(table, (q0, q1), (p0, p1), (speed_min, speed_max)) {
+            Some(status) => BoxAnswer::Unserved(status),
+            None => BoxAnswer::Undecided(Vec::new()),
+        };
+    }
     let ceiling = possible
         .iter()
         .filter_map(|&(_, _, g)| g)
         .fold(f64::INFINITY, f64::min);
     if !ceiling.is_finite() {
-        return Vec::new(); // nothing certainly feasible: the full search decides
+        // Nothing certainly feasible: the full search decides.
+        return BoxAnswer::Undecided(possible.iter().map(|&(slot, _, _)| slot).collect());
     }
     // The search's rounding is relative to the whole power, not to E.
     let slack = 2.0 * MARGIN * (p1 * q1 + ceiling);
@@ -320,5 +436,45 @@ fn bin_candidates(
         .map(|&(slot, _, _)| slot)
         .collect();
     kept.sort_unstable_by(|a, b| b.cmp(a));
-    kept
+    BoxAnswer::Decided(kept)
+}
+
+/// The status the full search gives every demand of a box no combination serves (it
+/// compares q with the least positive flow at the lowest speed and the greatest at the
+/// highest), if the same for the whole box.
+fn unserved_status(
+    table: &CombinationTable,
+    (q0, q1): (f64, f64),
+    p: (f64, f64),
+    (speed_min, speed_max): (f64, f64),
+) -> Option<Status> {
+    let (sa, pa) = (&table.speed, &table.pressure);
+    // Flow ranges over the box's pressures at one speed, over all combinations.
+    let flows = |omega: f64| {
+        table.combinations.iter().map(move |c| {
+            let [(l_lo, l_hi)] = table_ranges([table.leakage(c)], sa, pa, (omega, omega), p);
+            (omega * c.displacement - l_hi, omega * c.displacement - l_lo)
+        })
+    };
+    let (mut least_lo, mut all_positive, mut some_positive) = (f64::INFINITY, true, false);
+    let mut slow_hi = 0.0f64;
+    for (lo, hi) in flows(speed_min) {
+        least_lo = least_lo.min(lo);
+        all_positive &= lo > 0.0;
+        some_positive |= lo > 0.0;
+        slow_hi = slow_hi.max(hi);
+    }
+    let most_hi = flows(speed_max).fold(0.0f64, |m, (_, hi)| m.max(hi));
+    let margin = MARGIN * q1;
+    if all_positive && q1 + margin < least_lo {
+        // Below the least positive flow, whatever the pressure in the box.
+        return Some(Status::BelowMinimum);
+    }
+    // Above the greatest flow, and above the least positive flow at the lowest speed
+    // (the search tests "below" first; with no positive flow there, it says "below"):
+    // some flow there is surely positive and every one is below q.
+    if q0 - margin > most_hi && q0 - margin > slow_hi && some_positive {
+        return Some(Status::AboveMaximum);
+    }
+    None
 }
