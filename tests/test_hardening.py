@@ -79,7 +79,11 @@ def test_threads_give_the_results_of_serial_calls(paper_dhp, paper_vdp):
     window = cycles.Cycle(np.array([0.0, 0.5, 1.0]), u.lpm(np.array([4.0, 12.0, 12.0])))
     one = dhp.simulate(paper_dhp, window, u.mpa(10)).frame
     with ThreadPoolExecutor(max_workers=3) as pool:
-        runs = list(pool.map(lambda pump: dhp.simulate(pump, window, u.mpa(10)).frame,
-                             [paper_dhp, paper_dhp, paper_vdp]))
+        runs = list(
+            pool.map(
+                lambda pump: dhp.simulate(pump, window, u.mpa(10)).frame,
+                [paper_dhp, paper_dhp, paper_vdp],
+            )
+        )
     assert runs[0].equals(one) and runs[1].equals(one)
     assert runs[2].height == one.height
