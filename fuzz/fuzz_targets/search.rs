@@ -120,14 +120,50 @@ fn unit(
     }
 }
 
+/// Magnitudes no pump has: beyond them f64 overflows (ω·D, p·D, summed losses) or
+/// loses precision (subnormals), and the search's arithmetic is only checked for not
+/// panicking and for refusing bad input. KNOWN (reported): there η_m = inf/inf = NaN,
+/// the standby torque is NaN (inf·0 in the combined table), points of infinite power
+/// are dropped so `best` may answer "unserved" (reproducers
+/// artifacts/search/nan_efficiency_at_huge_pressure, continuous_unserved_when_power_overflows).
+const EXTREME_ABOVE: f64 = 1e100;
+const EXTREME_BELOW: f64 = 1e-100;
+
+fn extreme(x: f64) -> bool {
+    x != 0.0 && !(EXTREME_BELOW..=EXTREME_ABOVE).contains(&x.abs())
+}
+
+fn extreme_pump(pump: &DigitalPump) -> bool {
+    let cfg = pump.config();
+    let listed = cfg.speeds.iter().flatten().copied();
+    let settings = [
+        cfg.speed_min,
+        cfg.speed_max,
+        cfg.standby_speed,
+        cfg.vent_pressure,
+    ];
+    pump.units().iter().any(|u| {
+        extreme(u.displacement())
+            || [u.leakage(), u.torque_loss()].iter().any(|g| {
+                g.values().iter().any(|&v| extreme(v))
+                    || g.x()
+                        .nodes()
+                        .iter()
+                        .chain(g.y().nodes())
+                        .any(|&v| extreme(v))
+            })
+    }) || settings.into_iter().chain(listed).any(extreme)
+}
+
 fn valid(q: f64, p: f64) -> bool {
     q.is_finite() && q >= 0.0 && p.is_finite() && p >= 0.0
 }
 
 /// Sum of the active units' own flows (each on its own maps) at `omega`, `p`; and the
 /// size of the numbers that sum is made of: theoretical flow plus, per unit, the
-/// largest leakage at the corners of its map cell (rounding in the bilinear
-/// interpolation and in ω·D − L scales with these, not with the demand).
+/// largest leakage at the corners of its map cell and ω times the map's slope in ω
+/// (rounding in the bilinear interpolation, in ω·D − L and in ω itself scales with
+/// these, not with the demand).
 fn delivered(pump: &DigitalPump, mask: u32, omega: f64, p: f64) -> (f64, f64) {
     let mut q = 0.0;
     let mut size = 0.0;
@@ -137,11 +173,28 @@ fn delivered(pump: &DigitalPump, mask: u32, omega: f64, p: f64) -> (f64, f64) {
             let g = u.leakage();
             let (lx, ly) = (g.x().locate(omega), g.y().locate(p));
             let ny = g.y().len();
+            let at = |a: usize, b: usize| g.values()[a * ny + b];
             let corner = [lx.lower, lx.upper]
                 .iter()
-                .flat_map(|&a| [ly.lower, ly.upper].map(|b| g.values()[a * ny + b]))
+                .flat_map(|&a| [ly.lower, ly.upper].map(|b| at(a, b)))
                 .fold(0.0f64, f64::max);
-            size += omega * u.displacement() + corner;
+            // A steep map turns the rounding of ω itself into flow: ω·|∂L/∂ω|, on the
+            // cell and its neighbours (at a node the root may sit on either side).
+            let xs = g.x().nodes();
+            let slope_on = |i: usize| {
+                if i + 1 >= xs.len() {
+                    return 0.0;
+                }
+                [ly.lower, ly.upper]
+                    .map(|b| (at(i + 1, b) - at(i, b)).abs() / (xs[i + 1] - xs[i]))
+                    .into_iter()
+                    .fold(0.0f64, f64::max)
+            };
+            let slope = [lx.lower.saturating_sub(1), lx.lower, lx.upper]
+                .map(slope_on)
+                .into_iter()
+                .fold(0.0f64, f64::max);
+            size += omega * u.displacement() + corner + omega * slope;
         }
     }
     (q, size)
@@ -181,10 +234,17 @@ fn check_served(pump: &DigitalPump, pt: &OperatingPoint, q: f64, p: f64, what: &
         .filter(|i| pt.combination & (1 << i) != 0)
         .map(|i| pump.units()[i].displacement())
         .sum();
-    if p * d > 0.0 && (p * d).is_normal() {
+    // Under load both efficiencies are positive, unless the ratio itself underflows.
+    if (p * d / pt.torque).is_normal() {
         assert!(
-            pt.eta_v > 0.0 && pt.eta_m > 0.0,
-            "{what}: zero efficiency under load: q {q} p {p}: {pt:?}"
+            pt.eta_m > 0.0,
+            "{what}: η_m = 0 under load: q {q} p {p}: {pt:?}"
+        );
+    }
+    if (pt.flow.min(q) / (pt.speed * d)).is_normal() {
+        assert!(
+            pt.eta_v > 0.0,
+            "{what}: η_v = 0 under load: q {q} p {p}: {pt:?}"
         );
     }
 }
@@ -194,6 +254,10 @@ fn check_flow_and_speed(pump: &DigitalPump, pt: &OperatingPoint, q: f64, p: f64,
     let cfg = pump.config();
     let (flow, size) = delivered(pump, pt.combination, pt.speed, p);
     let tol = 1e-9 * q.max(size);
+    if !(flow.is_finite() && size.is_finite() && pt.flow.is_finite()) && !strict() {
+        // The overflow class below (ω·D beyond f64): flows do not compare.
+        return;
+    }
     match pump.mode() {
         SpeedMode::Continuous => {
             assert!(
@@ -283,11 +347,15 @@ fuzz_target!(|input: SearchInput| {
         assert!(!used || matches!(pump.mode(), SpeedMode::Continuous));
     }
 
+    let pump_extreme = extreme_pump(&pump) && !strict();
+    let out_there = |q: f64, p: f64| pump_extreme || (!strict() && (extreme(q) || extreme(p)));
     let standby = pump.standby();
-    assert!(
-        standby.power_in.is_finite() && standby.power_in >= 0.0,
-        "standby {standby:?}"
-    );
+    if !pump_extreme {
+        assert!(
+            standby.power_in.is_finite() && standby.power_in >= 0.0,
+            "standby {standby:?}"
+        );
+    }
     assert_eq!(standby.speed, config.standby_speed);
 
     for &(q, p) in &input.demands {
@@ -307,6 +375,9 @@ fuzz_target!(|input: SearchInput| {
         let (Ok(best), Ok(all)) = (best, all) else {
             continue;
         };
+        if out_there(q, p) {
+            continue; // answered without a panic: all that is checked out there
+        }
         if q == 0.0 {
             assert_eq!(best, standby);
             assert_eq!(all, vec![standby]);
@@ -324,15 +395,20 @@ fuzz_target!(|input: SearchInput| {
                 check_unserved(&best);
             }
             Some(first) => {
-                if !best.status.is_served()
-                    && matches!(pump.mode(), SpeedMode::Discrete(_))
-                    && !strict()
-                {
-                    // KNOWN (reported; reproducer artifacts/search/discrete_small_demand):
-                    // in discrete mode `best` prunes combinations to the continuous
-                    // band D <= (q + L_max)/speed_min, so a demand below the smallest
-                    // unit's flow at speed_min is "unserved" although `candidates`
-                    // serves it at a listed speed (excess over the relief valve).
+                let discrete = matches!(pump.mode(), SpeedMode::Discrete(_));
+                let overflow = !(first.torque.is_finite() && first.power_in.is_finite());
+                if (discrete || overflow) && !strict() {
+                    // KNOWN (reported; reproducers artifacts/search/discrete_small_demand,
+                    // discrete_misses_cheaper_larger_combination): in discrete mode
+                    // `best` prunes combinations to the continuous band
+                    // D <= (q + L_max)/speed_min, so it misses larger combinations that
+                    // serve at a lower listed speed with excess over the relief valve:
+                    // "unserved" for a small demand although `candidates` serves it, or
+                    // a costlier point than the best candidate.
+                    // And an overflowed candidate (see EXTREME_ABOVE) does not compare.
+                    if !best.status.is_served() {
+                        check_unserved(&best);
+                    }
                     continue;
                 }
                 check_served(&pump, &best, q, p, "best");
@@ -361,6 +437,9 @@ fuzz_target!(|input: SearchInput| {
         assert_eq!(many.len(), qs.len());
         for k in 0..many.len() {
             let (pt, one) = (many.get(k), pump.best(qs[k], ps[k]).unwrap());
+            if out_there(qs[k], ps[k]) {
+                continue;
+            }
             assert_eq!(
                 pt.status, one.status,
                 "best_many[{k}] {pt:?} vs best {one:?}"
