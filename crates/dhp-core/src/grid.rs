@@ -96,7 +96,8 @@ impl Axis {
         self.uniform.is_some()
     }
 
-    /// Locates `x` (finite) on the axis, clamping outside it.
+    /// Locates `x` on the axis, clamping outside it. A NaN gets a cell in range and a
+    /// NaN weight.
     #[inline(always)]
     pub fn locate(&self, x: f64) -> Located {
         let n = self.nodes.len();
@@ -138,7 +139,13 @@ impl Axis {
                 }
             }
             None => {
-                let lower = self.nodes.partition_point(|&v| v <= x) - 1;
+                // A NaN passes the edge tests above; keep its cell in range (its weight
+                // stays NaN, so NaN propagates rather than panicking).
+                let lower = self
+                    .nodes
+                    .partition_point(|&v| v <= x)
+                    .saturating_sub(1)
+                    .min(last - 1);
                 let (a, b) = (self.nodes[lower], self.nodes[lower + 1]);
                 Located {
                     lower,
@@ -506,6 +513,25 @@ mod tests {
         assert!(!Grid2::constant(0.0).is_extrapolated(1e9, -1e9));
         assert!(!Grid3::constant(0.0).is_extrapolated(1e9, -1e9, 5.0));
         assert!(!Grid3::constant(0.0).slice_x(3.0).is_extrapolated(1e9, 2.0));
+    }
+
+    /// Found by `fuzz/` (search, through the shortlist build): locating NaN on an
+    /// uneven axis underflowed `partition_point(..) - 1` and panicked.
+    #[test]
+    fn locating_nan_does_not_panic() {
+        let even = Axis::uniform("e", 0.0, 1.0, 5).unwrap();
+        let uneven = Axis::new("u", vec![0.0, 0.1, 0.5, 1.0]).unwrap();
+        for axis in [&even, &uneven] {
+            let l = axis.locate(f64::NAN);
+            assert!(l.upper < axis.len() && l.upper == l.lower + 1, "{l:?}");
+            assert!(
+                l.weight.is_nan() || (0.0..=1.0).contains(&l.weight),
+                "{l:?}"
+            );
+        }
+        let g = Grid2::new("g", uneven.clone(), even, vec![1.0; 20]).unwrap();
+        let _ = g.eval(f64::NAN, 0.5);
+        let _ = g.is_extrapolated(0.5, f64::NAN);
     }
 
     #[test]
