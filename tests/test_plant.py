@@ -136,9 +136,17 @@ def test_motor_lag_smooths_the_speed(paper_dhp):
 
 def test_fixed_step_mode_agrees_with_adaptive(paper_dhp):
     window = cycles.Cycle(np.array([5.0, 6.0, 7.0]), u.lpm(np.array([2.0, 5.0, 5.0])))
-    adaptive = dhp.simulate(paper_dhp, window, u.mpa(10)).frame["pressure"].to_numpy()
-    fixed = dhp.simulate(paper_dhp, window, u.mpa(10), fixed_step=2e-5).frame["pressure"].to_numpy()
-    assert np.sqrt(np.mean((adaptive - fixed) ** 2)) / fixed.mean() < 1e-3
+    adaptive = dhp.simulate(paper_dhp, window, u.mpa(10))
+    fixed = dhp.simulate(paper_dhp, window, u.mpa(10), fixed_step=2e-5)
+    a, f = adaptive.frame["pressure"].to_numpy(), fixed.frame["pressure"].to_numpy()
+    assert np.sqrt(np.mean((a - f) ** 2)) / f.mean() < 1e-3
+    # Energies across the commutation: the fixed-step (BDF2) run conserves energy and
+    # agrees with the adaptive one in every channel (before BDF2 and the Newton fix,
+    # the valve losses came out 9x too large here, a 16 % balance error).
+    sa, sf = adaptive.summary, fixed.summary
+    assert abs(sf.energy_balance_error) < 1e-4
+    for name in ("energy_in", "energy_pump_loss", "energy_valve_loss", "energy_relief"):
+        assert getattr(sf, name) == pytest.approx(getattr(sa, name), rel=2e-3), name
 
 
 def test_paper_cycle_is_a_reconstruction_in_the_stated_range():
@@ -172,7 +180,9 @@ def test_cycle_files_and_their_errors(tmp_path):
         dhp.simulate(dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)]), c, 1e7, output_rate=0)
 
 
-def test_a_coarse_fixed_step_is_flagged_by_the_energy_balance(paper_dhp):
+def test_a_too_coarse_fixed_step_is_an_error_naming_the_step(paper_dhp):
+    # 1e-4 s cannot resolve the check valve opening at the commutation: the run stops
+    # with the time and the step, instead of returning a wrong trace.
     window = cycles.Cycle(np.array([5.5, 6.0, 7.5]), u.lpm(np.array([2.0, 5.0, 5.0])))
-    with pytest.warns(RuntimeWarning, match="energy balance"):
+    with pytest.raises(dhp.SimulationError, match=r"fixed step 1\.000e-4 s"):
         dhp.simulate(paper_dhp, window, u.mpa(20), fixed_step=1e-4)

@@ -9,6 +9,14 @@
 //! damps the fast poles instead of ringing on them. The error estimate is filtered
 //! through the iteration matrix, as Hosea & Shampine recommend for stiff problems.
 //! Steps land exactly on the event times the caller passes.
+//!
+//! Fixed steps use BDF2 instead (backward Euler after an input change, a state jump or
+//! an end-stop projection, where the multistep history no longer holds). BDF2 is
+//! G-stable, hence contractive on dissipative nonlinear problems such as the orifice
+//! laws (q ∝ √Δp) of a vented unit's outlet volume, whose time constant (~0.1 µs) is far
+//! below any useful fixed step; it needs no error estimate. (The fixed-step TR-BDF2 this
+//! replaces rang at ±150 kPa on that volume at h = 2e-5 s, and its valve losses came out
+//! nine times too large: a 16 % energy-balance error.)
 
 use nalgebra::{DMatrix, DVector};
 
@@ -63,6 +71,9 @@ pub struct Integrator {
     /// Rejections because Newton did not converge (the rest failed the error test).
     pub newton_failures: usize,
     pub jacobians: usize,
+    /// Fixed steps: the step size, the state one step back and the state the last step
+    /// ended on, for BDF2.
+    history: Option<(f64, Vec<f64>, Vec<f64>)>,
 }
 
 /// One accepted step: endpoint state and derivatives, for dense output and quadrature.
@@ -109,6 +120,7 @@ impl Integrator {
             rejected: 0,
             newton_failures: 0,
             jacobians: 0,
+            history: None,
         }
     }
 
@@ -116,6 +128,7 @@ impl Integrator {
     pub fn reset(&mut self) {
         self.jacobian = None;
         self.lu = None;
+        self.history = None;
         if self.settings.fixed_step.is_none() {
             self.h = self.h.min(1e-4);
         }
@@ -187,7 +200,7 @@ impl Integrator {
         // at most; adaptive steps rather retry smaller.
         let mut refreshes = 0;
         let mut dz = DVector::zeros(n);
-        for k in 0..12 {
+        for _ in 0..12 {
             sys.rhs(z, fz);
             for i in 0..n {
                 dz[i] = c[i] + D * h * fz[i] - z[i];
@@ -205,8 +218,12 @@ impl Integrator {
             if !size.is_finite() {
                 return false;
             }
+            // The first iterate after a (re)factorisation has no contraction rate yet: it
+            // must itself be small. (Taking θ = 0 there once accepted a diverging
+            // iterate right after a Jacobian refresh.)
+            let first = previous.is_infinite();
             let theta = size / previous;
-            let converged = if k == 0 {
+            let converged = if first {
                 size < 1e-3
             } else {
                 theta < 1.0 && theta / (1.0 - theta) * size < 1e-2
@@ -215,11 +232,11 @@ impl Integrator {
                 sys.rhs(z, fz);
                 return true;
             }
-            if k > 0 && theta >= 1.0 && self.settings.fixed_step.is_none() {
+            if !first && theta >= 1.0 && self.settings.fixed_step.is_none() {
                 // Adaptive steps: cheaper to retry with a smaller step.
                 return false;
             }
-            if k > 0 && theta > 0.5 && self.settings.fixed_step.is_some() {
+            if !first && theta > 0.5 && self.settings.fixed_step.is_some() {
                 if refreshes == 3 {
                     return false;
                 }
@@ -250,22 +267,18 @@ impl Integrator {
         f: &mut Vec<f64>,
         mut on_step: impl FnMut(&Step<'_>),
     ) -> Result<(), String> {
+        if let Some(h) = self.settings.fixed_step {
+            return self.advance_fixed(sys, t, t_end, y, f, h, on_step);
+        }
         let n = y.len();
         let (mut yg, mut fg, mut y1, mut f1) =
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let mut c = vec![0.0; n];
-        let fixed = self.settings.fixed_step;
-        // Whether the Jacobian was evaluated at the current step's start.
-        let mut fresh_jacobian = false;
         while *t < t_end - 1e-15 * t_end.abs().max(1.0) {
-            let h = fixed
-                .unwrap_or(self.h)
-                .min(self.settings.max_step)
-                .min(t_end - *t);
+            let h = self.h.min(self.settings.max_step).min(t_end - *t);
             if self.jacobian.is_none() {
                 self.jacobian = Some(self.jacobian(sys, y, f));
                 self.lu = None;
-                fresh_jacobian = true;
             }
             if !self.factor(h) {
                 return Err(format!("singular iteration matrix at t = {t:.6} s"));
@@ -287,22 +300,11 @@ impl Integrator {
                 ok = self.newton(sys, &c, &mut y1, &mut f1, h);
             }
             if !ok {
-                // Refresh the Jacobian at this state and try again (smaller, if allowed).
+                // Refresh the Jacobian at this state and try again, smaller.
                 self.rejected += 1;
                 self.newton_failures += 1;
-                let was_fresh = fresh_jacobian;
                 self.jacobian = Some(self.jacobian(sys, y, f));
                 self.lu = None;
-                fresh_jacobian = true;
-                if let Some(fh) = fixed {
-                    // Fixed-step mode cannot shrink: report instead of drifting.
-                    if was_fresh {
-                        return Err(format!(
-                            "Newton iteration failed at t = {t:.6} s with fixed step {fh:.3e} s"
-                        ));
-                    }
-                    continue;
-                }
                 let smaller = h * 0.25;
                 if smaller < self.settings.min_step {
                     return Err(format!(
@@ -312,8 +314,7 @@ impl Integrator {
                 self.h = smaller;
                 continue;
             }
-            let mut error_ratio = 0.0;
-            if fixed.is_none() {
+            let error_ratio = {
                 let e: Vec<f64> = (0..n)
                     .map(|i| {
                         ERROR_K
@@ -328,7 +329,7 @@ impl Integrator {
                 let filtered = lu
                     .solve(&DVector::from_vec(e))
                     .unwrap_or_else(|| DVector::zeros(n));
-                error_ratio = self.norm(sys, filtered.as_slice(), &y1);
+                let error_ratio = self.norm(sys, filtered.as_slice(), &y1);
                 if error_ratio > 1.0 {
                     self.rejected += 1;
                     let shrink = (0.9 * error_ratio.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
@@ -341,7 +342,8 @@ impl Integrator {
                     }
                     continue;
                 }
-            }
+                error_ratio
+            };
             sys.project(&mut y1);
             sys.rhs(&y1, &mut f1);
             let t1 = if (t_end - (*t + h)).abs() <= 1e-12 * t_end.abs().max(1.0) {
@@ -358,28 +360,130 @@ impl Integrator {
                 f1: &f1,
             });
             *t = t1;
-            fresh_jacobian = false;
             std::mem::swap(y, &mut y1);
             std::mem::swap(f, &mut f1);
             self.steps += 1;
-            if fixed.is_none() {
-                let grow = if error_ratio > 0.0 {
-                    0.9 * error_ratio.powf(-1.0 / 3.0)
-                } else {
-                    4.0
-                };
-                // Small growth is not worth a new factorisation of the iteration matrix.
-                let grow = grow.clamp(0.2, 2.5);
-                if !(1.0..1.5).contains(&grow) {
-                    self.h = h * grow;
-                } else if h >= self.h * (1.0 - 1e-12) {
-                    self.h = h;
-                }
-                // A fresh Jacobian every so often keeps Newton fast as the state moves.
-                if self.steps.is_multiple_of(20) {
-                    self.jacobian = None;
-                }
+            let grow = if error_ratio > 0.0 {
+                0.9 * error_ratio.powf(-1.0 / 3.0)
+            } else {
+                4.0
+            };
+            // Small growth is not worth a new factorisation of the iteration matrix.
+            let grow = grow.clamp(0.2, 2.5);
+            if !(1.0..1.5).contains(&grow) {
+                self.h = h * grow;
+            } else if h >= self.h * (1.0 - 1e-12) {
+                self.h = h;
             }
+            // A fresh Jacobian every so often keeps Newton fast as the state moves.
+            if self.steps.is_multiple_of(20) {
+                self.jacobian = None;
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Self::advance`] with fixed steps of `h_fixed` (shorter only to land on `t_end`):
+    /// BDF2, y₁ − 4/3·y₀ + 1/3·y₋₁ = 2/3·h·f(y₁), started by backward Euler after a reset
+    /// or a change of step.
+    #[allow(clippy::too_many_arguments)]
+    fn advance_fixed<S: System>(
+        &mut self,
+        sys: &S,
+        t: &mut f64,
+        t_end: f64,
+        y: &mut Vec<f64>,
+        f: &mut Vec<f64>,
+        h_fixed: f64,
+        mut on_step: impl FnMut(&Step<'_>),
+    ) -> Result<(), String> {
+        let n = y.len();
+        let (mut z, mut fz, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut unprojected = vec![0.0; n];
+        // A state the caller changed since the last step (a speed jump) has no history.
+        if matches!(&self.history, Some((_, _, last)) if last != y) {
+            self.history = None;
+        }
+        while *t < t_end - 1e-15 * t_end.abs().max(1.0) {
+            let h = h_fixed.min(t_end - *t);
+            // Taken out for the step (Newton borrows the integrator), put back after it.
+            let history = self.history.take();
+            let previous = match &history {
+                Some((hh, prev, _)) if (hh - h).abs() <= 1e-12 * h => Some(prev),
+                _ => None,
+            };
+            for i in 0..n {
+                c[i] = match previous {
+                    Some(prev) => (4.0 * y[i] - prev[i]) / 3.0,
+                    None => y[i],
+                };
+            }
+            // Newton solves z = c + D·h'·f(z): h' carries BDF2's 2/3·h (or Euler's h).
+            let h_newton = if previous.is_some() { 2.0 / 3.0 } else { 1.0 } * h / D;
+            let mut solved = false;
+            for attempt in 0..2 {
+                if self.jacobian.is_none() || attempt == 1 {
+                    self.jacobian = Some(self.jacobian(sys, y, f));
+                    self.lu = None;
+                }
+                if !self.factor(h_newton) {
+                    return Err(format!("singular iteration matrix at t = {t:.6} s"));
+                }
+                // Predictor: linear extrapolation for BDF2 (Newton then corrects only
+                // its O(h²) error, so stopping at a fraction of the tolerance leaves no
+                // drift); the current state after a reset.
+                for i in 0..n {
+                    z[i] = match previous {
+                        Some(prev) => 2.0 * y[i] - prev[i],
+                        None => y[i],
+                    };
+                }
+                sys.project(&mut z);
+                if self.newton(sys, &c, &mut z, &mut fz, h_newton) {
+                    solved = true;
+                    break;
+                }
+                self.rejected += 1;
+                self.newton_failures += 1;
+            }
+            if !solved {
+                return Err(format!(
+                    "Newton iteration failed at t = {t:.6} s with fixed step {h_fixed:.3e} s"
+                ));
+            }
+            unprojected.copy_from_slice(&z);
+            sys.project(&mut z);
+            // A spool stopped at its end stop has lost the velocity BDF2's history still
+            // carries: extrapolating it would bounce the spool off the stop. Restart.
+            let stopped = unprojected != z;
+            sys.rhs(&z, &mut fz);
+            let t1 = if (t_end - (*t + h)).abs() <= 1e-12 * t_end.abs().max(1.0) {
+                t_end
+            } else {
+                *t + h
+            };
+            on_step(&Step {
+                t0: *t,
+                t1,
+                y0: y,
+                y1: &z,
+                f0: f,
+                f1: &fz,
+            });
+            *t = t1;
+            std::mem::swap(y, &mut z);
+            std::mem::swap(f, &mut fz);
+            // The state one step back (now in z) and the new one, reusing the buffers.
+            self.history = match history {
+                _ if stopped => None,
+                Some((_, mut prev, mut last)) => {
+                    prev.copy_from_slice(&z);
+                    last.copy_from_slice(y);
+                    Some((h, prev, last))
+                }
+                None => Some((h, z.clone(), y.clone())),
+            };
+            self.steps += 1;
         }
         Ok(())
     }
