@@ -103,7 +103,10 @@ def simulate(
         switch_margin: the digital controller changes combination only to save more than
             this share of shaft power (hysteresis against hunting).
         rtol: relative tolerance of the adaptive integrator.
-        fixed_step: integrate with this fixed step (s) instead.
+        fixed_step: integrate with this fixed step (s) instead: BDF2, restarted by
+            backward Euler at every input change. The step must resolve the check
+            valves' opening at a commutation (2e-5 s does for the paper's circuit);
+            one that does not stops with a :class:`dhp.SimulationError` naming it.
         max_step: largest integrator step, s.
     """
     if not isinstance(cycle, Cycle):
