@@ -473,7 +473,14 @@ impl DigitalPump {
         // A handful of combinations: evaluate them all (the kernel rejects the ones out of
         // range); searching for the band would cost more than it saves.
         let d_lo = q / self.config.speed_max;
-        let d_hi = (q + self.leakage_max[lo].max(self.leakage_max[hi])) / self.config.speed_min;
+        // Continuous speed: a larger combination would need a speed below the range. Listed
+        // speeds: it serves at the lowest one, the excess over the relief valve.
+        let d_hi = match self.mode {
+            SpeedMode::Continuous => {
+                (q + self.leakage_max[lo].max(self.leakage_max[hi])) / self.config.speed_min
+            }
+            SpeedMode::Discrete(_) => f64::INFINITY,
+        };
         let (start, end) = if combos.len() <= 16 {
             // Counting beats binary search on a handful: no unpredictable branches.
             let below = combos
@@ -1002,6 +1009,32 @@ mod tests {
                 assert_eq!(columns.get(k), expected, "case {case}, batch row {k}");
             }
         }
+    }
+
+    /// Found by fuzz/search (artifacts discrete_small_demand,
+    /// discrete_misses_cheaper_larger_combination): with listed speeds, a combination
+    /// too large for the continuous band still serves a small demand at the lowest
+    /// listed speed (the excess over the relief valve), and `best` must see it.
+    #[test]
+    fn discrete_best_is_the_best_candidate_for_small_demands() {
+        let units: Vec<FixedUnit> = [1e-6, 2e-6].iter().map(|&d| lossy_unit(d)).collect();
+        let config = DigitalPumpConfig {
+            speeds: Some(vec![150.0]),
+            ..Default::default()
+        };
+        let pump = DigitalPump::new(units, config).unwrap();
+        for q in [1e-6, 5e-5, 1.2e-4, 2e-4, 3e-4, 4e-4] {
+            for p in [1e6, 1e7, 2.5e7] {
+                let best = pump.best(q, p).unwrap();
+                let candidates = pump.candidates(q, p).unwrap();
+                match candidates.first() {
+                    Some(first) => assert_eq!(&best, first, "q {q} p {p}"),
+                    None => assert!(!best.status.is_served(), "q {q} p {p}"),
+                }
+            }
+        }
+        // 1e-6 m³/s is far below the smallest unit's flow at 150 rad/s: served with excess.
+        assert_eq!(pump.best(1e-6, 1e7).unwrap().status, Status::Feasible);
     }
 
     #[test]
