@@ -395,17 +395,12 @@ fuzz_target!(|input: SearchInput| {
                 check_unserved(&best);
             }
             Some(first) => {
-                let discrete = matches!(pump.mode(), SpeedMode::Discrete(_));
+                // (Discrete mode used to fail here: `best` pruned combinations to the
+                // continuous band and missed larger ones serving at a listed speed;
+                // fixed in d44f37b, reproducers artifacts/search/discrete_*.)
                 let overflow = !(first.torque.is_finite() && first.power_in.is_finite());
-                if (discrete || overflow) && !strict() {
-                    // KNOWN (reported; reproducers artifacts/search/discrete_small_demand,
-                    // discrete_misses_cheaper_larger_combination): in discrete mode
-                    // `best` prunes combinations to the continuous band
-                    // D <= (q + L_max)/speed_min, so it misses larger combinations that
-                    // serve at a lower listed speed with excess over the relief valve:
-                    // "unserved" for a small demand although `candidates` serves it, or
-                    // a costlier point than the best candidate.
-                    // And an overflowed candidate (see EXTREME_ABOVE) does not compare.
+                if overflow && !strict() {
+                    // An overflowed candidate (see EXTREME_ABOVE) does not compare.
                     if !best.status.is_served() {
                         check_unserved(&best);
                     }
