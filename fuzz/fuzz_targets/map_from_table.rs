@@ -148,7 +148,10 @@ fn max_abs(v: &[f64]) -> f64 {
 fn expect_unit_result<T>(result: &dhp_core::Result<T>, displacement: f64, maps: [&[f64]; 2]) {
     let valid = displacement.is_finite()
         && displacement > 0.0
-        && maps.iter().all(|m| m.iter().all(|&v| v >= 0.0));
+        && displacement <= dhp_core::unit::MAX_DISPLACEMENT
+        && maps
+            .iter()
+            .all(|m| m.iter().all(|&v| (0.0..=dhp_core::unit::MAX_LOSS).contains(&v)));
     assert_eq!(
         result.is_ok(),
         valid,

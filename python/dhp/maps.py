@@ -488,9 +488,13 @@ def read_frame(
         name=label,
         report=report,
     )
-    if variable:
-        return VariableUnit(d_max, axes[0], axes[1], axes[2], **tables)  # type: ignore[arg-type]
-    return FixedUnit(d_max, axes[0], axes[1], **tables)  # type: ignore[arg-type]
+    try:
+        if variable:
+            return VariableUnit(d_max, axes[0], axes[1], axes[2], **tables)  # type: ignore[arg-type]
+        return FixedUnit(d_max, axes[0], axes[1], **tables)  # type: ignore[arg-type]
+    except (MapError, _dhp.InputError) as exc:
+        # The core checks magnitudes (losses, displacement) the file gave: name the file.
+        raise _fail(source, str(exc)) from exc
 
 
 def _displacement(
@@ -689,15 +693,19 @@ def _fit_quantity(
     nodes = np.where(np.abs(nodes) <= 1e-6 * scale, np.abs(nodes), nodes)
     negative = nodes < 0
     clipped = int(negative.sum())
+    deepest = float(-nodes[negative].min(initial=0.0))  # before clipping, or it is 0
     nodes = np.where(negative, 0.0, nodes)
-    if clipped and float(-nodes[negative].min(initial=0.0)) > 0.05 * scale:
+    if clipped and deepest > 0.05 * scale:
         raise MapError(
             f"{source}: the fitted {what} loss goes well below zero; the data "
             "cannot be a physical pump"
         )
     # Residuals of the fitted map at the data points, through the same interpolation.
     grid = FixedUnit if len(axes) == 2 else VariableUnit
-    probe = grid(1.0, *axes, nodes.reshape(shape), np.zeros(shape))  # type: ignore[arg-type]
+    try:
+        probe = grid(1.0, *axes, nodes.reshape(shape), np.zeros(shape))  # type: ignore[arg-type]
+    except MapError as exc:  # magnitudes the core refuses (beyond any pump)
+        raise _fail(source, f"the fitted {what} loss: {exc}") from exc
     fitted = probe.leakage(*coords)
     residual = np.abs(np.asarray(fitted) - values)
     return nodes, covered, (float(residual.max()), float(np.sqrt(np.mean(residual**2)))), clipped

@@ -15,7 +15,12 @@ pub const CHUNK: usize = 4096;
 pub fn check_demands(q: &[f64], p: &[f64]) -> Result<()> {
     require_same_len(("q", q.len()), ("p", p.len()))?;
     require_all_non_negative("q", q)?;
-    require_all_non_negative("p", p)
+    require_all_non_negative("p", p)?;
+    let limits = |q: f64, p: f64| q <= crate::search::MAX_FLOW && p <= crate::search::MAX_PRESSURE;
+    match q.iter().zip(p).position(|(&q, &p)| !limits(q, p)) {
+        None => Ok(()),
+        Some(i) => crate::search::check_demand_limits(Some(i), q[i], p[i]),
+    }
 }
 
 /// Operating points as columns, one entry per demand.

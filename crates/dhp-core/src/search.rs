@@ -6,6 +6,42 @@
 //! root is one division. No iteration tolerance, no fixed-point error: the delivered
 //! flow equals the demand to rounding.
 
+/// Highest load pressure of a demand, Pa (10 GPa: ten times the bulk modulus of oil).
+pub const MAX_PRESSURE: f64 = 1e10;
+/// Highest demanded flow, m³/s.
+pub const MAX_FLOW: f64 = 1e3;
+/// Highest shaft speed a pump may be given, rad/s (about 955 000 rpm).
+pub const MAX_SPEED: f64 = 1e5;
+
+/// A demand must be finite, non-negative and within [`MAX_FLOW`] and [`MAX_PRESSURE`]
+/// (beyond them powers overflow; no hydraulic system comes near).
+pub fn check_demand(q: f64, p: f64) -> crate::Result<()> {
+    crate::error::require_non_negative("q", q)?;
+    crate::error::require_non_negative("p", p)?;
+    check_demand_limits(None, q, p)
+}
+
+/// The magnitude part of [`check_demand`]; `index` names the array entry.
+pub fn check_demand_limits(index: Option<usize>, q: f64, p: f64) -> crate::Result<()> {
+    let at = |name: &str| match index {
+        Some(i) => format!("{name}[{i}]"),
+        None => name.to_string(),
+    };
+    if q > MAX_FLOW {
+        return Err(crate::CoreError::invalid(
+            at("q"),
+            format!("{q:e} m³/s is beyond any hydraulic flow (at most {MAX_FLOW:e} m³/s)"),
+        ));
+    }
+    if p > MAX_PRESSURE {
+        return Err(crate::CoreError::invalid(
+            at("p"),
+            format!("{p:e} Pa is beyond any hydraulic pressure (at most {MAX_PRESSURE:e} Pa)"),
+        ));
+    }
+    Ok(())
+}
+
 /// How a demand was met.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[repr(u8)]

@@ -344,17 +344,17 @@ mod family_tests {
 
     #[test]
     fn members_are_exact_and_between_them_maps_blend() {
-        let family = [unit(1.0, 10.0), unit(3.0, 20.0)];
+        let family = [unit(1e-6, 10.0), unit(3e-6, 20.0)];
         assert_eq!(
-            family_unit(&family, 1.0).unwrap().leakage_flow(50.0, 1e6),
+            family_unit(&family, 1e-6).unwrap().leakage_flow(50.0, 1e6),
             10.0
         );
         assert_eq!(
-            family_unit(&family, 3.0).unwrap().leakage_flow(50.0, 1e6),
+            family_unit(&family, 3e-6).unwrap().leakage_flow(50.0, 1e6),
             20.0
         );
-        assert!((family_unit(&family, 2.0).unwrap().leakage_flow(50.0, 1e6) - 15.0).abs() < 1e-12);
-        assert!((family_unit(&family, 6.0).unwrap().leakage_flow(50.0, 1e6) - 40.0).abs() < 1e-12);
-        assert!((family_unit(&family, 0.5).unwrap().loss_torque(50.0, 1e6) - 0.5).abs() < 1e-12);
+        assert!((family_unit(&family, 2e-6).unwrap().leakage_flow(50.0, 1e6) - 15.0).abs() < 1e-12);
+        assert!((family_unit(&family, 6e-6).unwrap().leakage_flow(50.0, 1e6) - 40.0).abs() < 1e-12);
+        assert!((family_unit(&family, 0.5e-6).unwrap().loss_torque(50.0, 1e6) - 0.5).abs() < 1e-12);
     }
 }

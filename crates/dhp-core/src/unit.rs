@@ -40,11 +40,37 @@ impl Efficiency {
     }
 }
 
+/// Largest displacement a unit may have, m³/rad (6.3 m³/rev: beyond any pump). With
+/// [`MAX_LOSS`] and the demand and speed limits it keeps every power finite.
+pub const MAX_DISPLACEMENT: f64 = 1.0;
+/// Largest loss-map value (m³/s of leakage or N·m of loss torque).
+pub const MAX_LOSS: f64 = 1e12;
+
+fn require_displacement(name: &str, value: f64) -> Result<()> {
+    require_positive(name, value)?;
+    if value > MAX_DISPLACEMENT {
+        return Err(CoreError::invalid(
+            name,
+            format!("{value:e} m³/rad is beyond any pump (at most {MAX_DISPLACEMENT} m³/rad)"),
+        ));
+    }
+    Ok(())
+}
+
 fn require_non_negative_losses(name: &str, values: &[f64]) -> Result<()> {
     match values.iter().position(|&v| v < 0.0) {
+        None => {}
+        Some(i) => {
+            return Err(CoreError::Map(format!(
+                "{name} node {i} is {:.6e}: a loss below zero means an efficiency above 1",
+                values[i]
+            )))
+        }
+    }
+    match values.iter().position(|&v| v > MAX_LOSS) {
         None => Ok(()),
         Some(i) => Err(CoreError::Map(format!(
-            "{name} node {i} is {:.6e}: a loss below zero means an efficiency above 1",
+            "{name} node {i} is {:.6e}: beyond any pump's losses (at most {MAX_LOSS:e})",
             values[i]
         ))),
     }
@@ -61,7 +87,7 @@ pub struct FixedUnit {
 impl FixedUnit {
     /// `displacement` in m³/rad; `leakage` (m³/s) and `torque_loss` (N·m) over (ω, Δp).
     pub fn new(displacement: f64, leakage: Grid2, torque_loss: Grid2) -> Result<Self> {
-        require_positive("displacement", displacement)?;
+        require_displacement("displacement", displacement)?;
         require_non_negative_losses("leakage map", leakage.values())?;
         require_non_negative_losses("torque-loss map", torque_loss.values())?;
         Ok(FixedUnit {
@@ -130,7 +156,7 @@ pub struct VariableUnit {
 
 impl VariableUnit {
     pub fn new(max_displacement: f64, leakage: Grid3, torque_loss: Grid3) -> Result<Self> {
-        require_positive("max_displacement", max_displacement)?;
+        require_displacement("max_displacement", max_displacement)?;
         require_non_negative_losses("leakage map", leakage.values())?;
         require_non_negative_losses("torque-loss map", torque_loss.values())?;
         Ok(VariableUnit {

@@ -118,6 +118,16 @@ impl DigitalPump {
         }
         require_positive("speed_min", config.speed_min)?;
         require_positive("speed_max", config.speed_max)?;
+        if config.speed_max > crate::search::MAX_SPEED {
+            return Err(CoreError::invalid(
+                "speed_max",
+                format!(
+                    "{} rad/s is beyond any shaft (at most {} rad/s)",
+                    config.speed_max,
+                    crate::search::MAX_SPEED
+                ),
+            ));
+        }
         if config.speed_max <= config.speed_min {
             return Err(CoreError::invalid(
                 "speed_range",
@@ -198,9 +208,7 @@ impl DigitalPump {
     }
 
     fn check_demand(q: f64, p: f64) -> Result<()> {
-        require_non_negative("q", q)?;
-        require_non_negative("p", p)?;
-        Ok(())
+        crate::search::check_demand(q, p)
     }
 
     /// The best operating point for demand `q` (m³/s) at load pressure `p` (Pa).
@@ -239,6 +247,13 @@ impl DigitalPump {
     pub fn evaluate(&self, mask: u32, omega: f64, p: f64) -> Result<OperatingPoint> {
         require_non_negative("omega", omega)?;
         require_non_negative("p", p)?;
+        crate::search::check_demand_limits(None, 0.0, p)?;
+        if omega > crate::search::MAX_SPEED {
+            return Err(CoreError::invalid(
+                "omega",
+                format!("{omega} rad/s is beyond any shaft"),
+            ));
+        }
         let n = self.units.len();
         let combo = (mask < (1u32 << n))
             .then(|| self.table.find(mask))
@@ -805,6 +820,7 @@ impl DigitalPump {
     pub fn flow_range(&self, p: f64) -> Result<(f64, f64)> {
         require_finite("p", p)?;
         require_non_negative("p", p)?;
+        crate::search::check_demand_limits(None, 0.0, p)?;
         let ly = self.table.pressure.locate(p);
         let (slowest, fastest) = match &self.mode {
             SpeedMode::Continuous => (self.config.speed_min, self.config.speed_max),
@@ -1035,6 +1051,33 @@ mod tests {
         }
         // 1e-6 m³/s is far below the smallest unit's flow at 150 rad/s: served with excess.
         assert_eq!(pump.best(1e-6, 1e7).unwrap().status, Status::Feasible);
+    }
+
+    /// Found by fuzz/search (nan_efficiency_at_huge_pressure,
+    /// continuous_unserved_when_power_overflows): beyond physical magnitudes powers
+    /// overflowed to inf and η_m to NaN. Such inputs are now errors naming themselves.
+    #[test]
+    fn magnitudes_beyond_any_pump_are_errors() {
+        let pump = ideal_pump();
+        let message = |r: Result<OperatingPoint>| r.unwrap_err().to_string();
+        assert!(message(pump.best(1e-4, f64::MAX)).contains("beyond any hydraulic pressure"));
+        assert!(message(pump.best(1e9, 1e7)).contains("beyond any hydraulic flow"));
+        let err = pump.best_many(&[1e-4, 1e-4], &[1e7, 1e300]).unwrap_err();
+        assert!(err.to_string().contains("p[1]"), "{err}");
+        assert!(FixedUnit::ideal(1e17).is_err());
+        let fast = DigitalPumpConfig {
+            speed_max: 1e300,
+            ..Default::default()
+        };
+        assert!(DigitalPump::new(vec![FixedUnit::ideal(1e-6).unwrap()], fast).is_err());
+        // At the limits every field stays finite.
+        let big = DigitalPump::new(
+            vec![FixedUnit::ideal(crate::unit::MAX_DISPLACEMENT).unwrap()],
+            DigitalPumpConfig::default(),
+        )
+        .unwrap();
+        let point = big.best(100.0, crate::search::MAX_PRESSURE).unwrap();
+        assert!(point.power_in.is_finite() && point.eta_g.is_finite());
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The conventional baseline: one variable-displacement unit at a fixed speed.
 
-use crate::error::{require_non_negative, require_positive, Result};
+use crate::error::{require_non_negative, require_positive, CoreError, Result};
 use crate::grid::{Grid2, Located};
 use crate::search::{solve_delivery, OperatingPoint, Status};
 use crate::unit::VariableUnit;
@@ -20,6 +20,15 @@ pub struct VariableDisplacementPump {
 impl VariableDisplacementPump {
     pub fn new(unit: VariableUnit, speed: f64, tau: f64) -> Result<Self> {
         require_positive("speed", speed)?;
+        if speed > crate::search::MAX_SPEED {
+            return Err(CoreError::invalid(
+                "speed",
+                format!(
+                    "{speed} rad/s is beyond any shaft (at most {} rad/s)",
+                    crate::search::MAX_SPEED
+                ),
+            ));
+        }
         require_non_negative("tau", tau)?;
         let leakage = unit.leakage().slice_x(speed);
         let torque_loss = unit.torque_loss().slice_x(speed);
@@ -46,6 +55,7 @@ impl VariableDisplacementPump {
     pub fn evaluate(&self, eps: f64, p: f64) -> Result<OperatingPoint> {
         require_non_negative("eps", eps)?;
         require_non_negative("p", p)?;
+        crate::search::check_demand_limits(None, 0.0, p)?;
         let (lp, le) = (self.leakage.x().locate(p), self.leakage.y().locate(eps));
         let q = self.speed * eps * self.unit.max_displacement() - self.leakage.eval_located(lp, le);
         Ok(self.point(eps, q, p, lp, le, Status::Feasible))
@@ -91,8 +101,7 @@ impl VariableDisplacementPump {
     }
 
     pub fn best(&self, q: f64, p: f64) -> Result<OperatingPoint> {
-        require_non_negative("q", q)?;
-        require_non_negative("p", p)?;
+        crate::search::check_demand(q, p)?;
         Ok(self.best_unchecked(q, p))
     }
 
