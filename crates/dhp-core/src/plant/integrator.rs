@@ -346,23 +346,7 @@ impl Integrator {
             };
             sys.project(&mut y1);
             sys.rhs(&y1, &mut f1);
-            let t1 = if (t_end - (*t + h)).abs() <= 1e-12 * t_end.abs().max(1.0) {
-                t_end
-            } else {
-                *t + h
-            };
-            on_step(&Step {
-                t0: *t,
-                t1,
-                y0: y,
-                y1: &y1,
-                f0: f,
-                f1: &f1,
-            });
-            *t = t1;
-            std::mem::swap(y, &mut y1);
-            std::mem::swap(f, &mut f1);
-            self.steps += 1;
+            self.accept(t, t_end, h, (y, f), (&mut y1, &mut f1), &mut on_step);
             let grow = if error_ratio > 0.0 {
                 0.9 * error_ratio.powf(-1.0 / 3.0)
             } else {
@@ -381,6 +365,37 @@ impl Integrator {
             }
         }
         Ok(())
+    }
+
+    /// Accepts the step from `t` by `h` to `(y1, f1)`: lands exactly on `t_end` when
+    /// within rounding, reports it, and makes it the current state (`y1`, `f1` then hold
+    /// the previous one).
+    fn accept(
+        &mut self,
+        t: &mut f64,
+        t_end: f64,
+        h: f64,
+        (y, f): (&mut Vec<f64>, &mut Vec<f64>),
+        (y1, f1): (&mut Vec<f64>, &mut Vec<f64>),
+        on_step: &mut impl FnMut(&Step<'_>),
+    ) {
+        let t1 = if (t_end - (*t + h)).abs() <= 1e-12 * t_end.abs().max(1.0) {
+            t_end
+        } else {
+            *t + h
+        };
+        on_step(&Step {
+            t0: *t,
+            t1,
+            y0: y,
+            y1,
+            f0: f,
+            f1,
+        });
+        *t = t1;
+        std::mem::swap(y, y1);
+        std::mem::swap(f, f1);
+        self.steps += 1;
     }
 
     /// [`Self::advance`] with fixed steps of `h_fixed` (shorter only to land on `t_end`):
@@ -457,22 +472,7 @@ impl Integrator {
             // carries: extrapolating it would bounce the spool off the stop. Restart.
             let stopped = unprojected != z;
             sys.rhs(&z, &mut fz);
-            let t1 = if (t_end - (*t + h)).abs() <= 1e-12 * t_end.abs().max(1.0) {
-                t_end
-            } else {
-                *t + h
-            };
-            on_step(&Step {
-                t0: *t,
-                t1,
-                y0: y,
-                y1: &z,
-                f0: f,
-                f1: &fz,
-            });
-            *t = t1;
-            std::mem::swap(y, &mut z);
-            std::mem::swap(f, &mut fz);
+            self.accept(t, t_end, h, (y, f), (&mut z, &mut fz), &mut on_step);
             // The state one step back (now in z) and the new one, reusing the buffers.
             self.history = match history {
                 _ if stopped => None,
@@ -483,7 +483,6 @@ impl Integrator {
                 }
                 None => Some((h, z.clone(), y.clone())),
             };
-            self.steps += 1;
         }
         Ok(())
     }

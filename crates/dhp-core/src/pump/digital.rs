@@ -516,10 +516,6 @@ impl DigitalPump {
         let prune = end - start > 1;
         let uniform = self.uniform_speed();
         let mut best = Best::NONE;
-        let consider = |c: &Combination, omega, delivered, power, t_loss, best: &mut Best| {
-            self.consider(c, omega, delivered, power, t_loss, best)
-        };
-        let general = |c: &Combination, best: &mut Best| self.general(c, q, p, ly, best);
         match uniform {
             Some(u) if !prune => {
                 // Lockstep: every combination's solve is independent of the others, so
@@ -532,12 +528,7 @@ impl DigitalPump {
                         solved[k] = self.fast_power(c, q, p, ly, u);
                     }
                     for (k, c) in chunk.iter().enumerate() {
-                        let (power, omega, t_loss) = solved[k];
-                        if power.is_nan() {
-                            general(c, &mut best);
-                        } else if power.is_finite() {
-                            consider(c, omega, q, power, t_loss, &mut best);
-                        }
+                        self.take_solved(c, q, p, ly, solved[k], &mut best);
                     }
                 }
             }
@@ -558,15 +549,11 @@ impl DigitalPump {
                             continue;
                         }
                     }
-                    let (power, omega, t_loss) = match uniform {
+                    let solved = match uniform {
                         Some(u) => self.fast_power(c, q, p, ly, u),
                         None => (f64::NAN, 0.0, 0.0),
                     };
-                    if power.is_nan() {
-                        general(c, &mut best);
-                    } else if power.is_finite() {
-                        consider(c, omega, q, power, t_loss, &mut best);
-                    }
+                    self.take_solved(c, q, p, ly, solved, &mut best);
                 }
             }
         }
@@ -633,6 +620,25 @@ impl DigitalPump {
         }
     }
 
+    /// Takes a [`Self::fast_power`] answer for `c` into `best`: a finite power is a
+    /// candidate, infinite is rejected, NaN leaves it to the general path.
+    #[inline(always)]
+    fn take_solved(
+        &self,
+        c: &Combination,
+        q: f64,
+        p: f64,
+        ly: Located,
+        (power, omega, t_loss): (f64, f64, f64),
+        best: &mut Best,
+    ) {
+        if power.is_nan() {
+            self.general(c, q, p, ly, best);
+        } else if power.is_finite() {
+            self.consider(c, omega, q, power, t_loss, best);
+        }
+    }
+
     /// The best of the shortlisted `slots` (certified to contain the winner, see
     /// [`Shortlist`]), or `None` if none of them serves the demand.
     #[inline(always)]
@@ -644,20 +650,15 @@ impl DigitalPump {
         ly: Located,
     ) -> Option<OperatingPoint> {
         let combos = &self.table.combinations;
+        let uniform = self.uniform_speed();
         let mut best = Best::NONE;
         for &slot in slots {
             let c = &combos[slot as usize];
-            match self.uniform_speed() {
-                Some(u) => {
-                    let (power, omega, t_loss) = self.fast_power(c, q, p, ly, u);
-                    if power.is_nan() {
-                        self.general(c, q, p, ly, &mut best);
-                    } else if power.is_finite() {
-                        self.consider(c, omega, q, power, t_loss, &mut best);
-                    }
-                }
-                None => self.general(c, q, p, ly, &mut best),
-            }
+            let solved = match uniform {
+                Some(u) => self.fast_power(c, q, p, ly, u),
+                None => (f64::NAN, 0.0, 0.0),
+            };
+            self.take_solved(c, q, p, ly, solved, &mut best);
         }
         best.found().then(|| self.best_point(&best, p))
     }
@@ -726,12 +727,7 @@ impl DigitalPump {
                     let mut best = Best::NONE;
                     for j in first[k] as usize..first[k + 1] as usize {
                         let c = &combos[pair_slot[j] as usize];
-                        let (power, omega, t_loss) = solved[j];
-                        if power.is_nan() {
-                            self.general(c, q[k], p[k], located[k], &mut best);
-                        } else if power.is_finite() {
-                            self.consider(c, omega, q[k], power, t_loss, &mut best);
-                        }
+                        self.take_solved(c, q[k], p[k], located[k], solved[j], &mut best);
                     }
                     if best.found() {
                         self.best_point(&best, p[k])
@@ -757,23 +753,12 @@ impl DigitalPump {
             .is_some()
     }
 
-    /// The shortlisted slots for a demand, if a shortlist is built and covers it.
-    pub fn shortlist_candidates(&self, q: f64, p: f64) -> Option<&[u16]> {
-        self.shortlist.get()?.as_ref()?.candidates(q, p)
-    }
-
     /// A copy that has not built its shortlist (for benchmarks of the build).
     pub fn clone_without_shortlist(&self) -> Self {
         DigitalPump {
             shortlist: OnceLock::new(),
             ..self.clone()
         }
-    }
-
-    /// The shortlist's mean candidates per filled bin and share of refined bins, if one
-    /// is built.
-    pub fn shortlist_stats(&self) -> Option<(f64, f64)> {
-        self.shortlist.get()?.as_ref().map(|s| s.stats())
     }
 
     /// Why no combination serves `q`: too little, too much, or a gap in coverage.

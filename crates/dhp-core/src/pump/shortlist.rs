@@ -222,22 +222,6 @@ impl Shortlist {
             _ => None,
         }
     }
-
-    /// Mean number of candidates per leaf bin that has any, and the share of coarse
-    /// bins that were refined (for reports and tests).
-    pub fn stats(&self) -> (f64, f64) {
-        let leaves = self.bins.iter().filter(|b| !b.refined).chain(&self.sub);
-        let (mut filled, mut total) = (0usize, 0usize);
-        for b in leaves {
-            filled += (b.len > 0) as usize;
-            total += b.len as usize;
-        }
-        let refined = self.bins.iter().filter(|b| b.refined).count();
-        (
-            total as f64 / filled.max(1) as f64,
-            refined as f64 / self.bins.len() as f64,
-        )
-    }
 }
 
 /// Quad-tree refinement of one coarse bin into SUB × SUB sub-bins: a box is split in
