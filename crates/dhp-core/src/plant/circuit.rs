@@ -298,3 +298,61 @@ impl System for VariableCircuit {
         y[3] = y[3].clamp(0.0, 1.0);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixtures::gear_unit;
+    use crate::plant::arrow::ArrowLu;
+    use nalgebra::DMatrix;
+
+    /// The integrator factorises the digital circuit block-wise only if its Jacobian is
+    /// an arrow (units coupled through p_s, the relief spool and ω alone): check that at
+    /// states where every valve law is active, with a motor lag so ω is a live state.
+    #[test]
+    fn digital_jacobian_is_a_block_arrow() {
+        let units: Vec<FixedUnit> = [4.0, 5.5, 8.0, 11.0]
+            .iter()
+            .map(|&cc| gear_unit(cc))
+            .collect();
+        let mut circuit = DigitalCircuit::new(units, CircuitParams::paper(10e6), Some(0.05));
+        circuit.speed_command = 140.0;
+        circuit.spool_ref = vec![1.0, 0.0, 1.0, 0.3];
+        let n = circuit.dim();
+        for (k, &ps) in [10.2e6, 3e5, 14e6].iter().enumerate() {
+            let mut y = vec![0.0; n];
+            (y[0], y[1], y[2], y[3]) = (ps, 2e-4, 1e-3, 120.0 + k as f64);
+            for i in 0..circuit.units.len() {
+                let b = DIGITAL_OFFSET + UNIT_STATES * i;
+                let spread = i as f64 / 4.0;
+                y[b] = ps + (spread + 0.3) * 1e6; // check valves passing
+                (y[b + 1], y[b + 2]) = (0.2 + 0.6 * spread, 0.5 - spread);
+                (y[b + 3], y[b + 4]) = (0.1 + 0.8 * spread, spread - 0.4);
+            }
+            let mut f = vec![0.0; n];
+            circuit.rhs(&y, &mut f);
+            let mut jac = DMatrix::zeros(n, n);
+            let mut fp = vec![0.0; n];
+            for j in 0..n {
+                let mut yp = y.clone();
+                yp[j] += 1e-6 * y[j].abs().max(1e-3);
+                circuit.rhs(&yp, &mut fp);
+                for i in 0..n {
+                    jac[(i, j)] = (fp[i] - f[i]) / (yp[j] - y[j]);
+                }
+            }
+            assert!(
+                ArrowLu::<DIGITAL_OFFSET, UNIT_STATES>::fits(&jac),
+                "state {k}"
+            );
+            // …and the coupling is real: p_s feels every unit, every unit feels p_s.
+            for i in 0..circuit.units.len() {
+                let b = DIGITAL_OFFSET + UNIT_STATES * i;
+                assert!(
+                    jac[(0, b)] != 0.0 && jac[(b, 0)] != 0.0,
+                    "unit {i}, state {k}"
+                );
+            }
+        }
+    }
+}

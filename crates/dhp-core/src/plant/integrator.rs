@@ -8,7 +8,9 @@
 //! stages share one iteration matrix `I − d·h·J` (one LU per Jacobian), and L-stability
 //! damps the fast poles instead of ringing on them. The error estimate is filtered
 //! through the iteration matrix, as Hosea & Shampine recommend for stiff problems.
-//! Steps land exactly on the event times the caller passes.
+//! Steps land exactly on the event times the caller passes. The iteration matrix is
+//! factorised by a [`LinearSolver`]: dense LU in general, block-wise for the digital
+//! circuit's arrow-shaped Jacobian (`super::arrow`).
 //!
 //! Fixed steps use BDF2 instead (backward Euler after an input change, a state jump or
 //! an end-stop projection, where the multistep history no longer holds). BDF2 is
@@ -18,7 +20,8 @@
 //! replaces rang at ±150 kPa on that volume at h = 2e-5 s, and its valve losses came out
 //! nine times too large: a 16 % energy-balance error.)
 
-use nalgebra::{DMatrix, DVector};
+use super::linear::LinearSolver;
+use nalgebra::DMatrix;
 
 /// A continuous system with piecewise-constant inputs held by the implementor.
 pub trait System {
@@ -60,12 +63,15 @@ const D: f64 = GAMMA / 2.0;
 /// Error constant of the embedded estimate.
 const ERROR_K: f64 = (-3.0 * GAMMA * GAMMA + 4.0 * GAMMA - 2.0) / (12.0 * (2.0 - GAMMA));
 
-/// Integrator state carried between calls: step size, Jacobian and its factorisation.
-pub struct Integrator {
+/// Integrator state carried between calls: step size, Jacobian and its factorisation
+/// (by `L`: dense, or block-wise for a structured Jacobian).
+pub struct Integrator<L: LinearSolver> {
     pub settings: Settings,
     h: f64,
     jacobian: Option<DMatrix<f64>>,
-    lu: Option<(f64, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)>,
+    /// The factors of `I − D·h·J` and the step `h` they are for (None: stale).
+    lu: L,
+    factored_for: Option<f64>,
     pub steps: usize,
     pub rejected: usize,
     /// Rejections because Newton did not converge (the rest failed the error test).
@@ -108,14 +114,15 @@ impl Step<'_> {
     }
 }
 
-impl Integrator {
+impl<L: LinearSolver> Integrator<L> {
     pub fn new(settings: Settings) -> Self {
         let h = settings.fixed_step.unwrap_or(1e-5);
         Integrator {
             settings,
             h,
             jacobian: None,
-            lu: None,
+            lu: L::default(),
+            factored_for: None,
             steps: 0,
             rejected: 0,
             newton_failures: 0,
@@ -127,7 +134,7 @@ impl Integrator {
     /// Inputs changed: the Jacobian is stale and the next step starts small.
     pub fn reset(&mut self) {
         self.jacobian = None;
-        self.lu = None;
+        self.factored_for = None;
         self.history = None;
         if self.settings.fixed_step.is_none() {
             self.h = self.h.min(1e-4);
@@ -156,19 +163,12 @@ impl Integrator {
         let Some(jac) = &self.jacobian else {
             return false;
         };
-        if let Some((hh, _)) = &self.lu {
-            if *hh == h {
-                return true;
-            }
+        if self.factored_for == Some(h) {
+            return true;
         }
-        let n = jac.nrows();
-        let m = DMatrix::identity(n, n) - jac * (D * h);
-        let lu = m.lu();
-        if !lu.is_invertible() {
-            return false;
-        }
-        self.lu = Some((h, lu));
-        true
+        let ok = self.lu.factor(jac, D * h);
+        self.factored_for = ok.then_some(h);
+        ok
     }
 
     fn norm<S: System>(&self, sys: &S, e: &[f64], y: &[f64]) -> f64 {
@@ -199,22 +199,19 @@ impl Integrator {
         // jump through a nonlinear valve law) re-evaluates the Jacobian there, a few times
         // at most; adaptive steps rather retry smaller.
         let mut refreshes = 0;
-        let mut dz = DVector::zeros(n);
+        let mut dz = vec![0.0; n];
         for _ in 0..12 {
             sys.rhs(z, fz);
             for i in 0..n {
                 dz[i] = c[i] + D * h * fz[i] - z[i];
             }
-            let Some((_, lu)) = &self.lu else {
-                return false;
-            };
-            if !lu.solve_mut(&mut dz) {
+            if self.factored_for.is_none() || !self.lu.solve(&mut dz) {
                 return false;
             }
             for i in 0..n {
                 z[i] += dz[i];
             }
-            let size = self.norm(sys, dz.as_slice(), z);
+            let size = self.norm(sys, &dz, z);
             if !size.is_finite() {
                 return false;
             }
@@ -243,7 +240,7 @@ impl Integrator {
                 refreshes += 1;
                 sys.rhs(z, fz);
                 self.jacobian = Some(self.jacobian(sys, z, fz));
-                self.lu = None;
+                self.factored_for = None;
                 if !self.factor(h) {
                     return false;
                 }
@@ -273,12 +270,12 @@ impl Integrator {
         let n = y.len();
         let (mut yg, mut fg, mut y1, mut f1) =
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut c = vec![0.0; n];
+        let (mut c, mut error) = (vec![0.0; n], vec![0.0; n]);
         while *t < t_end - 1e-15 * t_end.abs().max(1.0) {
             let h = self.h.min(self.settings.max_step).min(t_end - *t);
             if self.jacobian.is_none() {
                 self.jacobian = Some(self.jacobian(sys, y, f));
-                self.lu = None;
+                self.factored_for = None;
             }
             if !self.factor(h) {
                 return Err(format!("singular iteration matrix at t = {t:.6} s"));
@@ -304,7 +301,7 @@ impl Integrator {
                 self.rejected += 1;
                 self.newton_failures += 1;
                 self.jacobian = Some(self.jacobian(sys, y, f));
-                self.lu = None;
+                self.factored_for = None;
                 let smaller = h * 0.25;
                 if smaller < self.settings.min_step {
                     return Err(format!(
@@ -315,21 +312,15 @@ impl Integrator {
                 continue;
             }
             let error_ratio = {
-                let e: Vec<f64> = (0..n)
-                    .map(|i| {
-                        ERROR_K
-                            * h
-                            * (f[i] / GAMMA - fg[i] / (GAMMA * (1.0 - GAMMA))
-                                + f1[i] / (1.0 - GAMMA))
-                    })
-                    .collect();
-                let Some((_, lu)) = &self.lu else {
-                    unreachable!()
-                };
-                let filtered = lu
-                    .solve(&DVector::from_vec(e))
-                    .unwrap_or_else(|| DVector::zeros(n));
-                let error_ratio = self.norm(sys, filtered.as_slice(), &y1);
+                for i in 0..n {
+                    error[i] = ERROR_K
+                        * h
+                        * (f[i] / GAMMA - fg[i] / (GAMMA * (1.0 - GAMMA)) + f1[i] / (1.0 - GAMMA));
+                }
+                if !self.lu.solve(&mut error) {
+                    error.fill(0.0);
+                }
+                let error_ratio = self.norm(sys, &error, &y1);
                 if error_ratio > 1.0 {
                     self.rejected += 1;
                     let shrink = (0.9 * error_ratio.powf(-1.0 / 3.0)).clamp(0.1, 0.9);
@@ -344,8 +335,12 @@ impl Integrator {
                 }
                 error_ratio
             };
+            // Newton left f1 = f(y1); only a projected state needs it again.
+            c.copy_from_slice(&y1);
             sys.project(&mut y1);
-            sys.rhs(&y1, &mut f1);
+            if c != y1 {
+                sys.rhs(&y1, &mut f1);
+            }
             self.accept(t, t_end, h, (y, f), (&mut y1, &mut f1), &mut on_step);
             let grow = if error_ratio > 0.0 {
                 0.9 * error_ratio.powf(-1.0 / 3.0)
@@ -439,7 +434,7 @@ impl Integrator {
             for attempt in 0..2 {
                 if self.jacobian.is_none() || attempt == 1 {
                     self.jacobian = Some(self.jacobian(sys, y, f));
-                    self.lu = None;
+                    self.factored_for = None;
                 }
                 if !self.factor(h_newton) {
                     return Err(format!("singular iteration matrix at t = {t:.6} s"));
@@ -491,6 +486,7 @@ impl Integrator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plant::linear::DenseLu;
 
     /// y' = −k (y − cos t) with k = 1e4: stiff, with known smooth solution ~ cos t.
     struct Prothero {
@@ -519,7 +515,7 @@ mod tests {
             k: 1e4,
             t: Default::default(),
         };
-        let mut it = Integrator::new(Settings {
+        let mut it = Integrator::<DenseLu>::new(Settings {
             rtol: 1e-8,
             max_step: 1.0,
             ..Default::default()
@@ -552,7 +548,7 @@ mod tests {
             fn project(&self, _: &mut [f64]) {}
         }
         let run = |h: f64| {
-            let mut it = Integrator::new(Settings {
+            let mut it = Integrator::<DenseLu>::new(Settings {
                 fixed_step: Some(h),
                 max_step: 1.0,
                 ..Default::default()

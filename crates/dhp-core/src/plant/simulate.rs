@@ -7,10 +7,12 @@
 //! The integrator lands on every control instant, dead-time expiry and output time it
 //! needs, so inputs only ever change between steps.
 
+use super::arrow::ArrowLu;
 use super::circuit::{
     CircuitParams, DigitalCircuit, Measures, VariableCircuit, DIGITAL_OFFSET, UNIT_STATES,
 };
 use super::integrator::{Integrator, Settings, Step, System};
+use super::linear::DenseLu;
 use crate::cycle::Cycle;
 use crate::error::{require_positive, CoreError, Result};
 use crate::pump::{DigitalPump, VariableDisplacementPump};
@@ -286,7 +288,8 @@ pub fn simulate_digital(
     }
 
     let y_start = y.clone();
-    let mut integrator = Integrator::new(opts.integrator.clone());
+    let mut integrator =
+        Integrator::<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>::new(opts.integrator.clone());
     let mut f = vec![0.0; y.len()];
     circuit.rhs(&y, &mut f);
     let mut rec = Recorder::new(t0, opts.output_period, t_end, n);
@@ -491,7 +494,7 @@ pub fn simulate_variable(
         0.0,
         circuit.fraction_ref,
     ];
-    let mut integrator = Integrator::new(opts.integrator.clone());
+    let mut integrator = Integrator::<DenseLu>::new(opts.integrator.clone());
     let mut f = vec![0.0; y.len()];
     circuit.rhs(&y, &mut f);
     let mut rec = Recorder::new(t0, opts.output_period, t_end, 1);
