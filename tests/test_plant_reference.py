@@ -45,10 +45,14 @@ def test_window_cycle_is_the_paper_cycle_restricted():
     assert cycle.times[0] == WINDOW[0] and cycle.times[-1] == WINDOW[1]
 
 
-def test_dhp_matches_the_reference_through_a_commutation(paper_dhp):
-    cycle, load = _window(), 20e6
+@pytest.fixture(scope="module")
+def dhp_reference(paper_dhp) -> reference.ReferenceResult:
+    return reference.simulate(paper_dhp, _window(), 20e6, time_limit=120, **TIGHT)
+
+
+def test_dhp_matches_the_reference_through_a_commutation(paper_dhp, dhp_reference):
+    cycle, load, ref = _window(), 20e6, dhp_reference
     result = dhp.simulate(paper_dhp, cycle, load)
-    ref = reference.simulate(paper_dhp, cycle, load, time_limit=120, **TIGHT)
     # The window really switches units, and both controllers made the same decisions.
     assert result.summary.commutations >= 1
     assert ref.commutations == result.summary.commutations
@@ -56,6 +60,25 @@ def test_dhp_matches_the_reference_through_a_commutation(paper_dhp):
     assert len(set(ref.active.tolist())) >= 2
     assert _compare(result, ref) < TOLERANCE
     assert result.summary.energy_in == pytest.approx(ref.energies["shaft"], rel=1e-3)
+
+
+def test_dhp_converges_to_the_reference_at_its_tolerances(paper_dhp, dhp_reference):
+    # Same equations, two integrators: at the reference's own tolerances dhp's trace
+    # must close on it, far below the default run's 2e-5 (measured: 8.7e-8 RMS, 4 Pa
+    # at most, shaft energy 1.6e-8 apart). A wrong term anywhere would stall this at
+    # its own size.
+    ref = dhp_reference
+    result = dhp.simulate(paper_dhp, _window(), 20e6, rtol=1e-9, atol_scale=1e-3)
+    assert _compare(result, ref) < 1e-6
+    diff = result.frame["pressure"].to_numpy() - ref.pressure
+    assert np.abs(diff).max() < 50.0  # Pa, at about 20 MPa
+    assert result.summary.energy_in == pytest.approx(ref.energies["shaft"], rel=1e-6)
+
+
+def test_atol_scale_must_be_positive(paper_dhp):
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(dhp.InputError, match="atol_scale"):
+            dhp.simulate(paper_dhp, _window(), 20e6, atol_scale=bad)
 
 
 @pytest.mark.parametrize("load", [10e6, 20e6])

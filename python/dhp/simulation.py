@@ -93,6 +93,7 @@ def simulate(
     rtol: float = 1e-4,
     fixed_step: float | None = None,
     max_step: float = 0.05,
+    atol_scale: float = 1.0,
 ) -> SimulationResult:
     """Simulate `pump` over `cycle` with the relief valve cracking at `load_pressure` (Pa).
 
@@ -108,6 +109,10 @@ def simulate(
             valves' opening at a commutation (2e-5 s does for the paper's circuit);
             one that does not stops with a :class:`dhp.SimulationError` naming it.
         max_step: largest integrator step, s.
+        atol_scale: multiplies the integrator's absolute tolerances (10 Pa for pressures,
+            1 nm for the relief spool's opening, 1e-6 for valve positions, ...). Below
+            ``rtol`` ≈ 1e-6 these bound the error, so a tighter run lowers both, e.g.
+            ``rtol=1e-8, atol_scale=1e-3``.
     """
     if not isinstance(cycle, Cycle):
         raise _dhp.InputError(f"cycle: expected a dhp.cycles.Cycle, got {type(cycle).__name__}")
@@ -124,6 +129,7 @@ def simulate(
         float(rtol),
         None if fixed_step is None else float(fixed_step),
         float(max_step),
+        float(atol_scale),
     )
     trace = raw["trace"]
     digital = isinstance(pump, DigitalPump)
@@ -184,5 +190,6 @@ def simulate(
         "switch_margin": switch_margin,
         "rtol": rtol,
         "fixed_step": fixed_step,
+        "atol_scale": atol_scale,
     }
     return SimulationResult(frame, summary, pump, cycle, float(load_pressure), options)

@@ -15,7 +15,8 @@ use pyo3::types::PyDict;
 /// returns a dict of numpy columns (`trace`), energies and integrator statistics.
 #[pyfunction]
 #[pyo3(signature = (pump, times, flows, linear, load_pressure, control_period=0.01, output_period=0.01,
-                    motor_tau=None, switch_margin=0.01, rtol=1e-4, fixed_step=None, max_step=0.05))]
+                    motor_tau=None, switch_margin=0.01, rtol=1e-4, fixed_step=None, max_step=0.05,
+                    atol_scale=1.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -31,6 +32,7 @@ pub fn simulate<'py>(
     rtol: f64,
     fixed_step: Option<f64>,
     max_step: f64,
+    atol_scale: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let interpolation = if linear {
@@ -41,6 +43,11 @@ pub fn simulate<'py>(
         let cycle = Cycle::new(times, flows, interpolation).map_err(DhpErr)?;
         if !(rtol.is_finite() && rtol > 0.0) {
             return Err(input_error(format!("rtol: must be > 0, got {rtol}")));
+        }
+        if !(atol_scale.is_finite() && atol_scale > 0.0) {
+            return Err(input_error(format!(
+                "atol_scale: must be > 0, got {atol_scale}"
+            )));
         }
         if let Some(h) = fixed_step {
             if !(h.is_finite() && h > 0.0) {
@@ -59,6 +66,7 @@ pub fn simulate<'py>(
             switch_margin,
             integrator: Settings {
                 rtol,
+                atol_scale,
                 fixed_step,
                 max_step,
                 ..Settings::default()

@@ -39,6 +39,10 @@ pub trait System {
 pub struct Settings {
     /// Relative tolerance of the local error.
     pub rtol: f64,
+    /// Multiplies the system's absolute tolerances (its natural scales, e.g. 10 Pa for
+    /// pressures): below rtol ≈ 1e-6 they, not `rtol`, bound the error of the plant's
+    /// states, so tighter runs lower both.
+    pub atol_scale: f64,
     /// `Some(h)`: fixed steps of `h` seconds (no error control).
     pub fixed_step: Option<f64>,
     /// Largest step, s.
@@ -51,6 +55,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             rtol: 1e-4,
+            atol_scale: 1.0,
             fixed_step: None,
             max_step: 0.05,
             min_step: 1e-12,
@@ -72,6 +77,8 @@ pub struct Integrator<L: LinearSolver> {
     /// The factors of `I − D·h·J` and the step `h` they are for (None: stale).
     lu: L,
     factored_for: Option<f64>,
+    /// `System::atol` per component (an integrator serves one system).
+    atol: Vec<f64>,
     pub steps: usize,
     pub rejected: usize,
     /// Rejections because Newton did not converge (the rest failed the error test).
@@ -123,6 +130,7 @@ impl<L: LinearSolver> Integrator<L> {
             jacobian: None,
             lu: L::default(),
             factored_for: None,
+            atol: Vec::new(),
             steps: 0,
             rejected: 0,
             newton_failures: 0,
@@ -171,15 +179,23 @@ impl<L: LinearSolver> Integrator<L> {
         ok
     }
 
-    fn norm<S: System>(&self, sys: &S, e: &[f64], y: &[f64]) -> f64 {
-        let n = e.len();
-        let sum: f64 = (0..n)
-            .map(|i| {
-                let w = sys.atol(i) + self.settings.rtol * y[i].abs();
-                (e[i] / w).powi(2)
-            })
+    /// The system's absolute tolerances, asked once (the norm runs every Newton iterate).
+    fn load_atol<S: System>(&mut self, sys: &S) {
+        if self.atol.len() != sys.dim() {
+            let scale = self.settings.atol_scale;
+            self.atol = (0..sys.dim()).map(|i| scale * sys.atol(i)).collect();
+        }
+    }
+
+    /// Weighted RMS norm of `e` at state `y`.
+    fn norm(&self, e: &[f64], y: &[f64]) -> f64 {
+        let sum: f64 = e
+            .iter()
+            .zip(y)
+            .zip(&self.atol)
+            .map(|((e, y), atol)| (e / (atol + self.settings.rtol * y.abs())).powi(2))
             .sum();
-        (sum / n as f64).sqrt()
+        (sum / e.len() as f64).sqrt()
     }
 
     /// Solves `z = c + d·h·f(z)` by modified Newton from `z` (in place). Stops when the
@@ -211,7 +227,7 @@ impl<L: LinearSolver> Integrator<L> {
             for i in 0..n {
                 z[i] += dz[i];
             }
-            let size = self.norm(sys, &dz, z);
+            let size = self.norm(&dz, z);
             if !size.is_finite() {
                 return false;
             }
@@ -264,6 +280,7 @@ impl<L: LinearSolver> Integrator<L> {
         f: &mut Vec<f64>,
         mut on_step: impl FnMut(&Step<'_>),
     ) -> Result<(), String> {
+        self.load_atol(sys);
         if let Some(h) = self.settings.fixed_step {
             return self.advance_fixed(sys, t, t_end, y, f, h, on_step);
         }
@@ -320,7 +337,7 @@ impl<L: LinearSolver> Integrator<L> {
                 if !self.lu.solve(&mut error) {
                     error.fill(0.0);
                 }
-                let error_ratio = self.norm(sys, &error, &y1);
+                let error_ratio = self.norm(&error, &y1);
                 if error_ratio > 1.0 {
                     self.rejected += 1;
                     let shrink = (0.9 * error_ratio.powf(-1.0 / 3.0)).clamp(0.1, 0.9);

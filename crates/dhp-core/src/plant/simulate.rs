@@ -120,6 +120,9 @@ struct Recorder {
     energies: Energies,
     trace: Trace,
     units: usize,
+    /// Scratch for the interpolated state and its measures at output times.
+    state: Vec<f64>,
+    measures: Measures,
 }
 
 impl Recorder {
@@ -134,6 +137,8 @@ impl Recorder {
                 ..Default::default()
             },
             units,
+            state: Vec::new(),
+            measures: Measures::default(),
         }
     }
 
@@ -186,7 +191,7 @@ impl Recorder {
         step: &Step<'_>,
         cycle: &Cycle,
         (start, end): (&Measures, &Measures),
-        measure: impl Fn(&[f64]) -> Measures,
+        measure: impl Fn(&[f64], &mut Measures),
         probe: impl Fn(&[f64]) -> (f64, f64, u32, f64),
     ) {
         let demand = (cycle.demand(step.t0), cycle.demand(step.t1));
@@ -197,14 +202,17 @@ impl Recorder {
             demand,
             (step.y0[0], step.y1[0]),
         );
-        let mut state = vec![0.0; step.y0.len()];
+        let mut state = std::mem::take(&mut self.state);
+        let mut measures = std::mem::take(&mut self.measures);
+        state.resize(step.y0.len(), 0.0);
         while self.next_output <= step.t1 + 1e-12 && self.next_output <= self.t_end + 1e-12 {
             let to = self.next_output;
             step.interpolate(to, &mut state);
             let (pressure, speed, active, eps) = probe(&state);
+            measure(&state, &mut measures);
             self.sample(
                 to,
-                &measure(&state),
+                &measures,
                 pressure,
                 speed,
                 active,
@@ -213,6 +221,7 @@ impl Recorder {
             );
             self.next_output = to + self.output_period;
         }
+        (self.state, self.measures) = (state, measures);
     }
 
     fn integrate(
@@ -320,7 +329,7 @@ pub fn simulate_digital(
                         step,
                         cycle,
                         (&measures, &next_measures),
-                        |state| circuit_ref.measures(state),
+                        |state, m| circuit_ref.measure_into(state, m),
                         |state| (state[0], state[3], circuit_ref.active, 1.0),
                     );
                     std::mem::swap(&mut measures, &mut next_measures);
@@ -514,7 +523,7 @@ pub fn simulate_variable(
                     step,
                     cycle,
                     (&measures, &m1),
-                    |state| c.measures(state),
+                    |state, m| *m = c.measures(state),
                     |state| (state[0], c.speed, 1, state[3]),
                 );
                 measures = m1;
