@@ -2,6 +2,7 @@
 //! counted right-hand side and finite-difference Jacobian.
 
 use dhp_core::plant::circuit::{DIGITAL_OFFSET, UNIT_STATES};
+use dhp_core::plant::arrow::ArrowLu;
 use dhp_core::plant::integrator::{Integrator, Settings, System};
 use diffsol::{
     NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquationsImplicit, OdeSolverMethod,
@@ -88,7 +89,7 @@ pub fn run_ours(shared: &Shared, task: &Task, rtol: f64, atol_scale: f64) -> Res
         } => {
             shared.set_inputs(inputs);
             // No step cap for the pure ODE (diffsol has none either).
-            let mut it = Integrator::new(Settings {
+            let mut it = Integrator::<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>::new(Settings {
                 rtol,
                 max_step: *t_end,
                 ..Default::default()
@@ -118,7 +119,7 @@ pub fn run_ours(shared: &Shared, task: &Task, rtol: f64, atol_scale: f64) -> Res
         }
         Task::Replay(s) => {
             shared.set_inputs(&s.inputs0);
-            let mut it = Integrator::new(Settings {
+            let mut it = Integrator::<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>::new(Settings {
                 rtol,
                 ..Default::default()
             });

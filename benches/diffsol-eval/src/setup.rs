@@ -9,6 +9,7 @@
 use dhp_core::cycle::{Cycle, Interpolation};
 use dhp_core::fixtures::gear_unit;
 use dhp_core::plant::circuit::{CircuitParams, DigitalCircuit, DIGITAL_OFFSET, UNIT_STATES};
+use dhp_core::plant::arrow::ArrowLu;
 use dhp_core::plant::integrator::{Integrator, Settings, System};
 use dhp_core::{DigitalPump, DigitalPumpConfig, Status};
 
@@ -211,7 +212,7 @@ pub fn record_schedule(
     let y0 = y.clone();
     let mut f = vec![0.0; y.len()];
     c.rhs(&y, &mut f);
-    let mut integrator = Integrator::new(settings.clone());
+    let mut integrator = Integrator::<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>::new(settings.clone());
     let mut pending: Vec<(f64, usize, f64, f64)> = Vec::new();
     let mut next_control = t0 + CONTROL_PERIOD;
     let mut t = t0;
