@@ -104,6 +104,22 @@ def test_a_commutation_is_delayed_by_the_dead_times_and_settles(paper_dhp):
     assert ((late["flow"] - late["demand"]).abs() < u.lpm(0.05)).all()
 
 
+@pytest.mark.parametrize("lpm", [0.5, 2.0, 25.0])
+def test_steady_demand_neither_chatters_nor_drifts(paper_dhp, lpm):
+    # At low flow the active unit's check valve sits near its cracking point and the
+    # relief spool near its seat, the places where a switched model chatters: a spool
+    # bouncing on its stop or a valve closing and reopening shows up as rejected and
+    # tiny steps, and as flow ripple.
+    duration = 3.0
+    result = dhp.simulate(paper_dhp, _constant(u.lpm(lpm), duration), u.mpa(10), output_rate=1000.0)
+    control_instants = duration / 0.01
+    assert result.summary.steps <= 1.2 * control_instants
+    assert result.summary.rejected_steps <= 5
+    settled = result.frame.filter(pl.col("t") > 1.0)
+    assert settled["active"].n_unique() == 1
+    assert settled["flow"].max() - settled["flow"].min() < u.lpm(1e-3)
+
+
 def test_swash_plate_reaches_63_percent_at_tau(paper_vdp):
     step = cycles.Cycle(np.array([0.0, 1.0, 3.0]), u.lpm(np.array([5.0, 20.0, 20.0])), name="step")
     frame = dhp.simulate(paper_vdp, step, u.mpa(10), output_rate=2000.0).frame
