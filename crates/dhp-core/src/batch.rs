@@ -7,6 +7,7 @@
 use crate::error::{require_all_non_negative, require_same_len, Result};
 use crate::search::{OperatingPoint, Status};
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 
 /// Points per parallel task: large enough to amortise scheduling, small enough to balance.
 pub const CHUNK: usize = 4096;
@@ -40,15 +41,22 @@ pub struct PointColumns {
     pub power_out: Vec<f64>,
 }
 
-/// One task's rows of every column.
+/// One task's rows of every column, written in order by [`ColumnsMut::push`].
+///
+/// The rows start uninitialised (fresh memory is not zeroed first: that would touch
+/// every page once more, serially); a task must push exactly [`ColumnsMut::len`] points,
+/// which [`fill_parallel`] checks before the columns are read.
 pub struct ColumnsMut<'a> {
-    status: &'a mut [u8],
-    combination: &'a mut [u32],
+    status: &'a mut [MaybeUninit<u8>],
+    combination: &'a mut [MaybeUninit<u32>],
     /// speed, displacement_fraction, flow, eta_v, eta_m, eta_g, torque, power_in, power_out
-    values: [&'a mut [f64]; 9],
+    values: [&'a mut [MaybeUninit<f64>]; 9],
+    /// Rows written so far (the next row to write).
+    filled: usize,
 }
 
 impl ColumnsMut<'_> {
+    /// Rows in this task.
     pub fn len(&self) -> usize {
         self.status.len()
     }
@@ -56,11 +64,12 @@ impl ColumnsMut<'_> {
         self.status.is_empty()
     }
 
-    /// Writes `point` to row `k`.
+    /// Writes `point` to the next row. Panics if every row is written already.
     #[inline(always)]
-    pub fn set(&mut self, k: usize, point: &OperatingPoint) {
-        self.status[k] = point.status as u8;
-        self.combination[k] = point.combination;
+    pub fn push(&mut self, point: &OperatingPoint) {
+        let k = self.filled;
+        self.status[k].write(point.status as u8);
+        self.combination[k].write(point.combination);
         let row = [
             point.speed,
             point.displacement_fraction,
@@ -73,25 +82,62 @@ impl ColumnsMut<'_> {
             point.power_out,
         ];
         for (column, value) in self.values.iter_mut().zip(row) {
-            column[k] = value;
+            column[k].write(value);
+        }
+        self.filled = k + 1;
+    }
+}
+
+/// Room for `n` elements, uninitialised, backed by transparent huge pages where the
+/// kernel offers them.
+fn column<T>(n: usize) -> Vec<T> {
+    let mut v = Vec::with_capacity(n);
+    advise_huge_pages(v.spare_capacity_mut());
+    v
+}
+
+/// Asks the kernel to back the 2 MiB-aligned interior of `buffer` with transparent huge
+/// pages when it is first touched (`MADV_HUGEPAGE`; THP set to `madvise` is the common
+/// default). One fault then maps 2 MiB instead of 4 KiB: first-touch page faults are
+/// what writing a fresh result costs most. Advice only: failure changes nothing.
+#[cfg(target_os = "linux")]
+fn advise_huge_pages<T>(buffer: &mut [MaybeUninit<T>]) {
+    const HUGE_PAGE: usize = 2 << 20;
+    let start = buffer.as_mut_ptr() as usize;
+    let end = start + std::mem::size_of_val(buffer);
+    let (lo, hi) = (
+        start.next_multiple_of(HUGE_PAGE),
+        end / HUGE_PAGE * HUGE_PAGE,
+    );
+    if hi > lo {
+        // SAFETY: [lo, hi) is page-aligned and lies inside `buffer`, memory this
+        // allocation owns exclusively (the `&mut` borrow). MADV_HUGEPAGE changes no
+        // contents, mapping or protection, only how the kernel will back those pages;
+        // its result is ignored because failing to take the advice is harmless.
+        unsafe {
+            libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE);
         }
     }
 }
 
+#[cfg(not(target_os = "linux"))]
+fn advise_huge_pages<T>(_buffer: &mut [MaybeUninit<T>]) {}
+
 impl PointColumns {
-    fn zeroed(n: usize) -> Self {
+    /// Columns with room for `n` rows and no rows yet.
+    fn with_capacity(n: usize) -> Self {
         PointColumns {
-            status: vec![0; n],
-            combination: vec![0; n],
-            speed: vec![0.0; n],
-            displacement_fraction: vec![0.0; n],
-            flow: vec![0.0; n],
-            eta_v: vec![0.0; n],
-            eta_m: vec![0.0; n],
-            eta_g: vec![0.0; n],
-            torque: vec![0.0; n],
-            power_in: vec![0.0; n],
-            power_out: vec![0.0; n],
+            status: column(n),
+            combination: column(n),
+            speed: column(n),
+            displacement_fraction: column(n),
+            flow: column(n),
+            eta_v: column(n),
+            eta_m: column(n),
+            eta_g: column(n),
+            torque: column(n),
+            power_in: column(n),
+            power_out: column(n),
         }
     }
 
@@ -119,20 +165,23 @@ impl PointColumns {
         }
     }
 
-    /// The columns split into [`CHUNK`]-row tasks.
-    fn tasks(&mut self) -> Vec<ColumnsMut<'_>> {
-        let mut status = self.status.chunks_mut(CHUNK);
-        let mut combination = self.combination.chunks_mut(CHUNK);
+    /// The spare capacity (the first `n` rows) split into [`CHUNK`]-row tasks.
+    fn tasks(&mut self, n: usize) -> Vec<ColumnsMut<'_>> {
+        fn rows<T>(v: &mut Vec<T>, n: usize) -> std::slice::ChunksMut<'_, MaybeUninit<T>> {
+            v.spare_capacity_mut()[..n].chunks_mut(CHUNK)
+        }
+        let mut status = rows(&mut self.status, n);
+        let mut combination = rows(&mut self.combination, n);
         let mut values = [
-            self.speed.chunks_mut(CHUNK),
-            self.displacement_fraction.chunks_mut(CHUNK),
-            self.flow.chunks_mut(CHUNK),
-            self.eta_v.chunks_mut(CHUNK),
-            self.eta_m.chunks_mut(CHUNK),
-            self.eta_g.chunks_mut(CHUNK),
-            self.torque.chunks_mut(CHUNK),
-            self.power_in.chunks_mut(CHUNK),
-            self.power_out.chunks_mut(CHUNK),
+            rows(&mut self.speed, n),
+            rows(&mut self.displacement_fraction, n),
+            rows(&mut self.flow, n),
+            rows(&mut self.eta_v, n),
+            rows(&mut self.eta_m, n),
+            rows(&mut self.eta_g, n),
+            rows(&mut self.torque, n),
+            rows(&mut self.power_in, n),
+            rows(&mut self.power_out, n),
         ];
         let mut out = Vec::new();
         while let (Some(status), Some(combination)) = (status.next(), combination.next()) {
@@ -140,6 +189,7 @@ impl PointColumns {
                 status,
                 combination,
                 values: std::array::from_fn(|i| values[i].next().expect("equal lengths")),
+                filled: 0,
             });
         }
         out
@@ -147,18 +197,50 @@ impl PointColumns {
 }
 
 /// Fills the columns for every (q, p) pair in parallel: `fill(q, p, rows)` answers one
-/// task's demands into its rows.
+/// task's demands into its rows, pushing one point per demand in order.
+///
+/// Panics if a task leaves rows unwritten (a bug in `fill`).
 pub fn fill_parallel(
     q: &[f64],
     p: &[f64],
     fill: impl Fn(&[f64], &[f64], &mut ColumnsMut<'_>) + Sync,
 ) -> PointColumns {
-    let mut columns = PointColumns::zeroed(q.len());
-    columns
-        .tasks()
+    let n = q.len();
+    assert_eq!(p.len(), n, "q and p pair up");
+    let mut columns = PointColumns::with_capacity(n);
+    let complete = columns
+        .tasks(n)
         .into_par_iter()
         .zip(q.par_chunks(CHUNK).zip(p.par_chunks(CHUNK)))
-        .for_each(|(mut rows, (q, p))| fill(q, p, &mut rows));
+        .map(|(mut rows, (q, p))| {
+            fill(q, p, &mut rows);
+            rows.filled == rows.len()
+        })
+        .all(|complete| complete);
+    assert!(complete, "batch: a task left rows unwritten");
+    macro_rules! set_len {
+        ($($field:ident),*) => {$(
+            // SAFETY: the capacity is at least `n` (`with_capacity(n)`), and every one
+            // of the first `n` elements is initialised: the tasks cover rows 0..n in
+            // CHUNK-row pieces (the chunks of one `n`-row slice), each task writes its
+            // rows in order through `push` (which writes every column of a row), and
+            // each wrote all of its rows (`complete`, asserted above).
+            unsafe { columns.$field.set_len(n) };
+        )*};
+    }
+    set_len!(
+        status,
+        combination,
+        speed,
+        displacement_fraction,
+        flow,
+        eta_v,
+        eta_m,
+        eta_g,
+        torque,
+        power_in,
+        power_out
+    );
     columns
 }
 
@@ -170,7 +252,7 @@ pub fn map_parallel(
 ) -> PointColumns {
     fill_parallel(q, p, |q, p, rows| {
         for k in 0..q.len() {
-            rows.set(k, &f(q[k], p[k]));
+            rows.push(&f(q[k], p[k]));
         }
     })
 }
@@ -203,5 +285,16 @@ mod tests {
             assert_eq!(columns.get(k), point(q[k], p[k]));
         }
         assert!(map_parallel(&[], &[], point).is_empty());
+    }
+
+    #[test]
+    #[should_panic(expected = "left rows unwritten")]
+    fn a_task_that_skips_rows_is_caught_before_the_columns_are_read() {
+        let q = vec![1.0; CHUNK + 3];
+        fill_parallel(&q, &q, |q, _, rows| {
+            for _ in 1..q.len() {
+                rows.push(&OperatingPoint::unserved(Status::Standby));
+            }
+        });
     }
 }

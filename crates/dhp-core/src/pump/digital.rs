@@ -673,7 +673,7 @@ impl DigitalPump {
     fn best_rows(&self, q: &[f64], p: &[f64], rows: &mut ColumnsMut<'_>) {
         let (Some(Some(shortlist)), Some(u)) = (self.shortlist.get(), self.uniform_speed()) else {
             for k in 0..q.len() {
-                rows.set(k, &self.best_unchecked(q[k], p[k]));
+                rows.push(&self.best_unchecked(q[k], p[k]));
             }
             return;
         };
@@ -735,7 +735,7 @@ impl DigitalPump {
                         self.full_search(q[k], p[k], located[k])
                     }
                 };
-                rows.set(block + k, &point);
+                rows.push(&point);
             }
         }
     }
