@@ -45,7 +45,9 @@ assert _SERVED == (0, 1)
 def _frame(columns: dict[str, np.ndarray], variable: bool) -> pl.DataFrame:
     codes = columns.pop("status")
     # Enum from its codes: a gather from the categories (no string work per row).
-    status = _STATUS_VALUES.gather(pl.Series(codes))
+    # Indexing by the numpy codes gathers directly (Series.gather goes through an
+    # expression: 2.5 ms against 1 ms per million rows).
+    status = _STATUS_VALUES[codes]
     served = codes <= 1
     data: dict[str, pl.Series] = {"status": status}
     mask = columns.pop("combination")
