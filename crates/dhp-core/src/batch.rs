@@ -4,7 +4,7 @@
 //! threads: the caller (Python, polars) wants columns, and transposing a vector of
 //! points afterwards would cost as much memory traffic as the search itself.
 
-use crate::error::{require_all_non_negative, require_same_len, Result};
+use crate::error::{require_same_len, Result};
 use crate::search::{OperatingPoint, Status};
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
@@ -13,14 +13,47 @@ use std::mem::MaybeUninit;
 pub const CHUNK: usize = 4096;
 
 /// Demands must pair up and be finite and non-negative; the error names the index.
+///
+/// Checked in one parallel pass: each task finds its first offending index per check,
+/// and the earliest over all tasks is reported, so the error is the one a serial scan
+/// (all of `q`, then all of `p`, then the magnitude limits) would give.
 pub fn check_demands(q: &[f64], p: &[f64]) -> Result<()> {
     require_same_len(("q", q.len()), ("p", p.len()))?;
-    require_all_non_negative("q", q)?;
-    require_all_non_negative("p", p)?;
-    let limits = |q: f64, p: f64| q <= crate::search::MAX_FLOW && p <= crate::search::MAX_PRESSURE;
-    match q.iter().zip(p).position(|(&q, &p)| !limits(q, p)) {
-        None => Ok(()),
-        Some(i) => crate::search::check_demand_limits(Some(i), q[i], p[i]),
+    let bad = |v: f64| !(v.is_finite() && v >= 0.0);
+    let beyond =
+        |q: f64, p: f64| !(q <= crate::search::MAX_FLOW && p <= crate::search::MAX_PRESSURE);
+    // Per check, the first offending index (usize::MAX: none).
+    let first = |start: usize, q: &[f64], p: &[f64]| {
+        let at = |i: Option<usize>| i.map_or(usize::MAX, |i| start + i);
+        [
+            at(q.iter().position(|&v| bad(v))),
+            at(p.iter().position(|&v| bad(v))),
+            at(q.iter().zip(p).position(|(&q, &p)| beyond(q, p))),
+        ]
+    };
+    let [q_bad, p_bad, limit] = q
+        .par_chunks(CHUNK)
+        .zip(p.par_chunks(CHUNK))
+        .enumerate()
+        .map(|(task, (q, p))| first(task * CHUNK, q, p))
+        .reduce(
+            || [usize::MAX; 3],
+            |a, b| std::array::from_fn(|i| a[i].min(b[i])),
+        );
+    let non_negative = |name: &str, i: usize, v: f64| {
+        Err(crate::CoreError::invalid(
+            format!("{name}[{i}]"),
+            format!("must be finite and >= 0, got {v}"),
+        ))
+    };
+    if q_bad != usize::MAX {
+        non_negative("q", q_bad, q[q_bad])
+    } else if p_bad != usize::MAX {
+        non_negative("p", p_bad, p[p_bad])
+    } else if limit != usize::MAX {
+        crate::search::check_demand_limits(Some(limit), q[limit], p[limit])
+    } else {
+        Ok(())
     }
 }
 
@@ -285,6 +318,59 @@ mod tests {
             assert_eq!(columns.get(k), point(q[k], p[k]));
         }
         assert!(map_parallel(&[], &[], point).is_empty());
+    }
+
+    /// The serial checks `check_demands` must agree with, error for error.
+    fn serial_check(q: &[f64], p: &[f64]) -> Result<()> {
+        require_same_len(("q", q.len()), ("p", p.len()))?;
+        crate::error::require_all_non_negative("q", q)?;
+        crate::error::require_all_non_negative("p", p)?;
+        let limits =
+            |q: f64, p: f64| q <= crate::search::MAX_FLOW && p <= crate::search::MAX_PRESSURE;
+        match q.iter().zip(p).position(|(&q, &p)| !limits(q, p)) {
+            None => Ok(()),
+            Some(i) => crate::search::check_demand_limits(Some(i), q[i], p[i]),
+        }
+    }
+
+    #[test]
+    fn demand_checks_name_the_first_offender_as_a_serial_scan_would() {
+        let n = 5 * CHUNK + 11;
+        let ok = (vec![1e-4; n], vec![1e7; n]);
+        assert_eq!(check_demands(&ok.0, &ok.1), Ok(()));
+        assert_eq!(check_demands(&[], &[]), Ok(()));
+        let bads = [f64::NAN, -1.0, f64::INFINITY, 1e300];
+        let mut cases = 0;
+        for (qi, pi) in [
+            (Some(3 * CHUNK + 2), Some(CHUNK)),
+            (Some(CHUNK + 1), None),
+            (None, Some(4 * CHUNK)),
+            (Some(n - 1), Some(0)),
+        ] {
+            for &qv in &bads {
+                for &pv in &bads {
+                    let (mut q, mut p) = ok.clone();
+                    if let Some(i) = qi {
+                        // and a later offender, which must not be the one named
+                        q[i] = qv;
+                        if i + 1 < n {
+                            q[i + 1] = qv;
+                        }
+                    }
+                    if let Some(i) = pi {
+                        p[i] = pv;
+                    }
+                    assert_eq!(check_demands(&q, &p), serial_check(&q, &p));
+                    assert!(check_demands(&q, &p).is_err());
+                    cases += 1;
+                }
+            }
+        }
+        assert_eq!(cases, 64);
+        assert_eq!(
+            check_demands(&[1.0], &[1.0, 2.0]),
+            serial_check(&[1.0], &[1.0, 2.0])
+        );
     }
 
     #[test]
