@@ -1,6 +1,7 @@
 //! `dhp._dhp`: the thin binding of dhp-core. It converts arguments, releases the GIL
 //! around core work, and maps core errors onto the dhp exception tree. No physics here.
 
+mod alloc;
 mod arrays;
 mod errors;
 mod maps;
@@ -10,6 +11,10 @@ mod sweep;
 mod units;
 
 use pyo3::prelude::*;
+
+/// Large freed blocks (result columns) are kept for the next batch: see [`alloc`].
+#[global_allocator]
+static ALLOCATOR: alloc::Retaining = alloc::Retaining::new();
 
 #[pymodule]
 fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
