@@ -12,7 +12,7 @@
 //! system allocator.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::{Mutex, MutexGuard};
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 /// Blocks smaller than this are not cached (1 MiB: a column of 131 072 doubles).
 const MIN_BYTES: usize = 1 << 20;
@@ -35,6 +35,49 @@ struct Cache {
     clock: u64,
 }
 
+impl Cache {
+    /// The most recently freed block of exactly `layout`, taken out of the cache.
+    fn take(&mut self, layout: Layout) -> Option<*mut u8> {
+        let slot = self
+            .blocks
+            .iter_mut()
+            .filter(|b| b.is_some_and(|b| b.layout == layout))
+            .max_by_key(|b| b.map_or(0, |b| b.freed))?;
+        let block = slot.take()?;
+        self.bytes -= block.layout.size();
+        Some(block.ptr)
+    }
+
+    /// Keeps `block` (at most `CAP_BYTES` in all), moving the oldest blocks to `evicted`
+    /// to make room. Returns whether it was kept.
+    fn keep(&mut self, mut block: Block, evicted: &mut [Option<Block>; SLOTS]) -> bool {
+        let size = block.layout.size();
+        for out in evicted.iter_mut() {
+            let full = self.blocks.iter().all(Option::is_some);
+            if !full && self.bytes + size <= CAP_BYTES {
+                break;
+            }
+            let oldest = self
+                .blocks
+                .iter_mut()
+                .filter(|b| b.is_some())
+                .min_by_key(|b| b.map_or(0, |b| b.freed));
+            *out = oldest.and_then(Option::take);
+            self.bytes -= out.map_or(0, |b| b.layout.size());
+        }
+        // Room was made: a free slot, and `size <= CAP_BYTES` fits (at worst, everything
+        // else was evicted).
+        if let Some(slot) = self.blocks.iter_mut().find(|b| b.is_none()) {
+            self.clock += 1;
+            block.freed = self.clock;
+            *slot = Some(block);
+            self.bytes += size;
+            return true;
+        }
+        false
+    }
+}
+
 // SAFETY: a cached block is memory no one else uses (its owner freed it); the pointer is
 // only ever handed to one caller of `alloc` or back to `System`, under the mutex.
 unsafe impl Send for Cache {}
@@ -55,9 +98,16 @@ impl Retaining {
         }
     }
 
-    fn cache(&self) -> MutexGuard<'_, Cache> {
-        // Nothing in the critical sections panics, but a poisoned cache is still valid.
-        self.cache.lock().unwrap_or_else(|e| e.into_inner())
+    /// The cache, or `None` if another thread holds it: then the request goes to the
+    /// system allocator. Never waiting means never deadlocking, even in a child forked
+    /// while another thread held the lock.
+    fn cache(&self) -> Option<MutexGuard<'_, Cache>> {
+        match self.cache.try_lock() {
+            Ok(cache) => Some(cache),
+            // Nothing in the critical sections panics, but a poisoned cache is still valid.
+            Err(TryLockError::Poisoned(e)) => Some(e.into_inner()),
+            Err(TryLockError::WouldBlock) => None,
+        }
     }
 }
 
@@ -70,14 +120,8 @@ impl Retaining {
 unsafe impl GlobalAlloc for Retaining {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if layout.size() >= MIN_BYTES {
-            let mut cache = self.cache();
-            let hit = (0..SLOTS)
-                .filter(|&i| cache.blocks[i].is_some_and(|b| b.layout == layout))
-                .max_by_key(|&i| cache.blocks[i].map_or(0, |b| b.freed));
-            if let Some(i) = hit {
-                let block = cache.blocks[i].take().expect("slot is occupied");
-                cache.bytes -= layout.size();
-                return block.ptr;
+            if let Some(block) = self.cache().and_then(|mut cache| cache.take(layout)) {
+                return block;
             }
         }
         // SAFETY: forwarded with the caller's layout (non-zero size, by GlobalAlloc's contract).
@@ -90,38 +134,28 @@ unsafe impl GlobalAlloc for Retaining {
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        let size = layout.size();
-        if (MIN_BYTES..=CAP_BYTES).contains(&size) {
-            let mut evicted = [None; SLOTS];
-            {
-                let mut cache = self.cache();
-                // Make room: drop the oldest blocks until this one fits.
-                let mut n = 0;
-                while cache.bytes + size > CAP_BYTES || cache.blocks.iter().all(Option::is_some) {
-                    let oldest = (0..SLOTS)
-                        .filter(|&i| cache.blocks[i].is_some())
-                        .min_by_key(|&i| cache.blocks[i].map_or(0, |b| b.freed))
-                        .expect("a full or over-budget cache holds a block");
-                    let block = cache.blocks[oldest].take().expect("slot is occupied");
-                    cache.bytes -= block.layout.size();
-                    evicted[n] = Some(block);
-                    n += 1;
-                }
-                cache.clock += 1;
-                let freed = cache.clock;
-                let free = cache.blocks.iter().position(Option::is_none);
-                let slot = free.expect("room was made above");
-                cache.blocks[slot] = Some(Block { ptr, layout, freed });
-                cache.bytes += size;
-            }
-            for block in evicted.into_iter().flatten() {
-                // SAFETY: the block came from `System` with this layout (see the impl).
-                unsafe { System.dealloc(block.ptr, block.layout) };
-            }
-            return;
+        let mut evicted = [None; SLOTS];
+        let kept = (MIN_BYTES..=CAP_BYTES).contains(&layout.size())
+            && self.cache().is_some_and(|mut cache| {
+                cache.keep(
+                    Block {
+                        ptr,
+                        layout,
+                        freed: 0,
+                    },
+                    &mut evicted,
+                );
+                true
+            });
+        // The lock is released: give the evicted blocks (and this one, if not kept) back.
+        for block in evicted.into_iter().flatten() {
+            // SAFETY: the block came from `System` with this layout (see the impl).
+            unsafe { System.dealloc(block.ptr, block.layout) };
         }
-        // SAFETY: `ptr` came from `System` with this layout (see the impl).
-        unsafe { System.dealloc(ptr, layout) }
+        if !kept {
+            // SAFETY: `ptr` came from `System` with this layout (see the impl).
+            unsafe { System.dealloc(ptr, layout) }
+        }
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
@@ -147,12 +181,12 @@ mod tests {
             assert!(!a.is_null());
             a.write_bytes(1, big.size());
             cache.dealloc(a, big);
-            assert_eq!(cache.cache().bytes, big.size());
+            assert_eq!(cache.cache().unwrap().bytes, big.size());
             let b = cache.alloc(other);
             assert_ne!(a, b, "another size is not served from the cache");
             let c = cache.alloc(big);
             assert_eq!(a, c, "the same layout is");
-            assert_eq!(cache.cache().bytes, 0);
+            assert_eq!(cache.cache().unwrap().bytes, 0);
             cache.dealloc(b, other);
             cache.dealloc(c, big);
             // Over budget: the oldest blocks go back to the system.
@@ -160,16 +194,16 @@ mod tests {
             for &p in &blocks {
                 cache.dealloc(p, huge);
             }
-            let held = cache.cache().bytes;
+            let held = cache.cache().unwrap().bytes;
             assert!(held <= CAP_BYTES && held >= huge.size(), "{held}");
             assert_eq!(cache.alloc(huge), blocks[2], "the newest is kept");
             cache.dealloc(blocks[2], huge);
             // Small blocks are not cached.
             let small = Layout::from_size_align(4096, 8).unwrap();
-            let before = cache.cache().bytes;
+            let before = cache.cache().unwrap().bytes;
             let s = cache.alloc(small);
             cache.dealloc(s, small);
-            assert_eq!(cache.cache().bytes, before);
+            assert_eq!(cache.cache().unwrap().bytes, before);
         }
     }
 }
