@@ -422,9 +422,13 @@ impl DigitalPump {
         // Two segments must fit after ω₀'s node, else leave it to the general walk.
         let inside = t >= 0.0 && t < (ns - 2) as f64;
         let i = if inside { t as usize } else { 0 };
-        let (a, b, e) = (leak_row(i), leak_row(i + 1), leak_row(i + 2));
+        let b = leak_row(i + 1);
         let first = nodes[i + 1] * d - b >= q;
-        let (i, a, b) = if first { (i, a, b) } else { (i + 1, b, e) };
+        // The segment by index arithmetic, not a branch: which one holds the root is a
+        // coin toss on random demands, and a mispredicted branch costs more than
+        // re-reading two rows the line above brought into cache.
+        let i = i + usize::from(!first);
+        let (a, b) = (leak_row(i), leak_row(i + 1));
         let slope = (b - a) * inv_h;
         let reached = nodes[i + 1] * d - b >= q;
         let omega = ((q + a - slope * nodes[i]) / (d - slope)).clamp(nodes[i], nodes[i + 1]);

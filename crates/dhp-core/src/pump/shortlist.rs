@@ -40,14 +40,26 @@ const PRESSURE_BINS: usize = 24;
 /// (which is exact to a few ulps, 1e-15).
 const MARGIN: f64 = 1e-9;
 
-/// A bin's candidates `slots[start..start + len]`, or with `refined`, its sub-bins
-/// `sub[start..start + SUB²]`; with `unserved`, no demand in it is served, for that
-/// reason.
+/// A coarse bin: its answer `leaf`, or with `refined`, its sub-bins' answers
+/// `sub[start..start + SUB²]`.
 #[derive(Debug, Clone, Copy, Default)]
 struct Bin {
     start: u32,
-    len: u16,
+    leaf: u16,
     refined: bool,
+}
+
+/// What one (sub-)bin answers, as an index into [`Shortlist::answers`]: bins share
+/// answers (few distinct candidate lists exist), so a sub-bin is 2 bytes and the
+/// whole table stays in the L2 cache, where random demands look it up.
+type Leaf = u16;
+
+/// A shared answer: candidates `slots[start..start + len]`, or with no candidates,
+/// unserved for `unserved`'s reason or (None) undecided.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+struct Answer {
+    start: u32,
+    len: u16,
     unserved: Option<Status>,
 }
 
@@ -84,7 +96,9 @@ pub struct Shortlist {
     /// Index q bin · PRESSURE_BINS + p bin.
     bins: Vec<Bin>,
     /// Sub-bins of refined bins, index (sub q) · SUB + (sub p).
-    sub: Vec<Bin>,
+    sub: Vec<Leaf>,
+    /// The distinct answers, and the candidate lists they point into.
+    answers: Vec<Answer>,
     slots: Vec<u16>,
 }
 
@@ -148,26 +162,14 @@ impl Shortlist {
             })
             .collect();
         let mut bins = Vec::with_capacity(built.len());
-        let (mut sub, mut slots) = (Vec::new(), Vec::new());
-        let leaf = |answer: &BoxAnswer, slots: &mut Vec<u16>| match answer {
-            BoxAnswer::Decided(list) => {
-                let bin = Bin {
-                    start: slots.len() as u32,
-                    len: list.len() as u16,
-                    ..Bin::default()
-                };
-                slots.extend_from_slice(list);
-                bin
-            }
-            BoxAnswer::Unserved(status) => Bin {
-                unserved: Some(*status),
-                ..Bin::default()
-            },
-            BoxAnswer::Undecided(_) => Bin::default(),
-        };
+        let mut sub = Vec::new();
+        let mut interned = Interned::default();
         for (answer, subs) in &built {
             match subs {
-                None => bins.push(leaf(answer, &mut slots)),
+                None => bins.push(Bin {
+                    leaf: interned.leaf(answer)?,
+                    ..Bin::default()
+                }),
                 Some(subs) => {
                     bins.push(Bin {
                         start: sub.len() as u32,
@@ -175,7 +177,7 @@ impl Shortlist {
                         ..Bin::default()
                     });
                     for answer in subs {
-                        sub.push(leaf(answer, &mut slots));
+                        sub.push(interned.leaf(answer)?);
                     }
                 }
             }
@@ -187,7 +189,8 @@ impl Shortlist {
             p_inverse_width: 1.0 / p_width,
             bins,
             sub,
-            slots,
+            answers: interned.answers,
+            slots: interned.slots,
         })
     }
 
@@ -201,14 +204,17 @@ impl Shortlist {
             return Lookup::Search;
         }
         let pb = t as usize;
-        let mut bin = self.bins[qb * PRESSURE_BINS + pb];
-        if bin.refined {
+        let bin = self.bins[qb * PRESSURE_BINS + pb];
+        let leaf = if bin.refined {
             let sq = ((bits >> (SHIFT - SUB_BITS)) as usize) & (SUB - 1);
             let sp = (((t - pb as f64) * SUB as f64) as usize).min(SUB - 1);
-            bin = self.sub[bin.start as usize + sq * SUB + sp];
-        }
-        let start = bin.start as usize;
-        match (bin.len, bin.unserved) {
+            self.sub[bin.start as usize + sq * SUB + sp]
+        } else {
+            bin.leaf
+        };
+        let answer = self.answers[leaf as usize];
+        let start = answer.start as usize;
+        match (answer.len, answer.unserved) {
             (0, Some(status)) => Lookup::Unserved(status),
             (0, None) => Lookup::Search,
             (len, _) => Lookup::Candidates(&self.slots[start..start + len as usize]),
@@ -221,6 +227,38 @@ impl Shortlist {
             Lookup::Candidates(slots) => Some(slots),
             _ => None,
         }
+    }
+}
+
+/// Answers shared between bins as they are built: each distinct one stored once.
+#[derive(Default)]
+struct Interned {
+    answers: Vec<Answer>,
+    slots: Vec<u16>,
+    index: std::collections::HashMap<(Vec<u16>, Option<Status>), Leaf>,
+}
+
+impl Interned {
+    /// The leaf of `answer`; `None` when there are more distinct answers than a leaf
+    /// can name (then no shortlist is built and the full search answers).
+    fn leaf(&mut self, answer: &BoxAnswer) -> Option<Leaf> {
+        let key = match answer {
+            BoxAnswer::Decided(list) => (list.clone(), None),
+            BoxAnswer::Unserved(status) => (Vec::new(), Some(*status)),
+            BoxAnswer::Undecided(_) => (Vec::new(), None),
+        };
+        if let Some(&leaf) = self.index.get(&key) {
+            return Some(leaf);
+        }
+        let leaf = Leaf::try_from(self.answers.len()).ok()?;
+        self.answers.push(Answer {
+            start: self.slots.len() as u32,
+            len: key.0.len() as u16,
+            unserved: key.1,
+        });
+        self.slots.extend_from_slice(&key.0);
+        self.index.insert(key, leaf);
+        Some(leaf)
     }
 }
 
