@@ -2,7 +2,7 @@
 //! vented to tank, the shaft speed free within a range (or restricted to a set).
 
 use super::combination::{Combination, CombinationTable};
-use super::shortlist::{Lookup, Shortlist};
+use super::shortlist::{Lookup, Shortlist, INLINE};
 use crate::batch::{ColumnsMut, PointColumns};
 use crate::error::{require_finite, require_non_negative, require_positive, CoreError, Result};
 use crate::grid::Located;
@@ -697,22 +697,34 @@ impl DigitalPump {
             for k in 0..n {
                 first[k] = pairs as u32;
                 located[k] = self.table.pressure.locate(p[k]);
-                let lookup = if q[k] > 0.0 {
-                    shortlist.lookup(q[k], p[k])
+                let answer = if q[k] > 0.0 {
+                    shortlist.answer(q[k], p[k])
                 } else {
-                    Lookup::Search
+                    None
                 };
-                alone[k] = match lookup {
-                    Lookup::Candidates(slots) if pairs + slots.len() <= BLOCK_PAIRS => {
-                        for &slot in slots {
-                            pair_slot[pairs] = slot;
-                            pair_demand[pairs] = k as u16;
-                            pairs += 1;
+                alone[k] = match answer {
+                    Some(a) if a.len() > 0 => {
+                        let len = a.len();
+                        if len <= INLINE && pairs + INLINE <= BLOCK_PAIRS {
+                            // Short lists (nearly all) in one fixed-size move.
+                            pair_slot[pairs..pairs + INLINE].copy_from_slice(a.head());
+                            pair_demand[pairs..pairs + INLINE].fill(k as u16);
+                            pairs += len;
+                            None
+                        } else if pairs + len <= BLOCK_PAIRS {
+                            for &slot in shortlist.candidates_of(a) {
+                                pair_slot[pairs] = slot;
+                                pair_demand[pairs] = k as u16;
+                                pairs += 1;
+                            }
+                            None
+                        } else {
+                            Some(None)
                         }
-                        None
                     }
-                    Lookup::Unserved(status) => Some(Some(status)),
-                    _ => Some(None),
+                    // Unserved for a reason (Some), or undecided: the full search.
+                    Some(a) => Some(a.unserved()),
+                    None => Some(None),
                 };
             }
             first[n] = pairs as u32;

@@ -54,13 +54,38 @@ struct Bin {
 /// whole table stays in the L2 cache, where random demands look it up.
 type Leaf = u16;
 
-/// A shared answer: candidates `slots[start..start + len]`, or with no candidates,
-/// unserved for `unserved`'s reason or (None) undecided.
+/// Candidate lists up to this long are also held inline in their [`Answer`], so the
+/// batch kernel copies them with one fixed-size move instead of a loop whose length
+/// varies from demand to demand (and mispredicts).
+pub const INLINE: usize = 4;
+
+/// A shared answer: candidates `slots[start..start + len]` (the first [`INLINE`] of
+/// them also in `head`, zero-padded), or with no candidates, unserved for
+/// `unserved`'s reason or (None) undecided.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
-struct Answer {
+pub struct Answer {
     start: u32,
     len: u16,
+    head: [u16; INLINE],
     unserved: Option<Status>,
+}
+
+impl Answer {
+    /// Number of candidates.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        usize::from(self.len)
+    }
+    /// The first [`INLINE`] candidates, zero-padded past `len`.
+    #[inline(always)]
+    pub fn head(&self) -> &[u16; INLINE] {
+        &self.head
+    }
+    /// With no candidates: why nothing serves (Some), or undecided (None).
+    #[inline(always)]
+    pub fn unserved(&self) -> Option<Status> {
+        self.unserved
+    }
 }
 
 /// What the shortlist knows about a demand.
@@ -197,11 +222,32 @@ impl Shortlist {
     /// What the shortlist knows about demand (q, p); `q` > 0 and finite.
     #[inline(always)]
     pub fn lookup(&self, q: f64, p: f64) -> Lookup<'_> {
+        let Some(answer) = self.answer(q, p) else {
+            return Lookup::Search;
+        };
+        let start = answer.start as usize;
+        match (answer.len, answer.unserved) {
+            (0, Some(status)) => Lookup::Unserved(status),
+            (0, None) => Lookup::Search,
+            (len, _) => Lookup::Candidates(&self.slots[start..start + len as usize]),
+        }
+    }
+
+    /// The candidates of `answer`.
+    #[inline(always)]
+    pub fn candidates_of(&self, answer: &Answer) -> &[u16] {
+        &self.slots[answer.start as usize..answer.start as usize + answer.len()]
+    }
+
+    /// The answer of demand (q, p)'s bin, or `None` outside the binned range; `q` > 0
+    /// and finite.
+    #[inline(always)]
+    pub fn answer(&self, q: f64, p: f64) -> Option<&Answer> {
         let bits = q.to_bits();
         let qb = (bits >> SHIFT).wrapping_sub(self.q_base) as usize;
         let t = (p - self.p_first) * self.p_inverse_width;
         if qb >= self.q_bins || !(0.0..PRESSURE_BINS as f64).contains(&t) {
-            return Lookup::Search;
+            return None;
         }
         let pb = t as usize;
         let bin = self.bins[qb * PRESSURE_BINS + pb];
@@ -212,13 +258,7 @@ impl Shortlist {
         } else {
             bin.leaf
         };
-        let answer = self.answers[leaf as usize];
-        let start = answer.start as usize;
-        match (answer.len, answer.unserved) {
-            (0, Some(status)) => Lookup::Unserved(status),
-            (0, None) => Lookup::Search,
-            (len, _) => Lookup::Candidates(&self.slots[start..start + len as usize]),
-        }
+        Some(&self.answers[leaf as usize])
     }
 
     /// The candidate slots for (q, p), if the shortlist has them.
@@ -251,9 +291,14 @@ impl Interned {
             return Some(leaf);
         }
         let leaf = Leaf::try_from(self.answers.len()).ok()?;
+        let mut head = [0; INLINE];
+        for (h, &slot) in head.iter_mut().zip(&key.0) {
+            *h = slot;
+        }
         self.answers.push(Answer {
             start: self.slots.len() as u32,
             len: key.0.len() as u16,
+            head,
             unserved: key.1,
         });
         self.slots.extend_from_slice(&key.0);
