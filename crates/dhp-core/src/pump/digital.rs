@@ -696,7 +696,6 @@ impl DigitalPump {
             let mut pairs = 0usize;
             for k in 0..n {
                 first[k] = pairs as u32;
-                located[k] = self.table.pressure.locate(p[k]);
                 let answer = if q[k] > 0.0 {
                     shortlist.answer(q[k], p[k])
                 } else {
@@ -704,6 +703,8 @@ impl DigitalPump {
                 };
                 alone[k] = match answer {
                     Some(a) if a.len() > 0 => {
+                        // Only demands answered by pairs need their pressure cell.
+                        located[k] = self.table.pressure.locate(p[k]);
                         let len = a.len();
                         if len <= INLINE && pairs + INLINE <= BLOCK_PAIRS {
                             // Short lists (nearly all) in one fixed-size move.
