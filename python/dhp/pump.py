@@ -56,13 +56,7 @@ def _frame(columns: dict[str, np.ndarray], variable: bool) -> pl.DataFrame:
     else:
         columns.pop("displacement_fraction")
         data["combination"] = pl.Series("combination", mask, dtype=pl.UInt32)
-        data["n_active"] = pl.Series(
-            "n_active",
-            np.bitwise_count(mask)
-            if hasattr(np, "bitwise_count")
-            else np.array([bin(m).count("1") for m in mask]),
-            dtype=pl.UInt8,
-        )
+        data["n_active"] = pl.Series("n_active", columns.pop("n_active"), dtype=pl.UInt8)
     unserved = None if served.all() else pl.Series(~served)
     for name, values in columns.items():
         column = pl.Series(name, values)

@@ -12,6 +12,57 @@ use std::mem::MaybeUninit;
 /// Points per parallel task: large enough to amortise scheduling, small enough to balance.
 pub const CHUNK: usize = 4096;
 
+/// Whether every demand of a chunk is finite, non-negative and within the magnitude
+/// limits: one branch-free pass (NaN fails every comparison, ±inf one of the bounds).
+fn clean(q: &[f64], p: &[f64]) -> bool {
+    use crate::search::{MAX_FLOW, MAX_PRESSURE};
+    q.iter().zip(p).fold(true, |ok, (&q, &p)| {
+        ok & (0.0..=MAX_FLOW).contains(&q) & (0.0..=MAX_PRESSURE).contains(&p)
+    })
+}
+
+/// No offender (an index past any slice).
+const NONE: usize = usize::MAX;
+
+/// Per check (q finite and >= 0, p finite and >= 0, the magnitude limits), the first
+/// offending index of a chunk starting at `start`, or [`NONE`].
+fn first_offenders(start: usize, q: &[f64], p: &[f64]) -> [usize; 3] {
+    let bad = |v: f64| !(v.is_finite() && v >= 0.0);
+    let beyond =
+        |q: f64, p: f64| !(q <= crate::search::MAX_FLOW && p <= crate::search::MAX_PRESSURE);
+    let at = |i: Option<usize>| i.map_or(NONE, |i| start + i);
+    [
+        at(q.iter().position(|&v| bad(v))),
+        at(p.iter().position(|&v| bad(v))),
+        at(q.iter().zip(p).position(|(&q, &p)| beyond(q, p))),
+    ]
+}
+
+/// The first offenders of two chunks together.
+fn earliest(a: [usize; 3], b: [usize; 3]) -> [usize; 3] {
+    std::array::from_fn(|i| a[i].min(b[i]))
+}
+
+/// The error a serial scan (all of `q`, then all of `p`, then the magnitude limits)
+/// would report for these first offenders.
+fn offender_error(q: &[f64], p: &[f64], [q_bad, p_bad, limit]: [usize; 3]) -> Result<()> {
+    let non_negative = |name: &str, i: usize, v: f64| {
+        Err(crate::CoreError::invalid(
+            format!("{name}[{i}]"),
+            format!("must be finite and >= 0, got {v}"),
+        ))
+    };
+    if q_bad != NONE {
+        non_negative("q", q_bad, q[q_bad])
+    } else if p_bad != NONE {
+        non_negative("p", p_bad, p[p_bad])
+    } else if limit != NONE {
+        crate::search::check_demand_limits(Some(limit), q[limit], p[limit])
+    } else {
+        Ok(())
+    }
+}
+
 /// Demands must pair up and be finite and non-negative; the error names the index.
 ///
 /// Checked in one parallel pass: each task finds its first offending index per check,
@@ -19,42 +70,16 @@ pub const CHUNK: usize = 4096;
 /// (all of `q`, then all of `p`, then the magnitude limits) would give.
 pub fn check_demands(q: &[f64], p: &[f64]) -> Result<()> {
     require_same_len(("q", q.len()), ("p", p.len()))?;
-    let bad = |v: f64| !(v.is_finite() && v >= 0.0);
-    let beyond =
-        |q: f64, p: f64| !(q <= crate::search::MAX_FLOW && p <= crate::search::MAX_PRESSURE);
-    // Per check, the first offending index (usize::MAX: none).
-    let first = |start: usize, q: &[f64], p: &[f64]| {
-        let at = |i: Option<usize>| i.map_or(usize::MAX, |i| start + i);
-        [
-            at(q.iter().position(|&v| bad(v))),
-            at(p.iter().position(|&v| bad(v))),
-            at(q.iter().zip(p).position(|(&q, &p)| beyond(q, p))),
-        ]
-    };
-    let [q_bad, p_bad, limit] = q
+    let offenders = q
         .par_chunks(CHUNK)
         .zip(p.par_chunks(CHUNK))
         .enumerate()
-        .map(|(task, (q, p))| first(task * CHUNK, q, p))
-        .reduce(
-            || [usize::MAX; 3],
-            |a, b| std::array::from_fn(|i| a[i].min(b[i])),
-        );
-    let non_negative = |name: &str, i: usize, v: f64| {
-        Err(crate::CoreError::invalid(
-            format!("{name}[{i}]"),
-            format!("must be finite and >= 0, got {v}"),
-        ))
-    };
-    if q_bad != usize::MAX {
-        non_negative("q", q_bad, q[q_bad])
-    } else if p_bad != usize::MAX {
-        non_negative("p", p_bad, p[p_bad])
-    } else if limit != usize::MAX {
-        crate::search::check_demand_limits(Some(limit), q[limit], p[limit])
-    } else {
-        Ok(())
-    }
+        .map(|(task, (q, p))| match clean(q, p) {
+            true => [NONE; 3],
+            false => first_offenders(task * CHUNK, q, p),
+        })
+        .reduce(|| [NONE; 3], earliest);
+    offender_error(q, p, offenders)
 }
 
 /// Operating points as columns, one entry per demand.
@@ -232,24 +257,39 @@ impl PointColumns {
 /// Fills the columns for every (q, p) pair in parallel: `fill(q, p, rows)` answers one
 /// task's demands into its rows, pushing one point per demand in order.
 ///
+/// The demands are checked as [`check_demands`] does (the same error), but inside the
+/// tasks, each on its chunk just before answering it: one pass over the inputs instead
+/// of two, the second from cache.
+///
 /// Panics if a task leaves rows unwritten (a bug in `fill`).
 pub fn fill_parallel(
     q: &[f64],
     p: &[f64],
     fill: impl Fn(&[f64], &[f64], &mut ColumnsMut<'_>) + Sync,
-) -> PointColumns {
+) -> Result<PointColumns> {
+    require_same_len(("q", q.len()), ("p", p.len()))?;
     let n = q.len();
-    assert_eq!(p.len(), n, "q and p pair up");
     let mut columns = PointColumns::with_capacity(n);
-    let complete = columns
+    let (complete, offenders) = columns
         .tasks(n)
         .into_par_iter()
-        .zip(q.par_chunks(CHUNK).zip(p.par_chunks(CHUNK)))
-        .map(|(mut rows, (q, p))| {
-            fill(q, p, &mut rows);
-            rows.filled == rows.len()
+        .zip(q.par_chunks(CHUNK).zip(p.par_chunks(CHUNK)).enumerate())
+        .map(|(mut rows, (task, (q, p)))| {
+            if clean(q, p) {
+                fill(q, p, &mut rows);
+                (rows.filled == rows.len(), [NONE; 3])
+            } else {
+                // Placeholders keep the columns whole; the call fails below.
+                for _ in 0..q.len() {
+                    rows.push(&OperatingPoint::unserved(Status::Standby));
+                }
+                (true, first_offenders(task * CHUNK, q, p))
+            }
         })
-        .all(|complete| complete);
+        .reduce(
+            || (true, [NONE; 3]),
+            |a, b| (a.0 && b.0, earliest(a.1, b.1)),
+        );
     assert!(complete, "batch: a task left rows unwritten");
     macro_rules! set_len {
         ($($field:ident),*) => {$(
@@ -274,15 +314,22 @@ pub fn fill_parallel(
         power_in,
         power_out
     );
-    columns
+    offender_error(q, p, offenders)?;
+    Ok(columns)
 }
 
-/// `f` over every (q, p) pair, in order, in parallel.
+/// The number of active units of each combination mask, in parallel.
+pub fn unit_counts(masks: &[u32]) -> Vec<u8> {
+    masks.par_iter().map(|m| m.count_ones() as u8).collect()
+}
+
+/// `f` over every (q, p) pair, in order, in parallel, the demands checked as
+/// [`fill_parallel`] does.
 pub fn map_parallel(
     q: &[f64],
     p: &[f64],
     f: impl Fn(f64, f64) -> OperatingPoint + Sync,
-) -> PointColumns {
+) -> Result<PointColumns> {
     fill_parallel(q, p, |q, p, rows| {
         for k in 0..q.len() {
             rows.push(&f(q[k], p[k]));
@@ -297,11 +344,12 @@ mod tests {
     #[test]
     fn columns_hold_each_point_in_order_across_tasks() {
         let n = 3 * CHUNK + 17;
-        let q: Vec<f64> = (0..n).map(|k| k as f64).collect();
+        // Flows within the batch's magnitude limit (1e3 m³/s), each naming its row.
+        let q: Vec<f64> = (0..n).map(|k| k as f64 * 1e-3).collect();
         let p = vec![2.0; n];
         let point = |q: f64, p: f64| OperatingPoint {
-            status: Status::ALL[q as usize % 5],
-            combination: q as u32,
+            status: Status::ALL[(q * 1e3).round() as usize % 5],
+            combination: (q * 1e3).round() as u32,
             speed: q,
             displacement_fraction: p,
             flow: q + 1.0,
@@ -312,12 +360,12 @@ mod tests {
             power_in: -q,
             power_out: 7.0,
         };
-        let columns = map_parallel(&q, &p, point);
+        let columns = map_parallel(&q, &p, point).unwrap();
         assert_eq!(columns.len(), n);
         for k in [0, 1, CHUNK - 1, CHUNK, 2 * CHUNK + 5, n - 1] {
             assert_eq!(columns.get(k), point(q[k], p[k]));
         }
-        assert!(map_parallel(&[], &[], point).is_empty());
+        assert!(map_parallel(&[], &[], point).unwrap().is_empty());
     }
 
     /// The serial checks `check_demands` must agree with, error for error.
@@ -361,6 +409,12 @@ mod tests {
                         p[i] = pv;
                     }
                     assert_eq!(check_demands(&q, &p), serial_check(&q, &p));
+                    // The batch checks inside its tasks, to the same error.
+                    let standby = |_, _| OperatingPoint::unserved(Status::Standby);
+                    assert_eq!(
+                        map_parallel(&q, &p, standby).map(|_| ()),
+                        serial_check(&q, &p)
+                    );
                     assert!(check_demands(&q, &p).is_err());
                     cases += 1;
                 }
@@ -377,7 +431,7 @@ mod tests {
     #[should_panic(expected = "left rows unwritten")]
     fn a_task_that_skips_rows_is_caught_before_the_columns_are_read() {
         let q = vec![1.0; CHUNK + 3];
-        fill_parallel(&q, &q, |q, _, rows| {
+        let _ = fill_parallel(&q, &q, |q, _, rows| {
             for _ in 1..q.len() {
                 rows.push(&OperatingPoint::unserved(Status::Standby));
             }

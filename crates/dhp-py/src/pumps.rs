@@ -302,8 +302,16 @@ impl PyDigitalPump {
         guarded(|| {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
-            let points = py.detach(|| pump.best_many(&q, &p)).map_err(DhpErr)?;
-            columns(py, points, false)
+            let (points, counts) = py
+                .detach(|| {
+                    let points = pump.best_many(&q, &p)?;
+                    let counts = dhp_core::batch::unit_counts(&points.combination);
+                    Ok((points, counts))
+                })
+                .map_err(DhpErr)?;
+            let out = columns(py, points, false)?;
+            out.set_item("n_active", PyArray1::from_vec(py, counts))?;
+            Ok(out)
         })
     }
 }

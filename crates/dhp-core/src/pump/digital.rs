@@ -805,16 +805,15 @@ impl DigitalPump {
     }
 
     /// Best points for many demands, in parallel over all cores, as columns.
+    /// Demands are checked inside the parallel pass ([`crate::batch::fill_parallel`]).
     pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
-        crate::batch::check_demands(q, p)?;
+        crate::error::require_same_len(("q", q.len()), ("p", p.len()))?;
         let worth =
             SHORTLIST_BATCH_MIN.max(SHORTLIST_BATCH_PER_COMBINATION * self.combination_count());
         if q.len() >= worth {
             self.prepare_shortlist();
         }
-        Ok(crate::batch::fill_parallel(q, p, |q, p, rows| {
-            self.best_rows(q, p, rows)
-        }))
+        crate::batch::fill_parallel(q, p, |q, p, rows| self.best_rows(q, p, rows))
     }
 
     /// Delivered flow range at pressure `p`: (least positive flow at the lowest speed,

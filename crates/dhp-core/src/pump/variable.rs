@@ -132,9 +132,6 @@ impl VariableDisplacementPump {
     }
 
     pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<crate::batch::PointColumns> {
-        crate::batch::check_demands(q, p)?;
-        Ok(crate::batch::map_parallel(q, p, |q, p| {
-            self.best_unchecked(q, p)
-        }))
+        crate::batch::map_parallel(q, p, |q, p| self.best_unchecked(q, p))
     }
 }
