@@ -63,25 +63,6 @@ fn offender_error(q: &[f64], p: &[f64], [q_bad, p_bad, limit]: [usize; 3]) -> Re
     }
 }
 
-/// Demands must pair up and be finite and non-negative; the error names the index.
-///
-/// Checked in one parallel pass: each task finds its first offending index per check,
-/// and the earliest over all tasks is reported, so the error is the one a serial scan
-/// (all of `q`, then all of `p`, then the magnitude limits) would give.
-pub fn check_demands(q: &[f64], p: &[f64]) -> Result<()> {
-    require_same_len(("q", q.len()), ("p", p.len()))?;
-    let offenders = q
-        .par_chunks(CHUNK)
-        .zip(p.par_chunks(CHUNK))
-        .enumerate()
-        .map(|(task, (q, p))| match clean(q, p) {
-            true => [NONE; 3],
-            false => first_offenders(task * CHUNK, q, p),
-        })
-        .reduce(|| [NONE; 3], earliest);
-    offender_error(q, p, offenders)
-}
-
 /// Operating points as columns, one entry per demand.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PointColumns {
@@ -257,9 +238,10 @@ impl PointColumns {
 /// Fills the columns for every (q, p) pair in parallel: `fill(q, p, rows)` answers one
 /// task's demands into its rows, pushing one point per demand in order.
 ///
-/// The demands are checked as [`check_demands`] does (the same error), but inside the
-/// tasks, each on its chunk just before answering it: one pass over the inputs instead
-/// of two, the second from cache.
+/// The demands must pair up and be finite, non-negative and within the magnitude
+/// limits; the error names the first offender as a serial scan (all of `q`, then all
+/// of `p`, then the limits) would. They are checked inside the tasks, each chunk just
+/// before it is answered: one pass over the inputs instead of two.
 ///
 /// Panics if a task leaves rows unwritten (a bug in `fill`).
 pub fn fill_parallel(
@@ -368,7 +350,7 @@ mod tests {
         assert!(map_parallel(&[], &[], point).unwrap().is_empty());
     }
 
-    /// The serial checks `check_demands` must agree with, error for error.
+    /// The serial checks the batch must agree with, error for error.
     fn serial_check(q: &[f64], p: &[f64]) -> Result<()> {
         require_same_len(("q", q.len()), ("p", p.len()))?;
         crate::error::require_all_non_negative("q", q)?;
@@ -385,8 +367,9 @@ mod tests {
     fn demand_checks_name_the_first_offender_as_a_serial_scan_would() {
         let n = 5 * CHUNK + 11;
         let ok = (vec![1e-4; n], vec![1e7; n]);
-        assert_eq!(check_demands(&ok.0, &ok.1), Ok(()));
-        assert_eq!(check_demands(&[], &[]), Ok(()));
+        let standby = |_, _| OperatingPoint::unserved(Status::Standby);
+        assert!(map_parallel(&ok.0, &ok.1, standby).is_ok());
+        assert!(map_parallel(&[], &[], standby).is_ok());
         let bads = [f64::NAN, -1.0, f64::INFINITY, 1e300];
         let mut cases = 0;
         for (qi, pi) in [
@@ -408,21 +391,19 @@ mod tests {
                     if let Some(i) = pi {
                         p[i] = pv;
                     }
-                    assert_eq!(check_demands(&q, &p), serial_check(&q, &p));
-                    // The batch checks inside its tasks, to the same error.
-                    let standby = |_, _| OperatingPoint::unserved(Status::Standby);
+                    // The batch checks inside its tasks, to the serial scan's error.
                     assert_eq!(
                         map_parallel(&q, &p, standby).map(|_| ()),
                         serial_check(&q, &p)
                     );
-                    assert!(check_demands(&q, &p).is_err());
+                    assert!(serial_check(&q, &p).is_err());
                     cases += 1;
                 }
             }
         }
         assert_eq!(cases, 64);
         assert_eq!(
-            check_demands(&[1.0], &[1.0, 2.0]),
+            map_parallel(&[1.0], &[1.0, 2.0], standby).map(|_| ()),
             serial_check(&[1.0], &[1.0, 2.0])
         );
     }

@@ -805,7 +805,8 @@ impl DigitalPump {
     }
 
     /// Best points for many demands, in parallel over all cores, as columns.
-    /// Demands are checked inside the parallel pass ([`crate::batch::fill_parallel`]).
+    /// Demands are checked inside the parallel pass ([`crate::batch::fill_parallel`]);
+    /// only their lengths first, so a mismatched call does not build the shortlist.
     pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
         crate::error::require_same_len(("q", q.len()), ("p", p.len()))?;
         let worth =

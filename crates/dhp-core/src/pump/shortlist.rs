@@ -225,11 +225,10 @@ impl Shortlist {
         let Some(answer) = self.answer(q, p) else {
             return Lookup::Search;
         };
-        let start = answer.start as usize;
         match (answer.len, answer.unserved) {
             (0, Some(status)) => Lookup::Unserved(status),
             (0, None) => Lookup::Search,
-            (len, _) => Lookup::Candidates(&self.slots[start..start + len as usize]),
+            _ => Lookup::Candidates(self.candidates_of(answer)),
         }
     }
 
