@@ -1,6 +1,6 @@
 """Plant simulation: dhp.simulate against a scipy Radau reference of the same equations.
 
-The reference (``benches/plant_reference.py``) ports the Rust plant line by line and
+The reference (``tests/reference/plant.py``) ports the Rust plant line by line and
 integrates it with ``scipy.integrate.solve_ivp(method="Radau")`` piecewise between the
 controller's instants and the valves' dead-time expiries, with dhp's own engine making
 the decisions. Both run in this process on the same pump, cycle and load. Printed per
@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -30,12 +31,12 @@ import dhp
 from dhp import catalog, cycles
 from dhp import units as u
 
-try:
-    import plant_reference as reference
-    from _common import machine, median_time
-except ImportError:  # run as a module
-    from benches import plant_reference as reference
-    from benches._common import machine, median_time
+# The reference lives with the tests (tests/reference/plant.py), a package of the
+# repository root: a bench script run from anywhere imports it from there.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benches._common import machine, median_time
+from tests.reference import plant as reference
 
 DHP_UNITS = ("azpw-4", "azpw-5.5", "azpw-8")
 VDP_UNIT = "a10vo-28"

@@ -76,7 +76,7 @@ def test_energy_balance_over_the_paper_cycle(paper_dhp, paper_vdp, load):
 
 def test_a_commutation_is_delayed_by_the_dead_times_and_settles(paper_dhp):
     window = cycles.Cycle(np.array([5.0, 6.0, 8.0]), u.lpm(np.array([2.0, 5.0, 5.0])), name="step")
-    frame = dhp.simulate(paper_dhp, window, u.mpa(10), output_rate=1000.0).frame
+    frame = dhp.simulate(paper_dhp, window, u.mpa(10), output_period=1e-3).frame
     before = frame.filter(pl.col("t") < 6.0)["active"].unique().to_list()
     after = frame.filter(pl.col("t") > 6.02)["active"].unique().to_list()
     assert len(before) == 1 and len(after) == 1 and before != after
@@ -111,7 +111,7 @@ def test_steady_demand_neither_chatters_nor_drifts(paper_dhp, lpm):
     # bouncing on its stop or a valve closing and reopening shows up as rejected and
     # tiny steps, and as flow ripple.
     duration = 3.0
-    result = dhp.simulate(paper_dhp, _constant(u.lpm(lpm), duration), u.mpa(10), output_rate=1000.0)
+    result = dhp.simulate(paper_dhp, _constant(u.lpm(lpm), duration), u.mpa(10), output_period=1e-3)
     control_instants = duration / 0.01
     assert result.summary.steps <= 1.2 * control_instants
     assert result.summary.rejected_steps <= 5
@@ -122,7 +122,7 @@ def test_steady_demand_neither_chatters_nor_drifts(paper_dhp, lpm):
 
 def test_swash_plate_reaches_63_percent_at_tau(paper_vdp):
     step = cycles.Cycle(np.array([0.0, 1.0, 3.0]), u.lpm(np.array([5.0, 20.0, 20.0])), name="step")
-    frame = dhp.simulate(paper_vdp, step, u.mpa(10), output_rate=2000.0).frame
+    frame = dhp.simulate(paper_vdp, step, u.mpa(10), output_period=5e-4).frame
     eps = frame["displacement_fraction"].to_numpy()
     t = frame["t"].to_numpy()
     e0 = eps[t < 1.0][-1]
@@ -143,8 +143,8 @@ def test_zero_demand_is_standby(paper_dhp):
 
 def test_motor_lag_smooths_the_speed(paper_dhp):
     window = cycles.Cycle(np.array([0.0, 0.5, 1.5]), u.lpm(np.array([10.0, 20.0, 20.0])))
-    ideal = dhp.simulate(paper_dhp, window, u.mpa(10), output_rate=1000.0).frame
-    lagged = dhp.simulate(paper_dhp, window, u.mpa(10), output_rate=1000.0, motor_tau=0.05).frame
+    ideal = dhp.simulate(paper_dhp, window, u.mpa(10), output_period=1e-3).frame
+    lagged = dhp.simulate(paper_dhp, window, u.mpa(10), output_period=1e-3, motor_tau=0.05).frame
     jump = lambda f: np.abs(np.diff(f["speed"].to_numpy())).max()  # noqa: E731
     assert jump(lagged) < 0.2 * jump(ideal)
     assert lagged["speed"][-1] == pytest.approx(ideal["speed"][-1], rel=1e-3)
@@ -182,7 +182,7 @@ def test_cycle_files_and_their_errors(tmp_path):
     assert cycles.read(good, "linear").demand(2.5) == pytest.approx(u.lpm(6))
     back = tmp_path / "back.csv"
     back.write_text("t_s,flow_lpm\n0,2\n5,10\n5,2\n")
-    with pytest.raises(dhp.InputError, match=r"back\.csv.*time must increase.*times\[2\]"):
+    with pytest.raises(dhp.InputError, match=r"back\.csv.*times\[2\].*time must increase"):
         cycles.read(back)
     negative = tmp_path / "neg.csv"
     negative.write_text("t_s,flow_m3s\n0,1e-4\n1,-1e-5\n")
@@ -192,8 +192,8 @@ def test_cycle_files_and_their_errors(tmp_path):
     missing.write_text("time,flow_lpm\n0,1\n1,2\n")
     with pytest.raises(dhp.InputError, match="t_s"):
         cycles.read(missing)
-    with pytest.raises(dhp.InputError, match="output_rate"):
-        dhp.simulate(dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)]), c, 1e7, output_rate=0)
+    with pytest.raises(dhp.InputError, match="output_period"):
+        dhp.simulate(dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)]), c, 1e7, output_period=0)
 
 
 def test_a_too_coarse_fixed_step_is_an_error_naming_the_step(paper_dhp):

@@ -1,6 +1,6 @@
 """dhp's plant against an independent scipy Radau reference of the same equations.
 
-The reference (``benches/plant_reference.py``) ports the Rust circuits, controller, dead
+The reference (``tests/reference/plant.py``) ports the Rust circuits, controller, dead
 times and end stops line by line and integrates them with solve_ivp(Radau) at rtol 1e-9.
 The windows hold a commutation: the paper cycle's 2 → 5 L/min step at 6 s switches
 units, so both valves' dead times (0.03 s on, 0.067 s off) expire inside.
@@ -8,18 +8,12 @@ units, so both valves' dead times (0.03 s on, 0.067 s off) expire inside.
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import dhp
 from dhp import cycles
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benches"))
-
-import plant_reference as reference
+from tests.reference import plant as reference
 
 TIGHT = {"rtol": 1e-9, "atol_scale": 1e-3}
 WINDOW = (5.5, 7.5)

@@ -39,9 +39,9 @@ def test_a_small_grid_whose_best_design_is_known():
     assert by[(4.0, 8.0)]["useful_efficiency"] == pytest.approx(1.0, rel=1e-12)
     assert by[(4.0, 8.0)]["covers_cycle"]
     # 16 cm³/rev at 500 rpm gives 8 L/min: 10 s at 6 L/min oversupplied, 10 s exact,
-    # each at the relief valve's static pressure for the demanded flow.
-    p6, p12 = (dhp._dhp.relief_static_pressure(u.mpa(10), u.lpm(q)) for q in (6.0, 12.0))
-    expected = (6 * p6 + 12 * p12) / (8 * p6 + 12 * p12)
+    # each at the relief valve's static pressure for the flow delivered (8 and 12 L/min).
+    p8, p12 = (dhp._dhp.relief_static_pressure(u.mpa(10), u.lpm(q)) for q in (8.0, 12.0))
+    expected = (6 * p8 + 12 * p12) / (8 * p8 + 12 * p12)
     assert by[(16.0,)]["useful_efficiency"] == pytest.approx(expected, rel=1e-9)
     # 2 cm³/rev reaches 3.4 L/min at 1700 rpm: it never covers the cycle.
     assert not by[(2.0,)]["covers_cycle"]

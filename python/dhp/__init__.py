@@ -9,11 +9,14 @@ from dhp._dhp import (
     InputError,
     MapError,
     SimulationError,
+    SimulationOptions,
     __version__,
 )
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.pump import DigitalPump, OperatingPoint, VariableDisplacementPump
+from dhp.scoring import score
 from dhp.simulation import SimulationResult, simulate
+from dhp.summary import Summary
 
 __all__ = [
     "DhpError",
@@ -24,9 +27,12 @@ __all__ = [
     "MapError",
     "OperatingPoint",
     "SimulationError",
+    "SimulationOptions",
     "SimulationResult",
+    "Summary",
     "VariableDisplacementPump",
     "VariableUnit",
     "__version__",
+    "score",
     "simulate",
 ]

@@ -1,11 +1,12 @@
 """Type stubs of the compiled core module dhp._dhp (hand-written; checked by stubtest)."""
 
-from typing import TypeAlias, final
+from typing import Any, TypeAlias, final
 
 import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "Cycle",
     "DhpError",
     "DigitalPump",
     "FixedUnit",
@@ -14,6 +15,7 @@ __all__ = [
     "MapError",
     "OperatingPoint",
     "SimulationError",
+    "SimulationOptions",
     "VariableDisplacementPump",
     "VariableUnit",
     "__version__",
@@ -22,7 +24,7 @@ __all__ = [
     "family_unit",
     "fit_grid",
     "relief_static_pressure",
-    "score_cycle",
+    "score",
     "simulate",
     "status_names",
     "sweep",
@@ -189,42 +191,80 @@ class VariableDisplacementPump:
 
 def status_names() -> list[str]: ...
 def _internal_error_for_tests() -> None: ...
+
+@final
+class Cycle:
+    def __new__(cls, times: _F64, flows: _F64, interpolation: str = "step") -> Cycle: ...
+    @property
+    def times(self) -> _F64: ...
+    @property
+    def flows(self) -> _F64: ...
+    @property
+    def interpolation(self) -> str: ...
+    @property
+    def start(self) -> float: ...
+    @property
+    def end(self) -> float: ...
+    def demand(self, t: _F64) -> _F64: ...
+    def instants(self, period: float) -> _F64: ...
+
+@final
+class SimulationOptions:
+    """How a simulation runs; every setting checked by the core when made."""
+    def __new__(
+        cls,
+        *,
+        control_period: float = 0.01,
+        output_period: float = 0.01,
+        motor_tau: float | None = None,
+        switch_margin: float = 0.01,
+        rtol: float = 0.0001,
+        atol_scale: float = 1.0,
+        fixed_step: float | None = None,
+        max_step: float = 0.05,
+    ) -> SimulationOptions: ...
+    @property
+    def control_period(self) -> float: ...
+    @property
+    def output_period(self) -> float: ...
+    @property
+    def motor_tau(self) -> float | None: ...
+    @property
+    def switch_margin(self) -> float: ...
+    @property
+    def rtol(self) -> float: ...
+    @property
+    def atol_scale(self) -> float: ...
+    @property
+    def fixed_step(self) -> float | None: ...
+    @property
+    def max_step(self) -> float: ...
+
 def simulate(
     pump: DigitalPump | VariableDisplacementPump,
-    times: list[float],
-    flows: list[float],
-    linear: bool,
+    cycle: Cycle,
+    load_pressure: float,
+    options: SimulationOptions,
+) -> dict[str, Any]: ...
+def score(
+    pump: DigitalPump | VariableDisplacementPump,
+    cycle: Cycle,
     load_pressure: float,
     control_period: float = 0.01,
-    output_period: float = 0.01,
-    motor_tau: float | None = None,
     switch_margin: float = 0.01,
-    rtol: float = 0.0001,
-    fixed_step: float | None = None,
-    max_step: float = 0.05,
-    atol_scale: float = 1.0,
-) -> dict[str, object]: ...
+) -> dict[str, Any]: ...
 def family_unit(family: list[FixedUnit], displacement: float) -> FixedUnit: ...
-def relief_static_pressure(cracking_pressure: float, flow: float) -> float: ...
+def relief_static_pressure(load_pressure: float, flow: float) -> float: ...
 def sweep(
     family: list[FixedUnit],
     designs: list[list[float]],
     speed_min: float,
     speed_max: float,
     standby_speed: float,
-    times: list[float],
-    flows: list[float],
-    linear: bool,
-    loads: list[float],
-    dt: float = 0.1,
-) -> dict[str, np.ndarray]: ...
-def score_cycle(
-    pump: DigitalPump,
-    times: list[float],
-    flows: list[float],
-    linear: bool,
-    load: float,
-    dt: float = 0.1,
+    cycle: Cycle,
+    load_pressures: list[float],
+    control_period: float = 0.01,
+    switch_margin: float = 0.01,
 ) -> dict[str, np.ndarray]: ...
 def fit_grid(
     axes: list[list[float]], coords: list[_F64], values: _F64, smoothing: float = ...

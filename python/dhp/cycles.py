@@ -12,7 +12,6 @@ comparable with the paper's in kind, not to the decimal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
@@ -20,6 +19,8 @@ import numpy as np
 import polars as pl
 from numpy.typing import ArrayLike, NDArray
 
+from dhp import _dhp
+from dhp._arrays import flat_inputs
 from dhp._dhp import InputError
 from dhp.maps import _drop_blank_tail, _duplicated_header, _not_utf8_text
 from dhp.units import M3S_PER_LPM
@@ -27,63 +28,70 @@ from dhp.units import M3S_PER_LPM
 __all__ = ["Cycle", "paper", "read"]
 
 
-@dataclass(frozen=True, eq=False)
 class Cycle:
     """Demanded flow ``flows`` (m³/s) at ``times`` (s); ``step`` holds each value until
-    the next time, ``linear`` draws straight lines between points."""
+    the next time, ``linear`` draws straight lines between points.
+
+    The compiled core holds and checks the cycle (times finite, >= 0 and increasing;
+    flows finite and >= 0): one cycle type for the plant, the scorer and sweeps.
+    """
+
+    __slots__ = ("_core", "flows", "interpolation", "name", "times")
 
     times: NDArray[np.float64]
     flows: NDArray[np.float64]
-    interpolation: Literal["step", "linear"] = "step"
-    name: str = "cycle"
+    interpolation: Literal["step", "linear"]
+    name: str
 
-    def __post_init__(self) -> None:
-        t = np.asarray(self.times, dtype=np.float64).ravel()
-        q = np.asarray(self.flows, dtype=np.float64).ravel()
-        if t.shape != q.shape:
-            raise InputError(f"cycle '{self.name}': {q.size} flows for {t.size} times")
-        if t.size < 2:
-            raise InputError(f"cycle '{self.name}': needs at least two points")
-        bad = ~np.isfinite(t) | (t < 0)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise InputError(f"cycle '{self.name}': times[{i}] = {t[i]} must be finite and >= 0")
-        rising = np.diff(t) > 0
-        if not rising.all():
-            i = int(np.flatnonzero(~rising)[0]) + 1
-            raise InputError(
-                f"cycle '{self.name}': time must increase, but times[{i}] = {t[i]} s "
-                f"follows {t[i - 1]} s"
-            )
-        bad = ~np.isfinite(q) | (q < 0)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise InputError(f"cycle '{self.name}': flows[{i}] = {q[i]} must be finite and >= 0")
-        if self.interpolation not in ("step", "linear"):
-            raise InputError(
-                f"cycle '{self.name}': interpolation must be 'step' or 'linear', "
-                f"got {self.interpolation!r}"
-            )
+    def __init__(
+        self,
+        times: ArrayLike,
+        flows: ArrayLike,
+        interpolation: Literal["step", "linear"] = "step",
+        name: str = "cycle",
+    ) -> None:
+        t = np.ascontiguousarray(np.asarray(times, dtype=np.float64).ravel())
+        q = np.ascontiguousarray(np.asarray(flows, dtype=np.float64).ravel())
+        try:
+            core = _dhp.Cycle(t, q, interpolation)
+        except InputError as exc:
+            raise InputError(f"cycle '{name}': {exc}") from exc
+        t, q = core.times, core.flows
         t.flags.writeable = False
         q.flags.writeable = False
-        object.__setattr__(self, "times", t)
-        object.__setattr__(self, "flows", q)
+        for attr, value in (
+            ("_core", core),
+            ("times", t),
+            ("flows", q),
+            ("interpolation", interpolation),
+            ("name", name),
+        ):
+            object.__setattr__(self, attr, value)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"Cycle is immutable: cannot set '{name}'")
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (Cycle, (self.times, self.flows, self.interpolation, self.name))
+
+    def __repr__(self) -> str:
+        return (
+            f"Cycle({self.name!r}, {self.times.size} points, {self.duration:g} s, "
+            f"{self.interpolation})"
+        )
 
     @property
     def duration(self) -> float:
         return float(self.times[-1] - self.times[0])
 
     def demand(self, t: ArrayLike) -> NDArray[np.float64]:
-        """Demanded flow at times `t` (s), m³/s."""
-        t = np.asarray(t, dtype=np.float64)
-        if self.interpolation == "linear":
-            return np.interp(t, self.times, self.flows)
-        k = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.times.size - 1)
-        return self.flows[k]
+        """Demanded flow at times `t` (s), m³/s (held constant outside the cycle)."""
+        (flat,), shape, _ = flat_inputs(t)
+        return self._core.demand(flat).reshape(shape)
 
-    def core_args(self) -> tuple[list[float], list[float], bool]:
-        """(times, flows, linear?) as the compiled core's cycle functions take them."""
-        return self.times.tolist(), self.flows.tolist(), self.interpolation == "linear"
+    def instants(self, period: float) -> NDArray[np.float64]:
+        """The control instants ``start + k·period`` before the end, s."""
+        return self._core.instants(float(period))
 
     def frame(self) -> pl.DataFrame:
         return pl.DataFrame({"t_s": self.times, "flow_lpm": self.flows / M3S_PER_LPM})

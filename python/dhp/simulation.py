@@ -4,8 +4,9 @@
 pump's units with their outlet volumes, check valves and normally-open on/off valves
 (with the paper's dead times), or the variable-displacement pump with its swash-plate
 lag, feeding a system volume that discharges through the relief valve that sets the
-load. A controller in the loop asks the operating-point engine every control period.
-Parameters are the paper's; where it gives none, the choices are documented in
+load. The controller (``dhp-core``'s ``controller``, the same one :func:`dhp.score`
+uses) decides at every control instant ``start + k·period``. Parameters are the
+paper's; where it gives none, the choices are documented in
 ``crates/dhp-core/src/plant/components.rs`` and ``circuit.rs`` (β = 1 GPa, relief spool
 0.01 kg, unit outlet volumes 10 cm³, check valve fully open 0.5 MPa above cracking).
 """
@@ -13,50 +14,19 @@ Parameters are the paper's; where it gives none, the choices are documented in
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
 import polars as pl
 from matplotlib.figure import Figure
 
 from dhp import _dhp
+from dhp._dhp import SimulationOptions
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.summary import Summary
 
-__all__ = ["SimulationResult", "Summary", "simulate"]
-
-
-@dataclass(frozen=True)
-class Summary:
-    """Cycle figures of one simulation.
-
-    ``mean_eta_g`` is the paper's metric: the time mean of the instantaneous global
-    efficiency ``p·q / (T·ω)`` over the samples with a demand. ``cycle_efficiency`` is
-    energy-based: ∫P_out dt / ∫P_in dt (what the pump delivered); ``useful_efficiency``
-    counts only the demanded flow, so a pump that must oversupply pays for it.
-    ``flow_error_*`` compare delivered and demanded flow (m³/s). Energies in J.
-    """
-
-    mean_eta_g: float
-    cycle_efficiency: float
-    # ∫ p·q_demand dt / ∫P_in dt: oversupply counts as loss
-    useful_efficiency: float
-    flow_error_rms: float
-    flow_error_peak: float
-    commutations: int
-    energy_in: float
-    energy_out: float
-    energy_pump_loss: float
-    energy_valve_loss: float
-    energy_relief: float
-    energy_stored_change: float
-    energy_balance_error: float  # (in − losses − relief − stored) / in
-    steps: int
-    rejected_steps: int
-
-    def as_dict(self) -> dict[str, float | int]:
-        return dict(self.__dict__)
+__all__ = ["SimulationOptions", "SimulationResult", "Summary", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -68,7 +38,7 @@ class SimulationResult:
     pump: DigitalPump | VariableDisplacementPump
     cycle: Cycle
     load_pressure: float
-    options: dict[str, Any] = field(default_factory=dict)
+    options: SimulationOptions
 
     @property
     def kind(self) -> str:
@@ -81,13 +51,28 @@ class SimulationResult:
         return simulation(self)
 
 
+def _pump_core(pump: object) -> Any:
+    if not isinstance(pump, (DigitalPump, VariableDisplacementPump)):
+        raise _dhp.InputError(
+            "pump: expected a dhp.DigitalPump or a dhp.VariableDisplacementPump, "
+            f"got {type(pump).__name__}"
+        )
+    return pump._core
+
+
+def _cycle_core(cycle: object) -> Any:
+    if not isinstance(cycle, Cycle):
+        raise _dhp.InputError(f"cycle: expected a dhp.cycles.Cycle, got {type(cycle).__name__}")
+    return cycle._core
+
+
 def simulate(
     pump: DigitalPump | VariableDisplacementPump,
     cycle: Cycle,
     load_pressure: float,
     *,
     control_period: float = 0.01,
-    output_rate: float = 100.0,
+    output_period: float = 0.01,
     motor_tau: float | None = None,
     switch_margin: float = 0.01,
     rtol: float = 1e-4,
@@ -99,11 +84,11 @@ def simulate(
 
     Args:
         control_period: controller period, s (100 Hz by default).
-        output_rate: samples per second in ``result.frame``.
+        output_period: sampling period of ``result.frame``, s.
         motor_tau: first-order motor lag of the digital pump's drive, s (None: ideal).
         switch_margin: the digital controller changes combination only to save more than
-            this share of shaft power (hysteresis against hunting).
-        rtol: relative tolerance of the adaptive integrator.
+            this share of shaft power (hysteresis against hunting), in [0, 1).
+        rtol: relative tolerance of the adaptive integrator, in (0, 0.1].
         fixed_step: integrate with this fixed step (s) instead: BDF2, restarted by
             backward Euler at every input change. The step must resolve the check
             valves' opening at a commutation (2e-5 s does for the paper's circuit);
@@ -113,24 +98,22 @@ def simulate(
             1 nm for the relief spool's opening, 1e-6 for valve positions, ...). Below
             ``rtol`` ≈ 1e-6 these bound the error, so a tighter run lowers both, e.g.
             ``rtol=1e-8, atol_scale=1e-3``.
+
+    Every setting is checked by the core (:class:`dhp.SimulationOptions`); a bad one is
+    a :class:`dhp.InputError` naming it.
     """
-    if not isinstance(cycle, Cycle):
-        raise _dhp.InputError(f"cycle: expected a dhp.cycles.Cycle, got {type(cycle).__name__}")
-    if not (np.isfinite(output_rate) and output_rate > 0):
-        raise _dhp.InputError(f"output_rate: must be > 0 samples/s, got {output_rate}")
-    raw = _dhp.simulate(
-        pump._core,
-        *cycle.core_args(),
-        float(load_pressure),
-        float(control_period),
-        1.0 / float(output_rate),
-        None if motor_tau is None else float(motor_tau),
-        float(switch_margin),
-        float(rtol),
-        None if fixed_step is None else float(fixed_step),
-        float(max_step),
-        float(atol_scale),
+    core_pump, core_cycle = _pump_core(pump), _cycle_core(cycle)
+    options = SimulationOptions(
+        control_period=control_period,
+        output_period=output_period,
+        motor_tau=motor_tau,
+        switch_margin=switch_margin,
+        rtol=rtol,
+        atol_scale=atol_scale,
+        fixed_step=fixed_step,
+        max_step=max_step,
     )
+    raw = _dhp.simulate(core_pump, core_cycle, load_pressure, options)
     trace = raw["trace"]
     digital = isinstance(pump, DigitalPump)
     columns: dict[str, Any] = {
@@ -151,28 +134,8 @@ def simulate(
         for i, flows in enumerate(trace["unit_flows"]):
             columns[f"flow_unit_{i}"] = flows
     frame = pl.DataFrame(columns)
-
-    e = raw["energies"]
-    demanded = frame["demand"].to_numpy() > 0
-    eta = frame["eta_g"].to_numpy()
-    error = frame["flow"].to_numpy() - frame["demand"].to_numpy()
-    losses = e["pump_loss"] + e["valve_loss"] + e["relief"] + e["stored_change"]
-    summary = Summary(
-        mean_eta_g=float(eta[demanded].mean()) if demanded.any() else 0.0,
-        cycle_efficiency=e["output"] / e["shaft"] if e["shaft"] > 0 else 0.0,
-        useful_efficiency=e["demanded"] / e["shaft"] if e["shaft"] > 0 else 0.0,
-        flow_error_rms=float(np.sqrt(np.mean(error**2))),
-        flow_error_peak=float(np.max(np.abs(error))),
-        commutations=int(raw["commutations"]),
-        energy_in=e["shaft"],
-        energy_out=e["output"],
-        energy_pump_loss=e["pump_loss"],
-        energy_valve_loss=e["valve_loss"],
-        energy_relief=e["relief"],
-        energy_stored_change=e["stored_change"],
-        energy_balance_error=(e["shaft"] - losses) / e["shaft"] if e["shaft"] > 0 else 0.0,
-        steps=int(raw["steps"]),
-        rejected_steps=int(raw["rejected_steps"]),
+    summary = Summary._from_core(
+        raw["summary"], steps=int(raw["steps"]), rejected_steps=int(raw["rejected_steps"])
     )
     if abs(summary.energy_balance_error) > 1e-3:
         warnings.warn(
@@ -183,13 +146,4 @@ def simulate(
             RuntimeWarning,
             stacklevel=2,
         )
-    options = {
-        "control_period": control_period,
-        "output_rate": output_rate,
-        "motor_tau": motor_tau,
-        "switch_margin": switch_margin,
-        "rtol": rtol,
-        "fixed_step": fixed_step,
-        "atol_scale": atol_scale,
-    }
     return SimulationResult(frame, summary, pump, cycle, float(load_pressure), options)

@@ -36,6 +36,7 @@ from dhp import _dhp, catalog, maps
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.cycles import Cycle, paper
 from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.scoring import score
 from dhp.simulation import SimulationResult, simulate
 from dhp.units import lpm, rpm, to_lpm, to_mpa, to_rpm
 
@@ -103,36 +104,13 @@ def _pumps(
 def _quasi_static(
     pump: DigitalPump | VariableDisplacementPump, cycle: Cycle, load: float
 ) -> dict[str, float]:
-    """The engine alone along the cycle: each demand level at the relief valve's static
-    pressure, weighted by how long it is held (the same scoring as :mod:`dhp.sweep`)."""
-    if isinstance(pump, DigitalPump):
-        raw = _dhp.score_cycle(
-            pump._core,
-            *cycle.core_args(),
-            float(load),
-        )
-        energy_in = float(raw["energy_in"][0])
-        return {
-            "mean_eta_g": float(raw["mean_eta_g"][0]),
-            "cycle_efficiency": float(raw["energy_out"][0]) / energy_in,
-            "useful_efficiency": float(raw["energy_useful"][0]) / energy_in,
-            "energy_in": energy_in,
-        }
-    # The VDP: its engine along 100 Hz samples of the cycle.
-    rate = 100.0
-    t = np.arange(cycle.times[0], cycle.times[-1], 1.0 / rate)
-    q = cycle.demand(t)
-    p = np.array([_dhp.relief_static_pressure(load, float(x)) for x in q])
-    frame = pump.best_many(q, p)
-    power_in = frame["power_in"].fill_null(0.0).to_numpy()
-    power_out = frame["power_out"].fill_null(0.0).to_numpy()
-    eta = frame["eta_g"].fill_null(0.0).to_numpy()
-    demanded = q > 0
+    """The controller alone along the cycle (:func:`dhp.score`, as :mod:`dhp.sweep` scores)."""
+    s = score(pump, cycle, load)
     return {
-        "mean_eta_g": float(eta[demanded].mean()) if demanded.any() else 0.0,
-        "cycle_efficiency": float(power_out.sum() / power_in.sum()),
-        "useful_efficiency": float(np.minimum(p * q, power_out).sum() / power_in.sum()),
-        "energy_in": float(power_in.sum() / rate),
+        "mean_eta_g": s.mean_eta_g,
+        "cycle_efficiency": s.cycle_efficiency,
+        "useful_efficiency": s.useful_efficiency,
+        "energy_in": s.energy_in,
     }
 
 

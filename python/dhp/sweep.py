@@ -139,15 +139,13 @@ def _score_chunk(
             lo,
             hi,
             rpm(1000.0),
-            *cycle.core_args(),
+            cycle._core,
             [float(p) for p in pressures],
         )
         n, m = len(designs), len(pressures)
         ids = np.repeat(np.arange(first_id, first_id + n), m)
         energy_in = raw["energy_in"]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            useful = np.where(energy_in > 0, raw["energy_useful"] / energy_in, 0.0)
-            delivered = np.where(energy_in > 0, raw["energy_out"] / energy_in, 0.0)
+        useful, delivered = raw["useful_efficiency"], raw["cycle_efficiency"]
         frames.append(
             pl.DataFrame(
                 {

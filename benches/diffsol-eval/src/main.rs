@@ -345,7 +345,7 @@ fn main() {
         median(&mut sim_times),
         sim_times.len(),
         sim.steps,
-        sim.commutations
+        sim.summary.commutations
     );
     println!(
         "Recorded schedule: {} integration stops, {} with input changes (restarts), {} of them \

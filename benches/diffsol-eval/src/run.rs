@@ -1,8 +1,8 @@
 //! The two tasks and the two drivers: dhp's TR-BDF2 and diffsol's solvers, on the same
 //! counted right-hand side and finite-difference Jacobian.
 
-use dhp_core::plant::circuit::{DIGITAL_OFFSET, UNIT_STATES};
 use dhp_core::plant::arrow::ArrowLu;
+use dhp_core::plant::digital_circuit::{DIGITAL_OFFSET, UNIT_STATES};
 use dhp_core::plant::integrator::{Integrator, Settings, System};
 use diffsol::{
     NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquationsImplicit, OdeSolverMethod,

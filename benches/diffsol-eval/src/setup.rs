@@ -1,17 +1,19 @@
 //! The plant, the paper-like cycle and the controller, as `simulate_digital` sets them up,
 //! and the recording of the input schedule the closed loop produces.
 //!
-//! The controller (`decide`) and the settled start are private to dhp-core's simulate.rs;
-//! they are restated here from the public pump API so the schedule can be recorded once
+//! The controller is dhp-core's own (`controller::DigitalController`); the settled start
+//! is restated here from the public circuit API so the schedule can be recorded once
 //! (closed loop, dhp's integrator at its default settings) and then replayed open loop by
 //! every solver under test: all of them integrate the same piecewise-constant inputs.
 
+use dhp_core::controller::{Controller, DigitalController};
 use dhp_core::cycle::{Cycle, Interpolation};
 use dhp_core::fixtures::gear_unit;
-use dhp_core::plant::circuit::{CircuitParams, DigitalCircuit, DIGITAL_OFFSET, UNIT_STATES};
 use dhp_core::plant::arrow::ArrowLu;
+use dhp_core::plant::circuit::CircuitParams;
+use dhp_core::plant::digital_circuit::{DigitalCircuit, DIGITAL_OFFSET, UNIT_STATES};
 use dhp_core::plant::integrator::{Integrator, Settings, System};
-use dhp_core::{DigitalPump, DigitalPumpConfig, Status};
+use dhp_core::{DigitalPump, DigitalPumpConfig};
 
 pub const LPM: f64 = 1.0 / 60_000.0;
 pub const RPM: f64 = std::f64::consts::PI / 30.0;
@@ -100,47 +102,6 @@ impl Schedule {
     }
 }
 
-/// The controller's decision, as in dhp-core's simulate.rs.
-pub fn decide(pump: &DigitalPump, q: f64, p: f64, current: Option<u32>, margin: f64) -> (u32, f64) {
-    let (q, p) = (q.max(0.0), p.max(0.0));
-    let point = pump.best_unchecked(q, p);
-    match point.status {
-        Status::Feasible => {
-            if let Some(mask) =
-                current.filter(|&m| m != point.combination && m != 0 && margin > 0.0)
-            {
-                let stay = pump
-                    .candidates(q, p)
-                    .ok()
-                    .and_then(|c| c.into_iter().find(|c| c.combination == mask));
-                if let Some(stay) = stay {
-                    if point.power_in >= stay.power_in * (1.0 - margin) {
-                        return (stay.combination, stay.speed);
-                    }
-                }
-            }
-            (point.combination, point.speed)
-        }
-        Status::Standby => (point.combination, point.speed),
-        Status::AboveMaximum => ((1u32 << pump.units().len()) - 1, pump.config().speed_max),
-        Status::BelowMinimum | Status::Unreachable => {
-            let slow = pump.config().speed_min;
-            let table = pump.table();
-            let chosen = table
-                .combinations
-                .iter()
-                .find(|c| {
-                    pump.evaluate(c.mask, slow, p)
-                        .map(|e| e.flow >= q)
-                        .unwrap_or(false)
-                })
-                .or(table.combinations.last())
-                .expect("at least one combination");
-            (chosen.mask, slow)
-        }
-    }
-}
-
 fn bisect(mut lo: f64, mut hi: f64, below: impl Fn(f64) -> bool) -> f64 {
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
@@ -205,7 +166,9 @@ pub fn record_schedule(
     let rho = c.params.fluid.density;
     let q0 = cycle.demand(t0);
     let p0 = c.params.relief.static_pressure(q0, rho);
-    let (mask0, speed0) = decide(pump, q0, p0, None, 0.0);
+    let mut controller = DigitalController::new(pump, SWITCH_MARGIN).expect("a valid margin");
+    let first = controller.decide(q0, p0).point;
+    let (mask0, speed0) = (first.combination, first.speed);
     let (mut y, inputs0) = settled(&c, mask0, speed0, p0);
     inputs0.apply(&mut c);
     let mut active = mask0;
@@ -214,11 +177,17 @@ pub fn record_schedule(
     c.rhs(&y, &mut f);
     let mut integrator = Integrator::<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>::new(settings.clone());
     let mut pending: Vec<(f64, usize, f64, f64)> = Vec::new();
-    let mut next_control = t0 + CONTROL_PERIOD;
+    let instants = cycle.instant_count(CONTROL_PERIOD);
+    let mut next_instant = 1;
     let mut t = t0;
     let mut stops = Vec::new();
     let mut samples = Vec::new();
     while t < t_end {
+        let next_control = if next_instant < instants {
+            cycle.instant(next_instant, CONTROL_PERIOD)
+        } else {
+            f64::INFINITY
+        };
         let next_valve = pending.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
         let target = next_control.min(next_valve).min(t_end);
         integrator
@@ -243,7 +212,9 @@ pub fn record_schedule(
         if next_control <= t + 1e-12 {
             stop.control = true;
             samples.push(y[0]);
-            let (mask, speed) = decide(pump, cycle.demand(t), y[0], Some(active), SWITCH_MARGIN);
+            next_instant += 1;
+            let decision = controller.decide(cycle.demand(t), y[0]).point;
+            let (mask, speed) = (decision.combination, decision.speed);
             if mask != active {
                 let ov = &c.params.on_off;
                 for i in 0..n {
@@ -264,7 +235,6 @@ pub fn record_schedule(
                 y[3] = speed;
                 stop.speed = Some(speed);
             }
-            next_control += CONTROL_PERIOD;
         }
         if !stop.valves.is_empty() {
             integrator.reset();

@@ -3,7 +3,7 @@
 //! finite-difference Jacobian dhp's integrator uses (one column per state, step
 //! `max(1e-7·|y_j|, 1e-3·atol_j)`), offered to diffsol as its Jacobian-vector product.
 
-use dhp_core::plant::circuit::DigitalCircuit;
+use dhp_core::plant::digital_circuit::DigitalCircuit;
 use dhp_core::plant::integrator::System;
 use std::cell::{Cell, RefCell};
 

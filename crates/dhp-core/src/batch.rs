@@ -5,7 +5,7 @@
 //! points afterwards would cost as much memory traffic as the search itself.
 
 use crate::error::{require_same_len, Result};
-use crate::search::{OperatingPoint, Status};
+use crate::point::{OperatingPoint, Status};
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
@@ -15,7 +15,7 @@ pub const CHUNK: usize = 4096;
 /// Whether every demand of a chunk is finite, non-negative and within the magnitude
 /// limits: one branch-free pass (NaN fails every comparison, ±inf one of the bounds).
 fn clean(q: &[f64], p: &[f64]) -> bool {
-    use crate::search::{MAX_FLOW, MAX_PRESSURE};
+    use crate::demand::{MAX_FLOW, MAX_PRESSURE};
     q.iter().zip(p).fold(true, |ok, (&q, &p)| {
         ok & (0.0..=MAX_FLOW).contains(&q) & (0.0..=MAX_PRESSURE).contains(&p)
     })
@@ -29,7 +29,7 @@ const NONE: usize = usize::MAX;
 fn first_offenders(start: usize, q: &[f64], p: &[f64]) -> [usize; 3] {
     let bad = |v: f64| !(v.is_finite() && v >= 0.0);
     let beyond =
-        |q: f64, p: f64| !(q <= crate::search::MAX_FLOW && p <= crate::search::MAX_PRESSURE);
+        |q: f64, p: f64| !(q <= crate::demand::MAX_FLOW && p <= crate::demand::MAX_PRESSURE);
     let at = |i: Option<usize>| i.map_or(NONE, |i| start + i);
     [
         at(q.iter().position(|&v| bad(v))),
@@ -57,7 +57,7 @@ fn offender_error(q: &[f64], p: &[f64], [q_bad, p_bad, limit]: [usize; 3]) -> Re
     } else if p_bad != NONE {
         non_negative("p", p_bad, p[p_bad])
     } else if limit != NONE {
-        crate::search::check_demand_limits(Some(limit), q[limit], p[limit])
+        crate::demand::check_demand_limits(Some(limit), q[limit], p[limit])
     } else {
         Ok(())
     }
@@ -356,10 +356,10 @@ mod tests {
         crate::error::require_all_non_negative("q", q)?;
         crate::error::require_all_non_negative("p", p)?;
         let limits =
-            |q: f64, p: f64| q <= crate::search::MAX_FLOW && p <= crate::search::MAX_PRESSURE;
+            |q: f64, p: f64| q <= crate::demand::MAX_FLOW && p <= crate::demand::MAX_PRESSURE;
         match q.iter().zip(p).position(|(&q, &p)| !limits(q, p)) {
             None => Ok(()),
-            Some(i) => crate::search::check_demand_limits(Some(i), q[i], p[i]),
+            Some(i) => crate::demand::check_demand_limits(Some(i), q[i], p[i]),
         }
     }
 

@@ -1,4 +1,9 @@
-//! Duty cycles: demanded flow over time.
+//! Duty cycles: demanded flow over time, and the control instants at which a
+//! controller reads them.
+//!
+//! One cycle type serves the plant, the quasi-static scorer and sweeps. Control
+//! instants are `start + k·period` for integer k (never accumulated, so the instant
+//! meant for 6 s is 6 s to rounding and reads a step demand at its new value).
 
 use crate::error::{CoreError, Result};
 
@@ -79,6 +84,71 @@ impl Cycle {
         self.times[self.times.len() - 1]
     }
 
+    /// Duration, s.
+    pub fn duration(&self) -> f64 {
+        self.end() - self.start()
+    }
+
+    /// Control instant `k` of a controller with `period`: `start + k·period`.
+    #[inline]
+    pub fn instant(&self, k: usize, period: f64) -> f64 {
+        self.start() + k as f64 * period
+    }
+
+    /// How many control instants of `period` fall before the end (`t_k < end`); the last
+    /// one holds until the end.
+    pub fn instant_count(&self, period: f64) -> usize {
+        let estimate = (self.duration() / period).ceil().max(1.0) as usize;
+        // Rounding of k·period: settle the count on the instants themselves.
+        let mut n = estimate.saturating_sub(1).max(1);
+        while self.instant(n, period) < self.end() {
+            n += 1;
+        }
+        while n > 1 && self.instant(n - 1, period) >= self.end() {
+            n -= 1;
+        }
+        n
+    }
+
+    /// The first control instant at or after `t` (an index, possibly past the end).
+    pub fn first_instant_from(&self, t: f64, period: f64) -> usize {
+        let mut k = ((t - self.start()) / period).floor().max(0.0) as usize;
+        while self.instant(k, period) < t {
+            k += 1;
+        }
+        while k > 0 && self.instant(k - 1, period) >= t {
+            k -= 1;
+        }
+        k
+    }
+
+    /// The time until which the demand stays at its value at `t` (`t` itself where it
+    /// changes continuously; the cycle's end at most).
+    pub fn hold_end(&self, t: f64) -> f64 {
+        let k = self.times.partition_point(|&x| x <= t);
+        if k >= self.times.len() {
+            return self.end().max(t);
+        }
+        if k == 0 {
+            return self.times[0];
+        }
+        match self.interpolation {
+            Interpolation::Step => self.times[k],
+            Interpolation::Linear => {
+                // Constant on flat segments: look ahead over equal values.
+                let mut j = k;
+                while j < self.times.len() && self.flows[j] == self.flows[k - 1] {
+                    j += 1;
+                }
+                if j == k {
+                    t
+                } else {
+                    self.times[j - 1]
+                }
+            }
+        }
+    }
+
     /// Demand at time `t` (held constant outside the cycle).
     pub fn demand(&self, t: f64) -> f64 {
         let k = self.times.partition_point(|&x| x <= t);
@@ -122,6 +192,34 @@ mod tests {
         .unwrap();
         assert_eq!(l.demand(0.5), 2.0);
         assert_eq!(l.demand(1.5), 1.5);
+    }
+
+    #[test]
+    fn control_instants_are_exact_multiples() {
+        let c = Cycle::new(
+            vec![0.0, 6.0, 60.0],
+            vec![1.0, 2.0, 2.0],
+            Interpolation::Step,
+        )
+        .unwrap();
+        let period = 0.01;
+        assert_eq!(c.instant_count(period), 6000);
+        // The instant meant for 6 s reads the new step (accumulating 0.01 s does not).
+        let k = c.first_instant_from(6.0, period);
+        assert_eq!(k, 600);
+        assert_eq!(c.demand(c.instant(k, period)), 2.0);
+        let mut t = 0.0;
+        for _ in 0..600 {
+            t += period;
+        }
+        assert!(t < 6.0, "accumulated {t}");
+        // A cycle shorter than a period still has its first instant.
+        let short = Cycle::new(vec![1.0, 1.005], vec![0.0, 0.0], Interpolation::Step).unwrap();
+        assert_eq!(short.instant_count(period), 1);
+        assert_eq!(short.first_instant_from(1.0, period), 0);
+        // Off-grid ends: the count is the instants strictly before the end.
+        let odd = Cycle::new(vec![0.0, 0.035], vec![0.0, 0.0], Interpolation::Step).unwrap();
+        assert_eq!(odd.instant_count(period), 4);
     }
 
     #[test]

@@ -1,30 +1,44 @@
 //! dhp-core: the numerics of dhp, free of Python and of I/O.
 //!
-//! Nouns of the domain, one module each: loss-map [`grid`]s built by [`gridfit`] from
-//! scattered data (with their data [`coverage`]), pump [`unit`]s that evaluate real
-//! flow and torque from those maps, [`pump`]s made of units, the operating-point
-//! [`search`] (one demand, or a [`batch`] on all cores), and the [`error`] they all
-//! report through. The [`plant`] simulates pumps in their test circuits over a
-//! [`cycle`]; [`sweep`] scores many designs over a cycle.
+//! Nouns of the domain, one module each:
+//! - data: loss-map [`grid`]s built by [`gridfit`] from scattered data (with their data
+//!   [`coverage`]), pump [`unit`]s that evaluate real flow and torque from those maps,
+//!   unit [`family`]s, the [`fluid`];
+//! - points: a [`demand`] and its limits, the [`delivery`] solve, the operating
+//!   [`point`] and its one evaluation;
+//! - pumps: [`pump`]s made of units answering "which point serves this demand best?",
+//!   one demand or a [`batch`] on all cores;
+//! - cycles: a duty [`cycle`], the [`load`] it runs against, the [`controller`] that
+//!   decides at every control instant, the quasi-static [`score`], the dynamic
+//!   [`plant`], the [`summary`] both return, and [`sweep`]s over many designs;
+//! - the [`error`] they all report through.
 
 // Numerical loops index several arrays at once; iterator chains would hide that.
 #![allow(clippy::needless_range_loop)]
 
 pub mod batch;
+pub mod controller;
 pub mod coverage;
 pub mod cycle;
+pub mod delivery;
+pub mod demand;
 pub mod error;
+pub mod family;
 pub mod fixtures;
+pub mod fluid;
 pub mod grid;
 pub mod gridfit;
+pub mod load;
 pub mod plant;
+pub mod point;
 pub mod pump;
-pub mod search;
+pub mod score;
+pub mod summary;
 pub mod sweep;
 pub mod unit;
 
 pub use error::{CoreError, Result};
 pub use grid::{Axis, Grid2, Grid3};
+pub use point::{Efficiency, OperatingPoint, Status};
 pub use pump::{DigitalPump, DigitalPumpConfig, VariableDisplacementPump};
-pub use search::{OperatingPoint, Status};
-pub use unit::{Efficiency, FixedUnit, VariableUnit};
+pub use unit::{FixedUnit, VariableUnit};

@@ -4,41 +4,11 @@
 //! torque `T_loss` (N·m). Both stay finite at zero pressure, where a vented unit still
 //! drags the shaft. Real flow `q = ω·D − q_loss`, real torque `T = Δp·D + T_loss`.
 //!
-//! Efficiency conventions at the edges (no NaN ever): η_v = 0 when ω·D = 0 or the
-//! leakage exceeds the theoretical flow; η_m = 0 when Δp·D = 0.
+//! Efficiencies follow the conventions of [`crate::point::Efficiency`] (no NaN ever).
 
 use crate::error::{require_positive, CoreError, Result};
 use crate::grid::{Grid2, Grid3};
-
-/// Volumetric, mechanical and global efficiency (Eq. 1–3).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Efficiency {
-    pub volumetric: f64,
-    pub mechanical: f64,
-    pub global: f64,
-}
-
-impl Efficiency {
-    /// Efficiencies from theoretical and real flow and torque.
-    #[inline]
-    pub fn from_flows_and_torques(q_th: f64, q_real: f64, t_th: f64, t_real: f64) -> Self {
-        let volumetric = if q_th > 0.0 {
-            (q_real / q_th).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let mechanical = if t_th > 0.0 && t_real > 0.0 {
-            (t_th / t_real).min(1.0)
-        } else {
-            0.0
-        };
-        Efficiency {
-            volumetric,
-            mechanical,
-            global: volumetric * mechanical,
-        }
-    }
-}
+use crate::point::Efficiency;
 
 /// Largest displacement a unit may have, m³/rad (6.3 m³/rev: beyond any pump). With
 /// [`MAX_LOSS`] and the demand and speed limits it keeps every power finite.

@@ -3,6 +3,7 @@
 
 mod alloc;
 mod arrays;
+mod cycle;
 mod errors;
 mod maps;
 mod plant;
@@ -27,10 +28,12 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pumps::PyDigitalPump>()?;
     m.add_class::<pumps::PyVariableDisplacementPump>()?;
     m.add_function(wrap_pyfunction!(pumps::status_names, m)?)?;
+    m.add_class::<cycle::PyCycle>()?;
+    m.add_class::<cycle::PySimulationOptions>()?;
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::score, m)?)?;
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::score_cycle, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::family_unit, m)?)?;
     m.add_function(wrap_pyfunction!(maps::fit_grid, m)?)?;
     m.add_function(wrap_pyfunction!(maps::coverage, m)?)?;

@@ -1,89 +1,42 @@
-//! `simulate`: a pump in its test circuit over a duty cycle.
+//! `simulate` and `score`: a pump over a duty cycle, dynamically in its test circuit or
+//! quasi-statically through the same controller.
 
+use crate::cycle::{summary_dict, PyCycle, PySimulationOptions};
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
-use dhp_core::cycle::{Cycle, Interpolation};
-use dhp_core::plant::components::ReliefValve;
-use dhp_core::plant::{
-    simulate_digital, simulate_variable, Settings, SimulationOptions, SimulationOutput,
-};
+use dhp_core::load::Load;
+use dhp_core::plant::{simulate_digital, simulate_variable, SimulationOutput};
+use dhp_core::score::{score_digital, score_variable, ScoreOptions};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Simulates `pump` (a compiled DigitalPump or VariableDisplacementPump) over the cycle;
-/// returns a dict of numpy columns (`trace`), energies and integrator statistics.
+fn wrong_pump() -> PyErr {
+    input_error("pump: expected a DigitalPump or a VariableDisplacementPump")
+}
+
+/// Simulates `pump` over `cycle` with the relief valve cracking at `load_pressure`;
+/// returns a dict: `trace` (numpy columns), `energies`, `summary`, integrator counts.
 #[pyfunction]
-#[pyo3(signature = (pump, times, flows, linear, load_pressure, control_period=0.01, output_period=0.01,
-                    motor_tau=None, switch_margin=0.01, rtol=1e-4, fixed_step=None, max_step=0.05,
-                    atol_scale=1.0))]
-#[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     pump: &Bound<'py, PyAny>,
-    times: Vec<f64>,
-    flows: Vec<f64>,
-    linear: bool,
+    cycle: PyRef<'py, PyCycle>,
     load_pressure: f64,
-    control_period: f64,
-    output_period: f64,
-    motor_tau: Option<f64>,
-    switch_margin: f64,
-    rtol: f64,
-    fixed_step: Option<f64>,
-    max_step: f64,
-    atol_scale: f64,
+    options: PyRef<'py, PySimulationOptions>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
-        let interpolation = if linear {
-            Interpolation::Linear
-        } else {
-            Interpolation::Step
-        };
-        let cycle = Cycle::new(times, flows, interpolation).map_err(DhpErr)?;
-        if !(rtol.is_finite() && rtol > 0.0) {
-            return Err(input_error(format!("rtol: must be > 0, got {rtol}")));
-        }
-        if !(atol_scale.is_finite() && atol_scale > 0.0) {
-            return Err(input_error(format!(
-                "atol_scale: must be > 0, got {atol_scale}"
-            )));
-        }
-        if let Some(h) = fixed_step {
-            if !(h.is_finite() && h > 0.0) {
-                return Err(input_error(format!("fixed_step: must be > 0, got {h}")));
-            }
-        }
-        if !(max_step.is_finite() && max_step > 0.0) {
-            return Err(input_error(format!(
-                "max_step: must be > 0, got {max_step}"
-            )));
-        }
-        let opts = SimulationOptions {
-            control_period,
-            output_period,
-            motor_tau,
-            switch_margin,
-            integrator: Settings {
-                rtol,
-                atol_scale,
-                fixed_step,
-                max_step,
-                ..Settings::default()
-            },
-        };
+        let (cycle, opts) = (&cycle.inner, &options.inner);
         let out: SimulationOutput = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();
-            py.detach(|| simulate_digital(&core, &cycle, load_pressure, None, &opts))
+            py.detach(|| simulate_digital(&core, cycle, load_pressure, None, opts))
                 .map_err(DhpErr)?
         } else if let Ok(p) = pump.cast::<PyVariableDisplacementPump>() {
             let core = p.get().inner.clone();
-            py.detach(|| simulate_variable(&core, &cycle, load_pressure, None, &opts))
+            py.detach(|| simulate_variable(&core, cycle, load_pressure, None, opts))
                 .map_err(DhpErr)?
         } else {
-            return Err(input_error(
-                "pump: expected a DigitalPump or a VariableDisplacementPump",
-            ));
+            return Err(wrong_pump());
         };
         let d = PyDict::new(py);
         let tr = out.trace;
@@ -112,21 +65,7 @@ pub fn simulate<'py>(
             .collect();
         trace.set_item("unit_flows", units)?;
         d.set_item("trace", trace)?;
-        let e = out.energies;
-        let energies = PyDict::new(py);
-        for (name, v) in [
-            ("shaft", e.shaft),
-            ("output", e.output),
-            ("pump_loss", e.pump_loss),
-            ("valve_loss", e.valve_loss),
-            ("relief", e.relief),
-            ("stored_change", e.stored_change),
-            ("demanded", e.demanded),
-        ] {
-            energies.set_item(name, v)?;
-        }
-        d.set_item("energies", energies)?;
-        d.set_item("commutations", out.commutations)?;
+        d.set_item("summary", summary_dict(py, &out.summary)?)?;
         d.set_item("steps", out.steps)?;
         d.set_item("rejected_steps", out.rejected_steps)?;
         d.set_item("newton_failures", out.newton_failures)?;
@@ -135,19 +74,44 @@ pub fn simulate<'py>(
     })
 }
 
-/// System pressure (Pa) at which the paper's relief valve, cracking at
-/// `cracking_pressure`, passes `flow` (m³/s) in steady state.
+/// The quasi-static summary of `pump` over `cycle` against the relief valve cracking at
+/// `load_pressure`: the plant's controller at every control instant, no dynamics.
 #[pyfunction]
-pub fn relief_static_pressure(cracking_pressure: f64, flow: f64) -> PyResult<f64> {
-    if !(cracking_pressure.is_finite() && cracking_pressure > 0.0) {
-        return Err(input_error(format!(
-            "cracking_pressure: must be > 0 Pa, got {cracking_pressure}"
-        )));
-    }
-    if !(flow.is_finite() && flow >= 0.0) {
-        return Err(input_error(format!(
-            "flow: must be finite and >= 0, got {flow}"
-        )));
-    }
-    Ok(ReliefValve::paper(cracking_pressure).static_pressure(flow, 870.0))
+#[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, switch_margin=0.01))]
+pub fn score<'py>(
+    py: Python<'py>,
+    pump: &Bound<'py, PyAny>,
+    cycle: PyRef<'py, PyCycle>,
+    load_pressure: f64,
+    control_period: f64,
+    switch_margin: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    guarded(|| {
+        let cycle = &cycle.inner;
+        let load = Load::relief(load_pressure).map_err(DhpErr)?;
+        let opts = ScoreOptions {
+            control_period,
+            switch_margin,
+        };
+        let summary = if let Ok(p) = pump.cast::<PyDigitalPump>() {
+            let core = p.get().inner.clone();
+            py.detach(|| score_digital(&core, cycle, &load, &opts))
+        } else if let Ok(p) = pump.cast::<PyVariableDisplacementPump>() {
+            let core = p.get().inner.clone();
+            py.detach(|| score_variable(&core, cycle, &load, &opts))
+        } else {
+            return Err(wrong_pump());
+        }
+        .map_err(DhpErr)?;
+        summary_dict(py, &summary)
+    })
+}
+
+/// System pressure (Pa) at which the paper's relief valve, cracking at `load_pressure`,
+/// passes `flow` (m³/s) in steady state.
+#[pyfunction]
+pub fn relief_static_pressure(load_pressure: f64, flow: f64) -> PyResult<f64> {
+    let load = Load::relief(load_pressure).map_err(DhpErr)?;
+    dhp_core::error::require_non_negative("flow", flow).map_err(DhpErr)?;
+    Ok(load.steady_pressure(flow))
 }

@@ -13,24 +13,7 @@ pub fn signed_sqrt(x: f64, eps: f64) -> f64 {
 /// Regularisation pressure of the orifice laws, Pa.
 pub const DP_EPS: f64 = 1e3;
 
-/// Fluid and volumes.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Fluid {
-    /// Density ρ, kg/m³ (paper: 870).
-    pub density: f64,
-    /// Effective bulk modulus β, Pa. Not given in the paper; 1 GPa is typical of mineral
-    /// oil in steel lines with a little entrained air.
-    pub bulk_modulus: f64,
-}
-
-impl Default for Fluid {
-    fn default() -> Self {
-        Fluid {
-            density: 870.0,
-            bulk_modulus: 1e9,
-        }
-    }
-}
+pub use crate::fluid::Fluid;
 
 /// The pressure relief valve that sets the load (Eq. 5–6).
 #[derive(Debug, Clone, PartialEq)]
@@ -99,29 +82,43 @@ impl ReliefValve {
         (p * self.area() / self.spring - self.preload).clamp(0.0, self.max_opening)
     }
 
-    /// The pressure at which the valve passes `q` in steady state (bisection on the
-    /// static characteristic, which rises monotonically with pressure).
+    /// The pressure at which the valve passes `q` in steady state: Newton's method on the
+    /// static characteristic (which rises monotonically with pressure), kept inside a
+    /// bracket that bisection shrinks whenever a Newton step would leave it.
     pub fn static_pressure(&self, q: f64, density: f64) -> f64 {
         let crack = self.cracking_pressure();
         if q <= 0.0 {
             return crack;
         }
+        let excess = |p: f64| self.flow(self.static_opening(p), p, density) - q;
         let (mut lo, mut hi) = (crack, crack + 1e6);
-        while self.flow(self.static_opening(hi), hi, density) < q && hi < 1e10 {
+        while excess(hi) < 0.0 && hi < 1e11 {
             hi = crack + 2.0 * (hi - crack);
         }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if self.flow(self.static_opening(mid), mid, density) < q {
-                lo = mid;
+        let mut p = 0.5 * (lo + hi);
+        for _ in 0..100 {
+            let f = excess(p);
+            if f < 0.0 {
+                lo = p;
             } else {
-                hi = mid;
+                hi = p;
             }
-            if hi - lo <= 1e-9 * hi {
+            if hi - lo <= 1e-12 * hi {
+                break;
+            }
+            let dp = 1e-7 * p.max(1.0);
+            let slope = (excess(p + dp) - f) / dp;
+            let newton = p - f / slope;
+            p = if slope > 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if (newton - p).abs() <= 1e-12 * p && f.abs() <= 1e-12 * q {
                 break;
             }
         }
-        0.5 * (lo + hi)
+        p
     }
 }
 

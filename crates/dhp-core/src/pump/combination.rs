@@ -45,6 +45,8 @@ pub struct CombinationTable {
     pub combinations: Vec<Combination>,
     /// All units vented (mask 0): the standby drag. Its slot follows the others.
     pub vented: Combination,
+    /// Slot of each non-empty mask (index: the mask), so a mask finds its combination at once.
+    slot_of: Vec<u32>,
     /// Active-unit leakage, per slot a speed × pressure block (row-major).
     leakage: Vec<f64>,
     /// Loss torque of all units (active at the pressure, vented at the vent pressure).
@@ -153,11 +155,16 @@ impl CombinationTable {
         };
 
         let slots = count + 1;
+        let mut slot_of = vec![u32::MAX; count + 1];
+        for c in &combinations {
+            slot_of[c.mask as usize] = c.slot as u32;
+        }
         let mut table = CombinationTable {
             speed,
             pressure,
             combinations,
             vented,
+            slot_of,
             leakage: vec![0.0; slots * block],
             torque_loss: vec![0.0; slots * block],
             leakage_min: vec![0.0; slots * np],
@@ -244,6 +251,7 @@ impl CombinationTable {
         if mask == 0 {
             return Some(&self.vented);
         }
-        self.combinations.iter().find(|c| c.mask == mask)
+        let slot = *self.slot_of.get(mask as usize)?;
+        self.combinations.get(slot as usize)
     }
 }

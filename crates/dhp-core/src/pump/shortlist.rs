@@ -24,7 +24,7 @@
 
 use super::combination::{Combination, CombinationTable};
 use crate::grid::{Axis, Located};
-use crate::search::Status;
+use crate::point::Status;
 
 /// Coarse flow bins per octave, as a power of two: 2^4 = 16.
 const BITS_PER_OCTAVE: u32 = 4;

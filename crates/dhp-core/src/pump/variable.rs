@@ -1,8 +1,10 @@
 //! The conventional baseline: one variable-displacement unit at a fixed speed.
 
-use crate::error::{require_non_negative, require_positive, CoreError, Result};
+use crate::delivery::solve_delivery;
+use crate::demand::{check_demand, check_demand_limits, check_speed};
+use crate::error::{require_non_negative, Result};
 use crate::grid::{Grid2, Located};
-use crate::search::{solve_delivery, OperatingPoint, Status};
+use crate::point::{OperatingPoint, PointState, Status};
 use crate::unit::VariableUnit;
 
 /// A variable-displacement pump at fixed speed whose controller sets ε for the demand.
@@ -19,16 +21,7 @@ pub struct VariableDisplacementPump {
 
 impl VariableDisplacementPump {
     pub fn new(unit: VariableUnit, speed: f64, tau: f64) -> Result<Self> {
-        require_positive("speed", speed)?;
-        if speed > crate::search::MAX_SPEED {
-            return Err(CoreError::invalid(
-                "speed",
-                format!(
-                    "{speed} rad/s is beyond any shaft (at most {} rad/s)",
-                    crate::search::MAX_SPEED
-                ),
-            ));
-        }
+        check_speed("speed", speed)?;
         require_non_negative("tau", tau)?;
         let leakage = unit.leakage().slice_x(speed);
         let torque_loss = unit.torque_loss().slice_x(speed);
@@ -55,10 +48,15 @@ impl VariableDisplacementPump {
     pub fn evaluate(&self, eps: f64, p: f64) -> Result<OperatingPoint> {
         require_non_negative("eps", eps)?;
         require_non_negative("p", p)?;
-        crate::search::check_demand_limits(None, 0.0, p)?;
+        check_demand_limits(None, 0.0, p)?;
+        Ok(self.evaluate_unchecked(eps, p))
+    }
+
+    /// [`Self::evaluate`] without input checks (`eps`, `p` finite and >= 0).
+    pub(crate) fn evaluate_unchecked(&self, eps: f64, p: f64) -> OperatingPoint {
         let (lp, le) = (self.leakage.x().locate(p), self.leakage.y().locate(eps));
         let q = self.speed * eps * self.unit.max_displacement() - self.leakage.eval_located(lp, le);
-        Ok(self.point(eps, q, p, lp, le, Status::Feasible))
+        self.point(eps, q, p, lp, le, Status::Feasible)
     }
 
     #[inline]
@@ -71,37 +69,20 @@ impl VariableDisplacementPump {
         le: Located,
         status: Status,
     ) -> OperatingPoint {
-        let d = eps * self.unit.max_displacement();
-        let t_th = p * d;
-        let torque = t_th + self.torque_loss.eval_located(lp, le);
-        let q_th = self.speed * d;
-        let eta_v = if q_th > 0.0 {
-            (q / q_th).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let eta_m = if t_th > 0.0 && torque > 0.0 {
-            t_th / torque
-        } else {
-            0.0
-        };
-        OperatingPoint {
+        OperatingPoint::evaluate(PointState {
             status,
             combination: 1,
             speed: self.speed,
             displacement_fraction: eps,
+            displacement: eps * self.unit.max_displacement(),
             flow: q,
-            eta_v,
-            eta_m,
-            eta_g: eta_v * eta_m,
-            torque,
-            power_in: torque * self.speed,
-            power_out: p * q,
-        }
+            pressure: p,
+            torque_loss: self.torque_loss.eval_located(lp, le),
+        })
     }
 
     pub fn best(&self, q: f64, p: f64) -> Result<OperatingPoint> {
-        crate::search::check_demand(q, p)?;
+        check_demand(q, p)?;
         Ok(self.best_unchecked(q, p))
     }
 

@@ -16,13 +16,16 @@ source is the specification. What mirrors what:
     - ``end_stop``, ``project_pair``                    -> :func:`end_stop`, :func:`project_pair`
     - ``DigitalCircuit::{rhs, atol, project, measures}``-> :class:`DigitalPlant`
     - ``VariableCircuit::{rhs, atol, project, measures}`` -> :class:`VariablePlant`
-- ``simulate.rs``
-    - ``simulate_digital`` (initial state, event loop, dead times, order of events)
-                                                        -> :func:`simulate_digital`
-    - ``steady_check_drop``                             -> :func:`steady_check_drop`
-    - ``decide`` (``switch_margin`` hysteresis)          -> :func:`decide`
-    - ``simulate_variable``, ``fraction_for``           -> :func:`simulate_variable`,
-                                                           :func:`fraction_for`
+- ``digital.rs``, ``variable.rs`` (the drivers)
+    - ``simulate_digital`` (initial state, event loop, dead times, order of events,
+      control instants ``start + k·period``)            -> :func:`simulate_digital`
+    - ``settled_state``                                 -> :func:`steady_check_drop`
+    - ``simulate_variable``                             -> :func:`simulate_variable`
+- ``controller.rs``
+    - ``DigitalController`` (``switch_margin`` hysteresis, fallbacks)
+                                                        -> :func:`decide`
+    - ``VariableController``                            -> :func:`fraction_for`
+- ``recorder.rs``
     - ``Recorder`` (output instants, energies)          -> :class:`_Recorder`
 
 The unit loss maps are dhp's own unit objects (``unit.leakage``, ``unit.loss_torque``),
@@ -445,7 +448,8 @@ def _mask(combination: Any) -> int:
 
 
 def decide(pump: Any, q: float, p: float, current: int | None, margin: float) -> tuple[int, float]:
-    """simulate.rs ``decide``: (combination mask, speed) for demand `q` at pressure `p`."""
+    """controller.rs ``DigitalController``: (combination mask, speed) for demand `q` at
+    pressure `p`."""
     q, p = max(q, 0.0), max(p, 0.0)
     point = pump.best(q, p)
     status = point.status
@@ -458,16 +462,32 @@ def decide(pump: Any, q: float, p: float, current: int | None, margin: float) ->
         return mask, point.speed
     if status == "standby":
         return point.combination_mask, point.speed
+    everything = (1 << len(pump.units)) - 1, pump.speed_range[1]
     if status == "above_maximum":
-        return (1 << len(pump.units)) - 1, pump.speed_range[1]
-    # below_minimum, unreachable: the first combination (by displacement) that delivers
-    # the demand at the lowest speed, else the largest one.
+        return everything
+    # below_minimum, unreachable: the least-power combination delivering at least the
+    # demand at the lowest speed (ties: fewer units), else everything at full speed.
     slow = pump.speed_range[0]
-    combos = pump.combinations()
-    for combo in combos:
-        if pump.evaluate(combo, slow, p).flow >= q:
-            return _mask(combo), slow
-    return _mask(combos[-1]), slow
+    chosen = None
+    for combo in pump.combinations():
+        e = pump.evaluate(combo, slow, p)
+        if e.flow >= q and (
+            chosen is None
+            or e.power_in < chosen.power_in
+            or (e.power_in == chosen.power_in and len(combo) < len(chosen.combination))
+        ):
+            chosen = e
+    if chosen is None:
+        return everything
+    return chosen.combination_mask, slow
+
+
+def _instant_count(t0: float, t_end: float, period: float) -> int:
+    """cycle.rs ``instant_count``: how many instants t0 + k·period fall before t_end."""
+    n = 1
+    while t0 + n * period < t_end:
+        n += 1
+    return n
 
 
 def fraction_for(pump: Any, q: float, p: float) -> float:
@@ -536,11 +556,12 @@ _ENERGY_KEYS = (
 
 
 class _Recorder:
-    """simulate.rs ``Recorder``: output instants t0, t0 + h, … (accumulated as in Rust)
+    """recorder.rs ``Recorder``: output instants t0 + j·h (an integer count, as in Rust)
     and energies (here by Gauss-Legendre quadrature on Radau's dense output)."""
 
     def __init__(self, t0: float, output_period: float, t_end: float) -> None:
-        self.next_output = t0
+        self.t0 = t0
+        self.next_output = 0  # index j of the next output instant t0 + j·period
         self.output_period = output_period
         self.t_end = t_end
         self.rows: dict[str, list[float]] = {
@@ -568,9 +589,12 @@ class _Recorder:
     def due(self, t1: float) -> np.ndarray:
         """The output instants up to `t1` (inclusive within 1e-12) not yet sampled."""
         out = []
-        while self.next_output <= t1 + 1e-12 and self.next_output <= self.t_end + 1e-12:
-            out.append(self.next_output)
-            self.next_output = self.next_output + self.output_period
+        while True:
+            at = self.t0 + self.next_output * self.output_period
+            if at > t1 + 1e-12 or at > self.t_end + 1e-12:
+                break
+            out.append(at)
+            self.next_output += 1
         return np.array(out)
 
     def integrate(self, plant: Any, sol: Any) -> None:
@@ -730,12 +754,14 @@ def simulate_digital(
     commutations = 0
     # Pending spool moves: (time, unit, reference, natural frequency).
     pending: list[tuple[float, int, float, float]] = []
-    next_control = t0 + control_period
+    instants = _instant_count(t0, t_end, control_period)
+    next_instant = 1
     t = t0
     rec.sample(plant, np.array([t0]), y[:, None], False)
-    rec.next_output = t0 + output_period
+    rec.next_output = 1
 
     while t < t_end:
+        next_control = t0 + next_instant * control_period if next_instant < instants else math.inf
         next_valve = min((p[0] for p in pending), default=math.inf)
         target = min(next_control, next_valve, t_end)
         t, y = seg.advance(t, target, y)
@@ -750,6 +776,7 @@ def simulate_digital(
                 keep.append(entry)
         pending = keep
         if next_control <= t + 1e-12:
+            next_instant += 1
             mask, speed = decide(pump, demand(t), float(y[0]), plant.active, switch_margin)
             if mask != plant.active:
                 commutations += 1
@@ -781,7 +808,6 @@ def simulate_digital(
                 if motor_tau is None:
                     y = y.copy()
                     y[3] = speed
-            next_control += control_period
 
     energies = dict(rec.energies)
     energies["stored_change"] = (
@@ -820,16 +846,18 @@ def simulate_variable(
     seg = _Segments(plant, rec, rtol, _atol(plant, atol_scale), stops, time_limit, True)
     t = t0
     rec.sample(plant, np.array([t0]), y[:, None], True)
-    rec.next_output = t0 + output_period
-    next_control = t0 + control_period
+    rec.next_output = 1
+    instants = _instant_count(t0, t_end, control_period)
+    next_instant = 1
     while t < t_end:
+        next_control = t0 + next_instant * control_period if next_instant < instants else math.inf
         target = min(next_control, t_end)
         t, y = seg.advance(t, target, y)
         if next_control <= t + 1e-12:
+            next_instant += 1
             reference = fraction_for(pump, demand(t), float(y[0]))
             if reference != plant.fraction_ref:
                 plant.fraction_ref = reference
-            next_control += control_period
     energies = dict(rec.energies)
     energies["stored_change"] = (
         float(np.asarray(plant.measures(y[:, None])["stored"]).item()) - stored0

@@ -1,0 +1,291 @@
+//! The controller: for each demand and measured pressure, what the pump is commanded to
+//! do. The plant, the quasi-static scorer, sweeps and the study all decide through it,
+//! so a design's score and its simulation never disagree on what the pump does.
+//!
+//! The digital pump runs the engine's best point, kept on its current combination
+//! unless the best saves more than `switch_margin` of that combination's shaft power
+//! (near-ties would otherwise make it hunt between combinations on every wobble of the
+//! measured pressure). Demands no combination serves exactly get the nearest thing the
+//! pump can do:
+//! - above the maximum: every unit at the highest speed (it delivers what it can);
+//! - below the minimum or in a gap of the design's coverage: the combination that
+//!   delivers at least the demand at the lowest speed with the least shaft power (the
+//!   excess goes over the relief valve), or, if none does, every unit at the highest
+//!   speed.
+//!
+//! The variable pump sets the displacement that delivers the demand (ε = 1 above its
+//! maximum).
+
+use crate::error::{require_finite, CoreError, Result};
+use crate::point::{OperatingPoint, Status};
+use crate::pump::{DigitalPump, VariableDisplacementPump};
+
+/// A decision: how the engine classified the demand, and what the pump then does.
+///
+/// `point` is the steady point of the command at the decision's pressure: for a served
+/// demand the engine's point; for an unserved one the fallback's combination, speed,
+/// delivered flow and powers, with `point.status` the demand's status.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    pub point: OperatingPoint,
+}
+
+impl Decision {
+    pub fn status(&self) -> Status {
+        self.point.status
+    }
+}
+
+/// What the plant and the scorer ask of a controller.
+pub trait Controller {
+    /// Decides for demand `q` (m³/s) at measured pressure `p` (Pa); negative or
+    /// non-finite readings are taken as 0. The decision becomes the current state.
+    fn decide(&mut self, q: f64, p: f64) -> Decision;
+    /// The combination currently commanded (1 for the variable pump).
+    fn combination(&self) -> u32;
+}
+
+/// Checks a switching margin: a share of shaft power in [0, 1).
+pub fn check_margin(margin: f64) -> Result<f64> {
+    require_finite("switch_margin", margin)?;
+    if !(0.0..1.0).contains(&margin) {
+        return Err(CoreError::invalid(
+            "switch_margin",
+            format!("a share of shaft power in [0, 1), got {margin}"),
+        ));
+    }
+    Ok(margin)
+}
+
+#[inline]
+fn reading(v: f64) -> f64 {
+    if v.is_finite() {
+        v.max(0.0)
+    } else {
+        0.0
+    }
+}
+
+/// The digital pump's controller (see the module docs).
+#[derive(Debug, Clone)]
+pub struct DigitalController<'a> {
+    pump: &'a DigitalPump,
+    margin: f64,
+    current: Option<u32>,
+}
+
+impl<'a> DigitalController<'a> {
+    pub fn new(pump: &'a DigitalPump, switch_margin: f64) -> Result<Self> {
+        Ok(DigitalController {
+            pump,
+            margin: check_margin(switch_margin)?,
+            current: None,
+        })
+    }
+
+    pub fn pump(&self) -> &DigitalPump {
+        self.pump
+    }
+
+    /// The decision for `q` at `p` with the current combination `current` (no state).
+    pub fn decision(&self, q: f64, p: f64, current: Option<u32>) -> Decision {
+        let (q, p) = (reading(q), reading(p));
+        let pump = self.pump;
+        let best = pump.best_unchecked(q, p);
+        let point = match best.status {
+            Status::Feasible => self.keep_or_switch(best, q, p, current),
+            Status::Standby => best,
+            Status::AboveMaximum => self.everything(p, Status::AboveMaximum),
+            Status::BelowMinimum | Status::Unreachable => self.least_excess(q, p, best.status),
+        };
+        Decision { point }
+    }
+
+    /// The best point, or the current combination's if switching saves no more than the
+    /// margin.
+    fn keep_or_switch(
+        &self,
+        best: OperatingPoint,
+        q: f64,
+        p: f64,
+        current: Option<u32>,
+    ) -> OperatingPoint {
+        let Some(mask) = current.filter(|&m| m != 0 && m != best.combination) else {
+            return best;
+        };
+        if self.margin == 0.0 {
+            return best;
+        }
+        match self.pump.serve_with(mask, q, p) {
+            Some(stay) if best.power_in >= stay.power_in * (1.0 - self.margin) => stay,
+            _ => best,
+        }
+    }
+
+    /// Every unit at the highest speed.
+    fn everything(&self, p: f64, status: Status) -> OperatingPoint {
+        let table = self.pump.table();
+        let all = table
+            .find(self.pump.all_units())
+            .expect("the full combination exists");
+        let mut point = self
+            .pump
+            .evaluate_unchecked(all, self.pump.speed_span().1, p);
+        point.status = status;
+        point
+    }
+
+    /// The least-power combination delivering at least `q` at the lowest speed.
+    fn least_excess(&self, q: f64, p: f64, status: Status) -> OperatingPoint {
+        let slow = self.pump.speed_span().0;
+        let mut chosen: Option<OperatingPoint> = None;
+        for c in &self.pump.table().combinations {
+            let point = self.pump.evaluate_unchecked(c, slow, p);
+            let better = match &chosen {
+                None => true,
+                Some(b) => {
+                    point.power_in < b.power_in
+                        || (point.power_in == b.power_in && point.active_units() < b.active_units())
+                }
+            };
+            if point.flow >= q && better {
+                chosen = Some(point);
+            }
+        }
+        match chosen {
+            Some(mut point) => {
+                point.status = status;
+                point
+            }
+            None => self.everything(p, status),
+        }
+    }
+}
+
+impl Controller for DigitalController<'_> {
+    fn decide(&mut self, q: f64, p: f64) -> Decision {
+        let d = self.decision(q, p, self.current);
+        self.current = Some(d.point.combination);
+        d
+    }
+    fn combination(&self) -> u32 {
+        self.current.unwrap_or(0)
+    }
+}
+
+/// The variable pump's controller: the displacement for the demand.
+#[derive(Debug, Clone)]
+pub struct VariableController<'a> {
+    pump: &'a VariableDisplacementPump,
+}
+
+impl<'a> VariableController<'a> {
+    pub fn new(pump: &'a VariableDisplacementPump) -> Self {
+        VariableController { pump }
+    }
+
+    pub fn decision(&self, q: f64, p: f64) -> Decision {
+        let (q, p) = (reading(q), reading(p));
+        let best = self.pump.best_unchecked(q, p);
+        let point = match best.status {
+            Status::AboveMaximum => {
+                let mut full = self.pump.evaluate_unchecked(1.0, p);
+                full.status = Status::AboveMaximum;
+                full
+            }
+            _ => best,
+        };
+        Decision { point }
+    }
+}
+
+impl Controller for VariableController<'_> {
+    fn decide(&mut self, q: f64, p: f64) -> Decision {
+        self.decision(q, p)
+    }
+    fn combination(&self) -> u32 {
+        1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pump::DigitalPumpConfig;
+    use crate::unit::FixedUnit;
+
+    fn rpm(v: f64) -> f64 {
+        v * std::f64::consts::PI / 30.0
+    }
+
+    /// Ideal 1 and 10 cm³/rev units over 1000–1200 rpm: a gap between the bands.
+    fn gapped() -> DigitalPump {
+        let cc = 1e-6 / (2.0 * std::f64::consts::PI);
+        let units = vec![
+            FixedUnit::ideal(cc).unwrap(),
+            FixedUnit::ideal(10.0 * cc).unwrap(),
+        ];
+        let config = DigitalPumpConfig {
+            speed_min: rpm(1000.0),
+            speed_max: rpm(1200.0),
+            ..Default::default()
+        };
+        DigitalPump::new(units, config).unwrap()
+    }
+
+    #[test]
+    fn every_status_has_its_command() {
+        let pump = gapped();
+        let c = DigitalController::new(&pump, 0.01).unwrap();
+        let lpm = 1.0 / 60_000.0;
+        // Feasible: the engine's point.
+        let d = c.decision(0.6 * lpm / 0.55, 1e7, None);
+        assert_eq!(d.status(), Status::Feasible);
+        assert_eq!(d.point.combination, 0b01);
+        // Standby: all vented at the standby speed.
+        let d = c.decision(0.0, 1e7, Some(0b10));
+        assert_eq!((d.status(), d.point.combination), (Status::Standby, 0));
+        // Below the least flow (1 L/min at 1000 rpm): the small unit at 1000 rpm.
+        let d = c.decision(0.5 * lpm, 1e7, None);
+        assert_eq!(d.status(), Status::BelowMinimum);
+        assert_eq!(d.point.combination, 0b01);
+        assert!((d.point.speed - rpm(1000.0)).abs() < 1e-12);
+        assert!((d.point.flow - lpm).abs() < 1e-15);
+        // In the gap (1.2–10 L/min): the large unit at 1000 rpm, 10 L/min.
+        let d = c.decision(5.0 * lpm, 1e7, None);
+        assert_eq!(d.status(), Status::Unreachable);
+        assert_eq!(d.point.combination, 0b10);
+        assert!((d.point.flow - 10.0 * lpm).abs() < 1e-12);
+        // Above the most (13.2 L/min at 1200 rpm): everything at 1200 rpm.
+        let d = c.decision(20.0 * lpm, 1e7, None);
+        assert_eq!(d.status(), Status::AboveMaximum);
+        assert_eq!(d.point.combination, 0b11);
+        assert!((d.point.speed - rpm(1200.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_margin_keeps_a_near_tie() {
+        // Two equal ideal units: either serves alone; a third, double, also can.
+        let cc = 1e-6 / (2.0 * std::f64::consts::PI);
+        let units = [4.0, 4.0]
+            .map(|d| FixedUnit::ideal(d * cc).unwrap())
+            .to_vec();
+        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+        let mut c = DigitalController::new(&pump, 0.05).unwrap();
+        let q = 3.0 / 60_000.0;
+        let first = c.decide(q, 1e7).point.combination;
+        assert!(first == 0b01 || first == 0b10, "{first:#b}");
+        // With the other unit running, an equally good one is no reason to switch.
+        let other = first ^ 0b11;
+        let kept = c.decision(q, 1e7, Some(other));
+        assert_eq!(kept.point.combination, other);
+        // Without a margin the engine's choice stands.
+        let greedy = DigitalController::new(&pump, 0.0).unwrap();
+        assert_eq!(
+            greedy.decision(q, 1e7, Some(other)).point.combination,
+            first
+        );
+        assert!(check_margin(1.0).is_err() && check_margin(f64::NAN).is_err());
+        assert!(DigitalController::new(&pump, -0.1).is_err());
+    }
+}

@@ -1,0 +1,262 @@
+//! Simulating the digital pump in its test circuit: a settled start, then the controller
+//! in the loop. At every control instant `start + k·period` the controller reads the
+//! demand and the measured system pressure and commands a combination and a speed: the
+//! speed at once (or through a motor lag), each on/off valve after its dead time
+//! (0.03 s to energise, 0.067 s to release). The integrator lands on every control
+//! instant and dead-time expiry, so inputs only ever change between steps.
+
+use super::arrow::ArrowLu;
+use super::circuit::CircuitParams;
+use super::digital_circuit::{DigitalCircuit, DIGITAL_OFFSET, UNIT_STATES};
+use super::integrator::{Integrator, Step, System};
+use super::options::SimulationOptions;
+use super::recorder::{Recorder, SimulationOutput};
+use crate::controller::{Controller, DigitalController};
+use crate::cycle::Cycle;
+use crate::error::{require_positive, CoreError, Result};
+use crate::pump::DigitalPump;
+
+/// A spool move waiting for its valve's dead time: (time, unit, reference, ω_n).
+type Pending = (f64, usize, f64, f64);
+
+/// Simulates the digital pump over `cycle` in its test circuit, the relief valve
+/// cracking at `load_pressure` (Pa) unless `params` give another circuit.
+pub fn simulate_digital(
+    pump: &DigitalPump,
+    cycle: &Cycle,
+    load_pressure: f64,
+    params: Option<CircuitParams>,
+    opts: &SimulationOptions,
+) -> Result<SimulationOutput> {
+    require_positive("load_pressure", load_pressure)?;
+    opts.validate_for(cycle)?;
+    let params = params.unwrap_or_else(|| CircuitParams::paper(load_pressure));
+    let n = pump.units().len();
+    let mut circuit = DigitalCircuit::new(pump.units().to_vec(), params, opts.motor_tau);
+    let mut controller = DigitalController::new(pump, opts.switch_margin)?;
+    let (t0, t_end) = (cycle.start(), cycle.end());
+
+    // Start settled: the relief valve passing the first demand, the first decision in force.
+    let q0 = cycle.demand(t0);
+    let p0 = circuit
+        .params
+        .relief
+        .static_pressure(q0, circuit.params.fluid.density);
+    let first = controller.decide(q0, p0);
+    let mut y = settled_state(&mut circuit, first.point.combination, first.point.speed, p0);
+
+    let y_start = y.clone();
+    let mut integrator =
+        Integrator::<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>::new(opts.integrator.clone());
+    let mut f = vec![0.0; y.len()];
+    circuit.rhs(&y, &mut f);
+    let mut rec = Recorder::new(t0, opts.output_period, t_end, n, first.status());
+    let mut pending: Vec<Pending> = Vec::new();
+    let period = opts.control_period;
+    let instants = cycle.instant_count(period);
+    let mut next_instant = 1;
+    let mut t = t0;
+    let mut measures = circuit.measures(&y);
+    let mut next_measures = measures.clone();
+    rec.sample_start(&measures, (y[0], y[3], circuit.active, 1.0), q0);
+
+    while t < t_end {
+        let next_control = if next_instant < instants {
+            cycle.instant(next_instant, period)
+        } else {
+            f64::INFINITY
+        };
+        let next_valve = pending.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+        let target = next_control.min(next_valve).min(t_end);
+        let result = {
+            let circuit_ref = &circuit;
+            integrator.advance(
+                circuit_ref,
+                &mut t,
+                target,
+                &mut y,
+                &mut f,
+                |step: &Step<'_>| {
+                    circuit_ref.measure_into(step.y1, &mut next_measures);
+                    rec.record_step(
+                        step,
+                        cycle,
+                        (&measures, &next_measures),
+                        |state, m| circuit_ref.measure_into(state, m),
+                        |state| (state[0], state[3], circuit_ref.active, 1.0),
+                    );
+                    std::mem::swap(&mut measures, &mut next_measures);
+                },
+            )
+        };
+        result.map_err(|e| CoreError::Simulation(format!("digital pump plant: {e}")))?;
+        let mut changed = false;
+        let mut nudged = false;
+        // Valve dead times that expire now.
+        pending.retain(|&(time, unit, reference, wn)| {
+            if time <= t + 1e-12 {
+                circuit.spool_ref[unit] = reference;
+                circuit.spool_wn[unit] = wn;
+                changed = true;
+                false
+            } else {
+                true
+            }
+        });
+        if next_control <= t + 1e-12 {
+            next_instant += 1;
+            let decision = controller.decide(cycle.demand(t), y[0]);
+            let (mask, speed) = (decision.point.combination, decision.point.speed);
+            let commuted = mask != circuit.active;
+            rec.decided(t, decision.status(), commuted);
+            if commuted {
+                schedule_valves(&circuit, mask, t, &mut pending);
+                circuit.active = mask;
+            }
+            if speed != circuit.speed_command {
+                circuit.speed_command = speed;
+                if opts.motor_tau.is_none() {
+                    y[3] = speed;
+                }
+                nudged = true;
+            }
+        }
+        if changed {
+            integrator.reset();
+        }
+        if changed || nudged {
+            circuit.rhs(&y, &mut f);
+            measures = circuit.measures(&y);
+        }
+    }
+    let stored_change = circuit.measures(&y).stored - circuit.measures(&y_start).stored;
+    Ok(rec.finish(
+        t_end,
+        stored_change,
+        (
+            integrator.steps,
+            integrator.rejected,
+            integrator.newton_failures,
+            integrator.jacobians,
+        ),
+    ))
+}
+
+/// Queues the spool moves of a change of combination to `mask` commanded at `t`: each
+/// unit whose state changes moves after its dead time (a newer command replaces an
+/// older one still waiting).
+fn schedule_valves(circuit: &DigitalCircuit, mask: u32, t: f64, pending: &mut Vec<Pending>) {
+    let ov = &circuit.params.on_off;
+    for i in 0..circuit.units.len() {
+        let (was, now) = (circuit.active & (1 << i) != 0, mask & (1 << i) != 0);
+        if was != now {
+            pending.retain(|p| p.1 != i);
+            pending.push(if now {
+                (t + ov.delay_on, i, 1.0, ov.natural_frequency_on)
+            } else {
+                (t + ov.delay_off, i, 0.0, ov.natural_frequency_off)
+            });
+        }
+    }
+}
+
+/// The circuit settled at system pressure `p0` with combination `mask` at `speed`:
+/// active units' check valves passing their flow, vented units' outlets at the pressure
+/// their open on/off valve needs to pass it.
+fn settled_state(circuit: &mut DigitalCircuit, mask: u32, speed: f64, p0: f64) -> Vec<f64> {
+    let rho = circuit.params.fluid.density;
+    let mut y = vec![0.0; circuit.dim()];
+    y[0] = p0;
+    y[1] = circuit.params.relief.static_opening(p0);
+    y[3] = speed;
+    circuit.speed_command = speed;
+    circuit.active = mask;
+    for i in 0..circuit.units.len() {
+        let b = DIGITAL_OFFSET + UNIT_STATES * i;
+        if mask & (1 << i) == 0 {
+            let on_off = &circuit.params.on_off;
+            let unit = &circuit.units[i];
+            y[b] = bisect(0.0, 1e7, |p| on_off.flow(0.0, p, rho) < unit.flow(speed, p));
+        } else {
+            let check = &circuit.params.check;
+            let unit = &circuit.units[i];
+            let drop = bisect(
+                check.cracking_pressure,
+                check.cracking_pressure + 2e7,
+                |d| check.flow(check.static_opening(d), d) < unit.flow(speed, p0 + d),
+            );
+            y[b] = p0 + drop;
+            y[b + 1] = 1.0;
+            y[b + 3] = check.static_opening(drop);
+            circuit.spool_ref[i] = 1.0;
+            circuit.spool_wn[i] = circuit.params.on_off.natural_frequency_on;
+        }
+    }
+    y
+}
+
+/// The point in [lo, hi] where `below` turns false (it must hold at lo and fail at hi).
+fn bisect(mut lo: f64, mut hi: f64, below: impl Fn(f64) -> bool) -> f64 {
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if below(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cycle::Interpolation;
+    use crate::fixtures::gear_unit;
+    use crate::pump::DigitalPumpConfig;
+
+    #[test]
+    fn energy_is_conserved_and_the_demand_is_tracked() {
+        let pump = DigitalPump::new(
+            [4.0, 5.5, 8.0].iter().map(|&c| gear_unit(c)).collect(),
+            DigitalPumpConfig::default(),
+        )
+        .unwrap();
+        let lpm = 1.0 / 60_000.0;
+        let cycle = Cycle::new(
+            vec![0.0, 1.0, 2.5],
+            vec![3.0 * lpm, 12.0 * lpm, 12.0 * lpm],
+            Interpolation::Step,
+        )
+        .unwrap();
+        let out =
+            simulate_digital(&pump, &cycle, 10e6, None, &SimulationOptions::default()).unwrap();
+        let s = &out.summary;
+        assert!(
+            s.energy_balance_error().abs() < 1e-3,
+            "{}",
+            s.energy_balance_error()
+        );
+        assert!(s.commutations >= 1);
+        let last = out.trace.flow.len() - 1;
+        assert!((out.trace.flow[last] - 12.0 * lpm).abs() < 0.01 * 12.0 * lpm);
+        // Samples every 10 ms from 0 to 2.5 s inclusive.
+        assert_eq!(out.trace.t.len(), 251);
+        assert!((s.time_by_status.iter().sum::<f64>() - 2.5).abs() < 1e-12);
+        assert!(s.energy_useful <= s.energy_out * (1.0 + 1e-9));
+    }
+
+    #[test]
+    fn bad_options_are_errors() {
+        let pump = DigitalPump::new(vec![gear_unit(4.0)], DigitalPumpConfig::default()).unwrap();
+        let cycle = Cycle::new(vec![0.0, 1.0], vec![0.0, 0.0], Interpolation::Step).unwrap();
+        let bad = SimulationOptions {
+            control_period: 0.0,
+            ..Default::default()
+        };
+        assert!(simulate_digital(&pump, &cycle, 10e6, None, &bad).is_err());
+        assert!(
+            simulate_digital(&pump, &cycle, -1.0, None, &SimulationOptions::default()).is_err()
+        );
+    }
+}

@@ -1,0 +1,110 @@
+//! What to simulate and how finely: the controller's period and margin, the output
+//! sampling, the motor lag, and the integrator's settings — each checked here, so every
+//! caller (Python, a Rust program, an FMU) gets the same errors.
+
+use super::integrator::Settings;
+use crate::controller::check_margin;
+use crate::cycle::Cycle;
+use crate::error::{require_finite, require_positive, CoreError, Result};
+
+/// Most samples a trace may hold.
+const MAX_SAMPLES: f64 = 5e7;
+/// Loosest relative tolerance that still resolves the valves' transients.
+const MAX_RTOL: f64 = 0.1;
+
+/// What to simulate and how finely.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOptions {
+    /// Controller period, s (default 0.01: a 100 Hz controller).
+    pub control_period: f64,
+    /// Output sampling period, s (default 0.01).
+    pub output_period: f64,
+    /// First-order motor time constant, s; `None`: the speed follows its command at once.
+    pub motor_tau: Option<f64>,
+    /// The digital controller's switching margin (see [`crate::controller`]), default 0.01.
+    pub switch_margin: f64,
+    pub integrator: Settings,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        SimulationOptions {
+            control_period: 0.01,
+            output_period: 0.01,
+            motor_tau: None,
+            switch_margin: 0.01,
+            integrator: Settings::default(),
+        }
+    }
+}
+
+impl SimulationOptions {
+    /// Checks every setting, naming the offending one and its valid range.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("control_period", self.control_period)?;
+        require_positive("output_period", self.output_period)?;
+        check_margin(self.switch_margin)?;
+        if let Some(tau) = self.motor_tau {
+            require_positive("motor_tau", tau)?;
+        }
+        let s = &self.integrator;
+        require_positive("rtol", s.rtol)?;
+        if s.rtol > MAX_RTOL {
+            return Err(CoreError::invalid(
+                "rtol",
+                format!(
+                    "{} is too loose to resolve the valves: use at most {MAX_RTOL}",
+                    s.rtol
+                ),
+            ));
+        }
+        require_positive("atol_scale", s.atol_scale)?;
+        if let Some(h) = s.fixed_step {
+            require_positive("fixed_step", h)?;
+        }
+        require_positive("max_step", s.max_step)?;
+        require_positive("min_step", s.min_step)?;
+        require_finite("min_step", s.min_step)?;
+        Ok(())
+    }
+
+    /// [`Self::validate`] plus what depends on the cycle (the number of samples).
+    pub fn validate_for(&self, cycle: &Cycle) -> Result<()> {
+        self.validate()?;
+        let span = cycle.duration();
+        if span / self.output_period > MAX_SAMPLES {
+            return Err(CoreError::invalid(
+                "output_period",
+                format!(
+                    "{} s over a {span} s cycle is more than {MAX_SAMPLES:e} samples",
+                    self.output_period
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_bad_setting_is_named() {
+        let bad = |f: fn(&mut SimulationOptions)| {
+            let mut o = SimulationOptions::default();
+            f(&mut o);
+            o.validate().unwrap_err().to_string()
+        };
+        assert!(bad(|o| o.control_period = 0.0).starts_with("control_period"));
+        assert!(bad(|o| o.output_period = f64::NAN).starts_with("output_period"));
+        assert!(bad(|o| o.switch_margin = 1.5).starts_with("switch_margin"));
+        assert!(bad(|o| o.motor_tau = Some(-1.0)).starts_with("motor_tau"));
+        assert!(bad(|o| o.integrator.rtol = 0.5).starts_with("rtol"));
+        assert!(bad(|o| o.integrator.rtol = 0.0).starts_with("rtol"));
+        assert!(bad(|o| o.integrator.atol_scale = f64::INFINITY).starts_with("atol_scale"));
+        assert!(bad(|o| o.integrator.fixed_step = Some(0.0)).starts_with("fixed_step"));
+        assert!(bad(|o| o.integrator.max_step = -1.0).starts_with("max_step"));
+        assert!(SimulationOptions::default().validate().is_ok());
+    }
+}

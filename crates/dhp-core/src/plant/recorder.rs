@@ -1,0 +1,250 @@
+//! What a simulation records: sampled signals at the output instants (interpolated from
+//! the integrator's steps), energies integrated over every accepted step, and the
+//! summary made from both.
+
+use super::circuit::Measures;
+use super::integrator::Step;
+use crate::cycle::Cycle;
+use crate::point::Status;
+use crate::summary::{Accumulator, Summary};
+
+/// Sampled signals, one entry per output time.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trace {
+    pub t: Vec<f64>,
+    pub demand: Vec<f64>,
+    pub flow: Vec<f64>,
+    pub relief_flow: Vec<f64>,
+    pub pressure: Vec<f64>,
+    pub speed: Vec<f64>,
+    /// Commanded active units (bit mask); 1 for the variable pump.
+    pub active: Vec<u32>,
+    pub displacement_fraction: Vec<f64>,
+    pub eta_v: Vec<f64>,
+    pub eta_m: Vec<f64>,
+    pub eta_g: Vec<f64>,
+    pub power_in: Vec<f64>,
+    pub power_out: Vec<f64>,
+    /// Per unit, its flow into the system.
+    pub unit_flows: Vec<Vec<f64>>,
+}
+
+/// Energies over the run, J: shaft = pump losses + valve losses + relief + Δ stored.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Energies {
+    pub shaft: f64,
+    pub output: f64,
+    pub pump_loss: f64,
+    pub valve_loss: f64,
+    pub relief: f64,
+    pub stored_change: f64,
+    /// ∫ p_s·min(q_delivered, q_demand) dt: the demand, as far as it was met.
+    pub useful: f64,
+}
+
+/// A simulation's result.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SimulationOutput {
+    pub trace: Trace,
+    pub energies: Energies,
+    pub summary: Summary,
+    pub steps: usize,
+    pub rejected_steps: usize,
+    pub newton_failures: usize,
+    pub jacobians: usize,
+}
+
+/// Accumulates energies by the trapezoidal rule over accepted steps and samples outputs
+/// at `t0 + j·output_period` (an integer count, never an accumulated time).
+pub(super) struct Recorder {
+    t0: f64,
+    next_output: usize,
+    output_period: f64,
+    t_end: f64,
+    pub energies: Energies,
+    pub trace: Trace,
+    units: usize,
+    /// Time the controller spent on demands of each status, and the status in force.
+    time_by_status: [f64; 5],
+    status: Status,
+    status_since: f64,
+    pub commutations: usize,
+    /// Scratch for the interpolated state and its measures at output times.
+    state: Vec<f64>,
+    measures: Measures,
+}
+
+/// What the driver reads off a state for the trace: (pressure, speed, active mask, ε).
+pub(super) type Probe = (f64, f64, u32, f64);
+
+impl Recorder {
+    pub fn new(t0: f64, output_period: f64, t_end: f64, units: usize, status: Status) -> Self {
+        Recorder {
+            t0,
+            next_output: 0,
+            output_period,
+            t_end,
+            energies: Energies::default(),
+            trace: Trace {
+                unit_flows: vec![Vec::new(); units],
+                ..Default::default()
+            },
+            units,
+            time_by_status: [0.0; 5],
+            status,
+            status_since: t0,
+            commutations: 0,
+            state: Vec::new(),
+            measures: Measures::default(),
+        }
+    }
+
+    /// The controller decided at `t`: the status of its demand from now on.
+    pub fn decided(&mut self, t: f64, status: Status, commuted: bool) {
+        self.time_by_status[self.status as usize] += t - self.status_since;
+        self.status = status;
+        self.status_since = t;
+        self.commutations += usize::from(commuted);
+    }
+
+    fn output_time(&self, j: usize) -> f64 {
+        self.t0 + j as f64 * self.output_period
+    }
+
+    /// Samples the state `y` at the first output time (the start).
+    pub fn sample_start(&mut self, m: &Measures, probe: Probe, demand: f64) {
+        let t = self.output_time(0);
+        self.sample(t, m, probe, demand);
+        self.next_output = 1;
+    }
+
+    fn sample(&mut self, t: f64, m: &Measures, probe: Probe, demand: f64) {
+        let (pressure, speed, active, eps) = probe;
+        let tr = &mut self.trace;
+        tr.t.push(t);
+        tr.demand.push(demand);
+        tr.flow.push(m.flow);
+        tr.relief_flow.push(m.relief_flow);
+        tr.pressure.push(pressure);
+        tr.speed.push(speed);
+        tr.active.push(active);
+        tr.displacement_fraction.push(eps);
+        let eta_g = if m.power_in > 0.0 && pressure > 0.0 {
+            m.power_out / m.power_in
+        } else {
+            0.0
+        };
+        let eta_v = if m.theoretical_flow > 0.0 {
+            m.flow / m.theoretical_flow
+        } else {
+            0.0
+        };
+        let eta_m = if eta_v > 0.0 { eta_g / eta_v } else { 0.0 };
+        tr.eta_v.push(eta_v);
+        tr.eta_m.push(eta_m);
+        tr.eta_g.push(eta_g);
+        tr.power_in.push(m.power_in);
+        tr.power_out.push(m.power_out);
+        for i in 0..self.units {
+            tr.unit_flows[i].push(m.unit_flows[i]);
+        }
+    }
+
+    /// One accepted step: its energies (trapezoidal, from the measures at both ends) and
+    /// the samples at the output times it crosses, from the interpolated state.
+    pub fn record_step(
+        &mut self,
+        step: &Step<'_>,
+        cycle: &Cycle,
+        (start, end): (&Measures, &Measures),
+        measure: impl Fn(&[f64], &mut Measures),
+        probe: impl Fn(&[f64]) -> Probe,
+    ) {
+        let demand = (cycle.demand(step.t0), cycle.demand(step.t1));
+        self.integrate(
+            step.t1 - step.t0,
+            start,
+            end,
+            demand,
+            (step.y0[0], step.y1[0]),
+        );
+        let mut state = std::mem::take(&mut self.state);
+        let mut measures = std::mem::take(&mut self.measures);
+        state.resize(step.y0.len(), 0.0);
+        loop {
+            let to = self.output_time(self.next_output);
+            if to > step.t1 + 1e-12 || to > self.t_end + 1e-12 {
+                break;
+            }
+            step.interpolate(to, &mut state);
+            measure(&state, &mut measures);
+            self.sample(to, &measures, probe(&state), cycle.demand(to));
+            self.next_output += 1;
+        }
+        (self.state, self.measures) = (state, measures);
+    }
+
+    fn integrate(
+        &mut self,
+        h: f64,
+        m0: &Measures,
+        m1: &Measures,
+        demand: (f64, f64),
+        pressure: (f64, f64),
+    ) {
+        let e = &mut self.energies;
+        let trap = |a: f64, b: f64| 0.5 * (a + b) * h;
+        e.shaft += trap(m0.power_in, m1.power_in);
+        e.output += trap(m0.power_out, m1.power_out);
+        e.pump_loss += trap(m0.pump_loss, m1.pump_loss);
+        e.valve_loss += trap(m0.valve_loss, m1.valve_loss);
+        e.relief += trap(m0.relief_power, m1.relief_power);
+        let useful = |p: f64, q: f64, m: &Measures| p * q.min(m.flow.max(0.0));
+        e.useful += trap(
+            useful(pressure.0, demand.0, m0),
+            useful(pressure.1, demand.1, m1),
+        );
+    }
+
+    /// The output at `t_end`, with the stored energy's change and the summary.
+    pub fn finish(
+        mut self,
+        t_end: f64,
+        stored_change: f64,
+        stats: (usize, usize, usize, usize),
+    ) -> SimulationOutput {
+        self.decided(t_end, self.status, false);
+        let mut energies = self.energies;
+        energies.stored_change = stored_change;
+        let mut acc = Accumulator::default();
+        acc.summary = Summary {
+            duration: t_end - self.t0,
+            energy_in: energies.shaft,
+            energy_out: energies.output,
+            energy_useful: energies.useful,
+            energy_pump_loss: energies.pump_loss,
+            energy_valve_loss: energies.valve_loss,
+            energy_relief: energies.relief,
+            energy_stored_change: energies.stored_change,
+            commutations: self.commutations,
+            time_by_status: self.time_by_status,
+            ..Default::default()
+        };
+        // The paper's mean η_g and the flow errors: over the samples, each weighing alike.
+        let tr = &self.trace;
+        for k in 0..tr.t.len() {
+            acc.sample(1.0, tr.demand[k], tr.flow[k], tr.eta_g[k]);
+        }
+        let summary = acc.finish();
+        let (steps, rejected_steps, newton_failures, jacobians) = stats;
+        SimulationOutput {
+            trace: self.trace,
+            energies,
+            summary,
+            steps,
+            rejected_steps,
+            newton_failures,
+            jacobians,
+        }
+    }
+}

@@ -1,0 +1,103 @@
+//! Simulating the variable-displacement pump in its test circuit: at every control
+//! instant `start + k·period` the controller sets the displacement reference for the
+//! demand at the measured pressure; the swash plate follows with its lag (Eq. 10).
+
+use super::circuit::CircuitParams;
+use super::integrator::{Integrator, Step, System};
+use super::linear::DenseLu;
+use super::options::SimulationOptions;
+use super::recorder::{Recorder, SimulationOutput};
+use super::variable_circuit::VariableCircuit;
+use crate::controller::{Controller, VariableController};
+use crate::cycle::Cycle;
+use crate::error::{require_positive, CoreError, Result};
+use crate::pump::VariableDisplacementPump;
+
+/// Simulates the variable-displacement pump over `cycle` in its test circuit.
+pub fn simulate_variable(
+    pump: &VariableDisplacementPump,
+    cycle: &Cycle,
+    load_pressure: f64,
+    params: Option<CircuitParams>,
+    opts: &SimulationOptions,
+) -> Result<SimulationOutput> {
+    require_positive("load_pressure", load_pressure)?;
+    require_positive("tau", pump.tau())?;
+    opts.validate_for(cycle)?;
+    let params = params.unwrap_or_else(|| CircuitParams::paper(load_pressure));
+    let rho = params.fluid.density;
+    let (t0, t_end) = (cycle.start(), cycle.end());
+    let mut controller = VariableController::new(pump);
+    let q0 = cycle.demand(t0);
+    let p0 = params.relief.static_pressure(q0, rho);
+    let first = controller.decide(q0, p0);
+    let mut circuit = VariableCircuit {
+        unit: pump.unit().clone(),
+        speed: pump.speed(),
+        tau: pump.tau(),
+        fraction_ref: first.point.displacement_fraction,
+        params,
+    };
+    let mut y = vec![
+        p0,
+        circuit.params.relief.static_opening(p0),
+        0.0,
+        circuit.fraction_ref,
+    ];
+    let mut integrator = Integrator::<DenseLu>::new(opts.integrator.clone());
+    let mut f = vec![0.0; y.len()];
+    circuit.rhs(&y, &mut f);
+    let mut rec = Recorder::new(t0, opts.output_period, t_end, 1, first.status());
+    let mut t = t0;
+    let mut measures = circuit.measures(&y);
+    let stored0 = measures.stored;
+    rec.sample_start(&measures, (y[0], circuit.speed, 1, y[3]), q0);
+    let period = opts.control_period;
+    let instants = cycle.instant_count(period);
+    let mut next_instant = 1;
+    while t < t_end {
+        let next_control = if next_instant < instants {
+            cycle.instant(next_instant, period)
+        } else {
+            f64::INFINITY
+        };
+        let target = next_control.min(t_end);
+        let result = {
+            let c = &circuit;
+            integrator.advance(c, &mut t, target, &mut y, &mut f, |step: &Step<'_>| {
+                let m1 = c.measures(step.y1);
+                rec.record_step(
+                    step,
+                    cycle,
+                    (&measures, &m1),
+                    |state, m| *m = c.measures(state),
+                    |state| (state[0], c.speed, 1, state[3]),
+                );
+                measures = m1;
+            })
+        };
+        result.map_err(|e| CoreError::Simulation(format!("variable pump plant: {e}")))?;
+        if next_control <= t + 1e-12 {
+            next_instant += 1;
+            let decision = controller.decide(cycle.demand(t), y[0]);
+            rec.decided(t, decision.status(), false);
+            let reference = decision.point.displacement_fraction;
+            if reference != circuit.fraction_ref {
+                // The swash plate lags its reference smoothly: the step size stands.
+                circuit.fraction_ref = reference;
+                circuit.rhs(&y, &mut f);
+            }
+        }
+    }
+    let stored_change = circuit.measures(&y).stored - stored0;
+    Ok(rec.finish(
+        t_end,
+        stored_change,
+        (
+            integrator.steps,
+            integrator.rejected,
+            integrator.newton_failures,
+            integrator.jacobians,
+        ),
+    ))
+}

@@ -1,0 +1,71 @@
+//! The variable-displacement pump's test circuit as a state-space system:
+//! `ω·ε·D − q_loss(ω, p_s, ε)` straight into the system volume, discharging through the
+//! relief valve; swash plate `τ·ε̇ = ε_ref − ε` (Eq. 10). State: `[p_s, x_r, v_r, ε]`.
+
+use super::circuit::{end_stop, project_pair, CircuitParams, Measures};
+use super::integrator::System;
+use crate::unit::VariableUnit;
+
+/// The variable-displacement pump's circuit.
+pub struct VariableCircuit {
+    pub unit: VariableUnit,
+    pub params: CircuitParams,
+    pub speed: f64,
+    pub tau: f64,
+    pub fraction_ref: f64,
+}
+
+pub const VARIABLE_STATES: usize = 4;
+
+impl VariableCircuit {
+    pub fn measures(&self, y: &[f64]) -> Measures {
+        let pr = &self.params;
+        let (ps, xr, eps) = (y[0], y[1], y[3]);
+        let omega = self.speed;
+        let rho = pr.fluid.density;
+        let d = self.unit.max_displacement();
+        let p_eval = ps.max(0.0);
+        let flow = self.unit.flow(omega, p_eval, eps);
+        let q_loss = self.unit.leakage_flow(omega, p_eval, eps);
+        let t_loss = self.unit.loss_torque(omega, p_eval, eps);
+        let relief_flow = pr.relief.flow(xr, ps, rho);
+        Measures {
+            flow,
+            relief_flow,
+            power_in: (ps * eps * d + t_loss) * omega,
+            power_out: ps * flow,
+            pump_loss: ps * q_loss + t_loss * omega,
+            valve_loss: 0.0,
+            relief_power: ps * relief_flow,
+            stored: ps * ps * pr.system_volume / (2.0 * pr.fluid.bulk_modulus),
+            theoretical_flow: omega * eps * d,
+            unit_flows: vec![flow],
+        }
+    }
+}
+
+impl System for VariableCircuit {
+    fn dim(&self) -> usize {
+        VARIABLE_STATES
+    }
+
+    fn rhs(&self, y: &[f64], dy: &mut [f64]) {
+        let pr = &self.params;
+        let (ps, xr, vr, eps) = (y[0], y[1], y[2], y[3]);
+        let q = self.unit.flow(self.speed, ps.max(0.0), eps.clamp(0.0, 1.0));
+        dy[0] = pr.fluid.bulk_modulus / pr.system_volume
+            * (q - pr.relief.flow(xr, ps, pr.fluid.density));
+        let a = pr.relief.acceleration(ps, xr, vr);
+        (dy[1], dy[2]) = end_stop(xr, vr, a, 0.0, pr.relief.max_opening);
+        dy[3] = (self.fraction_ref - eps) / self.tau;
+    }
+
+    fn atol(&self, i: usize) -> f64 {
+        [10.0, 1e-9, 1e-6, 1e-7][i]
+    }
+
+    fn project(&self, y: &mut [f64]) {
+        project_pair(y, 1, 0.0, self.params.relief.max_opening);
+        y[3] = y[3].clamp(0.0, 1.0);
+    }
+}

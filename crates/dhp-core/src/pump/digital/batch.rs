@@ -1,0 +1,146 @@
+//! Many demands at once: the shortlist built for large batches and the block kernel
+//! that answers them (look up, solve every (demand, candidate) pair, pick).
+
+use super::super::shortlist::{Shortlist, INLINE};
+use super::search::Best;
+use super::{DigitalPump, SpeedMode};
+use crate::batch::{ColumnsMut, PointColumns};
+use crate::error::Result;
+use crate::point::{OperatingPoint, Status};
+use std::sync::OnceLock;
+
+/// Batches of at least this many demands per combination (and at least
+/// [`SHORTLIST_BATCH_MIN`]) build the pump's shortlist first: its cost grows with the
+/// number of combinations, and it is kept for every later call.
+const SHORTLIST_BATCH_PER_COMBINATION: usize = 2_000;
+const SHORTLIST_BATCH_MIN: usize = 50_000;
+
+/// Points per block of the batch kernel, and the candidate evaluations it holds.
+const BLOCK: usize = 256;
+const BLOCK_PAIRS: usize = 8 * BLOCK;
+
+impl DigitalPump {
+    /// Best points for a task's demands (checked) into `rows`.
+    ///
+    /// With a shortlist on a uniform speed axis, a block of demands is answered in three
+    /// passes: look up every demand's candidates, solve all (demand, candidate) pairs in
+    /// one branch-free loop (the pairs are independent, so the CPU overlaps them), then
+    /// pick each demand's winner. Demands the shortlist does not cover take the one-by-one
+    /// path. Results are those of [`Self::best_unchecked`], bit for bit.
+    fn best_rows(&self, q: &[f64], p: &[f64], rows: &mut ColumnsMut<'_>) {
+        let (Some(Some(shortlist)), Some(u)) = (self.shortlist.get(), self.uniform_speed()) else {
+            for k in 0..q.len() {
+                rows.push(&self.best_unchecked(q[k], p[k]));
+            }
+            return;
+        };
+        let combos = &self.table.combinations;
+        let mut located = [self.table.pressure.locate(0.0); BLOCK];
+        // Per demand, its pairs are first[k]..first[k + 1]; u32::MAX: one by one.
+        let mut first = [0u32; BLOCK + 1];
+        let mut pair_slot = [0u16; BLOCK_PAIRS];
+        let mut pair_demand = [0u16; BLOCK_PAIRS];
+        let mut solved = [(0.0, 0.0, 0.0); BLOCK_PAIRS];
+        // Per demand: answered by the pairs (None), or one by one / already (Some).
+        let mut alone: [Option<Option<Status>>; BLOCK] = [None; BLOCK];
+        for block in (0..q.len()).step_by(BLOCK) {
+            let n = (q.len() - block).min(BLOCK);
+            let (q, p) = (&q[block..block + n], &p[block..block + n]);
+            let mut pairs = 0usize;
+            for k in 0..n {
+                first[k] = pairs as u32;
+                let answer = if q[k] > 0.0 {
+                    shortlist.answer(q[k], p[k])
+                } else {
+                    None
+                };
+                alone[k] = match answer {
+                    Some(a) if a.len() > 0 => {
+                        // Only demands answered by pairs need their pressure cell.
+                        located[k] = self.table.pressure.locate(p[k]);
+                        let len = a.len();
+                        if len <= INLINE && pairs + INLINE <= BLOCK_PAIRS {
+                            // Short lists (nearly all) in one fixed-size move.
+                            pair_slot[pairs..pairs + INLINE].copy_from_slice(a.head());
+                            pair_demand[pairs..pairs + INLINE].fill(k as u16);
+                            pairs += len;
+                            None
+                        } else if pairs + len <= BLOCK_PAIRS {
+                            for &slot in shortlist.candidates_of(a) {
+                                pair_slot[pairs] = slot;
+                                pair_demand[pairs] = k as u16;
+                                pairs += 1;
+                            }
+                            None
+                        } else {
+                            Some(None)
+                        }
+                    }
+                    // Unserved for a reason (Some), or undecided: the full search.
+                    Some(a) => Some(a.unserved()),
+                    None => Some(None),
+                };
+            }
+            first[n] = pairs as u32;
+            for j in 0..pairs {
+                let k = pair_demand[j] as usize;
+                let c = &combos[pair_slot[j] as usize];
+                solved[j] = self.fast_power(c, q[k], p[k], located[k], u);
+            }
+            for k in 0..n {
+                let point = if let Some(answer) = alone[k] {
+                    match answer {
+                        Some(status) => OperatingPoint::unserved(status),
+                        None => self.best_unchecked(q[k], p[k]),
+                    }
+                } else {
+                    let mut best = Best::NONE;
+                    for j in first[k] as usize..first[k + 1] as usize {
+                        let c = &combos[pair_slot[j] as usize];
+                        self.take_solved(c, q[k], p[k], located[k], solved[j], &mut best);
+                    }
+                    if best.found() {
+                        self.best_point(&best, p[k])
+                    } else {
+                        self.full_search(q[k], p[k], located[k])
+                    }
+                };
+                rows.push(&point);
+            }
+        }
+    }
+
+    /// Builds the shortlist now (continuous speed only); later searches use it. Returns
+    /// whether one is in use.
+    pub fn prepare_shortlist(&self) -> bool {
+        self.shortlist
+            .get_or_init(|| match self.mode {
+                SpeedMode::Continuous => {
+                    Shortlist::build(&self.table, self.config.speed_min, self.config.speed_max)
+                }
+                SpeedMode::Discrete(_) => None,
+            })
+            .is_some()
+    }
+
+    /// A copy that has not built its shortlist (for benchmarks of the build).
+    pub fn clone_without_shortlist(&self) -> Self {
+        DigitalPump {
+            shortlist: OnceLock::new(),
+            ..self.clone()
+        }
+    }
+
+    /// Best points for many demands, in parallel over all cores, as columns.
+    /// Demands are checked inside the parallel pass ([`crate::batch::fill_parallel`]);
+    /// only their lengths first, so a mismatched call does not build the shortlist.
+    pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
+        crate::error::require_same_len(("q", q.len()), ("p", p.len()))?;
+        let worth =
+            SHORTLIST_BATCH_MIN.max(SHORTLIST_BATCH_PER_COMBINATION * self.combination_count());
+        if q.len() >= worth {
+            self.prepare_shortlist();
+        }
+        crate::batch::fill_parallel(q, p, |q, p, rows| self.best_rows(q, p, rows))
+    }
+}

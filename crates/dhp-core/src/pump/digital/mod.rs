@@ -1,0 +1,233 @@
+//! The digital pump: N fixed units on one shaft, each delivering to the system or
+//! vented to tank, the shaft speed free within a range (or restricted to a set).
+//!
+//! This file holds the pump and its single-demand API; the rest lives by concept:
+//! [`config`] (settings and their checks), `kernel` (one combination's solve), `search`
+//! (the best over combinations), `batch` (many demands, the shortlist).
+
+mod batch;
+mod config;
+mod kernel;
+mod search;
+#[cfg(test)]
+mod tests;
+
+pub use config::{DigitalPumpConfig, SpeedMode};
+
+use super::combination::{Combination, CombinationTable};
+use super::shortlist::Shortlist;
+use crate::demand::{check_demand, check_demand_limits, MAX_SPEED};
+use crate::error::{require_non_negative, CoreError, Result};
+use crate::point::{OperatingPoint, PointState, Status};
+use crate::unit::FixedUnit;
+use std::sync::OnceLock;
+
+/// Most units a digital pump may have (4095 combinations).
+pub const MAX_UNITS: usize = 12;
+
+/// N fixed units on one shaft.
+#[derive(Debug, Clone)]
+pub struct DigitalPump {
+    units: Vec<FixedUnit>,
+    config: DigitalPumpConfig,
+    mode: SpeedMode,
+    table: CombinationTable,
+    /// Per pressure node, the greatest leakage of any combination (pruning bound).
+    leakage_max: Vec<f64>,
+    /// Built on the first large batch (continuous speed only); `None` inside: not worth it.
+    shortlist: OnceLock<Option<Shortlist>>,
+}
+
+impl DigitalPump {
+    pub fn new(units: Vec<FixedUnit>, config: DigitalPumpConfig) -> Result<Self> {
+        if units.is_empty() || units.len() > MAX_UNITS {
+            return Err(CoreError::invalid(
+                "units",
+                format!(
+                    "a digital pump has 1 to {MAX_UNITS} units, got {}",
+                    units.len()
+                ),
+            ));
+        }
+        let mode = config.validate()?;
+        let table = CombinationTable::build(&units, config.vent_pressure)?;
+        let np = table.pressure.len();
+        let leakage_max = (0..np)
+            .map(|j| {
+                table
+                    .combinations
+                    .iter()
+                    .map(|c| table.bounds(c).1[j])
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        Ok(DigitalPump {
+            units,
+            config,
+            mode,
+            table,
+            leakage_max,
+            shortlist: OnceLock::new(),
+        })
+    }
+
+    pub fn units(&self) -> &[FixedUnit] {
+        &self.units
+    }
+    pub fn config(&self) -> &DigitalPumpConfig {
+        &self.config
+    }
+    pub fn mode(&self) -> &SpeedMode {
+        &self.mode
+    }
+    pub fn table(&self) -> &CombinationTable {
+        &self.table
+    }
+    /// Number of non-empty combinations, 2^N − 1.
+    pub fn combination_count(&self) -> usize {
+        self.table.combinations.len()
+    }
+    /// The mask with every unit active.
+    pub fn all_units(&self) -> u32 {
+        (1u32 << self.units.len()) - 1
+    }
+    /// The lowest and highest speed the pump can run at (the listed ones in discrete mode).
+    pub fn speed_span(&self) -> (f64, f64) {
+        self.config.speed_span(&self.mode)
+    }
+
+    /// The best operating point for demand `q` (m³/s) at load pressure `p` (Pa).
+    pub fn best(&self, q: f64, p: f64) -> Result<OperatingPoint> {
+        check_demand(q, p)?;
+        Ok(self.best_unchecked(q, p))
+    }
+
+    /// Every feasible operating point for the demand, best first.
+    pub fn candidates(&self, q: f64, p: f64) -> Result<Vec<OperatingPoint>> {
+        check_demand(q, p)?;
+        if q == 0.0 {
+            return Ok(vec![self.standby()]);
+        }
+        let ly = self.table.pressure.locate(p);
+        let mut out: Vec<OperatingPoint> = self
+            .table
+            .combinations
+            .iter()
+            .filter_map(|c| {
+                let (omega, delivered, lx) = self.speed_for(c, q, ly)?;
+                Some(self.point(c, omega, delivered, p, lx, ly))
+            })
+            .collect();
+        out.sort_by(|a, b| {
+            a.power_in
+                .total_cmp(&b.power_in)
+                .then(a.active_units().cmp(&b.active_units()))
+                .then(a.speed.total_cmp(&b.speed))
+        });
+        Ok(out)
+    }
+
+    /// The point at which combination `mask` serves `q` at `p` (the speed solved as the
+    /// search solves it), or `None` if it cannot within the speed range. `q` and `p`
+    /// must be finite and >= 0, `mask` a combination of this pump.
+    pub fn serve_with(&self, mask: u32, q: f64, p: f64) -> Option<OperatingPoint> {
+        let c = self.combination(mask)?;
+        if q == 0.0 || mask == 0 {
+            return None;
+        }
+        let ly = self.table.pressure.locate(p);
+        let (omega, delivered, lx) = self.speed_for(c, q, ly)?;
+        Some(self.point(c, omega, delivered, p, lx, ly))
+    }
+
+    /// Combination `mask` (0: all vented), if it names units of this pump.
+    fn combination(&self, mask: u32) -> Option<&Combination> {
+        (mask <= self.all_units())
+            .then(|| self.table.find(mask))
+            .flatten()
+    }
+
+    /// The operating point of combination `mask` at speed `omega` and pressure `p`,
+    /// whatever it delivers (no solve, no range check): for plots, tables and the
+    /// controller's fallbacks.
+    pub fn evaluate(&self, mask: u32, omega: f64, p: f64) -> Result<OperatingPoint> {
+        require_non_negative("omega", omega)?;
+        require_non_negative("p", p)?;
+        check_demand_limits(None, 0.0, p)?;
+        if omega > MAX_SPEED {
+            return Err(CoreError::invalid(
+                "omega",
+                format!("{omega} rad/s is beyond any shaft (at most {MAX_SPEED} rad/s)"),
+            ));
+        }
+        let n = self.units.len();
+        let combo = self.combination(mask).ok_or_else(|| {
+            CoreError::invalid(
+                "combination",
+                format!("mask {mask:#b} names a unit beyond the pump's {n} units"),
+            )
+        })?;
+        Ok(self.evaluate_unchecked(combo, omega, p))
+    }
+
+    /// [`Self::evaluate`] of a combination of this pump, `omega` and `p` already checked.
+    pub(crate) fn evaluate_unchecked(
+        &self,
+        combo: &Combination,
+        omega: f64,
+        p: f64,
+    ) -> OperatingPoint {
+        let (lx, ly) = (
+            self.table.speed.locate(omega),
+            self.table.pressure.locate(p),
+        );
+        let q = omega * combo.displacement - self.bilinear(self.table.leakage(combo), lx, ly);
+        let mut point = self.point(combo, omega, q, p, lx, ly);
+        if combo.mask == 0 {
+            point.status = Status::Standby;
+            point.power_out = 0.0;
+        }
+        point
+    }
+
+    /// All units vented at the standby speed.
+    pub fn standby(&self) -> OperatingPoint {
+        let omega = self.config.standby_speed;
+        let lx = self.table.speed.locate(omega);
+        let ly = self.table.pressure.locate(0.0);
+        let torque_loss = self.bilinear(self.table.torque_loss(&self.table.vented), lx, ly);
+        OperatingPoint::evaluate(PointState {
+            status: Status::Standby,
+            combination: 0,
+            speed: omega,
+            displacement_fraction: 0.0,
+            displacement: 0.0,
+            flow: 0.0,
+            pressure: 0.0,
+            torque_loss,
+        })
+    }
+
+    /// Delivered flow range at pressure `p`: (least positive flow at the lowest speed,
+    /// greatest flow at the highest speed).
+    pub fn flow_range(&self, p: f64) -> Result<(f64, f64)> {
+        require_non_negative("p", p)?;
+        check_demand_limits(None, 0.0, p)?;
+        let (slowest, fastest) = self.speed_span();
+        let flow = |c: &Combination, omega: f64| self.evaluate_unchecked(c, omega, p).flow;
+        let least = self
+            .table
+            .combinations
+            .iter()
+            .map(|c| flow(c, slowest))
+            .filter(|&f| f > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        let most = self
+            .table
+            .combinations
+            .iter()
+            .map(|c| flow(c, fastest))
+            .fold(0.0, f64::max);
+        Ok((if least.is_finite() { least } else { 0.0 }, most))
+    }
+}

@@ -1,0 +1,262 @@
+//! The search over combinations for one demand: every candidate in the flow band
+//! (branch-free for a handful, branch and bound for many), or the shortlisted ones, and
+//! why a demand no combination serves is unserved.
+
+use super::super::combination::Combination;
+use super::super::shortlist::Lookup;
+use super::{DigitalPump, SpeedMode};
+use crate::grid::Located;
+use crate::point::{OperatingPoint, Status};
+
+/// Relative power difference below which two candidates tie (then fewer units win,
+/// then the lower speed).
+pub(super) const TIE: f64 = 1e-12;
+
+/// The best candidate so far.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Best {
+    /// Combination slot; `usize::MAX` while there is none.
+    slot: usize,
+    omega: f64,
+    delivered: f64,
+    power: f64,
+    /// Loss torque at the point (kept, so the point is built from the same numbers).
+    torque_loss: f64,
+}
+
+impl Best {
+    pub(super) const NONE: Best = Best {
+        slot: usize::MAX,
+        omega: 0.0,
+        delivered: 0.0,
+        power: f64::INFINITY,
+        torque_loss: 0.0,
+    };
+    pub(super) fn found(&self) -> bool {
+        self.slot != usize::MAX
+    }
+}
+
+impl DigitalPump {
+    /// `best` without input checks: `q` and `p` must be finite and >= 0.
+    ///
+    /// Only combinations with q/ω_max <= D <= (q + L_max)/ω_min can deliver q. Few of
+    /// them (the paper's 7) are all evaluated branch-free; many (N = 8: 255) go through
+    /// branch and bound, largest displacement (lowest speed, usually the winner) first,
+    /// solving a combination only when its lower bound on shaft power,
+    /// (p·D + T_min(p))·(q + L_min(p))/D, can beat the best so far.
+    /// Lower power wins; within a relative 1e-12, fewer units, then the lower speed.
+    #[inline]
+    pub fn best_unchecked(&self, q: f64, p: f64) -> OperatingPoint {
+        if q == 0.0 {
+            return self.standby();
+        }
+        let ly = self.table.pressure.locate(p);
+        if let Some(Some(shortlist)) = self.shortlist.get() {
+            match shortlist.lookup(q, p) {
+                Lookup::Candidates(slots) => {
+                    if let Some(point) = self.best_of_shortlist(slots, q, p, ly) {
+                        return point;
+                    }
+                }
+                Lookup::Unserved(status) => return OperatingPoint::unserved(status),
+                Lookup::Search => {}
+            }
+        }
+        self.full_search(q, p, ly)
+    }
+
+    /// The search over every combination that can deliver `q` (`q` > 0).
+    pub(super) fn full_search(&self, q: f64, p: f64, ly: Located) -> OperatingPoint {
+        let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
+        let combos = &self.table.combinations;
+        // A handful of combinations: evaluate them all (the kernel rejects the ones out of
+        // range); searching for the band would cost more than it saves.
+        let d_lo = q / self.config.speed_max;
+        // Continuous speed: a larger combination would need a speed below the range. Listed
+        // speeds: it serves at the lowest one, the excess over the relief valve.
+        let d_hi = match self.mode {
+            SpeedMode::Continuous => {
+                (q + self.leakage_max[lo].max(self.leakage_max[hi])) / self.config.speed_min
+            }
+            SpeedMode::Discrete(_) => f64::INFINITY,
+        };
+        let (start, end) = if combos.len() <= 16 {
+            // Counting beats binary search on a handful: no unpredictable branches.
+            let below = combos
+                .iter()
+                .map(|c| (c.displacement < d_lo * (1.0 - 1e-12)) as usize)
+                .sum();
+            let within = combos
+                .iter()
+                .map(|c| (c.displacement <= d_hi * (1.0 + 1e-12)) as usize)
+                .sum();
+            (below, within)
+        } else {
+            let start = combos.partition_point(|c| c.displacement < d_lo * (1.0 - 1e-12));
+            let end = combos.partition_point(|c| c.displacement <= d_hi * (1.0 + 1e-12));
+            (start, end)
+        };
+        let end = end.max(start);
+        let prune = end - start > 1;
+        let uniform = self.uniform_speed();
+        let mut best = Best::NONE;
+        match uniform {
+            Some(u) if !prune => {
+                // Lockstep: every combination's solve is independent of the others, so
+                // computing them all before comparing lets the CPU overlap them.
+                const LANES: usize = 16;
+                let mut solved = [(f64::INFINITY, 0.0, 0.0); LANES];
+                for chunk_start in (start..end).step_by(LANES) {
+                    let chunk = &combos[chunk_start..end.min(chunk_start + LANES)];
+                    for (k, c) in chunk.iter().enumerate() {
+                        solved[k] = self.fast_power(c, q, p, ly, u);
+                    }
+                    for (k, c) in chunk.iter().enumerate() {
+                        self.take_solved(c, q, p, ly, solved[k], &mut best);
+                    }
+                }
+            }
+            _ => {
+                for c in combos[start..end].iter().rev() {
+                    if prune && best.power.is_finite() {
+                        // Speed is at least ω_lb = (q + L_min(p))/D; the loss torque at
+                        // or above it at least its floor: power >= (p·D + floor)·ω_lb.
+                        let (lmin, _, _) = self.table.bounds(c);
+                        let at_p = |v: &[f64]| v[lo] * (1.0 - w) + v[hi] * w;
+                        let omega_lb = (q + at_p(lmin)) * c.inverse_displacement;
+                        let np = self.table.pressure.len();
+                        let floor = self.table.torque_loss_floor(c);
+                        let i = self.table.speed.locate(omega_lb).lower;
+                        let t_floor = floor[i * np + lo] * (1.0 - w) + floor[i * np + hi] * w;
+                        let bound = (p * c.displacement + t_floor) * omega_lb;
+                        if bound > best.power * (1.0 + TIE) {
+                            continue;
+                        }
+                    }
+                    let solved = match uniform {
+                        Some(u) => self.fast_power(c, q, p, ly, u),
+                        None => (f64::NAN, 0.0, 0.0),
+                    };
+                    self.take_solved(c, q, p, ly, solved, &mut best);
+                }
+            }
+        }
+        if !best.found() {
+            return OperatingPoint::unserved(self.classify_unserved(q, ly));
+        }
+        self.best_point(&best, p)
+    }
+
+    #[inline(always)]
+    pub(super) fn best_point(&self, best: &Best, p: f64) -> OperatingPoint {
+        let c = &self.table.combinations[best.slot];
+        self.solved_point(c, best.omega, best.delivered, p, best.torque_loss)
+    }
+
+    /// Keeps candidate `c` if it beats `best`: lower power, or within a relative
+    /// [`TIE`] fewer units, then the lower speed. Symmetric, so the order of
+    /// candidates does not change the winner.
+    #[inline(always)]
+    pub(super) fn consider(
+        &self,
+        c: &Combination,
+        omega: f64,
+        delivered: f64,
+        power: f64,
+        torque_loss: f64,
+        best: &mut Best,
+    ) {
+        let first = !best.found();
+        let scale = power.max(best.power);
+        let lower = power < best.power - TIE * scale;
+        let tie = !first && (power - best.power).abs() <= TIE * scale;
+        let fewer =
+            tie && (c.units(), omega) < (self.table.combinations[best.slot].units(), best.omega);
+        if first || lower || fewer {
+            *best = Best {
+                slot: c.slot,
+                omega,
+                delivered,
+                power,
+                torque_loss,
+            };
+        }
+    }
+
+    /// General path: discrete speeds, uneven axes, roots off the fast segments.
+    #[inline]
+    pub(super) fn general(&self, c: &Combination, q: f64, p: f64, ly: Located, best: &mut Best) {
+        if let Some((omega, delivered, lx)) = self.speed_for(c, q, ly) {
+            let t_loss = self.bilinear(self.table.torque_loss(c), lx, ly);
+            let power = (p * c.displacement + t_loss) * omega;
+            self.consider(c, omega, delivered, power, t_loss, best);
+        }
+    }
+
+    /// Takes a [`Self::fast_power`] answer for `c` into `best`: a finite power is a
+    /// candidate, infinite is rejected, NaN leaves it to the general path.
+    #[inline(always)]
+    pub(super) fn take_solved(
+        &self,
+        c: &Combination,
+        q: f64,
+        p: f64,
+        ly: Located,
+        (power, omega, t_loss): (f64, f64, f64),
+        best: &mut Best,
+    ) {
+        if power.is_nan() {
+            self.general(c, q, p, ly, best);
+        } else if power.is_finite() {
+            self.consider(c, omega, q, power, t_loss, best);
+        }
+    }
+
+    /// The best of the shortlisted `slots` (certified to contain the winner, see
+    /// [`Shortlist`]), or `None` if none of them serves the demand.
+    #[inline(always)]
+    pub(super) fn best_of_shortlist(
+        &self,
+        slots: &[u16],
+        q: f64,
+        p: f64,
+        ly: Located,
+    ) -> Option<OperatingPoint> {
+        let combos = &self.table.combinations;
+        let uniform = self.uniform_speed();
+        let mut best = Best::NONE;
+        for &slot in slots {
+            let c = &combos[slot as usize];
+            let solved = match uniform {
+                Some(u) => self.fast_power(c, q, p, ly, u),
+                None => (f64::NAN, 0.0, 0.0),
+            };
+            self.take_solved(c, q, p, ly, solved, &mut best);
+        }
+        best.found().then(|| self.best_point(&best, p))
+    }
+
+    /// Why no combination serves `q`: too little, too much, or a gap in coverage.
+    pub(super) fn classify_unserved(&self, q: f64, ly: Located) -> Status {
+        let flows_at = |omega: f64| {
+            let lx = self.table.speed.locate(omega);
+            self.table
+                .combinations
+                .iter()
+                .map(move |c| omega * c.displacement - self.bilinear(self.table.leakage(c), lx, ly))
+        };
+        let (slowest, fastest) = self.speed_span();
+        let least = flows_at(slowest)
+            .filter(|&f| f > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        let most = flows_at(fastest).fold(0.0, f64::max);
+        if q < least {
+            Status::BelowMinimum
+        } else if q > most {
+            Status::AboveMaximum
+        } else {
+            Status::Unreachable
+        }
+    }
+}

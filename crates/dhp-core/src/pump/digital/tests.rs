@@ -1,0 +1,420 @@
+//! Tests of the digital pump: the search against brute force and the shortlist against
+//! the full search, bit for bit.
+
+use super::*;
+use crate::grid::{Axis, Grid2};
+
+const PAPER: [f64; 3] = [6.36e-7, 8.75e-7, 1.27e-6];
+
+fn ideal_pump() -> DigitalPump {
+    let units = PAPER
+        .iter()
+        .map(|&d| FixedUnit::ideal(d).unwrap())
+        .collect();
+    DigitalPump::new(units, DigitalPumpConfig::default()).unwrap()
+}
+
+/// Laminar leakage k·Δp·(1 + ω/400) and drag T0 + c·ω + f·Δp·D, on a coarse grid.
+fn lossy_unit(d: f64) -> FixedUnit {
+    let s = Axis::uniform("speed", 0.0, 250.0, 11).unwrap();
+    let p = Axis::uniform("pressure", 0.0, 30e6, 7).unwrap();
+    let (mut leak, mut torque) = (vec![], vec![]);
+    for &w in s.nodes() {
+        for &dp in p.nodes() {
+            leak.push(2e-12 * dp * (d / 1e-6) * (1.0 + w / 400.0));
+            torque.push(0.3 + 0.004 * w + 0.08 * dp * d);
+        }
+    }
+    FixedUnit::new(
+        d,
+        Grid2::new("leak", s.clone(), p.clone(), leak).unwrap(),
+        Grid2::new("torque", s, p, torque).unwrap(),
+    )
+    .unwrap()
+}
+
+/// Deterministic demands over the whole flow range (and beyond), 0–30 MPa.
+fn demands(n: usize, q_max: f64) -> Vec<(f64, f64)> {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| {
+            // Half uniform, half log-uniform, so low flows are well represented.
+            let u = next();
+            let q = if next() < 0.5 {
+                1.05 * q_max * u
+            } else {
+                q_max * 10f64.powf(-3.5 * u)
+            };
+            (q, 30e6 * next())
+        })
+        .collect()
+}
+
+fn assert_shortlist_agrees(pump: DigitalPump, points: usize) {
+    let full = pump.clone();
+    assert!(pump.prepare_shortlist(), "shortlist built");
+    let q_max = full.flow_range(0.0).unwrap().1;
+    let mut shortlisted = 0;
+    for (q, p) in demands(points, q_max) {
+        let expected = full.best_unchecked(q, p);
+        let got = pump.best_unchecked(q, p);
+        assert_eq!(got, expected, "q = {q:e} m³/s, p = {p:e} Pa");
+        let list = pump.shortlist.get().unwrap().as_ref().unwrap();
+        shortlisted += list.candidates(q, p).is_some() as usize;
+    }
+    // The shortlist must actually serve most demands, or it is not doing its job.
+    assert!(
+        shortlisted > points / 3,
+        "{shortlisted} of {points} shortlisted"
+    );
+    // The batch kernel (blocks of pairs) answers exactly the same.
+    let (q, p): (Vec<f64>, Vec<f64>) = demands(points, q_max).into_iter().unzip();
+    let columns = pump.best_many(&q, &p).unwrap();
+    for k in 0..points {
+        assert_eq!(
+            columns.get(k),
+            full.best_unchecked(q[k], p[k]),
+            "batch row {k}"
+        );
+    }
+}
+
+#[test]
+fn shortlist_agrees_with_the_full_search_n3() {
+    let units = [4.0, 5.5, 8.0].map(crate::fixtures::gear_unit).to_vec();
+    let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+    assert_shortlist_agrees(pump, 200_000);
+}
+
+#[test]
+fn shortlist_agrees_with_the_full_search_n8_coarse_maps() {
+    let units = [1e-7, 1.5e-7, 2e-7, 3e-7, 4e-7, 6e-7, 8e-7, 1.2e-6]
+        .iter()
+        .map(|&d| lossy_unit(d))
+        .collect();
+    let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+    assert!(pump.clone().prepare_shortlist());
+    assert_shortlist_agrees(pump, 100_000);
+}
+
+#[test]
+fn shortlist_agrees_on_ideal_units_with_exact_ties() {
+    // Ideal units: combinations of equal displacement tie exactly.
+    let lossless = |d: f64| {
+        let s = Axis::uniform("speed", 0.0, 300.0, 2).unwrap();
+        let p = Axis::uniform("pressure", 0.0, 30e6, 2).unwrap();
+        let zero = |name| Grid2::new(name, s.clone(), p.clone(), vec![0.0; 4]).unwrap();
+        FixedUnit::new(d, zero("leakage"), zero("torque_loss")).unwrap()
+    };
+    let units = [1e-6, 1e-6, 2e-6].map(lossless).to_vec();
+    let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+    assert_shortlist_agrees(pump, 50_000);
+}
+
+#[test]
+fn shortlist_agrees_on_random_pumps() {
+    // Random sizes, loss levels (up to leakage that eats the whole flow at low
+    // speed), grids and speed ranges.
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for case in 0..12 {
+        let n = 1 + case % 6;
+        let ns = 3 + (next() * 20.0) as usize;
+        let np = 2 + (next() * 20.0) as usize;
+        let leak_k = 10f64.powf(-13.0 + 2.5 * next());
+        let drag = 2.0 * next();
+        let units: Vec<FixedUnit> = (0..n)
+            .map(|_| {
+                let d = 1e-7 + 2e-6 * next();
+                let s = Axis::uniform("speed", 0.0, 250.0, ns).unwrap();
+                let p = Axis::uniform("pressure", 0.0, 30e6, np).unwrap();
+                let (mut leak, mut torque) = (vec![], vec![]);
+                for &w in s.nodes() {
+                    for &dp in p.nodes() {
+                        let wiggle = 1.0 + 0.3 * next();
+                        leak.push(leak_k * dp * (d / 1e-6) * (1.0 + w / 300.0) * wiggle);
+                        torque.push(drag * (0.2 + 0.003 * w) * wiggle + 0.1 * dp * d);
+                    }
+                }
+                FixedUnit::new(
+                    d,
+                    Grid2::new("leakage", s.clone(), p.clone(), leak).unwrap(),
+                    Grid2::new("torque_loss", s, p, torque).unwrap(),
+                )
+                .unwrap()
+            })
+            .collect();
+        let low = 20.0 + 80.0 * next();
+        let config = DigitalPumpConfig {
+            speed_min: low,
+            speed_max: low + 20.0 + 150.0 * next(),
+            ..Default::default()
+        };
+        let pump = DigitalPump::new(units, config).unwrap();
+        let full = pump.clone();
+        pump.prepare_shortlist();
+        let q_max = 1.2 * full.flow_range(0.0).unwrap().1;
+        let (q, p): (Vec<f64>, Vec<f64>) = demands(20_000, q_max).into_iter().unzip();
+        let columns = pump.best_many(&q, &p).unwrap();
+        for k in 0..q.len() {
+            let expected = full.best_unchecked(q[k], p[k]);
+            assert_eq!(
+                pump.best_unchecked(q[k], p[k]),
+                expected,
+                "case {case}, {k}"
+            );
+            assert_eq!(columns.get(k), expected, "case {case}, batch row {k}");
+        }
+    }
+}
+
+/// Found by fuzz/search (artifacts discrete_small_demand,
+/// discrete_misses_cheaper_larger_combination): with listed speeds, a combination
+/// too large for the continuous band still serves a small demand at the lowest
+/// listed speed (the excess over the relief valve), and `best` must see it.
+#[test]
+fn discrete_best_is_the_best_candidate_for_small_demands() {
+    let units: Vec<FixedUnit> = [1e-6, 2e-6].iter().map(|&d| lossy_unit(d)).collect();
+    let config = DigitalPumpConfig {
+        speeds: Some(vec![150.0]),
+        ..Default::default()
+    };
+    let pump = DigitalPump::new(units, config).unwrap();
+    for q in [1e-6, 5e-5, 1.2e-4, 2e-4, 3e-4, 4e-4] {
+        for p in [1e6, 1e7, 2.5e7] {
+            let best = pump.best(q, p).unwrap();
+            let candidates = pump.candidates(q, p).unwrap();
+            match candidates.first() {
+                Some(first) => assert_eq!(&best, first, "q {q} p {p}"),
+                None => assert!(!best.status.is_served(), "q {q} p {p}"),
+            }
+        }
+    }
+    // 1e-6 m³/s is far below the smallest unit's flow at 150 rad/s: served with excess.
+    assert_eq!(pump.best(1e-6, 1e7).unwrap().status, Status::Feasible);
+}
+
+/// Found by fuzz/search (nan_efficiency_at_huge_pressure,
+/// continuous_unserved_when_power_overflows): beyond physical magnitudes powers
+/// overflowed to inf and η_m to NaN. Such inputs are now errors naming themselves.
+#[test]
+fn magnitudes_beyond_any_pump_are_errors() {
+    let pump = ideal_pump();
+    let message = |r: Result<OperatingPoint>| r.unwrap_err().to_string();
+    assert!(message(pump.best(1e-4, f64::MAX)).contains("beyond any hydraulic pressure"));
+    assert!(message(pump.best(1e9, 1e7)).contains("beyond any hydraulic flow"));
+    let err = pump.best_many(&[1e-4, 1e-4], &[1e7, 1e300]).unwrap_err();
+    assert!(err.to_string().contains("p[1]"), "{err}");
+    assert!(FixedUnit::ideal(1e17).is_err());
+    let fast = DigitalPumpConfig {
+        speed_max: 1e300,
+        ..Default::default()
+    };
+    assert!(DigitalPump::new(vec![FixedUnit::ideal(1e-6).unwrap()], fast).is_err());
+    // At the limits every field stays finite.
+    let big = DigitalPump::new(
+        vec![FixedUnit::ideal(crate::unit::MAX_DISPLACEMENT).unwrap()],
+        DigitalPumpConfig::default(),
+    )
+    .unwrap();
+    let point = big.best(100.0, crate::demand::MAX_PRESSURE).unwrap();
+    assert!(point.power_in.is_finite() && point.eta_g.is_finite());
+}
+
+#[test]
+fn discrete_speeds_build_no_shortlist() {
+    let config = DigitalPumpConfig {
+        speeds: Some(vec![100.0, 150.0]),
+        ..Default::default()
+    };
+    let pump = DigitalPump::new(vec![lossy_unit(1e-6)], config).unwrap();
+    assert!(!pump.prepare_shortlist());
+}
+
+#[test]
+fn worked_check_five_feasible_combinations_at_6_lpm() {
+    let pump = ideal_pump();
+    let q = 1e-4;
+    let c = pump.candidates(q, 10e6).unwrap();
+    let mut masks: Vec<u32> = c.iter().map(|p| p.combination).collect();
+    masks.sort();
+    assert_eq!(masks, vec![0b001, 0b010, 0b011, 0b100, 0b101]);
+    for point in &c {
+        let d: f64 = (0..3)
+            .filter(|i| point.combination & (1 << i) != 0)
+            .map(|i| PAPER[i])
+            .sum();
+        assert!((point.speed - q / d).abs() < 1e-12 * point.speed);
+        assert!((point.eta_v - 1.0).abs() < 1e-15 && point.eta_m == 1.0);
+    }
+}
+
+#[test]
+fn delivered_flow_equals_demand_and_speed_stays_in_range() {
+    let pump = DigitalPump::new(
+        PAPER.iter().map(|&d| lossy_unit(d)).collect(),
+        DigitalPumpConfig::default(),
+    )
+    .unwrap();
+    let cfg = pump.config().clone();
+    for k in 0..200 {
+        let q = 2e-5 + k as f64 * 2.1e-6;
+        let p = 1e6 + (k % 23) as f64 * 1e6;
+        let best = pump.best(q, p).unwrap();
+        if best.status != Status::Feasible {
+            continue;
+        }
+        let delivered: f64 = (0..3)
+            .filter(|i| best.combination & (1 << i) != 0)
+            .map(|i| pump.units()[i].flow(best.speed, p))
+            .sum();
+        assert!(
+            (delivered - q).abs() <= 1e-9 * q,
+            "q {q} delivered {delivered}"
+        );
+        assert!(best.speed >= cfg.speed_min && best.speed <= cfg.speed_max);
+        assert!(best.eta_g > 0.0 && best.eta_g <= 1.0);
+        // Torque counts vented units' drag at the vent pressure.
+        let torque: f64 = (0..3)
+            .map(|i| {
+                let dp = if best.combination & (1 << i) != 0 {
+                    p
+                } else {
+                    0.0
+                };
+                pump.units()[i].torque(best.speed, dp)
+            })
+            .sum();
+        assert!((torque - best.torque).abs() < 1e-9 * torque);
+    }
+}
+
+#[test]
+fn pruned_best_equals_the_best_candidate() {
+    let pump = DigitalPump::new(
+        PAPER.iter().map(|&d| lossy_unit(d)).collect(),
+        DigitalPumpConfig::default(),
+    )
+    .unwrap();
+    for k in 0..300 {
+        let q = 1e-5 + k as f64 * 1.7e-6;
+        let p = (k % 29) as f64 * 1e6;
+        let best = pump.best(q, p).unwrap();
+        let all = pump.candidates(q, p).unwrap();
+        match all.first() {
+            None => assert!(!best.status.is_served()),
+            // Same choice; the fast path and the segment walk agree to rounding.
+            Some(first) => {
+                assert_eq!(best.combination, first.combination);
+                assert!((best.speed - first.speed).abs() <= 1e-12 * first.speed);
+                assert!((best.power_in - first.power_in).abs() <= 1e-12 * first.power_in);
+            }
+        }
+    }
+}
+
+#[test]
+fn statuses_for_zero_tiny_and_huge_demands() {
+    let pump = ideal_pump();
+    assert_eq!(pump.best(0.0, 1e7).unwrap().status, Status::Standby);
+    assert_eq!(pump.best(1e-6, 1e7).unwrap().status, Status::BelowMinimum);
+    assert_eq!(pump.best(1.0, 1e7).unwrap().status, Status::AboveMaximum);
+    assert!(pump.best(f64::NAN, 1e7).is_err());
+    assert!(pump.best(1e-4, -1.0).is_err());
+    let sb = pump.best(0.0, 1e7).unwrap();
+    assert_eq!(sb.speed, DigitalPumpConfig::default().standby_speed);
+}
+
+#[test]
+fn a_gap_in_coverage_is_reported() {
+    // 1 and 10 cm³/rev over 1000–1200 rpm: flows between the two bands are unreachable.
+    let units = vec![
+        FixedUnit::ideal(1.59e-7).unwrap(),
+        FixedUnit::ideal(1.59e-6).unwrap(),
+    ];
+    let rpm = std::f64::consts::PI / 30.0;
+    let cfg = DigitalPumpConfig {
+        speed_min: 1000.0 * rpm,
+        speed_max: 1200.0 * rpm,
+        ..Default::default()
+    };
+    let pump = DigitalPump::new(units, cfg).unwrap();
+    assert_eq!(pump.best(5e-5, 1e7).unwrap().status, Status::Unreachable);
+}
+
+#[test]
+fn discrete_speeds_meet_or_exceed_the_demand() {
+    let rpm = std::f64::consts::PI / 30.0;
+    let cfg = DigitalPumpConfig {
+        speeds: Some(vec![1500.0 * rpm]),
+        ..Default::default()
+    };
+    let pump = DigitalPump::new(
+        PAPER
+            .iter()
+            .map(|&d| FixedUnit::ideal(d).unwrap())
+            .collect(),
+        cfg,
+    )
+    .unwrap();
+    let q = 1e-4;
+    let best = pump.best(q, 1e7).unwrap();
+    assert!(best.flow >= q);
+    assert_eq!(best.speed, 1500.0 * rpm);
+    // The least excess: {P1} at 1500 rpm gives 0.9993e-4 < q, so {P2} (1.374e-4) wins.
+    assert_eq!(best.combination, 0b010);
+}
+
+#[test]
+fn reordering_units_changes_only_the_indices() {
+    let a = DigitalPump::new(
+        PAPER.iter().map(|&d| lossy_unit(d)).collect(),
+        DigitalPumpConfig::default(),
+    )
+    .unwrap();
+    let b = DigitalPump::new(
+        PAPER.iter().rev().map(|&d| lossy_unit(d)).collect(),
+        DigitalPumpConfig::default(),
+    )
+    .unwrap();
+    let flip = |m: u32| ((m & 1) << 2) | (m & 2) | ((m & 4) >> 2);
+    for k in 0..100 {
+        let (q, p) = (3e-5 + k as f64 * 3e-6, 5e6 + k as f64 * 1.5e5);
+        let (x, y) = (a.best(q, p).unwrap(), b.best(q, p).unwrap());
+        assert_eq!(x.combination, flip(y.combination));
+        assert!((x.power_in - y.power_in).abs() <= 1e-12 * x.power_in.max(1.0));
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+    /// For any finite demand: no panic, efficiencies in [0, 1], and a feasible point
+    /// runs within the speed range delivering the demand.
+    #[test]
+    fn search_invariants(q in 0.0f64..1e-3, p in 0.0f64..4e7) {
+        let pump = DigitalPump::new(PAPER.iter().map(|&d| lossy_unit(d)).collect(), DigitalPumpConfig::default()).unwrap();
+        let best = pump.best(q, p).unwrap();
+        proptest::prop_assert!((0.0..=1.0).contains(&best.eta_g));
+        proptest::prop_assert!(best.eta_v <= 1.0 && best.eta_m <= 1.0);
+        if best.status == Status::Feasible {
+            let cfg = pump.config();
+            proptest::prop_assert!(best.speed >= cfg.speed_min && best.speed <= cfg.speed_max);
+            let delivered: f64 = (0..3)
+                .filter(|i| best.combination & (1 << i) != 0)
+                .map(|i| pump.units()[i].flow(best.speed, p))
+                .sum();
+            proptest::prop_assert!((delivered - q).abs() <= 1e-9 * q);
+        }
+    }
+}

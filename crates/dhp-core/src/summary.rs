@@ -1,0 +1,110 @@
+//! What a run over a cycle comes to: energies, efficiencies, time by status,
+//! commutations. One type for the quasi-static scorer and the plant, so their answers
+//! compare field by field.
+
+use crate::point::Status;
+
+/// Cycle figures of one pump at one load. Energies in J, times in s, flows in m³/s.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Summary {
+    /// Length of the run, s.
+    pub duration: f64,
+    /// Shaft energy.
+    pub energy_in: f64,
+    /// Hydraulic energy delivered into the system: ∫ p·q_delivered dt.
+    pub energy_out: f64,
+    /// The demand as far as it was met: ∫ p·min(q_delivered, q_demanded) dt.
+    pub energy_useful: f64,
+    /// Lost inside the pumps (leakage and loss torque).
+    pub energy_pump_loss: f64,
+    /// Lost in the valves between the pumps and the system (none quasi-statically).
+    pub energy_valve_loss: f64,
+    /// Taken by the load (the relief valve).
+    pub energy_relief: f64,
+    /// Change of the energy stored in the circuit's volumes (none quasi-statically).
+    pub energy_stored_change: f64,
+    /// The paper's metric: the time mean of the instantaneous global efficiency over
+    /// the time with a demand.
+    pub mean_eta_g: f64,
+    /// RMS and peak of delivered − demanded flow.
+    pub flow_error_rms: f64,
+    pub flow_error_peak: f64,
+    /// Decisions that changed the active combination.
+    pub commutations: usize,
+    /// Time the controller spent on demands of each status (index: `Status as usize`).
+    pub time_by_status: [f64; 5],
+}
+
+impl Summary {
+    /// ∫P_out / ∫P_in: what the pump delivered per shaft energy.
+    pub fn cycle_efficiency(&self) -> f64 {
+        ratio(self.energy_out, self.energy_in)
+    }
+    /// ∫p·min(q, q_demand) / ∫P_in: oversupply and shortfall count as loss.
+    pub fn useful_efficiency(&self) -> f64 {
+        ratio(self.energy_useful, self.energy_in)
+    }
+    /// (in − pump and valve losses − load − stored) / in: zero for a closed balance.
+    pub fn energy_balance_error(&self) -> f64 {
+        let accounted = self.energy_pump_loss
+            + self.energy_valve_loss
+            + self.energy_relief
+            + self.energy_stored_change;
+        ratio(self.energy_in - accounted, self.energy_in)
+    }
+    /// Time spent on demands the pump could not serve exactly.
+    pub fn unserved_time(&self) -> f64 {
+        self.time_by_status[Status::BelowMinimum as usize]
+            + self.time_by_status[Status::AboveMaximum as usize]
+            + self.time_by_status[Status::Unreachable as usize]
+    }
+}
+
+fn ratio(a: f64, b: f64) -> f64 {
+    if b > 0.0 {
+        a / b
+    } else {
+        0.0
+    }
+}
+
+/// Accumulates a summary from intervals held at one operating point (quasi-static) or
+/// from sampled signals (the plant's trace).
+#[derive(Debug, Default)]
+pub(crate) struct Accumulator {
+    pub summary: Summary,
+    demanded_time: f64,
+    eta_time: f64,
+    error_square_time: f64,
+    weight: f64,
+}
+
+impl Accumulator {
+    /// Weighs efficiency and flow error by `dt` at demand `demand`, delivering `flow`.
+    pub fn sample(&mut self, dt: f64, demand: f64, flow: f64, eta_g: f64) {
+        if demand > 0.0 {
+            self.demanded_time += dt;
+            self.eta_time += eta_g * dt;
+        }
+        let error = flow - demand;
+        self.error_square_time += error * error * dt;
+        self.weight += dt;
+        let s = &mut self.summary;
+        s.flow_error_peak = s.flow_error_peak.max(error.abs());
+    }
+
+    pub fn finish(mut self) -> Summary {
+        let s = &mut self.summary;
+        s.mean_eta_g = if self.demanded_time > 0.0 {
+            self.eta_time / self.demanded_time
+        } else {
+            0.0
+        };
+        s.flow_error_rms = if self.weight > 0.0 {
+            (self.error_square_time / self.weight).sqrt()
+        } else {
+            0.0
+        };
+        self.summary
+    }
+}

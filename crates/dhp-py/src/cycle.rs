@@ -1,0 +1,194 @@
+//! `Cycle`: the core's duty cycle (validated in Rust), and the pieces of a run's
+//! settings and results that cross the boundary with it (`SimulationOptions`, the
+//! summary as a dict).
+
+use crate::arrays::slice;
+use crate::errors::{guarded, input_error, DhpErr};
+use dhp_core::cycle::{Cycle, Interpolation};
+use dhp_core::plant::{Settings, SimulationOptions};
+use dhp_core::summary::Summary;
+use dhp_core::Status;
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Demanded flow (m³/s) over time (s), step or linear between the points.
+#[pyclass(name = "Cycle", module = "dhp._dhp", frozen)]
+pub struct PyCycle {
+    pub inner: Cycle,
+}
+
+fn interpolation(name: &str) -> PyResult<Interpolation> {
+    match name {
+        "step" => Ok(Interpolation::Step),
+        "linear" => Ok(Interpolation::Linear),
+        other => Err(input_error(format!(
+            "interpolation: must be 'step' or 'linear', got {other:?}"
+        ))),
+    }
+}
+
+#[pymethods]
+impl PyCycle {
+    #[new]
+    #[pyo3(signature = (times, flows, interpolation="step"))]
+    fn new(
+        times: PyReadonlyArray1<'_, f64>,
+        flows: PyReadonlyArray1<'_, f64>,
+        interpolation: &str,
+    ) -> PyResult<Self> {
+        guarded(|| {
+            let kind = self::interpolation(interpolation)?;
+            let inner = Cycle::new(slice(&times).into_owned(), slice(&flows).into_owned(), kind)
+                .map_err(DhpErr)?;
+            Ok(PyCycle { inner })
+        })
+    }
+    #[getter]
+    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.times())
+    }
+    #[getter]
+    fn flows<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.flows())
+    }
+    #[getter]
+    fn interpolation(&self) -> &'static str {
+        match self.inner.interpolation() {
+            Interpolation::Step => "step",
+            Interpolation::Linear => "linear",
+        }
+    }
+    #[getter]
+    fn start(&self) -> f64 {
+        self.inner.start()
+    }
+    #[getter]
+    fn end(&self) -> f64 {
+        self.inner.end()
+    }
+    /// Demand at each time (held constant outside the cycle), m³/s.
+    fn demand<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let t = slice(&t);
+        let out: Vec<f64> = py.detach(|| t.iter().map(|&x| self.inner.demand(x)).collect());
+        PyArray1::from_vec(py, out)
+    }
+    /// The control instants `start + k·period` before the end.
+    fn instants<'py>(&self, py: Python<'py>, period: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        dhp_core::error::require_positive("period", period).map_err(DhpErr)?;
+        let n = self.inner.instant_count(period);
+        Ok(PyArray1::from_vec(
+            py,
+            (0..n).map(|k| self.inner.instant(k, period)).collect(),
+        ))
+    }
+}
+
+/// How a simulation runs (checked in the core when made).
+#[pyclass(name = "SimulationOptions", module = "dhp._dhp", frozen)]
+#[derive(Clone)]
+pub struct PySimulationOptions {
+    pub inner: SimulationOptions,
+}
+
+#[pymethods]
+impl PySimulationOptions {
+    #[new]
+    #[pyo3(signature = (*, control_period=0.01, output_period=0.01, motor_tau=None,
+                        switch_margin=0.01, rtol=1e-4, atol_scale=1.0, fixed_step=None,
+                        max_step=0.05))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        control_period: f64,
+        output_period: f64,
+        motor_tau: Option<f64>,
+        switch_margin: f64,
+        rtol: f64,
+        atol_scale: f64,
+        fixed_step: Option<f64>,
+        max_step: f64,
+    ) -> PyResult<Self> {
+        let inner = SimulationOptions {
+            control_period,
+            output_period,
+            motor_tau,
+            switch_margin,
+            integrator: Settings {
+                rtol,
+                atol_scale,
+                fixed_step,
+                max_step,
+                ..Settings::default()
+            },
+        };
+        inner.validate().map_err(DhpErr)?;
+        Ok(PySimulationOptions { inner })
+    }
+    #[getter]
+    fn control_period(&self) -> f64 {
+        self.inner.control_period
+    }
+    #[getter]
+    fn output_period(&self) -> f64 {
+        self.inner.output_period
+    }
+    #[getter]
+    fn motor_tau(&self) -> Option<f64> {
+        self.inner.motor_tau
+    }
+    #[getter]
+    fn switch_margin(&self) -> f64 {
+        self.inner.switch_margin
+    }
+    #[getter]
+    fn rtol(&self) -> f64 {
+        self.inner.integrator.rtol
+    }
+    #[getter]
+    fn atol_scale(&self) -> f64 {
+        self.inner.integrator.atol_scale
+    }
+    #[getter]
+    fn fixed_step(&self) -> Option<f64> {
+        self.inner.integrator.fixed_step
+    }
+    #[getter]
+    fn max_step(&self) -> f64 {
+        self.inner.integrator.max_step
+    }
+}
+
+/// A summary as a dict of its fields and derived figures.
+pub fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, v) in [
+        ("duration", s.duration),
+        ("energy_in", s.energy_in),
+        ("energy_out", s.energy_out),
+        ("energy_useful", s.energy_useful),
+        ("energy_pump_loss", s.energy_pump_loss),
+        ("energy_valve_loss", s.energy_valve_loss),
+        ("energy_relief", s.energy_relief),
+        ("energy_stored_change", s.energy_stored_change),
+        ("mean_eta_g", s.mean_eta_g),
+        ("flow_error_rms", s.flow_error_rms),
+        ("flow_error_peak", s.flow_error_peak),
+        ("cycle_efficiency", s.cycle_efficiency()),
+        ("useful_efficiency", s.useful_efficiency()),
+        ("energy_balance_error", s.energy_balance_error()),
+        ("unserved_time", s.unserved_time()),
+    ] {
+        d.set_item(name, v)?;
+    }
+    d.set_item("commutations", s.commutations)?;
+    let times = PyDict::new(py);
+    for status in Status::ALL {
+        times.set_item(status.name(), s.time_by_status[status as usize])?;
+    }
+    d.set_item("time_by_status", times)?;
+    Ok(d)
+}

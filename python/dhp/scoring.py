@@ -1,0 +1,37 @@
+"""The quasi-static scorer: :func:`score`, the plant's controller applied at every
+control instant of a cycle with no dynamics — the quick answer a sweep or a first look
+wants, in the same :class:`dhp.Summary` the plant returns.
+"""
+
+from __future__ import annotations
+
+from dhp import _dhp
+from dhp.cycles import Cycle
+from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.simulation import _cycle_core, _pump_core
+from dhp.summary import Summary
+
+__all__ = ["score"]
+
+
+def score(
+    pump: DigitalPump | VariableDisplacementPump,
+    cycle: Cycle,
+    load_pressure: float,
+    *,
+    control_period: float = 0.01,
+    switch_margin: float = 0.01,
+) -> Summary:
+    """Score `pump` over `cycle` against the relief valve cracking at `load_pressure` (Pa).
+
+    At every control instant ``start + k·period`` the controller of :func:`dhp.simulate`
+    decides for the demand (with its switching margin, and its handling of demands no
+    combination serves exactly), and its steady point holds until the next instant, at
+    the pressure the relief valve settles to for the flow delivered. No valve dynamics,
+    no stored energy: where the plant and the scorer differ, the difference is the
+    dynamics (commutation transients, check-valve drops).
+    """
+    raw = _dhp.score(
+        _pump_core(pump), _cycle_core(cycle), load_pressure, control_period, switch_margin
+    )
+    return Summary._from_core(raw)

@@ -1,0 +1,58 @@
+"""What a run over a duty cycle comes to: :class:`Summary`, one type for the dynamic
+plant (:func:`dhp.simulate`) and the quasi-static scorer (:func:`dhp.score`), so their
+answers compare field by field. The figures are computed in the compiled core.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+__all__ = ["Summary"]
+
+
+@dataclass(frozen=True)
+class Summary:
+    """Cycle figures of one pump at one load. Energies in J, times in s, flows in m³/s.
+
+    ``mean_eta_g`` is the paper's metric: the time mean of the instantaneous global
+    efficiency over the time with a demand. ``cycle_efficiency`` is energy-based,
+    ∫P_out dt / ∫P_in dt (what the pump delivered); ``useful_efficiency`` counts the
+    demand only as far as it was met, ∫p·min(q_delivered, q_demand) dt / ∫P_in dt, so a
+    pump that must oversupply or falls short pays for it. ``flow_error_*`` compare
+    delivered and demanded flow. ``time_by_status`` is how long the controller spent on
+    demands of each status (``feasible``, ``standby``, ``below_minimum``,
+    ``above_maximum``, ``unreachable``); ``unserved_time`` is the sum of the last three.
+    Quasi-static summaries have no valve losses, no stored energy and no integrator
+    counts (``steps`` and ``rejected_steps`` are None).
+    """
+
+    mean_eta_g: float
+    cycle_efficiency: float
+    useful_efficiency: float
+    flow_error_rms: float
+    flow_error_peak: float
+    commutations: int
+    duration: float
+    energy_in: float
+    energy_out: float
+    energy_useful: float
+    energy_pump_loss: float
+    energy_valve_loss: float
+    energy_relief: float
+    energy_stored_change: float
+    energy_balance_error: float  # (in − losses − relief − stored) / in
+    unserved_time: float
+    time_by_status: dict[str, float] = field(default_factory=dict)
+    steps: int | None = None
+    rejected_steps: int | None = None
+
+    @classmethod
+    def _from_core(cls, raw: dict[str, Any], **counts: int) -> Summary:
+        fields = {name: raw[name] for name in cls.__dataclass_fields__ if name in raw}
+        fields["commutations"] = int(fields["commutations"])
+        fields["time_by_status"] = dict(raw["time_by_status"])
+        return cls(**fields, **counts)
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
