@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "DEFAULT_SMOOTHING",
     "DhpError",
     "DigitalPump",
     "FixedUnit",
@@ -19,9 +20,11 @@ __all__ = [
     "__version__",
     "_internal_error_for_tests",
     "coverage",
+    "eval_grid",
     "family_unit",
     "fit_grid",
     "relief_static_pressure",
+    "scaled_unit",
     "score_cycle",
     "simulate",
     "status_names",
@@ -29,6 +32,7 @@ __all__ = [
 ]
 
 __version__: str
+DEFAULT_SMOOTHING: float
 
 _F64: TypeAlias = NDArray[np.float64]
 _Bools: TypeAlias = NDArray[np.bool_]
@@ -230,3 +234,5 @@ def fit_grid(
     axes: list[list[float]], coords: list[_F64], values: _F64, smoothing: float = ...
 ) -> _F64: ...
 def coverage(axes: list[list[float]], coords: list[_F64]) -> _Bools: ...
+def eval_grid(axes: list[list[float]], nodes: _F64, coords: list[_F64]) -> _F64: ...
+def scaled_unit(unit: FixedUnit, displacement: float) -> FixedUnit: ...

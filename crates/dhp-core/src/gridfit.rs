@@ -14,9 +14,10 @@
 //! `smoothing` is relative and independent of the number of points; a small value
 //! (default 1e-2) follows the data closely. The normal equations are banded (nodes are
 //! numbered with the last axis fastest) and solved by a banded Cholesky factorisation.
+//! [`eval_grid`] evaluates such node values at scattered points (the fit's residuals).
 
 use crate::error::{CoreError, Result};
-use crate::grid::Axis;
+use crate::grid::{Axis, Located};
 
 /// Default relative smoothing of [`fit_grid`].
 pub const DEFAULT_SMOOTHING: f64 = 1e-2;
@@ -177,6 +178,101 @@ pub fn fit_grid(
         )));
     }
     Ok(nodes)
+}
+
+/// Values at scattered points of the multilinear interpolant through `nodes` on `axes`
+/// (node values with the last axis fastest, as [`fit_grid`] returns them), clamped to the
+/// edge value outside the axes: the interpolation of [`crate::grid::Grid2::eval`] and
+/// [`crate::grid::Grid3::eval`], in any number of dimensions.
+///
+/// `coords[d][k]` is the coordinate of point `k` on axis `d`. Used to measure a fit
+/// against its data (the residuals) without building a pump unit.
+pub fn eval_grid(axes: &[Axis], nodes: &[f64], coords: &[&[f64]]) -> Result<Vec<f64>> {
+    let dims = axes.len();
+    if dims == 0 {
+        return Err(CoreError::invalid("axes", "at least one axis needed"));
+    }
+    if coords.len() != dims {
+        return Err(CoreError::invalid(
+            "coords",
+            format!("{} coordinate arrays for {dims} axes", coords.len()),
+        ));
+    }
+    let expected = axes
+        .iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.len()))
+        .ok_or_else(|| CoreError::invalid("axes", "too many nodes"))?;
+    if nodes.len() != expected {
+        return Err(CoreError::invalid(
+            "nodes",
+            format!(
+                "the grid needs {expected} values (product of axis lengths), got {}",
+                nodes.len()
+            ),
+        ));
+    }
+    if let Some(i) = nodes.iter().position(|v| !v.is_finite()) {
+        return Err(CoreError::invalid(
+            format!("nodes[{i}]"),
+            format!("must be finite, got {}", nodes[i]),
+        ));
+    }
+    let points = coords[0].len();
+    for (d, c) in coords.iter().enumerate() {
+        crate::error::require_same_len(("coords[0]", points), (&format!("coords[{d}]"), c.len()))?;
+        if let Some(k) = c.iter().position(|v| !v.is_finite()) {
+            return Err(CoreError::invalid(
+                format!("coords[{d}][{k}]"),
+                format!("must be finite, got {}", c[k]),
+            ));
+        }
+    }
+    let mut strides = vec![1usize; dims];
+    for d in (0..dims - 1).rev() {
+        strides[d] = strides[d + 1] * axes[d + 1].len();
+    }
+    let mut located = Vec::with_capacity(dims);
+    let out = (0..points)
+        .map(|k| {
+            located.clear();
+            located.extend((0..dims).map(|d| axes[d].locate(coords[d][k])));
+            multilinear(nodes, &strides, &located, 0, 0)
+        })
+        .collect();
+    Ok(out)
+}
+
+/// The interpolant from axis `d` on, at the cell whose corner on axes before `d` is at
+/// `base`: the last axis is reduced first, as `Grid2::eval` does.
+fn multilinear(
+    nodes: &[f64],
+    strides: &[usize],
+    located: &[Located],
+    d: usize,
+    base: usize,
+) -> f64 {
+    if d == located.len() {
+        return nodes[base];
+    }
+    let loc = located[d];
+    let low = multilinear(
+        nodes,
+        strides,
+        located,
+        d + 1,
+        base + loc.lower * strides[d],
+    );
+    if loc.upper == loc.lower {
+        return low;
+    }
+    let high = multilinear(
+        nodes,
+        strides,
+        located,
+        d + 1,
+        base + loc.upper * strides[d],
+    );
+    low * (1.0 - loc.weight) + high * loc.weight
 }
 
 /// A symmetric positive-definite matrix stored by its lower band, factored in place.
@@ -346,6 +442,115 @@ mod tests {
 
         let err = fit_grid(&ax[..2], &[&[0.5], &[0.5]], &[1.0], 1e-2).unwrap_err();
         assert!(err.to_string().contains("too few points"), "{err}");
+    }
+
+    #[test]
+    fn eval_grid_gives_hand_computed_values_clamped_at_the_edges() {
+        // x = [0, 1, 3], y = [0, 2]; rows are x nodes: (1, 3), (2, 6), (5, 4).
+        let ax = [
+            Axis::new("x", vec![0.0, 1.0, 3.0]).unwrap(),
+            Axis::new("y", vec![0.0, 2.0]).unwrap(),
+        ];
+        let nodes = [1.0, 3.0, 2.0, 6.0, 5.0, 4.0];
+        let x = [0.5, 2.0, -1.0, 10.0, 1.0];
+        let y = [1.0, 0.5, 5.0, -3.0, 2.0];
+        let got = eval_grid(&ax, &nodes, &[&x, &y]).unwrap();
+        // (0.5, 1): x0 -> 2, x1 -> 4, halfway: 3. (2, 0.5): x1 -> 2·0.75 + 6·0.25 = 3,
+        // x2 -> 5·0.75 + 4·0.25 = 4.75, halfway: 3.875. Clamped: (0, 2) -> 3, (3, 0) -> 5.
+        assert_eq!(got, vec![3.0, 3.875, 3.0, 5.0, 6.0]);
+
+        let line = [Axis::new("t", vec![0.0, 10.0]).unwrap()];
+        let got = eval_grid(&line, &[2.0, 4.0], &[&[2.5, 20.0, -1.0]]).unwrap();
+        assert_eq!(got, vec![2.5, 4.0, 2.0]);
+    }
+
+    #[test]
+    fn eval_grid_is_exact_on_multilinear_functions_in_four_dimensions() {
+        let f =
+            |p: [f64; 4]| 1.0 + 2.0 * p[0] - p[1] + 0.5 * p[2] * p[3] + p[0] * p[1] * p[2] * p[3];
+        let ax = [
+            Axis::new("a", vec![0.0, 0.3, 1.0]).unwrap(),
+            Axis::new("b", vec![-1.0, 2.0]).unwrap(),
+            Axis::new("c", vec![0.0, 1.0, 1.5, 4.0]).unwrap(),
+            Axis::new("d", vec![1.0, 3.0]).unwrap(),
+        ];
+        let mut nodes = vec![];
+        for &a in ax[0].nodes() {
+            for &b in ax[1].nodes() {
+                for &c in ax[2].nodes() {
+                    for &d in ax[3].nodes() {
+                        nodes.push(f([a, b, c, d]));
+                    }
+                }
+            }
+        }
+        let pts = [
+            [0.1, 0.0, 0.7, 2.9],
+            [0.99, 1.5, 3.0, 1.2],
+            [0.5, -0.5, 1.25, 2.0],
+        ];
+        let coords: Vec<Vec<f64>> = (0..4).map(|d| pts.iter().map(|p| p[d]).collect()).collect();
+        let refs: Vec<&[f64]> = coords.iter().map(|c| c.as_slice()).collect();
+        let got = eval_grid(&ax, &nodes, &refs).unwrap();
+        for (g, p) in got.iter().zip(&pts) {
+            assert!((g - f(*p)).abs() < 1e-12, "{g} vs {} at {p:?}", f(*p));
+        }
+    }
+
+    #[test]
+    fn eval_grid_agrees_with_grid2_and_grid3() {
+        // A deterministic pseudo-random stream (no rand dependency in the core).
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let xs = Axis::new("x", vec![0.0, 0.7, 1.1, 2.5, 4.0]).unwrap();
+        let ys = Axis::uniform("y", -1.0, 1.0, 7).unwrap();
+        let zs = Axis::new("z", vec![0.0, 0.05, 0.5, 1.0]).unwrap();
+        let v2: Vec<f64> = (0..xs.len() * ys.len()).map(|_| 1e-5 * next()).collect();
+        let v3: Vec<f64> = (0..xs.len() * ys.len() * zs.len())
+            .map(|_| 20.0 * next())
+            .collect();
+        let g2 = Grid2::new("g2", xs.clone(), ys.clone(), v2.clone()).unwrap();
+        let g3 = Grid3::new("g3", xs.clone(), ys.clone(), zs.clone(), v3.clone()).unwrap();
+        // Inside and outside every axis.
+        let n = 500;
+        let x: Vec<f64> = (0..n).map(|_| -0.5 + 5.0 * next()).collect();
+        let y: Vec<f64> = (0..n).map(|_| -1.3 + 2.6 * next()).collect();
+        let z: Vec<f64> = (0..n).map(|_| -0.1 + 1.2 * next()).collect();
+        let two = eval_grid(&[xs.clone(), ys.clone()], &v2, &[&x, &y]).unwrap();
+        let three = eval_grid(&[xs, ys, zs], &v3, &[&x, &y, &z]).unwrap();
+        for k in 0..n {
+            let (a, b) = (g2.eval(x[k], y[k]), g3.eval(x[k], y[k], z[k]));
+            assert_eq!(two[k], a, "point {k}");
+            assert!(
+                (three[k] - b).abs() <= 1e-14 * b.abs().max(1.0),
+                "point {k}"
+            );
+        }
+    }
+
+    #[test]
+    fn eval_grid_names_bad_input() {
+        let ax = [Axis::uniform("x", 0.0, 1.0, 3).unwrap()];
+        let err = eval_grid(&ax, &[1.0, 2.0], &[&[0.5]]).unwrap_err();
+        assert!(err.to_string().contains("needs 3 values"), "{err}");
+        let err = eval_grid(&ax, &[1.0, f64::NAN, 2.0], &[&[0.5]]).unwrap_err();
+        assert!(err.to_string().starts_with("nodes[1]"), "{err}");
+        let err = eval_grid(&ax, &[1.0, 2.0, 3.0], &[&[0.5, f64::INFINITY]]).unwrap_err();
+        assert!(err.to_string().starts_with("coords[0][1]"), "{err}");
+        let err = eval_grid(&ax, &[1.0, 2.0, 3.0], &[&[0.5], &[0.5]]).unwrap_err();
+        assert!(
+            err.to_string().contains("2 coordinate arrays for 1 axes"),
+            "{err}"
+        );
+        let two = [ax[0].clone(), ax[0].clone()];
+        let err = eval_grid(&two, &[0.0; 9], &[&[0.5, 0.1], &[0.5]]).unwrap_err();
+        assert!(err.to_string().starts_with("coords[1]"), "{err}");
+        assert!(eval_grid(&[], &[], &[]).is_err());
     }
 
     /// Found by `fuzz/` (map_from_table): values near f64::MAX overflowed the normal

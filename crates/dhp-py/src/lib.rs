@@ -32,7 +32,6 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::score_cycle, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::family_unit, m)?)?;
-    m.add_function(wrap_pyfunction!(maps::fit_grid, m)?)?;
-    m.add_function(wrap_pyfunction!(maps::coverage, m)?)?;
+    maps::register(m)?;
     Ok(())
 }

@@ -1,10 +1,23 @@
-//! Gridding entry points: `fit_grid` and `coverage`.
+//! Gridding entry points of `dhp.maps`: `fit_grid`, `eval_grid`, `coverage`, the
+//! default smoothing, and `scaled_unit` (a unit of another size from the same family).
 
 use crate::arrays::slice;
 use crate::errors::{guarded, DhpErr};
-use dhp_core::{coverage as core_coverage, gridfit, Axis};
+use crate::units::PyFixedUnit;
+use dhp_core::{coverage as core_coverage, gridfit, sweep, Axis};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
+use std::sync::Arc;
+
+/// Adds this file's functions and `DEFAULT_SMOOTHING` to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("DEFAULT_SMOOTHING", gridfit::DEFAULT_SMOOTHING)?;
+    m.add_function(wrap_pyfunction!(fit_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(eval_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(coverage, m)?)?;
+    m.add_function(wrap_pyfunction!(scaled_unit, m)?)?;
+    Ok(())
+}
 
 fn axes_from(nodes: Vec<Vec<f64>>) -> Result<Vec<Axis>, DhpErr> {
     nodes
@@ -51,5 +64,45 @@ pub fn coverage<'py>(
             .detach(|| core_coverage::coverage(&axes, &refs))
             .map_err(DhpErr)?;
         Ok(PyArray1::from_vec(py, out))
+    })
+}
+
+/// The multilinear interpolant of `nodes` (C order) on `axes` at scattered `coords`,
+/// clamped at the edges like the units' maps (see dhp-core `gridfit::eval_grid`).
+#[pyfunction]
+pub fn eval_grid<'py>(
+    py: Python<'py>,
+    axes: Vec<Vec<f64>>,
+    nodes: PyReadonlyArray1<'py, f64>,
+    coords: Vec<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    guarded(|| {
+        let axes = axes_from(axes)?;
+        let nodes = slice(&nodes);
+        let coords: Vec<_> = coords.iter().map(slice).collect();
+        let refs: Vec<&[f64]> = coords.iter().map(|c| c.as_ref()).collect();
+        let out = py
+            .detach(|| gridfit::eval_grid(&axes, &nodes, &refs))
+            .map_err(DhpErr)?;
+        Ok(PyArray1::from_vec(py, out))
+    })
+}
+
+/// `unit` at `displacement` m³/rad, its losses scaled ∝ displacement (dhp-core
+/// `sweep::scaled_unit`).
+#[pyfunction]
+pub fn scaled_unit(
+    py: Python<'_>,
+    unit: PyRef<'_, PyFixedUnit>,
+    displacement: f64,
+) -> PyResult<PyFixedUnit> {
+    guarded(|| {
+        let base = unit.inner.clone();
+        let scaled = py
+            .detach(|| sweep::scaled_unit(&base, displacement))
+            .map_err(DhpErr)?;
+        Ok(PyFixedUnit {
+            inner: Arc::new(scaled),
+        })
     })
 }
