@@ -431,6 +431,8 @@ def test_accepted_variants_read_to_the_same_map(tmp_path):
         "reordered.csv": _csv([header[i] for i in order], [[r[i] for i in order] for r in rows]),
         "comment.csv": _csv([*header, "comment"], [[*r, "digitised"] for r in rows]),
         "no_final_newline.csv": MAP_CSV.rstrip(b"\n"),
+        # Issue 14: a ';'-separated file (refused as "unknown column" before) is read.
+        "semicolons.csv": MAP_CSV.replace(b",", b";"),
     }
     for name, data in variants.items():
         unit = maps.read(_write(tmp_path, data, name))
@@ -475,7 +477,10 @@ MAP_CASES = {
         _csv([*_rows(MAP_FRAME)[0], "flow_lpm"], [[*r, r[2]] for r in _rows(MAP_FRAME)[1]]),
         r"column 'flow_lpm'.*more than once",
     ),
-    "semicolons": (MAP_CSV.replace(b",", b";"), r"cannot tell the unit|unknown column"),
+    "semicolons, mixed decimal marks": (
+        MAP_CSV.replace(b",", b";").replace(b";1.58;", b";1,58;", 1),
+        r"decimal commas \(row 1, column 'flow_lpm': '1,58'\) and decimal points",
+    ),
     "nan cell": (MAP_CSV.replace(b",1.58,", b",NaN,", 1), r"row 1, column 'flow_lpm'.*finite"),
     "inf cell": (MAP_CSV.replace(b",1.19,", b",inf,", 1), r"row 1, column 'torque_nm'.*finite"),
     "text cell": (MAP_CSV.replace(b",1.58,", b",n/a,", 1), r"row 1, column 'flow_lpm'.*'n/a'"),

@@ -18,7 +18,7 @@ from dhp import _dhp
 from dhp._arrays import apply
 
 if TYPE_CHECKING:
-    from dhp.maps import MapReport
+    from dhp.maps.report import MapReport
 
 __all__ = ["FixedUnit", "VariableUnit"]
 

@@ -12,6 +12,7 @@ comparable with the paper's in kind, not to the decimal.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -20,8 +21,8 @@ import numpy as np
 import polars as pl
 from numpy.typing import ArrayLike, NDArray
 
+from dhp import _tables
 from dhp._dhp import InputError
-from dhp.maps import _drop_blank_tail, _duplicated_header, _not_utf8_text
 from dhp.units import M3S_PER_LPM
 
 __all__ = ["Cycle", "paper", "read"]
@@ -130,56 +131,63 @@ def _numbers(frame: pl.DataFrame, column: str, path: Path) -> NDArray[np.float64
     return series.cast(pl.Float64).to_numpy().astype(np.float64, copy=True)
 
 
-def read(path: str | Path, interpolation: Literal["step", "linear"] = "step") -> Cycle:
-    """A cycle from CSV/Parquet with ``t_s`` and ``flow_lpm`` (or ``flow_m3s``) columns."""
+def read(
+    path: str | Path,
+    interpolation: Literal["step", "linear"] = "step",
+    *,
+    columns: Mapping[str, str | None] | None = None,
+    skip_rows: int | None = None,
+    separator: str | None = None,
+    decimal: str | None = None,
+    encoding: str = "utf-8",
+) -> Cycle:
+    """A cycle from CSV/Parquet with ``t_s`` and ``flow_lpm`` (or ``flow_m3s``) columns.
+
+    Files as they come are read as :func:`dhp.maps.read` reads them (see
+    :mod:`dhp._tables`): ``columns=`` maps the file's own headers to these names
+    (``{"Time [s]": "t_s", "Q [l/min]": "flow_lpm"}``), lines above the header are
+    skipped (found, or ``skip_rows=``), ``;``-separated files with decimal commas are
+    recognised (or ``separator=``, ``decimal=``), ``encoding=`` reads other encodings.
+    Raises :class:`dhp.InputError` naming the file (line, row and column) for anything
+    it cannot read, FileNotFoundError for a missing file.
+    """
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"{path}: no such file")
-    parquet = path.suffix.lower() in (".parquet", ".pq")
-    kind = "Parquet" if parquet else "CSV (UTF-8)"
-    try:
-        if parquet:
-            frame = pl.read_parquet(path)
-        else:
-            why = _not_utf8_text(path)
-            if why is not None:
-                raise InputError(f"{path}: cannot be read as a cycle table ({kind}): {why}")
-            frame = _drop_blank_tail(pl.read_csv(path, comment_prefix="#"))
-    except (
-        pl.exceptions.PolarsError,
-        pl.exceptions.PanicException,  # a damaged Parquet file can make the reader panic
-        OSError,
-        UnicodeDecodeError,
-    ) as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(f"{path}: cannot be read as a cycle table ({kind}): {first}") from exc
-    repeated = _duplicated_header(frame.columns)
-    if repeated is not None:
-        raise InputError(f"{path}, column '{repeated}': appears more than once in the header")
-    columns = {c.strip().lower(): c for c in frame.columns}
-    if "t_s" not in columns:
-        raise InputError(f"{path}: no 't_s' column (time in seconds); columns are {frame.columns}")
-    flow_col = next((columns[c] for c in ("flow_lpm", "flow_m3s") if c in columns), None)
+    schema = _tables.Schema(
+        names=frozenset({"t_s", "flow_lpm", "flow_m3s"}),
+        error=InputError,
+        example="t_s, flow_lpm",
+    )
+    table = _tables.load(
+        path,
+        schema,
+        columns=columns,
+        skip_rows=skip_rows,
+        separator=separator,
+        decimal=decimal,
+        encoding=encoding,
+    )
+    names = table.frame.columns
+    if "t_s" not in names:
+        shown = ", ".join(table.header(c) for c in names)
+        raise table.fail(f"no 't_s' column (time in seconds); columns are {shown}")
+    flow_col = next((c for c in ("flow_lpm", "flow_m3s") if c in names), None)
     if flow_col is None:
-        raise InputError(f"{path}: no 'flow_lpm' or 'flow_m3s' column")
-    unknown = [c for c in frame.columns if c not in (columns["t_s"], flow_col)]
+        raise table.fail("no 'flow_lpm' or 'flow_m3s' column")
+    unknown = [c for c in names if c not in ("t_s", flow_col)]
     if unknown:
-        raise InputError(
-            f"{path}: unknown column(s) {unknown}; a cycle has t_s and one flow column"
+        guesses = [_tables.suggest(table.headers[c], schema.names) for c in unknown]
+        hint = "".join(
+            f" ({table.header(c)}: did you mean {g}?)"
+            for c, g in zip(unknown, guesses, strict=True)
+            if g and g not in names
         )
-    t = _numbers(frame, columns["t_s"], path)
-    q = _numbers(frame, flow_col, path)
-    for col, arr in ((columns["t_s"], t), (flow_col, q)):
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            what = (
-                "value is missing or not a number"
-                if np.isnan(arr[i])
-                else f"value must be finite, got {arr[i]}"
-            )
-            raise InputError(f"{path}, row {i + 1}, column '{col}': {what}")
-    if flow_col.strip().lower() == "flow_lpm":
+        raise table.fail(
+            f"unknown column(s) {', '.join(table.header(c) for c in unknown)}; a cycle has "
+            f"t_s and one flow column ({flow_col} is read){hint}"
+        )
+    t = table.numbers("t_s", required=True)
+    q = table.numbers(flow_col, required=True)
+    if flow_col == "flow_lpm":
         q = q * M3S_PER_LPM
     try:
         return Cycle(t, q, interpolation, name=path.stem)
