@@ -92,7 +92,7 @@ class Table:
     headers: dict[str, str]
     mapped: frozenset[str] = frozenset()  # dhp names that ``columns=`` assigned
     header_line: int | None = None
-    lines: tuple[int, ...] | None = None
+    lines: Sequence[int] | None = None
     decimal: str = "."
 
     @property
@@ -341,7 +341,7 @@ def _named(
     columns: Mapping[str, str | None] | None,
     *,
     header_line: int | None,
-    lines: tuple[int, ...] | None,
+    lines: Sequence[int] | None,
     decimal: str = ".",
 ) -> Table:
     """Drop index and empty columns, then name the columns as dhp does."""
@@ -378,15 +378,25 @@ def _named(
         else:
             name = key.lower()
         if name == "" or name.startswith("unnamed: "):
+            cells = frame.get_column(raw).head(3).cast(pl.String).to_list()
+            seen = ", ".join(repr(c) for c in cells) + (", …" if frame.height > 3 else "")
+            index = " and is not a row index 0, 1, 2, … or 1, 2, 3, …" if position == 1 else ""
             raise fail(
-                f"column {position} has no header: name it (see the schema's columns, "
-                f"e.g. {schema.example}) or remove it"
+                f"column {position} has no header{index} (it holds {seen}): give it a dhp "
+                f"name ({schema.example}, …) or remove it"
             )
         if name in headers:
-            raise fail(
-                f"columns '{headers[name]}' and '{raw}' both read as {name}: "
-                "one column per name (headers are read ignoring case and surrounding spaces)"
-            )
+            first = headers[name]
+            if name in mapped:
+                why = (
+                    f"columns= maps a header to {name}, and the file has both {first!r} and {raw!r}"
+                )
+            else:
+                why = (
+                    f"columns {first!r} and {raw!r} both read as {name} (headers are read "
+                    "ignoring case and surrounding spaces)"
+                )
+            raise fail(f"{why}: one column per name")
         headers[name] = raw
         keep.append(raw)
         rename[raw] = name
@@ -509,8 +519,13 @@ def _load_text(
                 "cannot be read as CSV (UTF-8): it holds NUL bytes (UTF-16 or binary "
                 "data?); save it as UTF-8 text"
             )
-    # Undecodable bytes become lone surrogates, reported once the header is known.
-    text = data.decode(codec, errors="surrogateescape")
+    try:
+        text = data.decode(codec)
+        undecodable = False
+    except UnicodeDecodeError:
+        # Undecodable bytes become lone surrogates, reported once the header is known.
+        text = data.decode(codec, errors="surrogateescape")
+        undecodable = True
     text = text.removeprefix("\ufeff").replace("\r\n", "\n").replace("\r", "\n")
     lines = text.split("\n")
     if lines and lines[-1] == "":
@@ -520,7 +535,8 @@ def _load_text(
 
     mapping = {k.strip(): v for k, v in (columns or {}).items()}
     header, sep = _find_header(lines, schema, mapping, skip_rows, separator, fail)
-    _refuse_undecodable(lines, header, sep, encoding, utf8, fail, schema, source)
+    if undecodable:
+        _refuse_undecodable(lines, header, sep, encoding, utf8, fail, schema, source)
 
     body = "\n".join(lines[header:]) + "\n"
     try:
@@ -535,7 +551,11 @@ def _load_text(
         raise _diagnose(lines, header, sep, exc, fail) from exc
     # File line of each row: the lines after the header that are not comments, when
     # they map one to one onto the rows (no quoted line breaks).
-    data_lines = tuple(i + 1 for i in range(header + 1, len(lines)) if not lines[i].startswith("#"))
+    data_lines: Sequence[int] = (
+        [i + 1 for i in range(header + 1, len(lines)) if not lines[i].startswith("#")]
+        if "\n#" in body
+        else range(header + 2, len(lines) + 1)
+    )
     row_lines = data_lines if len(data_lines) == raw.height else None
     frame = _drop_blank_tail(raw)
     table = _named(frame, source, schema, columns, header_line=header + 1, lines=row_lines)
@@ -614,11 +634,14 @@ def _find_header(
         if sep is not None:
             return first, sep
         later = next((i for i in candidates[1:] if names_columns(i)), None)
-        hint = f"; line {later + 1} names dhp columns: skip_rows={later}?" if later else ""
         raise fail(
             f"line {first + 1} (the header after skip_rows={skip_rows}) names none of "
-            f"dhp's columns: {_quote_fields(lines[first], separator)}{hint}"
-            + _rename_hint(lines[first], separator, schema),
+            f"dhp's columns: {_quote_fields(lines[first], separator)}"
+            + (
+                f"; line {later + 1} does: pass skip_rows={later}"
+                if later is not None
+                else _rename_hint(lines[first], separator, schema)
+            ),
             first + 1,
         )
     for i in candidates:
@@ -628,18 +651,13 @@ def _find_header(
     looks = _likely_header(lines, candidates, separator)
     scanned = min(len(lines), SCAN_LINES)
     if mapping:
-        what = f"none of the columns= headers ({', '.join(repr(k) for k in mapping)})"
+        keys = ", ".join(repr(k) for k in mapping)
+        what = f"none of the headers in columns= ({keys}) appears in the first {scanned} lines"
     else:
-        what = f"no dhp column ({schema.example}, …)"
+        what = f"no line in the first {scanned} names a dhp column ({schema.example}, …)"
     raise fail(
-        f"found {what} in a header in the first {scanned} lines; line {looks + 1} looks "
-        f"like the header: {_quote_fields(lines[looks], separator)}"
-        + _rename_hint(lines[looks], separator, schema)
-        + (
-            f"; if lines above it are not part of the table, pass skip_rows={looks}"
-            if looks
-            else ""
-        ),
+        f"{what}; line {looks + 1} looks like the header: "
+        f"{_quote_fields(lines[looks], separator)}" + _rename_hint(lines[looks], separator, schema),
         looks + 1,
     )
 
@@ -767,11 +785,14 @@ def _detect_decimal(table: Table, sep: str) -> str:
     first_point = _first_match(frame, _POINT_NUMBER)
     if first_point is not None:
         (rc, cc), (rp, cp) = first_comma, first_point
+        point = str(frame[rp, cp]).strip()
+        thousands = re.fullmatch(r"[+-]?\d{1,3}(?:\.\d{3})+", point) is not None
         raise table.fail(
             f"the file writes numbers both with decimal commas (row {rc + 1}, column "
             f"{table.header(cc)}: '{frame[rc, cc]}') and decimal points (row {rp + 1}, "
-            f"column {table.header(cp)}: '{frame[rp, cp]}'): pass decimal=',' or "
-            "decimal='.'"
+            f"column {table.header(cp)}: '{frame[rp, cp]}')"
+            + (" or thousands separators (not read: remove them)" if thousands else "")
+            + ": pass decimal=',' or decimal='.'"
         )
     return ","
 
