@@ -618,3 +618,15 @@ def test_cycle_refusals_say_what_to_do(tmp_path):
     assert message.startswith(f"{blank}:4: row 2, column 't_s': value is missing; the row is empty")
     extra = _write(tmp_path, "extra.csv", "t_s,flow_lpm,Druck\n0,2,1\n5,3,1\n")
     assert "unknown column(s) 'Druck'" in _refusal(extra, dhp.InputError)
+
+
+def test_a_commented_or_missing_header_is_named(tmp_path):
+    path = _write(tmp_path, "commented.csv", "# " + PLAIN)
+    message = _refusal(path)
+    assert message.startswith(f"{path}:1: no line in the first 103 names a dhp column"), message
+    assert "line 1 would be the header but is a comment ('# speed_rpm,pressure_bar" in message
+    assert "remove its '#'" in message
+    path = _write(tmp_path, "headerless.csv", "\n".join(PLAIN.splitlines()[1:]) + "\n")
+    message = _refusal(path)
+    assert "and none looks like a header; line 1 holds '400', '10.0'" in message, message
+    assert "add a header line naming the columns (speed_rpm, pressure_bar" in message

@@ -33,10 +33,11 @@ from __future__ import annotations
 
 import codecs
 import csv
+import dataclasses
 import difflib
 import io
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,6 +54,8 @@ INDEX_NAMES = ("", "unnamed: 0", "index", "__index_level_0__")
 _DUPLICATED = re.compile(r"^(.*)_duplicated_\d+$")  # polars' name for a repeated header
 _COMMA_NUMBER = re.compile(r"^[+-]?\d*,\d+(?:[eE][+-]?\d+)?$")
 _POINT_NUMBER = re.compile(r"^[+-]?\d*\.\d+(?:[eE][+-]?\d+)?$")
+
+Fail = Callable[..., Exception]  # builds the schema's error for a message (and a line)
 
 
 @dataclass(frozen=True)
@@ -267,7 +270,7 @@ def load(
             "skip_rows": skip_rows,
             "separator": separator,
             "decimal": decimal,
-            "encoding": None if encoding == "utf-8" else encoding,
+            "encoding": None if _codec(encoding) == "utf-8" else encoding,
         }
         for option, value in given.items():
             if value is not None:
@@ -288,6 +291,14 @@ def load(
     return _load_text(path, schema, columns, skip_rows, separator, decimal, encoding)
 
 
+def _codec(encoding: str) -> str | None:
+    """The codec's canonical name (``utf-8`` for ``UTF8``), or None if unknown."""
+    try:
+        return codecs.lookup(encoding).name
+    except (LookupError, TypeError):
+        return None
+
+
 def from_frame(
     frame: pl.DataFrame,
     source: str,
@@ -305,7 +316,7 @@ def _first_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def _check_mapping(columns: Mapping[str, str | None] | None, schema: Schema, fail) -> None:  # type: ignore[no-untyped-def]
+def _check_mapping(columns: Mapping[str, str | None] | None, schema: Schema, fail: Fail) -> None:
     """Every target of ``columns=`` is a dhp name (or None), and no two share one."""
     if columns is None:
         return
@@ -378,8 +389,8 @@ def _named(
         else:
             name = key.lower()
         if name == "" or name.startswith("unnamed: "):
-            cells = frame.get_column(raw).head(3).cast(pl.String).to_list()
-            seen = ", ".join(repr(c) for c in cells) + (", …" if frame.height > 3 else "")
+            cells = frame.get_column(raw).head(3).to_list()
+            seen = ", ".join(repr(str(c)[:20]) for c in cells) + (", …" if frame.height > 3 else "")
             index = " and is not a row index 0, 1, 2, … or 1, 2, 3, …" if position == 1 else ""
             raise fail(
                 f"column {position} has no header{index} (it holds {seen}): give it a dhp "
@@ -499,10 +510,9 @@ def _load_text(
         raise fail(f"decimal= must be '.' or ',', got {decimal!r}")
     if decimal is not None and decimal == separator:
         raise fail(f"decimal= and separator= are both {decimal!r}")
-    try:
-        codec = codecs.lookup(encoding).name
-    except (LookupError, TypeError) as exc:
-        raise fail(f"encoding= {encoding!r} is not a known text encoding") from exc
+    codec = _codec(encoding)
+    if codec is None:
+        raise fail(f"encoding= {encoding!r} is not a known text encoding")
 
     data = path.read_bytes()
     if not data:
@@ -559,18 +569,7 @@ def _load_text(
     row_lines = data_lines if len(data_lines) == raw.height else None
     frame = _drop_blank_tail(raw)
     table = _named(frame, source, schema, columns, header_line=header + 1, lines=row_lines)
-    if decimal is None:
-        decimal = _detect_decimal(table, sep)
-    return Table(
-        frame=table.frame,
-        source=table.source,
-        schema=schema,
-        headers=table.headers,
-        mapped=table.mapped,
-        header_line=table.header_line,
-        lines=table.lines,
-        decimal=decimal,
-    )
+    return dataclasses.replace(table, decimal=decimal or _detect_decimal(table, sep))
 
 
 def _split(line: str, sep: str) -> list[str]:
@@ -610,17 +609,20 @@ def _find_header(
     mapping: Mapping[str, str | None],
     skip_rows: int | None,
     separator: str | None,
-    fail,  # type: ignore[no-untyped-def]
+    fail: Fail,
 ) -> tuple[int, str]:
     """(index of the header line, separator)."""
 
     def content(i: int) -> bool:
         return bool(lines[i].strip()) and not lines[i].startswith("#")
 
-    def names_columns(i: int) -> str | None:
-        sep = separator or _guess_separator(lines[i])
-        names = _names(_split(lines[i], sep), mapping)
+    def names_columns_text(line: str) -> str | None:
+        sep = separator or _guess_separator(line)
+        names = _names(_split(line, sep), mapping)
         return sep if any(n in schema.names for n in names) else None
+
+    def names_columns(i: int) -> str | None:
+        return names_columns_text(lines[i])
 
     start = 0 if skip_rows is None else skip_rows
     if start >= len(lines):
@@ -648,13 +650,35 @@ def _find_header(
         sep = names_columns(i)
         if sep is not None:
             return i, sep
-    looks = _likely_header(lines, candidates, separator)
     scanned = min(len(lines), SCAN_LINES)
     if mapping:
         keys = ", ".join(repr(k) for k in mapping)
         what = f"none of the headers in columns= ({keys}) appears in the first {scanned} lines"
     else:
         what = f"no line in the first {scanned} names a dhp column ({schema.example}, …)"
+    commented = next(
+        (
+            i
+            for i in range(scanned)
+            if lines[i].startswith("#") and names_columns_text(lines[i].lstrip("#"))
+        ),
+        None,
+    )
+    if commented is not None:
+        raise fail(
+            f"{what}; line {commented + 1} would be the header but is a comment "
+            f"({_printable(lines[commented][:60])!r}): remove its '#'",
+            commented + 1,
+        )
+    looks = _likely_header(lines, candidates, separator)
+    if looks is None:
+        first = candidates[0]
+        raise fail(
+            f"{what}, and none looks like a header; line {first + 1} holds "
+            f"{_quote_fields(lines[first], separator)}: add a header line naming the "
+            f"columns ({schema.example}, …)",
+            first + 1,
+        )
     raise fail(
         f"{what}; line {looks + 1} looks like the header: "
         f"{_quote_fields(lines[looks], separator)}" + _rename_hint(lines[looks], separator, schema),
@@ -676,8 +700,8 @@ def _rename_hint(line: str, separator: str | None, schema: Schema) -> str:
     return f". Name the columns as dhp does ({schema.example}), or map them with columns="
 
 
-def _likely_header(lines: list[str], candidates: list[int], separator: str | None) -> int:
-    """The first line of text fields followed by a line with as many fields."""
+def _likely_header(lines: list[str], candidates: list[int], separator: str | None) -> int | None:
+    """The first line of text fields followed by a line with as many fields, or None."""
 
     def fields(i: int) -> list[str]:
         return _split(lines[i], separator or _guess_separator(lines[i]))
@@ -690,7 +714,7 @@ def _likely_header(lines: list[str], candidates: list[int], separator: str | Non
         sep = separator or _guess_separator(lines[i])
         if len(_split(lines[nxt], sep)) == len(mine):
             return i
-    return candidates[0]
+    return None
 
 
 def _is_number(text: str) -> bool:
@@ -712,7 +736,7 @@ def _refuse_undecodable(
     sep: str,
     encoding: str,
     utf8: bool,
-    fail,  # type: ignore[no-untyped-def]
+    fail: Fail,
     schema: Schema,
     source: str,
 ) -> None:
@@ -746,7 +770,7 @@ def _refuse_undecodable(
         raise schema.error(f"{where}: {why}")
 
 
-def _diagnose(lines: list[str], header: int, sep: str, exc: BaseException, fail) -> Exception:  # type: ignore[no-untyped-def]
+def _diagnose(lines: list[str], header: int, sep: str, exc: BaseException, fail: Fail) -> Exception:
     """A polars parse error restated: which line has more fields than the header."""
     width = len(_split(lines[header], sep))
     row = 0
