@@ -306,3 +306,128 @@ def test_efficiency_columns_instead_of_flow_and_torque(tmp_path):
     b = maps.read(_bad(tmp_path, lambda _: None), displacement=d)
     assert a.flow(100.0, 1e7) == pytest.approx(b.flow(100.0, 1e7), rel=1e-9)
     assert a.torque(100.0, 1e7) == pytest.approx(b.torque(100.0, 1e7), rel=1e-9)
+
+
+# --- the package: one concept per module, numerics in the core -----------------------
+
+
+def test_the_public_api_is_unchanged():
+    assert callable(maps.read) and callable(maps.read_frame) and callable(maps.scaled)
+    assert maps.MapError is dhp.MapError
+    assert issubclass(maps.MapReport, object) and maps.MapReport.__module__ == "dhp.maps.report"
+    assert set(maps.__all__) == {
+        "DEFAULT_SMOOTHING",
+        "MapError",
+        "MapReport",
+        "read",
+        "read_frame",
+        "scaled",
+    }
+
+
+def test_default_smoothing_is_the_cores():
+    from dhp.maps import fit
+
+    assert maps.DEFAULT_SMOOTHING == dhp._dhp.DEFAULT_SMOOTHING == 1e-2
+    assert fit.DEFAULT_SMOOTHING is dhp._dhp.DEFAULT_SMOOTHING
+    import inspect
+
+    for function in (maps.read, maps.read_frame):
+        default = inspect.signature(function).parameters["smoothing"].default
+        assert default is dhp._dhp.DEFAULT_SMOOTHING
+
+
+def _modules() -> dict[str, Path]:
+    root = Path(dhp.__file__).parent
+    return {
+        ".".join(p.relative_to(root.parent).with_suffix("").parts): p for p in root.rglob("*.py")
+    }
+
+
+def test_no_module_imports_another_modules_private_names():
+    import ast
+
+    for name, path in _modules().items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("dhp"):
+                private = [
+                    a.name
+                    for a in node.names
+                    if a.name.startswith("_") and not a.name.startswith("__")
+                ]
+                # Private *modules* of the package (dhp._dhp, dhp._tables) are fine.
+                private = [p for p in private if f"{node.module}.{p}" not in _modules()]
+                private = [p for p in private if not (node.module == "dhp" and p == "_dhp")]
+                assert not private, f"{name} imports {private} from {node.module}"
+
+
+def test_maps_modules_say_what_they_hold_and_report_is_a_leaf():
+    import ast
+
+    for name, path in _modules().items():
+        if name.startswith("dhp.maps") or name == "dhp._tables":
+            tree = ast.parse(path.read_text())
+            assert ast.get_docstring(tree), f"{name} has no module docstring"
+    tree = ast.parse(_modules()["dhp.maps.report"].read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom | ast.Import):
+            names = (
+                [node.module] if isinstance(node, ast.ImportFrom) else [a.name for a in node.names]
+            )
+            assert not any(n and n.split(".")[0] == "dhp" for n in names), names
+    # _unit names MapReport from the leaf, not from the reader (no import circle).
+    assert "from dhp.maps.report import MapReport" in _modules()["dhp._unit"].read_text()
+
+
+def test_scaled_is_the_cores_scaling(gear_units):
+    unit = gear_units[2]
+    big = maps.scaled(unit, 1.5 * unit.displacement)
+    assert big.displacement == 1.5 * unit.displacement
+    ratio = big.displacement / unit.displacement  # 1.5 to rounding, as the old numpy code
+    np.testing.assert_array_equal(big.leakage_table, unit.leakage_table * ratio)
+    np.testing.assert_array_equal(big.torque_loss_table, unit.torque_loss_table * ratio)
+    np.testing.assert_array_equal(big.speed_nodes, unit.speed_nodes)
+    np.testing.assert_array_equal(big._core.leakage_covered, unit._core.leakage_covered)
+    assert big.name == "azpw-8×1.5" and big.report is unit.report
+    # Efficiency maps are unchanged by the scaling law.
+    omega, dp = u.rpm(np.linspace(600, 1600, 5)), u.bar(np.linspace(30, 240, 5))
+    np.testing.assert_allclose(big.efficiency(omega, dp), unit.efficiency(omega, dp), rtol=1e-12)
+    # The same unit the sweep's family builds outside its sizes.
+    family = dhp._dhp.family_unit([g._core for g in gear_units], 1.5 * unit.displacement)
+    np.testing.assert_array_equal(big.leakage_table, family.leakage)
+    assert maps.scaled(unit, np.float32(1e-6), name="x").name == "x"
+    for bad in (0.0, -1e-6, float("nan"), float("inf"), "big"):
+        with pytest.raises(dhp.MapError, match="scaled: displacement must be a positive"):
+            maps.scaled(unit, bad)  # type: ignore[arg-type]
+
+
+def test_eval_grid_interpolates_like_the_units(gear_units, paper_vdp):
+    rng = np.random.default_rng(3)
+    unit = gear_units[0]
+    axes = [unit.speed_nodes.tolist(), unit.pressure_nodes.tolist()]
+    omega = rng.uniform(0, 300, 500)  # beyond the axes on both sides: clamped
+    dp = rng.uniform(-1e6, 4e7, 500).clip(0)
+    got = dhp._dhp.eval_grid(axes, unit.leakage_table.ravel(), [omega, dp])
+    np.testing.assert_array_equal(got, unit.leakage(omega, dp))
+    v = paper_vdp.unit
+    axes3 = [v.speed_nodes.tolist(), v.pressure_nodes.tolist(), v.fraction_nodes.tolist()]
+    eps = rng.uniform(0, 1, 500)
+    got = dhp._dhp.eval_grid(axes3, v.torque_loss_table.ravel(), [omega, dp, eps])
+    want = v.loss_torque(omega, dp, eps)
+    np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13 * np.abs(want).max())
+    with pytest.raises(dhp.InputError, match=r"coords\[1\]\[0\]"):
+        dhp._dhp.eval_grid(axes, unit.leakage_table.ravel(), [omega[:1], np.array([np.nan])])
+    with pytest.raises(dhp.InputError, match="needs"):
+        dhp._dhp.eval_grid(axes, np.zeros(3), [omega, dp])
+
+
+def test_the_report_measures_the_fit_at_the_data(tmp_path):
+    """The residuals in the report are the map's own errors at the data points."""
+    frame = synth.table(synth.UNITS["azpw-4"])
+    unit = maps.read_frame(frame, source="azpw-4.csv")
+    omega = frame["speed_rpm"].to_numpy() * u.RAD_S_PER_RPM
+    dp = frame["pressure_bar"].to_numpy() * u.PA_PER_BAR
+    q_loss = omega * unit.displacement - frame["flow_lpm"].to_numpy() * u.M3S_PER_LPM
+    residual = np.abs(unit.leakage(omega, dp) - q_loss)
+    assert unit.report.flow_residual_max == pytest.approx(residual.max(), rel=1e-9)
+    assert unit.report.flow_residual_rms == pytest.approx(np.sqrt(np.mean(residual**2)), rel=1e-9)
