@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ast
 import io
+import os
 import re
 from pathlib import Path
 
@@ -32,6 +33,8 @@ D = u.cc_per_rev(4.0)
 VFRAME = synth.table(synth.UNITS["a10vo-28"])
 VGRID = dict(fraction_nodes=np.linspace(0.0, 1.0, 6), pressure_nodes=np.linspace(0.0, 2.8e7, 8))
 CYCLE = cycles.paper().frame()
+# A deeper search: DHP_FILE_EXAMPLES=2000 python -m pytest tests/test_files_dialects.py
+EXAMPLES = int(os.environ.get("DHP_FILE_EXAMPLES", "60"))
 
 # A data sheet's own headers, and the mapping to dhp's names.
 OWN = {
@@ -294,7 +297,7 @@ def _dialect(draw: st.DrawFn, frame: pl.DataFrame) -> tuple[bytes, dict[str, obj
     return data, options
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(case=_dialect(FRAME))
 def test_any_combination_of_dialects_reads_to_the_plain_unit(tmp_path_factory, case):
     data, options = case
@@ -315,7 +318,7 @@ def _reference() -> dhp.FixedUnit:
     return _CACHE["unit"]
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     data=st.sampled_from([_european(FRAME), METADATA + PLAIN, _with_index(FRAME, "", 0)]),
     edits=st.lists(
