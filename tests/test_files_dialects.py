@@ -633,3 +633,16 @@ def test_a_commented_or_missing_header_is_named(tmp_path):
     message = _refusal(path)
     assert "and none looks like a header; line 1 holds '400', '10.0'" in message, message
     assert "add a header line naming the columns (speed_rpm, pressure_bar" in message
+
+
+def test_a_wrong_separator_option_and_an_unclosed_quote(tmp_path, plain):
+    path = _write(tmp_path, "plain.csv", PLAIN)
+    message = _refusal(path, separator=";")
+    assert message.startswith(f"{path}:1: line 1 names dhp columns when split at ','"), message
+    assert "but separator=';' was given" in message
+    lines = PLAIN.splitlines()
+    lines[9] = lines[9].replace(",", ',"', 1)
+    path = _write(tmp_path, "quote.csv", METADATA + "\n".join(lines) + "\n")
+    message = _refusal(path)
+    assert message.startswith(f"{path}:14: row 9 opens a quote"), message
+    assert "close or remove the quote" in message

@@ -11,8 +11,9 @@ and column when the fault sits in one cell. Never a bare polars, ``UnicodeDecode
 
 What is accepted (decided here, documented in ``docs/reliability.md``): a UTF-8 byte-order
 mark, CRLF line endings, blank lines at the end, reordered columns and the ignored text
-columns of maps. What is refused with a clear error: UTF-16, Latin-1 (non-UTF-8) bytes,
-unknown and duplicated columns, blank lines inside the table (the row is named), missing,
+columns of maps, and (issue 14, ``tests/test_files_dialects.py``) ``;``-separated files.
+What is refused with a clear error: UTF-16, Latin-1 (non-UTF-8) bytes, unknown and
+duplicated columns, blank lines inside the table (the row is named), missing,
 non-finite, negative or non-numeric cells (row and column named), a torn last row.
 """
 

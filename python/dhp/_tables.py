@@ -651,6 +651,15 @@ def _find_header(
         if sep is not None:
             return i, sep
     scanned = min(len(lines), SCAN_LINES)
+    if separator is not None:
+        other = next((i for i in candidates if _would_name(lines[i], schema, mapping)), None)
+        if other is not None:
+            raise fail(
+                f"line {other + 1} names dhp columns when split at "
+                f"{_shown(_guess_separator(lines[other]))}, but separator="
+                f"{separator!r} was given: leave separator= out or pass the file's separator",
+                other + 1,
+            )
     if mapping:
         keys = ", ".join(repr(k) for k in mapping)
         what = f"none of the headers in columns= ({keys}) appears in the first {scanned} lines"
@@ -684,6 +693,16 @@ def _find_header(
         f"{_quote_fields(lines[looks], separator)}" + _rename_hint(lines[looks], separator, schema),
         looks + 1,
     )
+
+
+def _would_name(line: str, schema: Schema, mapping: Mapping[str, str | None]) -> bool:
+    """Whether `line`, split at its own separator, names one of the schema's columns."""
+    names = _names(_split(line, _guess_separator(line)), mapping)
+    return any(n in schema.names for n in names)
+
+
+def _shown(separator: str) -> str:
+    return "tabs" if separator == "\t" else repr(separator)
 
 
 def _quote_fields(line: str, separator: str | None) -> str:
@@ -793,6 +812,16 @@ def _diagnose(lines: list[str], header: int, sep: str, exc: BaseException, fail:
                 f"separated by {shown}{hint}",
                 i + 1,
             )
+    row = 0
+    for i in range(header, len(lines)):
+        if lines[i].count('"') % 2:
+            where = "the header" if i == header else f"row {row}"
+            return fail(
+                f'{where} opens a quote (") it does not close, so the rest of the file '
+                "would be one cell: close or remove the quote",
+                i + 1,
+            )
+        row += 0 if lines[i].startswith("#") else 1
     return fail(f"cannot be read as CSV: {_first_line(exc)}")
 
 
