@@ -35,7 +35,6 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::family_unit, m)?)?;
-    m.add_function(wrap_pyfunction!(maps::fit_grid, m)?)?;
-    m.add_function(wrap_pyfunction!(maps::coverage, m)?)?;
+    maps::register(m)?;
     Ok(())
 }
