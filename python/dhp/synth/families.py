@@ -1,0 +1,193 @@
+r"""The calibrated pump families, the shipped units, and units of any size.
+
+Two families, each one :class:`~dhp.synth.model.LossModel` whose size law is the
+model's own (terms ∝ D grow with the unit, ``k_s``, ``k_v``, ``t_0`` do not):
+
+External gear pumps, AZPW type (family ``"azpw"``; shipped ``azpw-4``, ``azpw-5.5``,
+``azpw-8``). The sizes share one frame (same gear profile, different gear width b, so
+D ∝ b) and therefore one model; the ε terms are zero, so ε has no effect:
+
+* c_s  = 6.8e-9   [-]    tooth-tip leakage, across the gear width (∝ D)
+* k_s  = 4.3e-15  [m³]   lateral (bushing / side-plate) leakage, width-independent;
+  it makes the smaller units relatively leakier
+* c_v  = 6.0e4    [-]    viscous drag in the tip and bushing gaps (∝ D)
+* k_v  = 0.025    [m³]   viscous drag of the gear faces and shaft, width-independent
+* c_f  = 0.21     [-]    bushing friction under the hydraulic load (∝ Δp·b ∝ Δp·D)
+* t_0  = 0.35     [N·m]  shaft seal and no-load bearing friction
+
+Axial piston pump, A10VO type (family ``"a10vo"``; shipped ``a10vo-28``,
+D = D_max = 28 cm³/rev):
+
+* c_s   = 7.5e-9  [-]    leakage of the valve plate, slippers and piston bores; these
+  gaps are pressurised every revolution whatever the swash angle, so leakage is
+  (almost) independent of ε and η_v collapses at small ε
+* c_s_eps = 1.0e-9 [-]   the part that grows with stroke (shorter piston engagement)
+* c_v   = 1.5e5   [-]    viscous drag of the barrel on the valve plate and of the
+  slippers on the swash plate (sliding speed independent of ε)
+* c_v_eps = 1.6e5 [-]    viscous drag of the pistons in their bores (∝ stroke ∝ ε)
+* c_f   = 0.004   [-]    valve-plate and slipper friction (hydrostatically balanced, ∝ Δp)
+* c_f_eps = 0.011 [-]    piston side-force friction (side force ∝ Δp·tan α ∝ Δp·ε)
+* c_h_eps = 5.1e-9 [1/Pa] mixed lubrication of the pistons under high side load:
+  friction grows faster than Δp, so η_m has a maximum at Δp* = √(A/(c_h_eps·ε·D)),
+  A being the pressure-independent loss torque; ≈ 17 MPa at ε = 0.86, 1050 rpm
+* t_0   = 2.0     [N·m]  shaft seal, bearings, control spring
+* all other coefficients zero.
+
+The figures each map meets (and those it does not) are computed by
+``tools/calibrate_synth.py`` through dhp's own engine and written into
+``data/PROVENANCE.md``. Calibration targets are the paper's pump-level statements, never
+its cycle means (DHP 67 / 65 %, VDP 55 / 57 %).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal, overload
+
+from dhp import maps
+from dhp._dhp import InputError
+from dhp._unit import FixedUnit, VariableUnit
+from dhp.synth.model import VISCOSITY, LossModel, SynthUnit
+from dhp.synth.sheet import table
+from dhp.units import M3RAD_PER_CC_REV
+
+__all__ = ["FAMILIES", "UNITS", "Family", "unit"]
+
+#: Shared model of the AZPW-type gear pumps (one frame, sizes differ by gear width).
+_GEAR_MODEL = LossModel(
+    mu=VISCOSITY,
+    c_s=6.8e-9,
+    k_s=4.3e-15,
+    c_v=6.0e4,
+    k_v=0.025,
+    c_f=0.21,
+    t_0=0.35,
+)
+
+#: Model of the A10VO-type axial piston pump (see the module docs for each coefficient).
+_PISTON_MODEL = LossModel(
+    mu=VISCOSITY,
+    c_s=7.5e-9,
+    c_s_eps=1.0e-9,
+    c_v=1.5e5,
+    c_v_eps=1.6e5,
+    c_f=0.004,
+    c_f_eps=0.011,
+    c_h_eps=5.1e-9,
+    t_0=2.0,
+)
+
+
+@dataclass(frozen=True)
+class Family:
+    """A family of units sharing one loss model; members differ in displacement only.
+
+    Attributes:
+        name: family name, the stem of its members' names (``'azpw'``).
+        kind: ``'fixed'`` or ``'variable'``.
+        model: the family's :class:`LossModel`.
+        label: description of a member; ``{cc}`` is replaced by its size in cm³/rev.
+    """
+
+    name: str
+    kind: str
+    model: LossModel
+    label: str
+
+    def member(self, displacement: float, name: str | None = None) -> SynthUnit:
+        """The family's unit of ``displacement`` [m³/rad] (the maximum, if variable)."""
+        cc = displacement / M3RAD_PER_CC_REV
+        return SynthUnit(
+            name or f"{self.name}-{cc:g}",
+            self.kind,
+            displacement,
+            self.model,
+            self.label.format(cc=f"{cc:g}"),
+        )
+
+
+#: The two calibrated families, by name.
+FAMILIES: dict[str, Family] = {
+    f.name: f
+    for f in (
+        Family(
+            "azpw",
+            "fixed",
+            _GEAR_MODEL,
+            "External gear pump, {cc} cm³/rev (AZPW-type), representative",
+        ),
+        Family(
+            "a10vo",
+            "variable",
+            _PISTON_MODEL,
+            "Axial piston variable pump, {cc} cm³/rev max (A10VO-type), representative",
+        ),
+    )
+}
+
+#: The four shipped catalogue units, by name (the CSV file stems).
+UNITS: dict[str, SynthUnit] = {
+    u.name: u
+    for u in (
+        FAMILIES["azpw"].member(4.0 * M3RAD_PER_CC_REV, "azpw-4"),
+        FAMILIES["azpw"].member(5.5 * M3RAD_PER_CC_REV, "azpw-5.5"),
+        FAMILIES["azpw"].member(8.0 * M3RAD_PER_CC_REV, "azpw-8"),
+        FAMILIES["a10vo"].member(28.0 * M3RAD_PER_CC_REV, "a10vo-28"),
+    )
+}
+
+
+@overload
+def unit(family: Literal["azpw"], displacement: float, *, name: str | None = None) -> FixedUnit: ...
+@overload
+def unit(
+    family: Literal["a10vo"], displacement: float, *, name: str | None = None
+) -> VariableUnit: ...
+@overload
+def unit(
+    family: str, displacement: float, *, name: str | None = None
+) -> FixedUnit | VariableUnit: ...
+def unit(family: str, displacement: float, *, name: str | None = None) -> FixedUnit | VariableUnit:
+    """A unit of any displacement from a calibrated family, by the model's own size law.
+
+    The family's loss model is evaluated at ``displacement`` on the catalogue grid
+    (:func:`dhp.synth.table` with its default speeds, pressures and fractions, not
+    rounded: the model itself, without a data sheet's 0.01 L/min / 0.01 N·m steps) and
+    read back through :func:`dhp.maps.read_frame`, the ingestion path of the shipped
+    files and of a user's data. At the shipped sizes it reproduces the shipped units up
+    to the data-sheet rounding.
+
+    Unlike :func:`dhp.maps.scaled` (losses ∝ D, for a user's map whose model is not
+    known), the size-independent terms (``k_s``, ``k_v``, ``t_0``) stay the same size,
+    so a large gear unit is relatively better than its smaller sibling scaled up.
+
+    Args:
+        family: ``'azpw'`` (external gear, fixed) or ``'a10vo'`` (axial piston, variable).
+        displacement: m³/rad (the maximum, for a variable unit).
+        name: the unit's label; default ``'<family>-<cc/rev>'``, e.g. ``'azpw-17.5'``.
+
+    Returns:
+        A :class:`dhp.FixedUnit` (``'azpw'``) or :class:`dhp.VariableUnit` (``'a10vo'``).
+
+    Raises:
+        KeyError: for an unknown family.
+        dhp.InputError: for a displacement that is not a positive finite number.
+    """
+    if family not in FAMILIES:
+        raise KeyError(f"no synth family '{family}'; known: {', '.join(sorted(FAMILIES))}")
+    try:
+        d = float(displacement)
+    except (TypeError, ValueError):
+        d = math.nan
+    if not (math.isfinite(d) and d > 0.0):
+        raise InputError(f"displacement must be a positive m³/rad, got {displacement!r}")
+    spec = FAMILIES[family].member(d, name)
+    frame = table(spec, decimals=False).drop("displacement_cc_rev")
+    cc = spec.displacement / M3RAD_PER_CC_REV
+    return maps.read_frame(
+        frame,
+        spec.displacement,
+        source=f"dhp.synth.unit({family!r}, {cc:g} cm³/rev)",
+        name=spec.name,
+    )
