@@ -16,21 +16,38 @@ D ∝ b) and therefore one model; the ε terms are zero, so ε has no effect:
 * t_0  = 0.35     [N·m]  shaft seal and no-load bearing friction
 
 Axial piston pump, A10VO type (family ``"a10vo"``; shipped ``a10vo-28``,
-D = D_max = 28 cm³/rev):
+D = D_max = 28 cm³/rev). Recalibrated for issue 13: besides the figures it met before,
+its η_g over the cycle's displacements is now higher at 20 MPa than at 10 MPa, as in
+the paper's Fig. 11b, which the paper explains by the pump's high mechanical efficiency
+near 17 MPa. That needs η_m to rise more from 10 to 20 MPa, and η_v to lose less
+between them, than before. Coefficients (previous value in brackets where changed):
 
-* c_s   = 7.5e-9  [-]    leakage of the valve plate, slippers and piston bores; these
-  gaps are pressurised every revolution whatever the swash angle, so leakage is
-  (almost) independent of ε and η_v collapses at small ε
-* c_s_eps = 1.0e-9 [-]   the part that grows with stroke (shorter piston engagement)
-* c_v   = 1.5e5   [-]    viscous drag of the barrel on the valve plate and of the
-  slippers on the swash plate (sliding speed independent of ε)
-* c_v_eps = 1.6e5 [-]    viscous drag of the pistons in their bores (∝ stroke ∝ ε)
-* c_f   = 0.004   [-]    valve-plate and slipper friction (hydrostatically balanced, ∝ Δp)
-* c_f_eps = 0.011 [-]    piston side-force friction (side force ∝ Δp·tan α ∝ Δp·ε)
-* c_h_eps = 5.1e-9 [1/Pa] mixed lubrication of the pistons under high side load:
-  friction grows faster than Δp, so η_m has a maximum at Δp* = √(A/(c_h_eps·ε·D)),
-  A being the pressure-independent loss torque; ≈ 17 MPa at ε = 0.86, 1050 rpm
-* t_0   = 2.0     [N·m]  shaft seal, bearings, control spring
+* c_s = 3.0e-9 [7.5e-9] [-]: leakage of the valve plate, slippers and piston bores,
+  gaps pressurised every revolution whatever the swash angle, so (almost) independent
+  of ε: η_v still collapses at small ε. Smaller: the pump is tighter (η_v at full
+  stroke, 20 MPa, 1050 rpm 0.972, was 0.941), so doubling Δp costs less volumetric
+  efficiency at large ε than it gains in mechanical efficiency.
+* c_s_eps = 1.0e-9 [-]: the leakage that grows with stroke (shorter piston engagement).
+* c_v = 2.4e5 [1.5e5] [-]: viscous drag of the barrel on the valve plate and of the
+  slippers on the swash plate (their sliding speed does not depend on ε). Larger, and
+* c_v_eps = 5.0e4 [1.6e5] [-]: viscous drag of the pistons in their bores (∝ stroke
+  ∝ ε). Smaller: about the same viscous drag at full stroke (3.7 N·m instead of
+  3.9 N·m at 1050 rpm), carried by the barrel and slipper films that dominate it in an
+  axial piston pump rather than by the pistons, so more of it stays at small ε.
+* t_0 = 3.1 [2.0] [N·m]: shaft seal and bearings, independent of speed and pressure.
+  With the two above, the pressure-independent loss torque
+  A = μ·ω·D·(c_v + c_v_eps·ε) + t_0 is 6.7 N·m instead of 5.7 N·m at ε = 0.86,
+  1050 rpm. A dominates the losses at 10 MPa, so η_m rises with pressure (A/Δp falls)
+  until friction growing faster than Δp takes over; the larger ε-independent part also
+  keeps small displacements below 40 % η_g at 20 MPa, with the smaller leakage.
+* c_f = 0.004 [-]: valve-plate and slipper friction (hydrostatically balanced, ∝ Δp).
+* c_f_eps = 0.011 [-]: piston side-force friction (side force ∝ Δp·tan α ∝ Δp·ε).
+* c_h_eps = 6.0e-9 [5.1e-9] [1/Pa]: mixed lubrication of the pistons under high side
+  load, friction growing faster than Δp, so η_m has a maximum at
+  Δp* = √(A/(c_h_eps·ε·D)). Larger in proportion to A, so the maximum stays at
+  17 MPa at ε = 0.86, 1050 rpm (the paper: "high mechanical efficiency in operating
+  regions close to 170 bar", for a pump rated 250 bar); η_m there is 0.80 at 10 MPa,
+  0.82 at 17 and 20 MPa.
 * all other coefficients zero.
 
 The figures each map meets (and those it does not) are computed by
@@ -68,14 +85,14 @@ _GEAR_MODEL = LossModel(
 #: Model of the A10VO-type axial piston pump (see the module docs for each coefficient).
 _PISTON_MODEL = LossModel(
     mu=VISCOSITY,
-    c_s=7.5e-9,
+    c_s=3.0e-9,
     c_s_eps=1.0e-9,
-    c_v=1.5e5,
-    c_v_eps=1.6e5,
+    c_v=2.4e5,
+    c_v_eps=5.0e4,
     c_f=0.004,
     c_f_eps=0.011,
-    c_h_eps=5.1e-9,
-    t_0=2.0,
+    c_h_eps=6.0e-9,
+    t_0=3.1,
 )
 
 
@@ -138,6 +155,9 @@ UNITS: dict[str, SynthUnit] = {
 }
 
 
+_SOURCE = "dhp.synth.unit"  # how unit() labels the units it makes (their report.source)
+
+
 @overload
 def unit(family: Literal["azpw"], displacement: float, *, name: str | None = None) -> FixedUnit: ...
 @overload
@@ -188,6 +208,6 @@ def unit(family: str, displacement: float, *, name: str | None = None) -> FixedU
     return maps.read_frame(
         frame,
         spec.displacement,
-        source=f"dhp.synth.unit({family!r}, {cc:g} cm³/rev)",
+        source=f"{_SOURCE}({family!r}, {cc:g} cm³/rev)",
         name=spec.name,
     )
