@@ -272,3 +272,19 @@ def test_unit_refuses_what_it_cannot_make():
     for bad in (0.0, -1e-6, float("nan"), float("inf"), None):
         with pytest.raises(dhp.InputError, match="displacement"):
             synth.unit("azpw", bad)  # type: ignore[arg-type]
+
+
+def test_family_of_knows_the_shipped_and_made_units_and_nothing_else(tmp_path):
+    """The study scales by the model where it knows it, linearly for a user's map."""
+    assert synth.family_of(catalog.load("azpw-8")) == "azpw"
+    assert synth.family_of(catalog.load("a10vo-28")) == "a10vo"
+    assert synth.family_of(synth.unit("azpw", u.cc_per_rev(17.5))) == "azpw"
+    assert synth.family_of(synth.unit("a10vo", u.cc_per_rev(45.0))) == "a10vo"
+    # The same table as a user's file (even under a catalogue name) is a user's map.
+    path = tmp_path / "azpw-8.csv"
+    synth.table(synth.UNITS["azpw-8"]).write_csv(path)
+    assert synth.family_of(maps.read(path)) is None
+    assert synth.family_of(maps.scaled(catalog.load("azpw-8"), u.cc_per_rev(17.5))) is None
+    renamed = maps.scaled(catalog.load("azpw-8"), u.cc_per_rev(17.5), name="azpw-8")
+    assert synth.family_of(renamed) is None
+    assert synth.family_of(dhp.FixedUnit.ideal(u.cc_per_rev(8.0))) is None

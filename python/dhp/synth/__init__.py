@@ -15,7 +15,8 @@ One concept per module:
   (:data:`VISCOSITY`, :data:`DENSITY`) and a unit of it (:class:`SynthUnit`);
 - :mod:`dhp.synth.families` — the calibrated coefficients of the gear (``azpw``) and
   axial piston (``a10vo``) families and what each stands for, the shipped units
-  (:data:`UNITS`), and :func:`unit`: a unit of any size by the model's own size law;
+  (:data:`UNITS`), :func:`unit`: a unit of any size by the model's own size law, and
+  :func:`family_of`: whether a unit's model is known (else scale it linearly);
 - :mod:`dhp.synth.sheet` — :func:`table`, a unit as a manufacturer-style table;
 - :mod:`dhp.synth.writer` — :func:`write_catalog`, the shipped CSVs and
   ``PROVENANCE.md``.
@@ -30,7 +31,7 @@ it too), from the repository root.
 
 from __future__ import annotations
 
-from dhp.synth.families import FAMILIES, UNITS, Family, unit
+from dhp.synth.families import FAMILIES, UNITS, Family, family_of, unit
 from dhp.synth.model import DENSITY, VISCOSITY, LossModel, SynthUnit
 from dhp.synth.sheet import table
 from dhp.synth.writer import write_catalog
@@ -43,6 +44,7 @@ __all__ = [
     "Family",
     "LossModel",
     "SynthUnit",
+    "family_of",
     "table",
     "unit",
     "write_catalog",

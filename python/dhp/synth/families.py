@@ -69,7 +69,7 @@ from dhp.synth.model import VISCOSITY, LossModel, SynthUnit
 from dhp.synth.sheet import table
 from dhp.units import M3RAD_PER_CC_REV
 
-__all__ = ["FAMILIES", "UNITS", "Family", "unit"]
+__all__ = ["FAMILIES", "UNITS", "Family", "family_of", "unit"]
 
 #: Shared model of the AZPW-type gear pumps (one frame, sizes differ by gear width).
 _GEAR_MODEL = LossModel(
@@ -211,3 +211,35 @@ def unit(family: str, displacement: float, *, name: str | None = None) -> FixedU
         source=f"{_SOURCE}({family!r}, {cc:g} cm³/rev)",
         name=spec.name,
     )
+
+
+def family_of(unit: FixedUnit | VariableUnit) -> str | None:
+    """The calibrated family a unit comes from, if its loss model is known here.
+
+    Known: a shipped unit as :func:`dhp.catalog.load` reads it (its map was read from
+    dhp's own data file of that name) and a unit made by :func:`unit`. Anything else is
+    a user's map, whose loss model is not known: ``None``. Use it to pick the size law,
+    :func:`unit` for a known family and :func:`dhp.maps.scaled` otherwise.
+
+    Args:
+        unit: a :class:`dhp.FixedUnit` or :class:`dhp.VariableUnit`.
+
+    Returns:
+        ``'azpw'``, ``'a10vo'`` or ``None``.
+    """
+    from dhp import catalog
+
+    report = getattr(unit, "report", None)
+    source = getattr(report, "source", None)
+    if not isinstance(source, str):
+        return None
+    for family in FAMILIES:
+        if source.startswith(f"{_SOURCE}({family!r},"):
+            return family
+    spec = UNITS.get(unit.name)
+    if spec is None or source != str(catalog.path(unit.name)):
+        return None
+    size = unit.displacement if isinstance(unit, FixedUnit) else unit.max_displacement
+    if not math.isclose(size, spec.displacement, rel_tol=1e-9):  # e.g. maps.scaled(...)
+        return None
+    return next(f.name for f in FAMILIES.values() if f.model is spec.model)
