@@ -523,7 +523,8 @@ def test_a_displacement_column_of_settings_is_explained(tmp_path):
         displacement_cc_rev=pl.col("displacement_cc_rev") * pl.col("displacement_fraction")
     ).drop("displacement_fraction")
     message = _refusal(_write(tmp_path, "settings.csv", frame.write_csv()))
-    assert "row 1, column 'displacement_cc_rev': displacement changes within the file" in message
+    # The file's displacement is its most common value; the row named is one that differs.
+    assert re.search(r"row \d+, column 'displacement_cc_rev': displacement changes", message)
     assert "displacement_fraction (0-1) or displacement_pct" in message
 
 

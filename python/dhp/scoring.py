@@ -6,9 +6,9 @@ wants, in the same :class:`dhp.Summary` the plant returns.
 from __future__ import annotations
 
 from dhp import _dhp
+from dhp._checks import cycle_core, pump_core
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
-from dhp.simulation import _cycle_core, _pump_core
 from dhp.summary import Summary
 
 __all__ = ["score"]
@@ -32,6 +32,6 @@ def score(
     dynamics (commutation transients, check-valve drops).
     """
     raw = _dhp.score(
-        _pump_core(pump), _cycle_core(cycle), load_pressure, control_period, switch_margin
+        pump_core(pump), cycle_core(cycle), load_pressure, control_period, switch_margin
     )
     return Summary._from_core(raw)

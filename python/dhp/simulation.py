@@ -21,6 +21,7 @@ import polars as pl
 from matplotlib.figure import Figure
 
 from dhp import _dhp
+from dhp._checks import cycle_core, pump_core
 from dhp._dhp import SimulationOptions
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
@@ -49,21 +50,6 @@ class SimulationResult:
         from dhp.plot import simulation
 
         return simulation(self)
-
-
-def _pump_core(pump: object) -> Any:
-    if not isinstance(pump, (DigitalPump, VariableDisplacementPump)):
-        raise _dhp.InputError(
-            "pump: expected a dhp.DigitalPump or a dhp.VariableDisplacementPump, "
-            f"got {type(pump).__name__}"
-        )
-    return pump._core
-
-
-def _cycle_core(cycle: object) -> Any:
-    if not isinstance(cycle, Cycle):
-        raise _dhp.InputError(f"cycle: expected a dhp.cycles.Cycle, got {type(cycle).__name__}")
-    return cycle._core
 
 
 def simulate(
@@ -102,7 +88,7 @@ def simulate(
     Every setting is checked by the core (:class:`dhp.SimulationOptions`); a bad one is
     a :class:`dhp.InputError` naming it.
     """
-    core_pump, core_cycle = _pump_core(pump), _cycle_core(cycle)
+    core_pump, core_cycle = pump_core(pump), cycle_core(cycle)
     options = SimulationOptions(
         control_period=control_period,
         output_period=output_period,
