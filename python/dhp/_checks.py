@@ -11,7 +11,7 @@ __all__ = ["cycle_core", "pump_core"]
 
 
 def pump_core(pump: object, name: str = "pump") -> Any:
-    """The compiled pump behind a :class:`dhp.DigitalPump` or :class:`dhp.VariableDisplacementPump`."""
+    """The compiled pump behind a DigitalPump or VariableDisplacementPump."""
     from dhp.pump import DigitalPump, VariableDisplacementPump
 
     if not isinstance(pump, (DigitalPump, VariableDisplacementPump)):

@@ -72,7 +72,7 @@ from dhp.units import M3RAD_PER_CC_REV
 __all__ = ["FAMILIES", "UNITS", "Family", "family_of", "unit"]
 
 #: Shared model of the AZPW-type gear pumps (one frame, sizes differ by gear width).
-_GEAR_MODEL = LossModel(
+GEAR_MODEL = LossModel(
     mu=VISCOSITY,
     c_s=6.8e-9,
     k_s=4.3e-15,
@@ -83,7 +83,7 @@ _GEAR_MODEL = LossModel(
 )
 
 #: Model of the A10VO-type axial piston pump (see the module docs for each coefficient).
-_PISTON_MODEL = LossModel(
+PISTON_MODEL = LossModel(
     mu=VISCOSITY,
     c_s=3.0e-9,
     c_s_eps=1.0e-9,
@@ -131,13 +131,13 @@ FAMILIES: dict[str, Family] = {
         Family(
             "azpw",
             "fixed",
-            _GEAR_MODEL,
+            GEAR_MODEL,
             "External gear pump, {cc} cm³/rev (AZPW-type), representative",
         ),
         Family(
             "a10vo",
             "variable",
-            _PISTON_MODEL,
+            PISTON_MODEL,
             "Axial piston variable pump, {cc} cm³/rev max (A10VO-type), representative",
         ),
     )

@@ -13,7 +13,7 @@ from dataclasses import fields
 
 import polars as pl
 
-from dhp.synth.families import _GEAR_MODEL, _PISTON_MODEL, UNITS
+from dhp.synth.families import GEAR_MODEL, PISTON_MODEL, UNITS
 from dhp.synth.model import DENSITY, VISCOSITY, LossModel
 from dhp.synth.sheet import table
 
@@ -109,7 +109,7 @@ def _provenance(tables: dict[str, pl.DataFrame], calibration: str) -> str:
         unit_s, text = _MEANING[f.name]
         lines.append(
             f"| `{f.name}` | {unit_s} | {text} "
-            f"| {getattr(_GEAR_MODEL, f.name):g} | {getattr(_PISTON_MODEL, f.name):g} |"
+            f"| {getattr(GEAR_MODEL, f.name):g} | {getattr(PISTON_MODEL, f.name):g} |"
         )
     lines += [
         "",
