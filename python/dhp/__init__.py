@@ -4,6 +4,7 @@ SI units throughout (m³/rad, rad/s, Pa, m³/s, N·m, W); see :mod:`dhp.units`.
 """
 
 from dhp._dhp import (
+    Circuit,
     DhpError,
     InfeasibleError,
     InputError,
@@ -19,6 +20,7 @@ from dhp.simulation import SimulationResult, simulate
 from dhp.summary import Summary
 
 __all__ = [
+    "Circuit",
     "DhpError",
     "DigitalPump",
     "FixedUnit",

@@ -7,7 +7,7 @@ from typing import Any
 
 from dhp._dhp import InputError
 
-__all__ = ["cycle_core", "pump_core"]
+__all__ = ["circuit_or_default", "cycle_core", "pump_core"]
 
 
 def pump_core(pump: object, name: str = "pump") -> Any:
@@ -29,3 +29,12 @@ def cycle_core(cycle: object, name: str = "cycle") -> Any:
     if not isinstance(cycle, Cycle):
         raise InputError(f"{name}: expected a dhp.cycles.Cycle, got {type(cycle).__name__}")
     return cycle._core
+
+
+def circuit_or_default(circuit: object, name: str = "circuit") -> Any:
+    """A :class:`dhp.Circuit`, or None for the paper's."""
+    from dhp._dhp import Circuit
+
+    if circuit is not None and not isinstance(circuit, Circuit):
+        raise InputError(f"{name}: expected a dhp.Circuit, got {type(circuit).__name__}")
+    return circuit

@@ -186,18 +186,28 @@ class VariableDisplacementPump:
         unit: the variable unit.
         speed: shaft speed, rad/s (default 1050 rpm).
         tau: swash-plate time constant τ_p of Eq. 10, s (used by the plant).
+        reference: how the controller sets the displacement for a demand q:
+            ``"compensated"`` (ε solved against the leakage map, so the pump delivers q)
+            or ``"nominal"`` (ε = q/(ω·D_max), the paper's: the leakage is not
+            compensated and the delivered flow falls short by it).
     """
 
     __slots__ = ("_core", "_unit")
 
-    def __init__(self, unit: VariableUnit, speed: float = rpm(1050.0), tau: float = 0.14) -> None:
+    def __init__(
+        self,
+        unit: VariableUnit,
+        speed: float = rpm(1050.0),
+        tau: float = 0.14,
+        reference: str = "compensated",
+    ) -> None:
         if not isinstance(unit, VariableUnit):
             raise _dhp.InputError(
                 "unit: a variable-displacement pump takes a VariableUnit, "
                 f"got {type(unit).__name__}"
             )
         self._unit = unit
-        self._core = _dhp.VariableDisplacementPump(unit._core, float(speed), float(tau))
+        self._core = _dhp.VariableDisplacementPump(unit._core, float(speed), float(tau), reference)
 
     @property
     def unit(self) -> VariableUnit:
@@ -210,6 +220,11 @@ class VariableDisplacementPump:
     @property
     def tau(self) -> float:
         return self._core.tau
+
+    @property
+    def reference(self) -> str:
+        """``"compensated"`` or ``"nominal"`` (see the class docs)."""
+        return self._core.reference
 
     def best(self, q: float, p: float) -> OperatingPoint:
         """The displacement setting that delivers `q` at `p`."""
@@ -230,7 +245,7 @@ class VariableDisplacementPump:
         return _frame(self._core.best_many(qa, pa), variable=True)
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return (VariableDisplacementPump, (self._unit, self.speed, self.tau))
+        return (VariableDisplacementPump, (self._unit, self.speed, self.tau, self.reference))
 
     def __repr__(self) -> str:
         return f"VariableDisplacementPump({self._unit.name}, {self.speed * 30 / np.pi:.0f} rpm)"

@@ -6,7 +6,8 @@ wants, in the same :class:`dhp.Summary` the plant returns.
 from __future__ import annotations
 
 from dhp import _dhp
-from dhp._checks import cycle_core, pump_core
+from dhp._checks import circuit_or_default, cycle_core, pump_core
+from dhp._dhp import Circuit
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
@@ -21,6 +22,7 @@ def score(
     *,
     control_period: float = 0.01,
     switch_margin: float = 0.01,
+    circuit: Circuit | None = None,
 ) -> Summary:
     """Score `pump` over `cycle` against the relief valve cracking at `load_pressure` (Pa).
 
@@ -29,9 +31,15 @@ def score(
     combination serves exactly), and its steady point holds until the next instant, at
     the pressure the relief valve settles to for the flow delivered. No valve dynamics,
     no stored energy: where the plant and the scorer differ, the difference is the
-    dynamics (commutation transients, check-valve drops).
+    dynamics (commutation transients, check-valve drops). `circuit` gives the relief
+    valve (default: the paper's).
     """
     raw = _dhp.score(
-        pump_core(pump), cycle_core(cycle), load_pressure, control_period, switch_margin
+        pump_core(pump),
+        cycle_core(cycle),
+        load_pressure,
+        control_period,
+        switch_margin,
+        circuit_or_default(circuit),
     )
     return Summary._from_core(raw)

@@ -8,7 +8,7 @@ load. The controller (``dhp-core``'s ``controller``, the same one :func:`dhp.sco
 uses) decides at every control instant ``start + k·period``. Parameters are the
 paper's; where it gives none, the choices are documented in
 ``crates/dhp-core/src/plant/components.rs`` and ``circuit.rs`` (β = 1 GPa, relief spool
-0.01 kg, unit outlet volumes 10 cm³, check valve fully open 0.5 MPa above cracking).
+0.01 kg, unit outlet volumes 2 cm³, check valve fully open 0.05 MPa above cracking).
 """
 
 from __future__ import annotations
@@ -21,13 +21,13 @@ import polars as pl
 from matplotlib.figure import Figure
 
 from dhp import _dhp
-from dhp._checks import cycle_core, pump_core
-from dhp._dhp import SimulationOptions
+from dhp._checks import circuit_or_default, cycle_core, pump_core
+from dhp._dhp import Circuit, SimulationOptions
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
 
-__all__ = ["SimulationOptions", "SimulationResult", "Summary", "simulate"]
+__all__ = ["Circuit", "SimulationOptions", "SimulationResult", "Summary", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -40,6 +40,7 @@ class SimulationResult:
     cycle: Cycle
     load_pressure: float
     options: SimulationOptions
+    circuit: Circuit | None = None
 
     @property
     def kind(self) -> str:
@@ -65,6 +66,7 @@ def simulate(
     fixed_step: float | None = None,
     max_step: float = 0.05,
     atol_scale: float = 1.0,
+    circuit: Circuit | None = None,
 ) -> SimulationResult:
     """Simulate `pump` over `cycle` with the relief valve cracking at `load_pressure` (Pa).
 
@@ -84,6 +86,12 @@ def simulate(
             1 nm for the relief spool's opening, 1e-6 for valve positions, ...). Below
             ``rtol`` ≈ 1e-6 these bound the error, so a tighter run lowers both, e.g.
             ``rtol=1e-8, atol_scale=1e-3``.
+        circuit: the test circuit's parameters (:class:`dhp.Circuit`; default: the
+            paper's), its relief valve set to crack at `load_pressure`.
+
+    The frame's ``eta_v``, ``eta_m``, ``eta_g`` are the pump-outlet efficiencies (the
+    paper's Eq. 1–3, each unit at its own outlet pressure), ``eta_system`` the
+    efficiency after the valves; all stay in [0, 1].
 
     Every setting is checked by the core (:class:`dhp.SimulationOptions`); a bad one is
     a :class:`dhp.InputError` naming it.
@@ -99,7 +107,7 @@ def simulate(
         fixed_step=fixed_step,
         max_step=max_step,
     )
-    raw = _dhp.simulate(core_pump, core_cycle, load_pressure, options)
+    raw = _dhp.simulate(core_pump, core_cycle, load_pressure, options, circuit_or_default(circuit))
     trace = raw["trace"]
     digital = isinstance(pump, DigitalPump)
     columns: dict[str, Any] = {
@@ -114,7 +122,7 @@ def simulate(
         columns["active"] = pl.Series("active", trace["active"], dtype=pl.UInt32)
     else:
         columns["displacement_fraction"] = trace["displacement_fraction"]
-    for name in ("eta_v", "eta_m", "eta_g", "power_in", "power_out"):
+    for name in ("eta_v", "eta_m", "eta_g", "eta_system", "power_in", "power_out"):
         columns[name] = trace[name]
     if digital:
         for i, flows in enumerate(trace["unit_flows"]):
@@ -132,4 +140,4 @@ def simulate(
             RuntimeWarning,
             stacklevel=2,
         )
-    return SimulationResult(frame, summary, pump, cycle, float(load_pressure), options)
+    return SimulationResult(frame, summary, pump, cycle, float(load_pressure), options, circuit)

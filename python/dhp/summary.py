@@ -16,8 +16,12 @@ class Summary:
     """Cycle figures of one pump at one load. Energies in J, times in s, flows in m³/s.
 
     ``mean_eta_g`` is the paper's metric: the time mean of the instantaneous global
-    efficiency over the time with a demand. ``cycle_efficiency`` is energy-based,
-    ∫P_out dt / ∫P_in dt (what the pump delivered); ``useful_efficiency`` counts the
+    efficiency at the pump outlets (each unit's real flow at its own outlet pressure,
+    before the check and on/off valves: the paper's §3.1) over the time with a demand;
+    ``mean_eta_system`` is the same mean after the valves (p_s·q_s / P_in).
+    ``cycle_efficiency`` is energy-based at the system, ∫P_out dt / ∫P_in dt (what the
+    pump delivered into the system); ``pump_efficiency`` the same at the pump outlets
+    (∫Σp_i·q_i dt / ∫P_in dt); ``useful_efficiency`` counts the
     demand only as far as it was met, ∫p·min(q_delivered, q_demand) dt / ∫P_in dt, so a
     pump that must oversupply or falls short pays for it. ``flow_error_*`` compare
     delivered and demanded flow. ``time_by_status`` is how long the controller spent on
@@ -28,7 +32,9 @@ class Summary:
     """
 
     mean_eta_g: float
+    mean_eta_system: float
     cycle_efficiency: float
+    pump_efficiency: float
     useful_efficiency: float
     flow_error_rms: float
     flow_error_peak: float
@@ -36,6 +42,7 @@ class Summary:
     duration: float
     energy_in: float
     energy_out: float
+    energy_pump_out: float
     energy_useful: float
     energy_pump_loss: float
     energy_valve_loss: float

@@ -142,13 +142,14 @@ class Params:
     relief_max_opening: float = 0.0015
     relief_mass: float = 0.01
     relief_preload: float = 0.0
+    relief_jet_angle: float = math.pi / 2
     # CircuitParams::paper
     system_volume: float = 5e-3
-    unit_volume: float = 1e-5
+    unit_volume: float = 2e-6
     # CheckValve::default
     check_flow_coefficient: float = 7.5e-7
     check_cracking_pressure: float = 0.2e6
-    check_opening_range: float = 0.5e6
+    check_opening_range: float = 0.05e6
     check_natural_frequency: float = 200.0
     check_damping_ratio: float = 0.7
     # OnOffValve::default
@@ -178,10 +179,24 @@ class Params:
     def relief_cracking_pressure(self) -> float:
         return self.relief_spring * self.relief_preload / self.relief_area
 
-    def relief_flow(self, x: Any, dp: Any) -> Any:
-        gain = self.relief_discharge * math.pi * self.relief_diameter * self.relief_opening_fraction
+    @property
+    def relief_edge(self) -> float:
+        """c_d·π·d·f·sin φ (the flow area's gain)."""
         return (
-            gain
+            self.relief_discharge
+            * math.pi
+            * self.relief_diameter
+            * self.relief_opening_fraction
+            * math.sin(self.relief_jet_angle)
+        )
+
+    def relief_flow_force_rate(self, dp: Any) -> Any:
+        """k_f = 2·c_d·Δp·π·d·f·sin φ·cos φ."""
+        return 2.0 * self.relief_edge * math.cos(self.relief_jet_angle) * np.maximum(dp, 0.0)
+
+    def relief_flow(self, x: Any, dp: Any) -> Any:
+        return (
+            self.relief_edge
             * np.minimum(np.maximum(x, 0.0), self.relief_max_opening)
             * math.sqrt(2.0 / self.density)
             * signed_sqrt(dp, DP_EPS)
@@ -192,16 +207,19 @@ class Params:
             p * self.relief_area
             - self.relief_damping * v
             - self.relief_spring * (self.relief_preload + x)
+            - self.relief_flow_force_rate(p) * np.maximum(x, 0.0)
         ) / self.relief_mass
 
     def relief_static_opening(self, p: float) -> float:
+        stiffness = self.relief_spring + float(self.relief_flow_force_rate(p))
         return min(
-            max(p * self.relief_area / self.relief_spring - self.relief_preload, 0.0),
+            max((p * self.relief_area - self.relief_spring * self.relief_preload) / stiffness, 0.0),
             self.relief_max_opening,
         )
 
     def relief_static_pressure(self, q: float) -> float:
-        """Bisection on the static characteristic, as ``ReliefValve::static_pressure``."""
+        """The static characteristic's root (``ReliefValve::static_pressure`` finds the
+        same root by safeguarded Newton; bisection here, to 1e-9)."""
         crack = self.relief_cracking_pressure
         if q <= 0.0:
             return crack

@@ -133,11 +133,12 @@ pub(crate) fn score_with(
         } else {
             point.eta_g
         };
-        acc.sample(dt, q, point.flow, eta);
+        acc.sample(dt, q, point.flow, (eta, eta));
         k = next;
     }
     let mut summary = acc.finish();
-    // In steady state all delivered power goes to the load.
+    // No valves: the pump outlets are the system; in steady state it all goes to the load.
+    summary.energy_pump_out = summary.energy_out;
     summary.energy_relief = summary.energy_out;
     summary.energy_pump_loss = summary.energy_in - summary.energy_out;
     summary

@@ -11,8 +11,11 @@ pub struct Summary {
     pub duration: f64,
     /// Shaft energy.
     pub energy_in: f64,
-    /// Hydraulic energy delivered into the system: ∫ p·q_delivered dt.
+    /// Hydraulic energy delivered into the system (after the valves): ∫ p·q_delivered dt.
     pub energy_out: f64,
+    /// Hydraulic energy at the pump outlets (before the valves): ∫ Σ p_i·q_i dt. Equal
+    /// to `energy_out` quasi-statically (no valves).
+    pub energy_pump_out: f64,
     /// The demand as far as it was met: ∫ p·min(q_delivered, q_demanded) dt.
     pub energy_useful: f64,
     /// Lost inside the pumps (leakage and loss torque).
@@ -23,9 +26,11 @@ pub struct Summary {
     pub energy_relief: f64,
     /// Change of the energy stored in the circuit's volumes (none quasi-statically).
     pub energy_stored_change: f64,
-    /// The paper's metric: the time mean of the instantaneous global efficiency over
-    /// the time with a demand.
+    /// The paper's metric: the time mean of the instantaneous global efficiency at the
+    /// pump outlets over the time with a demand.
     pub mean_eta_g: f64,
+    /// The same mean of the system efficiency p_s·q_s / P_in (after the valves).
+    pub mean_eta_system: f64,
     /// RMS and peak of delivered − demanded flow.
     pub flow_error_rms: f64,
     pub flow_error_peak: f64,
@@ -36,9 +41,13 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// ∫P_out / ∫P_in: what the pump delivered per shaft energy.
+    /// ∫P_out / ∫P_in: what the pump delivered into the system per shaft energy.
     pub fn cycle_efficiency(&self) -> f64 {
         ratio(self.energy_out, self.energy_in)
+    }
+    /// ∫Σp_i·q_i / ∫P_in: the same at the pump outlets (before the valves).
+    pub fn pump_efficiency(&self) -> f64 {
+        ratio(self.energy_pump_out, self.energy_in)
     }
     /// ∫p·min(q, q_demand) / ∫P_in: oversupply and shortfall count as loss.
     pub fn useful_efficiency(&self) -> f64 {
@@ -75,16 +84,19 @@ pub(crate) struct Accumulator {
     pub summary: Summary,
     demanded_time: f64,
     eta_time: f64,
+    eta_system_time: f64,
     error_square_time: f64,
     weight: f64,
 }
 
 impl Accumulator {
-    /// Weighs efficiency and flow error by `dt` at demand `demand`, delivering `flow`.
-    pub fn sample(&mut self, dt: f64, demand: f64, flow: f64, eta_g: f64) {
+    /// Weighs the efficiencies (pump outlet, system) and the flow error by `dt` at
+    /// demand `demand`, delivering `flow`.
+    pub fn sample(&mut self, dt: f64, demand: f64, flow: f64, (eta_g, eta_system): (f64, f64)) {
         if demand > 0.0 {
             self.demanded_time += dt;
             self.eta_time += eta_g * dt;
+            self.eta_system_time += eta_system * dt;
         }
         let error = flow - demand;
         self.error_square_time += error * error * dt;
@@ -95,10 +107,13 @@ impl Accumulator {
 
     pub fn finish(mut self) -> Summary {
         let s = &mut self.summary;
-        s.mean_eta_g = if self.demanded_time > 0.0 {
-            self.eta_time / self.demanded_time
+        (s.mean_eta_g, s.mean_eta_system) = if self.demanded_time > 0.0 {
+            (
+                self.eta_time / self.demanded_time,
+                self.eta_system_time / self.demanded_time,
+            )
         } else {
-            0.0
+            (0.0, 0.0)
         };
         s.flow_error_rms = if self.weight > 0.0 {
             (self.error_square_time / self.weight).sqrt()

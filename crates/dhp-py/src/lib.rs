@@ -3,6 +3,7 @@
 
 mod alloc;
 mod arrays;
+mod circuit;
 mod cycle;
 mod errors;
 mod maps;
@@ -29,6 +30,7 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pumps::PyVariableDisplacementPump>()?;
     m.add_function(wrap_pyfunction!(pumps::status_names, m)?)?;
     m.add_class::<cycle::PyCycle>()?;
+    m.add_class::<circuit::PyCircuit>()?;
     m.add_class::<cycle::PySimulationOptions>()?;
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(plant::score, m)?)?;

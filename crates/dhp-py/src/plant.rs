@@ -1,6 +1,7 @@
 //! `simulate` and `score`: a pump over a duty cycle, dynamically in its test circuit or
 //! quasi-statically through the same controller.
 
+use crate::circuit::PyCircuit;
 use crate::cycle::{summary_dict, PyCycle, PySimulationOptions};
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
@@ -18,22 +19,25 @@ fn wrong_pump() -> PyErr {
 /// Simulates `pump` over `cycle` with the relief valve cracking at `load_pressure`;
 /// returns a dict: `trace` (numpy columns), `energies`, `summary`, integrator counts.
 #[pyfunction]
+#[pyo3(signature = (pump, cycle, load_pressure, options, circuit=None))]
 pub fn simulate<'py>(
     py: Python<'py>,
     pump: &Bound<'py, PyAny>,
     cycle: PyRef<'py, PyCycle>,
     load_pressure: f64,
     options: PyRef<'py, PySimulationOptions>,
+    circuit: Option<PyRef<'py, PyCircuit>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let (cycle, opts) = (&cycle.inner, &options.inner);
+        let params = circuit.map(|c| c.inner.clone());
         let out: SimulationOutput = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();
-            py.detach(|| simulate_digital(&core, cycle, load_pressure, None, opts))
+            py.detach(|| simulate_digital(&core, cycle, load_pressure, params, opts))
                 .map_err(DhpErr)?
         } else if let Ok(p) = pump.cast::<PyVariableDisplacementPump>() {
             let core = p.get().inner.clone();
-            py.detach(|| simulate_variable(&core, cycle, load_pressure, None, opts))
+            py.detach(|| simulate_variable(&core, cycle, load_pressure, params, opts))
                 .map_err(DhpErr)?
         } else {
             return Err(wrong_pump());
@@ -52,6 +56,7 @@ pub fn simulate<'py>(
             ("eta_v", tr.eta_v),
             ("eta_m", tr.eta_m),
             ("eta_g", tr.eta_g),
+            ("eta_system", tr.eta_system),
             ("power_in", tr.power_in),
             ("power_out", tr.power_out),
         ] {
@@ -77,7 +82,7 @@ pub fn simulate<'py>(
 /// The quasi-static summary of `pump` over `cycle` against the relief valve cracking at
 /// `load_pressure`: the plant's controller at every control instant, no dynamics.
 #[pyfunction]
-#[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, switch_margin=0.01))]
+#[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, switch_margin=0.01, circuit=None))]
 pub fn score<'py>(
     py: Python<'py>,
     pump: &Bound<'py, PyAny>,
@@ -85,10 +90,15 @@ pub fn score<'py>(
     load_pressure: f64,
     control_period: f64,
     switch_margin: f64,
+    circuit: Option<PyRef<'py, PyCircuit>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let cycle = &cycle.inner;
-        let load = Load::relief(load_pressure).map_err(DhpErr)?;
+        let load = match circuit {
+            Some(c) => Load::relief_of(&c.inner, load_pressure),
+            None => Load::relief(load_pressure),
+        }
+        .map_err(DhpErr)?;
         let opts = ScoreOptions {
             control_period,
             switch_margin,

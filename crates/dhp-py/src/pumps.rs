@@ -4,7 +4,7 @@ use crate::arrays::slice;
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::units::{PyFixedUnit, PyVariableUnit};
 use dhp_core::batch::PointColumns;
-use dhp_core::pump::SpeedMode;
+use dhp_core::pump::{DisplacementReference, SpeedMode};
 use dhp_core::{DigitalPump, DigitalPumpConfig, OperatingPoint, Status, VariableDisplacementPump};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -325,14 +325,38 @@ pub struct PyVariableDisplacementPump {
 #[pymethods]
 impl PyVariableDisplacementPump {
     #[new]
-    fn new(unit: PyRef<'_, PyVariableUnit>, speed: f64, tau: f64) -> PyResult<Self> {
+    #[pyo3(signature = (unit, speed, tau, reference="compensated"))]
+    fn new(
+        unit: PyRef<'_, PyVariableUnit>,
+        speed: f64,
+        tau: f64,
+        reference: &str,
+    ) -> PyResult<Self> {
         guarded(|| {
-            let pump =
-                VariableDisplacementPump::new((*unit.inner).clone(), speed, tau).map_err(DhpErr)?;
+            let reference = match reference {
+                "compensated" => DisplacementReference::Compensated,
+                "nominal" => DisplacementReference::Nominal,
+                other => {
+                    return Err(input_error(format!(
+                        "reference: 'compensated' or 'nominal', got {other:?}"
+                    )))
+                }
+            };
+            let pump = VariableDisplacementPump::new((*unit.inner).clone(), speed, tau)
+                .map_err(DhpErr)?
+                .with_reference(reference);
             Ok(PyVariableDisplacementPump {
                 inner: Arc::new(pump),
             })
         })
+    }
+    /// "compensated" or "nominal": how the controller sets ε for a demand.
+    #[getter]
+    fn reference(&self) -> &'static str {
+        match self.inner.reference() {
+            DisplacementReference::Compensated => "compensated",
+            DisplacementReference::Nominal => "nominal",
+        }
     }
     #[getter]
     fn speed(&self) -> f64 {

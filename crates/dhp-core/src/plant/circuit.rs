@@ -6,6 +6,7 @@
 //! zero in the loss maps (no cavitation model).
 
 use super::components::{CheckValve, Fluid, OnOffValve, ReliefValve};
+use crate::error::{require_non_negative, require_positive, CoreError, Result};
 
 /// Settings shared by both circuits.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,13 +16,17 @@ pub struct CircuitParams {
     /// System volume V_s, m³. The paper's VDP model uses 5e-3 m³; the same is used for
     /// the digital pump so both see the same load.
     pub system_volume: f64,
-    /// Outlet volume of each digital unit (pump to check valve), m³. Not given; 1e-5 m³
-    /// (10 cm³: the pump's outlet port and the valve block mounted on it). The volume
-    /// matters for the check valve: its opening, the outlet pressure and the opening's
-    /// second-order lag form a loop whose gain grows without bound as the valve nears
-    /// its cracking point; the loop stays stable only while the outlet pressure responds
-    /// much faster than the valve (β/V_o·∂q/∂p ≫ ω_n). With 0.1 L the valve chatters
-    /// at 2 L/min; with 10 cm³ it settles.
+    /// Outlet volume of each digital unit (pump to check valve), m³. Not given; 2e-6 m³
+    /// (2 cm³: the pump's outlet port and the check valve's cavity in a valve block
+    /// mounted on it). The volume matters for the check valve: its opening, the outlet
+    /// pressure and the opening's second-order lag form a loop whose gain grows as the
+    /// valve's opening range narrows and as it nears cracking; the loop stays stable
+    /// only while the outlet pressure responds much faster than the valve
+    /// (β/V_o·∂q/∂p ≫ ω_n). The default pair, 2 cm³ with the valve fully open 0.05 MPa
+    /// above cracking ([`CheckValve::opening_range`]), follows the paper's Eq. 7 to
+    /// within 0.05 MPa of drop and settles without ripple at every steady flow (0.5–25
+    /// L/min, 10 and 20 MPa); with 10 cm³ the same law rings after every commutation
+    /// (ten times the integration steps), with 0.1 L the valve chatters at 2 L/min.
     pub unit_volume: f64,
     pub check: CheckValve,
     pub on_off: OnOffValve,
@@ -33,10 +38,75 @@ impl CircuitParams {
             fluid: Fluid::default(),
             relief: ReliefValve::paper(cracking_pressure),
             system_volume: 5e-3,
-            unit_volume: 1e-5,
+            unit_volume: 2e-6,
             check: CheckValve::default(),
             on_off: OnOffValve::default(),
         }
+    }
+
+    /// The same circuit with the relief valve set to crack at `cracking_pressure` (Pa).
+    pub fn with_load(mut self, cracking_pressure: f64) -> Self {
+        self.relief.preload = cracking_pressure * self.relief.area() / self.relief.spring;
+        self
+    }
+
+    /// Checks every parameter, naming the offending one.
+    pub fn validate(&self) -> Result<()> {
+        let positive = [
+            ("density", self.fluid.density),
+            ("bulk_modulus", self.fluid.bulk_modulus),
+            ("system_volume", self.system_volume),
+            ("unit_volume", self.unit_volume),
+            ("relief_diameter", self.relief.diameter),
+            ("relief_opening_fraction", self.relief.opening_fraction),
+            ("relief_discharge", self.relief.discharge),
+            ("relief_damping", self.relief.damping),
+            ("relief_spring", self.relief.spring),
+            ("relief_max_opening", self.relief.max_opening),
+            ("relief_mass", self.relief.mass),
+            ("check_flow_coefficient", self.check.flow_coefficient),
+            ("check_opening_range", self.check.opening_range),
+            ("check_natural_frequency", self.check.natural_frequency),
+            ("check_damping_ratio", self.check.damping_ratio),
+            ("on_off_diameter", self.on_off.diameter),
+            ("on_off_opening_fraction", self.on_off.opening_fraction),
+            ("on_off_max_opening", self.on_off.max_opening),
+            ("on_off_discharge", self.on_off.discharge),
+            (
+                "on_off_natural_frequency_on",
+                self.on_off.natural_frequency_on,
+            ),
+            (
+                "on_off_natural_frequency_off",
+                self.on_off.natural_frequency_off,
+            ),
+            ("on_off_damping_ratio", self.on_off.damping_ratio),
+        ];
+        for (name, v) in positive {
+            require_positive(name, v)?;
+        }
+        for (name, v) in [
+            ("check_cracking_pressure", self.check.cracking_pressure),
+            ("on_off_delay_on", self.on_off.delay_on),
+            ("on_off_delay_off", self.on_off.delay_off),
+        ] {
+            require_non_negative(name, v)?;
+        }
+        let phi = self.relief.jet_angle;
+        require_positive("relief_jet_angle", phi)?;
+        if phi > std::f64::consts::FRAC_PI_2 {
+            return Err(CoreError::invalid(
+                "relief_jet_angle",
+                format!("{phi} rad: a jet angle lies in (0, π/2]"),
+            ));
+        }
+        if self.relief.opening_fraction > 1.0 || self.on_off.opening_fraction > 1.0 {
+            return Err(CoreError::invalid(
+                "opening_fraction",
+                "a share of the circumference: at most 1",
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -78,8 +148,13 @@ pub struct Measures {
     pub relief_power: f64,
     /// Stored energy of all volumes, J (p²·V / 2β).
     pub stored: f64,
-    /// Theoretical flow of the units commanded active, m³/s.
-    pub theoretical_flow: f64,
+    /// Hydraulic power at the pump outlets, W: Σ p_i·q_i of each unit's real flow at its
+    /// own outlet pressure (the paper's §3.1 reads each combination there). Vented units'
+    /// outlets sit a few kPa above tank, so their terms are negligible; a unit being
+    /// connected or released counts in proportion to its outlet pressure.
+    pub pump_power_out: f64,
+    /// Σ p_i⁺·ω·D_i: the same with each unit's theoretical flow (for η_v, η_m at the outlets).
+    pub pump_power_theoretical: f64,
     /// Per unit flow through its check valve, m³/s.
     pub unit_flows: Vec<f64>,
 }

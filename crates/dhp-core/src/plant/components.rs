@@ -36,6 +36,12 @@ pub struct ReliefValve {
     pub mass: f64,
     /// Spring preload x₀, m: the valve cracks at p = k_s·x₀/A_c.
     pub preload: f64,
+    /// Jet angle φ of the flow leaving the metering edge, rad. The paper's Eq. 5–6 have
+    /// no flow force, which is φ = π/2 (the default). Otherwise the jet's momentum pushes
+    /// the spool shut with F = k_f·x, k_f = 2·c_d·Δp·π·d·f·sin φ·cos φ, and the flow
+    /// area is π·d·f·x·sin φ (Hopsan's `HydraulicPressureReliefValveG` defaults to
+    /// φ = 1.17 rad, where k_f is 3.8–7.6 times the spring's rate at 10–20 MPa).
+    pub jet_angle: f64,
 }
 
 impl ReliefValve {
@@ -50,6 +56,7 @@ impl ReliefValve {
             max_opening: 0.0015,
             mass: 0.01,
             preload: 0.0,
+            jet_angle: std::f64::consts::FRAC_PI_2,
         };
         v.preload = cracking_pressure * v.area() / v.spring;
         v
@@ -64,22 +71,47 @@ impl ReliefValve {
         self.spring * self.preload / self.area()
     }
 
+    /// The metering edge's flow gain c_d·π·d·f·sin φ, m.
+    #[inline]
+    fn edge(&self) -> f64 {
+        self.discharge
+            * std::f64::consts::PI
+            * self.diameter
+            * self.opening_fraction
+            * self.jet_angle.sin()
+    }
+
+    /// Flow-force rate k_f at pressure difference `dp`, N/m (0 at φ = π/2).
+    #[inline]
+    pub fn flow_force_rate(&self, dp: f64) -> f64 {
+        2.0 * self.edge() * self.jet_angle.cos() * dp.max(0.0)
+    }
+
     /// Flow (m³/s) at opening `x` (m) and pressure difference `dp` (Pa), Eq. 5.
     #[inline]
     pub fn flow(&self, x: f64, dp: f64, density: f64) -> f64 {
-        let gain = self.discharge * std::f64::consts::PI * self.diameter * self.opening_fraction;
-        gain * x.clamp(0.0, self.max_opening) * (2.0 / density).sqrt() * signed_sqrt(dp, DP_EPS)
+        self.edge()
+            * x.clamp(0.0, self.max_opening)
+            * (2.0 / density).sqrt()
+            * signed_sqrt(dp, DP_EPS)
     }
 
-    /// Spool acceleration (Eq. 6) at pressure `p`, opening `x`, velocity `v`.
+    /// Spool acceleration (Eq. 6, with the flow force) at pressure `p`, opening `x`,
+    /// velocity `v`.
     #[inline]
     pub fn acceleration(&self, p: f64, x: f64, v: f64) -> f64 {
-        (p * self.area() - self.damping * v - self.spring * (self.preload + x)) / self.mass
+        let force = p * self.area()
+            - self.damping * v
+            - self.spring * (self.preload + x)
+            - self.flow_force_rate(p) * x.max(0.0);
+        force / self.mass
     }
 
-    /// Static opening at pressure `p`: where spring and pressure balance, within the stops.
+    /// Static opening at pressure `p`: where spring, flow force and pressure balance,
+    /// within the stops.
     pub fn static_opening(&self, p: f64) -> f64 {
-        (p * self.area() / self.spring - self.preload).clamp(0.0, self.max_opening)
+        let stiffness = self.spring + self.flow_force_rate(p);
+        ((p * self.area() - self.spring * self.preload) / stiffness).clamp(0.0, self.max_opening)
     }
 
     /// The pressure at which the valve passes `q` in steady state: Newton's method on the
@@ -130,9 +162,15 @@ pub struct CheckValve {
     pub flow_coefficient: f64,
     /// Cracking pressure, Pa (paper: 0.2 MPa).
     pub cracking_pressure: f64,
-    /// Pressure above cracking at which the valve is fully open, Pa. Not given; 0.5 MPa.
-    /// (A steeper valve, fully open 0.1 MPa above cracking, chatters against the small
-    /// outlet volume: its loop gain from opening to pressure and back is about 10.)
+    /// Pressure above cracking at which the valve is fully open, Pa. Not given; 0.05 MPa.
+    /// The paper's Eq. 7 is the limit of a zero range (fully open once cracked), which no
+    /// dynamic valve can follow at low flow: fully open, 2 L/min through k_v drops only
+    /// 2 kPa, far below cracking, so the valve would slam between shut and open. With
+    /// 0.05 MPa and the default 2 cm³ outlet volume the drop is max(p_c + x·range,
+    /// (q/k_v)²), within 0.05 MPa of Eq. 7 at every flow. (dhp 0.1 used 0.5 MPa with 10
+    /// cm³: drops of 0.22–0.45 MPa, valve losses 2.4 kJ instead of 1.6 kJ on the paper's
+    /// cycle at 10 MPa, about 0.5 points of system efficiency; `dhp.Circuit` still takes
+    /// it.)
     pub opening_range: f64,
     /// Natural frequency ω_n, rad/s (paper: 200) and damping ratio ξ (paper: 0.7).
     pub natural_frequency: f64,
@@ -144,7 +182,7 @@ impl Default for CheckValve {
         CheckValve {
             flow_coefficient: 7.5e-7,
             cracking_pressure: 0.2e6,
-            opening_range: 0.5e6,
+            opening_range: 0.05e6,
             natural_frequency: 200.0,
             damping_ratio: 0.7,
         }
@@ -228,6 +266,41 @@ mod tests {
             assert!((signed_sqrt(-x, DP_EPS) + x.sqrt()).abs() < 1e-3 * x.sqrt());
         }
         assert_eq!(signed_sqrt(0.0, DP_EPS), 0.0);
+    }
+
+    /// Against Hopsan's `HydraulicPressureReliefValveG` with the paper's parameters, as
+    /// reported in issue 13: without flow force (φ = π/2) the "10 MPa" load sits at
+    /// 10.09 / 11.01 MPa at 2 / 25 L/min; at Hopsan's default jet angle 1.17 rad at
+    /// 10.45 / 16.5 MPa, and the "20 MPa" load at 20.6–28 MPa.
+    #[test]
+    fn relief_flow_force_matches_hopsans_static_pressures() {
+        let lpm = 1.0 / 60_000.0;
+        let at = |load: f64, phi: f64, q: f64| {
+            let mut v = ReliefValve::paper(load);
+            v.jet_angle = phi;
+            v.static_pressure(q * lpm, 870.0) / 1e6
+        };
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        for (load, phi, q, hopsan) in [
+            (10e6, half_pi, 2.0, 10.09),
+            (10e6, half_pi, 25.0, 11.01),
+            (10e6, 1.17, 2.0, 10.45),
+            (10e6, 1.17, 25.0, 16.5),
+            (20e6, 1.17, 2.0, 20.6),
+            (20e6, 1.17, 25.0, 28.0),
+        ] {
+            let p = at(load, phi, q);
+            assert!(
+                (p - hopsan).abs() < 5e-3 * hopsan,
+                "{load} Pa, φ {phi}, {q} L/min: {p} MPa"
+            );
+        }
+        // The flow force is a rate on the opening: zero at φ = π/2, 3.8–7.6 k_s at 10–20 MPa.
+        let mut v = ReliefValve::paper(10e6);
+        assert!(v.flow_force_rate(10e6).abs() < 1e-9);
+        v.jet_angle = 1.17;
+        let ratio = |p: f64| v.flow_force_rate(p) / v.spring;
+        assert!((ratio(10e6) - 3.8).abs() < 0.05 && (ratio(20e6) - 7.6).abs() < 0.1);
     }
 
     #[test]

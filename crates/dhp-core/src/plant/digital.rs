@@ -20,7 +20,8 @@ use crate::pump::DigitalPump;
 type Pending = (f64, usize, f64, f64);
 
 /// Simulates the digital pump over `cycle` in its test circuit, the relief valve
-/// cracking at `load_pressure` (Pa) unless `params` give another circuit.
+/// cracking at `load_pressure` (Pa); `params` give another circuit (its relief valve set
+/// to crack at `load_pressure`).
 pub fn simulate_digital(
     pump: &DigitalPump,
     cycle: &Cycle,
@@ -30,7 +31,11 @@ pub fn simulate_digital(
 ) -> Result<SimulationOutput> {
     require_positive("load_pressure", load_pressure)?;
     opts.validate_for(cycle)?;
-    let params = params.unwrap_or_else(|| CircuitParams::paper(load_pressure));
+    let params = match params {
+        Some(p) => p.with_load(load_pressure),
+        None => CircuitParams::paper(load_pressure),
+    };
+    params.validate()?;
     let n = pump.units().len();
     let mut circuit = DigitalCircuit::new(pump.units().to_vec(), params, opts.motor_tau);
     let mut controller = DigitalController::new(pump, opts.switch_margin)?;
@@ -244,6 +249,85 @@ mod tests {
         assert_eq!(out.trace.t.len(), 251);
         assert!((s.time_by_status.iter().sum::<f64>() - 2.5).abs() < 1e-12);
         assert!(s.energy_useful <= s.energy_out * (1.0 + 1e-9));
+    }
+
+    /// The controller decides at start + k·period exactly: the instant meant for 6 s
+    /// reads a step demand at its new value (accumulated instants fell at 5.99999 s and
+    /// acted one period late).
+    #[test]
+    fn a_step_is_read_at_its_own_control_instant() {
+        let pump = DigitalPump::new(
+            [4.0, 5.5, 8.0].iter().map(|&c| gear_unit(c)).collect(),
+            DigitalPumpConfig::default(),
+        )
+        .unwrap();
+        let lpm = 1.0 / 60_000.0;
+        let cycle = Cycle::new(
+            vec![5.5, 6.0, 7.0],
+            vec![2.0 * lpm, 15.0 * lpm, 15.0 * lpm],
+            Interpolation::Step,
+        )
+        .unwrap();
+        let opts = SimulationOptions {
+            output_period: 1e-3,
+            ..Default::default()
+        };
+        let out = simulate_digital(&pump, &cycle, 10e6, None, &opts).unwrap();
+        let tr = &out.trace;
+        let before = tr.active[0];
+        let first_new = tr.active.iter().position(|&m| m != before).unwrap();
+        // The sample at 6.000 s precedes the decision there; the next one follows it.
+        assert!(
+            (tr.t[first_new] - 6.001).abs() < 1e-9,
+            "{}",
+            tr.t[first_new]
+        );
+        // The commanded speed follows at the same instant.
+        assert!(tr.speed[first_new] != tr.speed[first_new - 1]);
+    }
+
+    /// Efficiencies in the trace stay physical through commutations (the theoretical
+    /// power is each unit's own, at its own outlet pressure).
+    #[test]
+    fn trace_efficiencies_stay_in_zero_one() {
+        let pump = DigitalPump::new(
+            [4.0, 5.5, 8.0].iter().map(|&c| gear_unit(c)).collect(),
+            DigitalPumpConfig::default(),
+        )
+        .unwrap();
+        let lpm = 1.0 / 60_000.0;
+        let levels = [2.0, 25.0, 5.0, 15.0, 2.0, 12.0, 0.0, 8.0];
+        let times: Vec<f64> = (0..=levels.len()).map(|k| 0.5 * k as f64).collect();
+        let mut flows: Vec<f64> = levels.iter().map(|q| q * lpm).collect();
+        flows.push(flows[flows.len() - 1]);
+        let cycle = Cycle::new(times, flows, Interpolation::Step).unwrap();
+        let opts = SimulationOptions {
+            output_period: 5e-4,
+            ..Default::default()
+        };
+        for load in [10e6, 20e6] {
+            let out = simulate_digital(&pump, &cycle, load, None, &opts).unwrap();
+            let tr = &out.trace;
+            assert!(out.summary.commutations >= 6);
+            for (name, column) in [
+                ("eta_v", &tr.eta_v),
+                ("eta_m", &tr.eta_m),
+                ("eta_g", &tr.eta_g),
+                ("eta_system", &tr.eta_system),
+            ] {
+                for (k, &v) in column.iter().enumerate() {
+                    assert!(
+                        (0.0..=1.0).contains(&v),
+                        "{name}[{k}] = {v} at {} s",
+                        tr.t[k]
+                    );
+                }
+            }
+            // At the outlets the pump is at least as efficient as after the valves.
+            let s = &out.summary;
+            assert!(s.mean_eta_g > s.mean_eta_system);
+            assert!(s.energy_pump_out > s.energy_out);
+        }
     }
 
     #[test]

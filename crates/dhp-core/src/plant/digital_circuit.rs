@@ -83,9 +83,8 @@ impl DigitalCircuit {
             m.pump_loss += pi * q_loss + t_loss * omega;
             m.valve_loss += (pi - ps) * q_check + pi * q_tank;
             m.stored += pi * pi * pr.unit_volume / (2.0 * pr.fluid.bulk_modulus);
-            if self.active & (1 << i) != 0 {
-                m.theoretical_flow += omega * unit.displacement();
-            }
+            m.pump_power_out += pi * (omega * unit.displacement() - q_loss);
+            m.pump_power_theoretical += p_eval * omega * unit.displacement();
         }
         m.power_out = ps * m.flow;
     }

@@ -20,9 +20,13 @@ pub struct Trace {
     /// Commanded active units (bit mask); 1 for the variable pump.
     pub active: Vec<u32>,
     pub displacement_fraction: Vec<f64>,
+    /// Efficiencies at the pump outlets (the paper's Eq. 1–3, each unit at its own
+    /// outlet pressure; see [`super::circuit::Measures::pump_power_out`]), in [0, 1].
     pub eta_v: Vec<f64>,
     pub eta_m: Vec<f64>,
     pub eta_g: Vec<f64>,
+    /// System efficiency: p_s·q_s / P_in, after the check and on/off valves.
+    pub eta_system: Vec<f64>,
     pub power_in: Vec<f64>,
     pub power_out: Vec<f64>,
     /// Per unit, its flow into the system.
@@ -33,7 +37,10 @@ pub struct Trace {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Energies {
     pub shaft: f64,
+    /// Into the system (after the valves).
     pub output: f64,
+    /// At the pump outlets (before the valves).
+    pub pump_output: f64,
     pub pump_loss: f64,
     pub valve_loss: f64,
     pub relief: f64,
@@ -129,20 +136,18 @@ impl Recorder {
         tr.speed.push(speed);
         tr.active.push(active);
         tr.displacement_fraction.push(eps);
-        let eta_g = if m.power_in > 0.0 && pressure > 0.0 {
-            m.power_out / m.power_in
-        } else {
-            0.0
+        let share = |a: f64, b: f64| {
+            if a > 0.0 && b > 0.0 {
+                (a / b).min(1.0)
+            } else {
+                0.0
+            }
         };
-        let eta_v = if m.theoretical_flow > 0.0 {
-            m.flow / m.theoretical_flow
-        } else {
-            0.0
-        };
-        let eta_m = if eta_v > 0.0 { eta_g / eta_v } else { 0.0 };
-        tr.eta_v.push(eta_v);
-        tr.eta_m.push(eta_m);
-        tr.eta_g.push(eta_g);
+        tr.eta_v
+            .push(share(m.pump_power_out, m.pump_power_theoretical));
+        tr.eta_m.push(share(m.pump_power_theoretical, m.power_in));
+        tr.eta_g.push(share(m.pump_power_out, m.power_in));
+        tr.eta_system.push(share(m.power_out, m.power_in));
         tr.power_in.push(m.power_in);
         tr.power_out.push(m.power_out);
         for i in 0..self.units {
@@ -196,6 +201,7 @@ impl Recorder {
         let trap = |a: f64, b: f64| 0.5 * (a + b) * h;
         e.shaft += trap(m0.power_in, m1.power_in);
         e.output += trap(m0.power_out, m1.power_out);
+        e.pump_output += trap(m0.pump_power_out, m1.pump_power_out);
         e.pump_loss += trap(m0.pump_loss, m1.pump_loss);
         e.valve_loss += trap(m0.valve_loss, m1.valve_loss);
         e.relief += trap(m0.relief_power, m1.relief_power);
@@ -221,6 +227,7 @@ impl Recorder {
             duration: t_end - self.t0,
             energy_in: energies.shaft,
             energy_out: energies.output,
+            energy_pump_out: energies.pump_output,
             energy_useful: energies.useful,
             energy_pump_loss: energies.pump_loss,
             energy_valve_loss: energies.valve_loss,
@@ -233,7 +240,12 @@ impl Recorder {
         // The paper's mean η_g and the flow errors: over the samples, each weighing alike.
         let tr = &self.trace;
         for k in 0..tr.t.len() {
-            acc.sample(1.0, tr.demand[k], tr.flow[k], tr.eta_g[k]);
+            acc.sample(
+                1.0,
+                tr.demand[k],
+                tr.flow[k],
+                (tr.eta_g[k], tr.eta_system[k]),
+            );
         }
         let summary = acc.finish();
         let (steps, rejected_steps, newton_failures, jacobians) = stats;

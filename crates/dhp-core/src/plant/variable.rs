@@ -24,7 +24,11 @@ pub fn simulate_variable(
     require_positive("load_pressure", load_pressure)?;
     require_positive("tau", pump.tau())?;
     opts.validate_for(cycle)?;
-    let params = params.unwrap_or_else(|| CircuitParams::paper(load_pressure));
+    let params = match params {
+        Some(p) => p.with_load(load_pressure),
+        None => CircuitParams::paper(load_pressure),
+    };
+    params.validate()?;
     let rho = params.fluid.density;
     let (t0, t_end) = (cycle.start(), cycle.end());
     let mut controller = VariableController::new(pump);

@@ -38,7 +38,8 @@ impl VariableCircuit {
             valve_loss: 0.0,
             relief_power: ps * relief_flow,
             stored: ps * ps * pr.system_volume / (2.0 * pr.fluid.bulk_modulus),
-            theoretical_flow: omega * eps * d,
+            pump_power_out: ps * flow,
+            pump_power_theoretical: p_eval * omega * eps * d,
             unit_flows: vec![flow],
         }
     }

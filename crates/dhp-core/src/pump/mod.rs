@@ -10,4 +10,4 @@ mod variable;
 pub use combination::{Combination, CombinationTable};
 pub use digital::{DigitalPump, DigitalPumpConfig, SpeedMode, MAX_UNITS};
 pub use shortlist::Shortlist;
-pub use variable::VariableDisplacementPump;
+pub use variable::{DisplacementReference, VariableDisplacementPump};

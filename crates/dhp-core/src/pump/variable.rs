@@ -7,6 +7,17 @@ use crate::grid::{Grid2, Located};
 use crate::point::{OperatingPoint, PointState, Status};
 use crate::unit::VariableUnit;
 
+/// How the controller sets the displacement reference ε_ref for a demand q.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DisplacementReference {
+    /// ε solved against the leakage map so the delivered flow equals the demand.
+    Compensated,
+    /// ε_ref = q/(ω·D_max), the paper's: the leakage is not compensated, so the pump
+    /// delivers less than the demand, the more so at small ε and high pressure (its
+    /// Fig. 11a). Zero demand still holds the pressure (the compensated standby).
+    Nominal,
+}
+
 /// A variable-displacement pump at fixed speed whose controller sets ε for the demand.
 #[derive(Debug, Clone)]
 pub struct VariableDisplacementPump {
@@ -14,6 +25,7 @@ pub struct VariableDisplacementPump {
     speed: f64,
     /// Swash-plate time constant τ_p of Eq. 10, s (used by the plant).
     tau: f64,
+    reference: DisplacementReference,
     /// The unit's loss maps at this speed, over pressure × ε.
     leakage: Grid2,
     torque_loss: Grid2,
@@ -29,6 +41,7 @@ impl VariableDisplacementPump {
             unit,
             speed,
             tau,
+            reference: DisplacementReference::Compensated,
             leakage,
             torque_loss,
         })
@@ -42,6 +55,14 @@ impl VariableDisplacementPump {
     }
     pub fn tau(&self) -> f64 {
         self.tau
+    }
+    pub fn reference(&self) -> DisplacementReference {
+        self.reference
+    }
+    /// The same pump with its controller setting ε by `reference`.
+    pub fn with_reference(mut self, reference: DisplacementReference) -> Self {
+        self.reference = reference;
+        self
     }
 
     /// The operating point at displacement fraction `eps` and pressure `p`.
@@ -86,10 +107,19 @@ impl VariableDisplacementPump {
         Ok(self.best_unchecked(q, p))
     }
 
-    /// The displacement that delivers `q` at `p` (ε solved against the leakage map);
-    /// zero demand holds pressure at the ε that just covers the leakage (`Standby`).
+    /// The displacement the controller sets for `q` at `p` (see [`DisplacementReference`]:
+    /// by default ε solved against the leakage map); zero demand holds pressure at the ε
+    /// that just covers the leakage (`Standby`).
     #[inline]
     pub fn best_unchecked(&self, q: f64, p: f64) -> OperatingPoint {
+        let d = self.speed * self.unit.max_displacement();
+        if self.reference == DisplacementReference::Nominal && q > 0.0 {
+            let eps = q / d;
+            if eps > 1.0 {
+                return OperatingPoint::unserved(Status::AboveMaximum);
+            }
+            return self.evaluate_unchecked(eps, p);
+        }
         let lp = self.leakage.x().locate(p);
         let ne = self.leakage.y().len();
         let values = self.leakage.values();
@@ -97,7 +127,6 @@ impl VariableDisplacementPump {
             let (a, b) = (lp.lower * ne + k, lp.upper * ne + k);
             values[a] * (1.0 - lp.weight) + values[b] * lp.weight
         };
-        let d = self.speed * self.unit.max_displacement();
         match solve_delivery(self.leakage.y().nodes(), row, d, q, 1.0) {
             None => OperatingPoint::unserved(Status::AboveMaximum),
             Some(eps) => {
