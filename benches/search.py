@@ -8,13 +8,20 @@ is below 1e-9 relative), and the least shaft power kept. Both run in this proces
 same 1 million random demands; the script checks that they agree and prints decisions
 per second and the ratio.
 
-    python benches/search.py [--points 1000000] [--repeat 5]
+    python benches/search.py [--points 1000000] [--repeat 5] [--case {all,3,8}] [--core]
+    python benches/search.py --rss [--points 1000000]
+
+``--core`` also times the compiled call alone (``pump._core.best_many``: the columns as
+numpy arrays, no DataFrame). ``--rss`` measures instead the memory a process keeps
+around repeated batches (the extension's allocator): resident set size after dropped
+results of 1, 2 and 3 × ``--points`` demands.
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
+import time
 
 import numpy as np
 
@@ -99,16 +106,24 @@ def iterations_needed(units, q, p, speed_range):
     raise RuntimeError("fixed point did not converge")
 
 
-def run(units, label, points, repeat):
-    rng = np.random.default_rng(RNG_SEED)
-    pump = dhp.DigitalPump(units)
+def demands(pump, points, seed=RNG_SEED):
+    """`points` random demands: flow 0–1.05× the most the pump delivers, 1–25 MPa."""
+    rng = np.random.default_rng(seed)
     q_max = pump.flow_range(u.mpa(25))[1]
     q = rng.uniform(0.0, 1.05 * q_max, points)
     p = u.mpa(rng.uniform(1.0, 25.0, points))
+    return q, p, q_max
+
+
+def run(units, label, points, repeat, core=False):
+    pump = dhp.DigitalPump(units)
+    q, p, q_max = demands(pump, points)
     speed_range = pump.speed_range
     iters, err = iterations_needed(units, q, p, speed_range)
 
     t_dhp, frame = median_time(lambda: pump.best_many(q, p), repeat=repeat)
+    if core:
+        t_core, _ = median_time(lambda: pump._core.best_many(q, p), repeat=repeat)
     t_np, (mask, _speed, power) = median_time(
         lambda: numpy_reference(units, q, p, speed_range, iters), repeat=max(1, repeat // 2)
     )
@@ -127,6 +142,11 @@ def run(units, label, points, repeat):
         f"  dhp best_many  : {points / t_dhp / 1e6:8.2f} M decisions/s  "
         f"(median {t_dhp * 1e3:.1f} ms, DataFrame included)"
     )
+    if core:
+        print(
+            f"  dhp core only  : {points / t_core / 1e6:8.2f} M decisions/s  "
+            f"(median {t_core * 1e3:.1f} ms, numpy columns, no DataFrame)"
+        )
     print(f"  ratio          : {t_np / t_dhp:8.1f}×")
     print(
         f"  agreement      : combination {100 * agree:.3f} %, "
@@ -137,14 +157,59 @@ def run(units, label, points, repeat):
     return points / t_dhp, t_np / t_dhp
 
 
+def rss_mb() -> float:
+    """Resident set size of this process (``VmRSS``), MB."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1e3
+    raise RuntimeError("no VmRSS in /proc/self/status")
+
+
+def memory(units, points):
+    """RSS around repeated N = 3 batches whose results are dropped."""
+    pump = dhp.DigitalPump(units)
+    q, p, _ = demands(pump, points)
+    print(f"RSS, N = 3, batches of {points:,} demands, each result dropped (VmRSS, MB):")
+    print(f"  start (pump and inputs built)    : {rss_mb():7.0f}")
+    pump.best_many(q, p)
+    print(f"  after one batch                  : {rss_mb():7.0f}")
+    for _ in range(20):
+        pump.best_many(q, p)
+    print(f"  after 20 more                    : {rss_mb():7.0f}")
+    for k in (2, 3):
+        qk, pk, _ = demands(pump, k * points, seed=RNG_SEED + k)
+        pump.best_many(qk, pk)
+        del qk, pk
+        print(f"  after a batch of {k} × that        : {rss_mb():7.0f}")
+    time.sleep(2.0)
+    pump.best_many(q[:1000], p[:1000])
+    print(f"  2 s idle, then a batch of 1 000  : {rss_mb():7.0f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=1_000_000)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument(
+        "--case", choices=("all", "3", "8"), default="all", help="which pump (default: both)"
+    )
+    parser.add_argument(
+        "--core", action="store_true", help="also time the compiled call alone (no DataFrame)"
+    )
+    parser.add_argument(
+        "--rss", action="store_true", help="measure the memory kept around batches instead"
+    )
     args = parser.parse_args()
     print(f"machine: {machine()}")
     paper = [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]
-    run(paper, "N = 3 (paper units)", args.points, args.repeat)
+    if args.rss:
+        memory(paper, args.points)
+        return
+    if args.case in ("all", "3"):
+        run(paper, "N = 3 (paper units)", args.points, args.repeat, args.core)
+    if args.case == "3":
+        return
     # Eight units from the 4 cm³/rev catalog map on the same grid, scaled the way a pump
     # family scales (small units leak and drag relatively more), so no two combinations
     # tie exactly.
@@ -161,7 +226,9 @@ def main() -> None:
         )
         for cc in sizes
     ]
-    run(eight, "N = 8", args.points, args.repeat)
+    run(eight, "N = 8", args.points, args.repeat, args.core)
+    if args.case == "8":
+        return
 
     # One call from Python.
     pump = dhp.DigitalPump(paper)
