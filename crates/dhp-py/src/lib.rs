@@ -1,7 +1,6 @@
 //! `dhp._dhp`: the thin binding of dhp-core. It converts arguments, releases the GIL
 //! around core work, and maps core errors onto the dhp exception tree. No physics here.
 
-mod alloc;
 mod arrays;
 mod errors;
 mod maps;
@@ -12,9 +11,13 @@ mod units;
 
 use pyo3::prelude::*;
 
-/// Large freed blocks (result columns) are kept for the next batch: see [`alloc`].
+/// The extension's own allocations (result columns above all) go to mimalloc, which keeps
+/// freed memory mapped for a while before giving it back to the kernel, so repeated
+/// batches do not pay first-touch page faults again. The `mimalloc` feature (on by
+/// default) selects it; without it, the system allocator.
+#[cfg(feature = "mimalloc")]
 #[global_allocator]
-static ALLOCATOR: alloc::Retaining = alloc::Retaining::new();
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 #[pymodule]
 fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
