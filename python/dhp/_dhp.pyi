@@ -7,6 +7,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "DEFAULT_SMOOTHING",
+    "Circuit",
     "Cycle",
     "DhpError",
     "DigitalPump",
