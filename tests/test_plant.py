@@ -10,7 +10,7 @@ import pytest
 from scipy.optimize import brentq
 
 import dhp
-from dhp import cycles
+from dhp import catalog, cycles
 from dhp import units as u
 
 
@@ -202,3 +202,42 @@ def test_a_too_coarse_fixed_step_is_an_error_naming_the_step(paper_dhp):
     window = cycles.Cycle(np.array([5.5, 6.0, 7.5]), u.lpm(np.array([2.0, 5.0, 5.0])))
     with pytest.raises(dhp.SimulationError, match=r"fixed step 1\.000e-4 s"):
         dhp.simulate(paper_dhp, window, u.mpa(20), fixed_step=1e-4)
+
+
+@pytest.mark.parametrize("load", [10e6, 20e6])
+def test_useful_efficiency_never_credits_flow_that_was_not_delivered(load):
+    """A pump that cannot keep up (one 4 cm³/rev unit, 6.8 L/min at 1700 rpm, asked for
+    20 L/min): useful output is ∫p·min(delivered, demanded), so useful efficiency stays
+    at the cycle efficiency (all it delivers is useful) in the plant and the scorer."""
+    small = dhp.DigitalPump([catalog.load("azpw-4")])
+    cycle = _constant(u.lpm(20.0), 3.0)
+    for summary in (dhp.simulate(small, cycle, load).summary, dhp.score(small, cycle, load)):
+        assert summary.time_by_status["above_maximum"] == pytest.approx(3.0)
+        assert summary.useful_efficiency <= summary.cycle_efficiency * (1 + 1e-9)
+        assert summary.useful_efficiency == pytest.approx(summary.cycle_efficiency, rel=1e-3)
+        # The shortfall is the demand it could not deliver: about two thirds.
+        assert summary.shortfall == pytest.approx(1 - 6.8 / 20, abs=0.03)
+    # Oversupply (8 cm³/rev at 500 rpm for 1 L/min) is paid for: useful < delivered.
+    big = dhp.DigitalPump([catalog.load("azpw-8")])
+    s = dhp.score(big, _constant(u.lpm(1.0), 3.0), load)
+    assert s.useful_efficiency < 0.4 * s.cycle_efficiency
+
+
+def test_the_vdp_as_the_paper_ran_it(paper_vdp):
+    """Nominal displacement reference ε = q/(ω·D): at most 86 % on the paper's cycle
+    (25 L/min), and the leakage is not made up, so the delivered flow falls short."""
+    nominal = dhp.VariableDisplacementPump(paper_vdp.unit, reference="nominal")
+    assert nominal.reference == "nominal" and paper_vdp.reference == "compensated"
+    for load in (10e6, 20e6):
+        r = dhp.simulate(nominal, cycles.paper(), load)
+        eps = r.frame["displacement_fraction"].max()
+        assert eps == pytest.approx(u.lpm(25.0) / (u.rpm(1050.0) * u.cc_per_rev(28.0)), rel=1e-6)
+        assert eps <= 0.86
+        top = r.frame.filter((pl.col("demand") > u.lpm(24.9)) & (pl.col("t") > 25.0))
+        assert top["flow"].mean() < u.lpm(25.0) * 0.99
+        assert r.summary.shortfall > 0.01
+        compensated = dhp.simulate(paper_vdp, cycles.paper(), load)
+        assert compensated.frame["displacement_fraction"].max() > eps
+        assert compensated.summary.shortfall < r.summary.shortfall
+    with pytest.raises(dhp.InputError, match="reference"):
+        dhp.VariableDisplacementPump(paper_vdp.unit, reference="closed-loop")

@@ -65,8 +65,80 @@ def test_the_report_embeds_every_image_and_links_nothing_else(dynamic):
     assert len(sources) == len(FIGURES)
     assert all(s.startswith("data:image/png;base64,") for s in sources)
     assert not re.search(r'href="(?!#)', page)
-    assert "agrees" in page or "differs" in page
+    assert "The paper's claims, checked" in page and "Sensitivity" in page
     assert "representative" in page and "reconstruction" in page
+
+
+def test_each_claim_is_checked_against_its_tolerance(dynamic):
+    result, out, _ = dynamic
+    c = result.claims
+    assert c.height >= 15 and set(c["verdict"]) <= {"pass", "fail"}
+    for row in c.iter_rows(named=True):
+        tol = row["tolerance"]
+        if tol.startswith("±"):
+            within = abs(row["dhp"] - row["paper"]) <= float(tol[1:])
+            if "same sign" not in tol:
+                assert (row["verdict"] == "pass") == within, row
+        if row["verdict"] == "fail":
+            # Every difference names its cause, with a number in it.
+            assert re.search(r"\d", row["cause"]), row
+    claim = {r["claim"]: r for r in c.iter_rows(named=True)}
+    # The VDP as the paper ran it: the uncompensated reference keeps ε within 86 %.
+    eps = claim["VDP at most 86 % of its maximum displacement"]
+    assert eps["verdict"] == "pass" and 0.84 < eps["dhp"] <= 0.86
+    # The VDP's trend between loads has the paper's direction (its map is calibrated to
+    # Fig. 11b's explanation); the DHP's is an outcome, reported with its cause.
+    assert claim["VDP: mean η_g rises from 10 to 20 MPa"]["dhp"] > 0
+    dhp_trend = claim["DHP (variable speed): mean η_g falls from 10 to 20 MPa"]
+    assert dhp_trend["dhp"] < 0 and "maps" in dhp_trend["cause"]
+    assert pl.read_csv(out / "claims.csv").height == c.height
+
+
+def test_sensitivity_moves_the_means_the_way_physics_says(dynamic):
+    result, out, _ = dynamic
+    s = result.sensitivity
+    assert pl.read_csv(out / "sensitivity.csv").height == s.height
+
+    def mean(variant: str, pump: str, load: float) -> float:
+        hit = s.filter(
+            pl.col("variant").str.starts_with(variant)
+            & (pl.col("pump") == pump)
+            & (pl.col("load_mpa") == load)
+        )
+        assert hit.height == 1, (variant, pump, load)
+        return hit["mean_eta_g"][0]
+
+    for pump in (study.DHP, study.VDP):
+        for load in (10.0, 20.0):
+            # Less time at the least efficient flow: a higher mean; more: a lower one.
+            assert mean("30 %", pump, load) > mean("as run", pump, load) > mean("55 %", pump, load)
+    # Making up the leakage raises the VDP's delivered flow and so its mean.
+    for load in (10.0, 20.0):
+        assert mean("VDP displacement reference", study.VDP, load) > mean("as run", study.VDP, load)
+    # The table's "as run" rows are the study's own numbers.
+    row = result.table.filter((pl.col("pump") == study.DHP) & (pl.col("load_mpa") == 10.0))
+    assert mean("as run", study.DHP, 10.0) == row["mean_eta_g"][0]
+
+
+def test_an_interrupted_study_never_looks_complete(dynamic, tmp_path, monkeypatch):
+    result, _, _ = dynamic
+    out = tmp_path / "study"
+    study.write(result, out)
+    assert (out / "study-complete.json").exists()
+    figure = next(iter(result.figures.values()))
+
+    def fail(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(figure, "savefig", fail)
+    with pytest.raises(KeyboardInterrupt):
+        study.write(result, out)
+    assert not (out / "study-complete.json").exists()
+    assert not any(p.name.startswith(".dhp-study-") for p in out.iterdir())
+    file = tmp_path / "a-file"
+    file.write_text("x")
+    with pytest.raises(dhp.InputError, match="is a file"):
+        study.write(result, file)
 
 
 def test_numbers_equal_those_of_simulate_called_directly(dynamic):
@@ -84,7 +156,7 @@ def test_numbers_equal_those_of_simulate_called_directly(dynamic):
 
 def test_the_same_inputs_give_the_same_numbers(dynamic):
     result, _, _ = dynamic
-    again = study.run(pressures=(u.mpa(10),))
+    again = study.run(load_pressures=(u.mpa(10),), with_sensitivity=False)
     first = result.table.filter(pl.col("load_mpa") == 10.0)
     assert again.table.select(first.columns).equals(first)
 
@@ -108,15 +180,18 @@ def test_options_change_what_they_say(tmp_path):
     cycle_file = tmp_path / "short.csv"
     cycle_file.write_text("t_s,flow_lpm\n0,4\n2,12\n4,12\n")
     result = study.run(
-        pressures=(u.mpa(15),),
+        load_pressures=(u.mpa(15),),
         cycle=cycles.read(cycle_file),
         quasi_static=True,
         speed_range=(u.rpm(600), u.rpm(1500)),
     )
     assert result.table["load_mpa"].to_list() == [15.0] * 4
     assert "600–1500 rpm" in result.setup["speed range"]
-    with pytest.raises(dhp.InputError, match="pressures"):
-        study.run(pressures=(-1.0,), quasi_static=True)
+    with pytest.raises(dhp.InputError, match="load_pressures"):
+        study.run(load_pressures=(-1.0,), quasi_static=True)
+    # Claims about loads that were not run say so.
+    assert set(result.claims["verdict"]) <= {"pass", "fail", "not run"}
+    assert (result.claims["verdict"] == "not run").sum() >= 4
 
 
 def test_cli_study_quasi_static(tmp_path, capsys):

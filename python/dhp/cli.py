@@ -196,7 +196,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     vdp = _load_unit(args.vdp)
     cycle = cycles.read(args.cycle) if args.cycle else None
     result = study.run(
-        pressures=[u.mpa(p) for p in args.pressures],
+        load_pressures=[u.mpa(p) for p in args.pressures],
         cycle=cycle,
         units=units,
         vdp=vdp,

@@ -1,10 +1,22 @@
 """Duty cycles: demanded flow over time.
 
 :func:`paper` is dhp's reconstruction of the flow-demand cycle of COB-2021-1613 (its
-figure 9). The paper prints no numbers for it; what it shows is a cycle of about a
-minute spanning roughly 2 to 25 L/min with long low-flow periods, which is what this
-reconstruction has (60 s, 12 steps, 32 s of it at 3 L/min or less). Results on it are
-comparable with the paper's in kind, not to the decimal.
+figure 9): 12 steps over 60 s between 2 and 25 L/min, 26 s of it (43 %) at 2 L/min and
+32 s at 3 L/min or less. The paper prints no numbers for it; each choice comes from its
+text. The highest level, 25 L/min, is where the VDP reaches the "86 % of its maximum
+displacement" of §4 (25/(28 cm³/rev · 1050 rpm) = 0.85). The lowest, 2 L/min, is the
+least the DHP delivers without spilling (its 4 cm³/rev unit at 500 rpm) and the "lowest
+flow rate requested" at which the paper quotes both pumps (DHP above 60 %, VDP below 40
+%). The levels between (3, 5, 8, 10, 12, 15, 20 L/min) span the combinations of figure
+3, and the steps of 4 to 6 s are long enough for the VDP's swash plate (τ = 0.14 s) and
+the relief valve (0.12 s) to settle, as the plateaus of figures 9 to 11 do. The long
+low-flow periods ("low demand cycles", §5) weigh the means: every mean is close to
+linear in the share of time at 2 L/min, and the study's sensitivity table shows by how
+much. §4 keeps the DHP at 1000 rpm on standby, which implies zero-demand periods
+somewhere in the experiment; the paper's figures describe a cycle between about 2 and 25
+L/min, so the reconstruction has none, and the sensitivity table shows what standby
+before and after the work changes. Results on this cycle are comparable with the paper's
+in kind, not to the decimal.
 
 :func:`read` takes a user's cycle from CSV or Parquet: a ``t_s`` column and a
 ``flow_lpm`` or ``flow_m3s`` column.

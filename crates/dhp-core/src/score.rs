@@ -123,6 +123,8 @@ pub(crate) fn score_with(
         s.energy_in += point.power_in * dt;
         s.energy_out += point.power_out * dt;
         s.energy_useful += p * q.min(point.flow.max(0.0)) * dt;
+        s.volume_demanded += q * dt;
+        s.volume_shortfall += (q - point.flow).max(0.0) * dt;
         s.time_by_status[point.status as usize] += dt;
         if previous.is_some_and(|m| m != point.combination) {
             s.commutations += 1;

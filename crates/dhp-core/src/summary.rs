@@ -31,6 +31,10 @@ pub struct Summary {
     pub mean_eta_g: f64,
     /// The same mean of the system efficiency p_s·q_s / P_in (after the valves).
     pub mean_eta_system: f64,
+    /// Demanded volume ∫q_demand dt, m³, and the part of it not delivered,
+    /// ∫max(q_demand − q_delivered, 0) dt.
+    pub volume_demanded: f64,
+    pub volume_shortfall: f64,
     /// RMS and peak of delivered − demanded flow.
     pub flow_error_rms: f64,
     pub flow_error_peak: f64,
@@ -60,6 +64,10 @@ impl Summary {
             + self.energy_relief
             + self.energy_stored_change;
         ratio(self.energy_in - accounted, self.energy_in)
+    }
+    /// The share of the demanded volume not delivered.
+    pub fn shortfall(&self) -> f64 {
+        ratio(self.volume_shortfall, self.volume_demanded)
     }
     /// Time spent on demands the pump could not serve exactly.
     pub fn unserved_time(&self) -> f64 {

@@ -184,6 +184,8 @@ pub fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, Py
         ("useful_efficiency", s.useful_efficiency()),
         ("energy_balance_error", s.energy_balance_error()),
         ("unserved_time", s.unserved_time()),
+        ("volume_demanded", s.volume_demanded),
+        ("shortfall", s.shortfall()),
     ] {
         d.set_item(name, v)?;
     }

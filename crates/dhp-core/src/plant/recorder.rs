@@ -47,6 +47,9 @@ pub struct Energies {
     pub stored_change: f64,
     /// ∫ p_s·min(q_delivered, q_demand) dt: the demand, as far as it was met.
     pub useful: f64,
+    /// ∫ q_demand dt and ∫ max(q_demand − q_delivered, 0) dt, m³.
+    pub volume_demanded: f64,
+    pub volume_shortfall: f64,
 }
 
 /// A simulation's result.
@@ -205,6 +208,8 @@ impl Recorder {
         e.pump_loss += trap(m0.pump_loss, m1.pump_loss);
         e.valve_loss += trap(m0.valve_loss, m1.valve_loss);
         e.relief += trap(m0.relief_power, m1.relief_power);
+        e.volume_demanded += trap(demand.0, demand.1);
+        e.volume_shortfall += trap((demand.0 - m0.flow).max(0.0), (demand.1 - m1.flow).max(0.0));
         let useful = |p: f64, q: f64, m: &Measures| p * q.min(m.flow.max(0.0));
         e.useful += trap(
             useful(pressure.0, demand.0, m0),
@@ -233,6 +238,8 @@ impl Recorder {
             energy_valve_loss: energies.valve_loss,
             energy_relief: energies.relief,
             energy_stored_change: energies.stored_change,
+            volume_demanded: energies.volume_demanded,
+            volume_shortfall: energies.volume_shortfall,
             commutations: self.commutations,
             time_by_status: self.time_by_status,
             ..Default::default()

@@ -1,0 +1,237 @@
+"""The study's runs and its table: every pump at every load over the cycle, with full
+plant dynamics (:func:`dhp.simulate`) or quasi-statically (:func:`dhp.score`)."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+import polars as pl
+
+from dhp import _dhp, catalog
+from dhp._unit import FixedUnit, VariableUnit
+from dhp.cycles import Cycle, paper
+from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.scoring import score
+from dhp.simulation import SimulationResult, simulate
+from dhp.study.claims import PAPER, claims
+from dhp.study.pumps import DHP, DHP_FIXED, VDP, study_pumps
+from dhp.study.sensitivity import sensitivity
+from dhp.units import lpm, rpm, to_lpm, to_mpa, to_rpm
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["StudyResult", "main_progress", "run"]
+
+Pump = DigitalPump | VariableDisplacementPump
+
+
+@dataclass
+class StudyResult:
+    """The study's numbers, figures and the runs behind them.
+
+    ``table``: one row per pump and load. ``claims``: each of the paper's claims as a
+    row (paper's value, dhp's, tolerance, verdict, cause). ``sensitivity``: the four
+    means (DHP and VDP at each load) under the choices the paper leaves open.
+    """
+
+    table: pl.DataFrame
+    claims: pl.DataFrame
+    sensitivity: pl.DataFrame
+    figures: dict[str, Figure]
+    runs: dict[tuple[str, float], SimulationResult | None]
+    pumps: dict[str, Pump]
+    cycle: Cycle
+    load_pressures: tuple[float, ...]
+    quasi_static: bool
+    elapsed: float = 0.0
+    setup: dict[str, str] = field(default_factory=dict)
+
+
+def _say(progress: Callable[[str], None] | None, message: str) -> None:
+    if progress is not None:
+        progress(message)
+
+
+def _at_level(frame: pl.DataFrame, level: float) -> float:
+    """Mean η_g over the samples whose demand is `level`, after 0.5 s settling."""
+    demand = frame["demand"].to_numpy()
+    t = frame["t"].to_numpy()
+    at = np.isclose(demand, level)
+    # Skip the first 0.5 s of each stretch at this level.
+    start = np.where(at & ~np.r_[False, at[:-1]], t, np.nan)
+    last_start = np.fmax.accumulate(np.nan_to_num(start, nan=-np.inf))
+    settled = at & (t - last_start >= 0.5)
+    return float(frame["eta_g"].to_numpy()[settled].mean()) if settled.any() else float("nan")
+
+
+def _level_score(pump: Pump, level: float, load: float) -> float:
+    """The controller's η_g holding one demand level (quasi-statically)."""
+    steady = Cycle(np.array([0.0, 1.0]), np.array([level, level]), name="level")
+    return score(pump, steady, load).mean_eta_g
+
+
+def _row(
+    name: str,
+    pump: Pump,
+    cycle: Cycle,
+    load: float,
+    quasi_static: bool,
+) -> tuple[dict[str, object], SimulationResult | None]:
+    positive = cycle.flows[cycle.flows > 0]
+    low, high = float(positive.min()), float(positive.max())
+    row: dict[str, object] = {"pump": name, "load_mpa": to_mpa(load)}
+    result = None
+    if quasi_static:
+        s = score(pump, cycle, load)
+        low_eta, high_eta = _level_score(pump, low, load), _level_score(pump, high, load)
+        largest_eps = None
+        if isinstance(pump, VariableDisplacementPump):
+            p = _dhp.relief_static_pressure(load, high)
+            largest_eps = pump.best(high, p).displacement_fraction
+    else:
+        result = simulate(pump, cycle, load)
+        s = result.summary
+        low_eta, high_eta = _at_level(result.frame, low), _at_level(result.frame, high)
+        largest_eps = (
+            float(result.frame["displacement_fraction"].max())  # type: ignore[arg-type]
+            if isinstance(pump, VariableDisplacementPump)
+            else None
+        )
+    row.update(
+        mean_eta_g=s.mean_eta_g,
+        mean_eta_system=s.mean_eta_system,
+        cycle_efficiency=s.cycle_efficiency,
+        pump_efficiency=s.pump_efficiency,
+        useful_efficiency=s.useful_efficiency,
+        eta_g_low_flow=low_eta,
+        eta_g_high_flow=high_eta,
+        flow_error_rms_lpm=None if quasi_static else to_lpm(s.flow_error_rms),
+        shortfall=s.shortfall,
+        max_displacement_fraction=largest_eps,
+        commutations=s.commutations,
+        energy_in_kj=s.energy_in / 1e3,
+    )
+    reported = PAPER.get((name, round(to_mpa(load), 6)), {})
+    for key in ("mean_eta_g", "eta_g_low_flow", "eta_g_high_flow"):
+        ref = reported.get(key)
+        row[f"paper_{key}"] = ref
+        value = row[key]
+        row[f"diff_{key}"] = None if ref is None or value is None else float(value) - ref  # type: ignore[arg-type]
+    return row, result
+
+
+def run(
+    load_pressures: Sequence[float] = (10e6, 20e6),
+    cycle: Cycle | None = None,
+    units: Sequence[FixedUnit] | None = None,
+    vdp: VariableUnit | None = None,
+    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+    *,
+    quasi_static: bool = False,
+    with_sensitivity: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> StudyResult:
+    """Run the study; see :mod:`dhp.study`. Pressures in Pa, speeds in rad/s.
+
+    Returns a :class:`StudyResult`: the table (one row per pump and load), the paper's
+    claims checked, the sensitivity table (skipped with ``with_sensitivity=False``) and
+    the paper's figure set. The same inputs give the same numbers.
+    """
+    from dhp import plot
+
+    started = time.perf_counter()
+    cycle = cycle or paper()
+    units = (
+        list(units)
+        if units is not None
+        else [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]  # type: ignore[misc]
+    )
+    vdp_unit = vdp if vdp is not None else catalog.load("a10vo-28")
+    if not units or not all(isinstance(unit, FixedUnit) for unit in units):
+        raise _dhp.InputError("units: the digital pump needs one or more fixed units")
+    if not isinstance(vdp_unit, VariableUnit):
+        raise _dhp.InputError("vdp: the baseline needs a variable-displacement unit")
+    loads = tuple(float(p) for p in load_pressures)
+    if not loads:
+        raise _dhp.InputError("load_pressures: give at least one load pressure")
+    for p in loads:
+        if not (np.isfinite(p) and p > 0):
+            raise _dhp.InputError(f"load_pressures: each must be a positive pressure, got {p}")
+    pumps = study_pumps(units, vdp_unit, speed_range, cycle)  # type: ignore[arg-type]
+
+    rows, runs = [], {}
+    jobs = [(name, p) for p in loads for name in pumps]
+    for k, (name, load) in enumerate(jobs, 1):
+        mode = " (quasi-static)" if quasi_static else ""
+        _say(progress, f"[{k}/{len(jobs)}] {name} at {to_mpa(load):g} MPa{mode}")
+        row, result = _row(name, pumps[name], cycle, load, quasi_static)
+        rows.append(row)
+        runs[(name, load)] = result
+    table = pl.DataFrame(rows, infer_schema_length=None)
+    if with_sensitivity:
+        _say(progress, "sensitivity to the choices the paper leaves open")
+        varied = sensitivity(pumps, cycle, loads, quasi_static=quasi_static)
+    else:
+        varied = pl.DataFrame()
+    checked = claims(table, pumps, cycle, loads, varied)
+
+    _say(progress, "figures")
+    dhp_pump, fixed, vdp_pump = pumps[DHP], pumps[DHP_FIXED], pumps[VDP]
+    assert isinstance(dhp_pump, DigitalPump) and isinstance(fixed, DigitalPump)
+    assert isinstance(vdp_pump, VariableDisplacementPump)
+    figures: dict[str, Figure] = {
+        "fig3a_flow_combinations": plot.flow_combinations(fixed),
+        "fig3b_flow_speed": plot.flow_speed(dhp_pump, demand=lpm(6.0)),
+        "fig7_combination_efficiency": plot.combination_efficiency(dhp_pump, loads),
+        "fig8_vdp_maps": plot.unit_map(vdp_unit),
+        "energy": plot.energy_bars(table),
+    }
+    if not quasi_static:
+        dhp_runs = [runs[(DHP, p)] for p in loads]
+        vdp_runs = [runs[(VDP, p)] for p in loads]
+        figures["fig9_dhp_flow_efficiency"] = plot.cycle_traces(dhp_runs, ("flow", "eta_g"))
+        figures["fig10_dhp_speed"] = plot.cycle_traces(dhp_runs, ("speed",))
+        figures["fig11_vdp_flow_efficiency"] = plot.cycle_traces(vdp_runs, ("flow", "eta_g"))
+    positive = cycle.flows[cycle.flows > 0]
+    setup = {
+        "cycle": (
+            f"{cycle.name}: {cycle.duration:g} s, {to_lpm(positive.min()):.3g}–"
+            f"{to_lpm(positive.max()):.3g} L/min"
+        ),
+        "loads": ", ".join(f"{to_mpa(p):g} MPa" for p in loads),
+        "DHP units": ", ".join(
+            f"{u.name} ({u.displacement * 2e6 * np.pi:.3g} cm³/rev)" for u in units
+        ),
+        "speed range": f"{to_rpm(speed_range[0]):.0f}–{to_rpm(speed_range[1]):.0f} rpm",
+        "fixed-speed DHP": f"{to_rpm(fixed.speeds[0]):.0f} rpm" if fixed.speeds else "-",
+        "single unit": pumps["Single unit (variable speed)"].units[0].name,  # type: ignore[union-attr]
+        "VDP": (
+            f"{vdp_unit.name}, {vdp_unit.max_displacement * 2e6 * np.pi:.3g} cm³/rev at "
+            f"{to_rpm(vdp_pump.speed):.0f} rpm, τ = {vdp_pump.tau:g} s, "
+            f"displacement reference {vdp_pump.reference}"
+        ),
+        "model": "quasi-static (controller only)" if quasi_static else "full plant dynamics",
+    }
+    return StudyResult(
+        table,
+        checked,
+        varied,
+        figures,
+        runs,
+        pumps,
+        cycle,
+        loads,
+        quasi_static,
+        time.perf_counter() - started,
+        setup,
+    )
+
+
+def main_progress(message: str) -> None:
+    print(f"dhp study: {message}", file=sys.stderr, flush=True)
