@@ -508,7 +508,16 @@ mod tests {
         let z = Axis::new("fraction", vec![1.0]).unwrap();
         let g3 = Grid3::new("g", x, y, z, vec![20.0]).unwrap();
         assert!(g3.is_extrapolated(0.0, 0.0, 1.0));
-        assert!(g3.slice_x(0.0).is_extrapolated(0.0, 1.0) || !g3.slice_x(0.0).covered()[0]);
+        // Sliced off its one speed node the grid is clamped: the slice's node has no data
+        // behind it, so evaluating the slice even at its own node is extrapolation.
+        let off = g3.slice_x(0.0);
+        assert!(!off.covered()[0]);
+        assert!(off.is_extrapolated(0.0, 1.0));
+        // Sliced at that node the slice is the data itself.
+        let on = g3.slice_x(1.8247e23);
+        assert!(on.covered()[0]);
+        assert!(!on.is_extrapolated(0.0, 1.0));
+        assert!(on.is_extrapolated(0.5, 1.0));
         // The ideal units' grids stay constant: never extrapolated.
         assert!(!Grid2::constant(0.0).is_extrapolated(1e9, -1e9));
         assert!(!Grid3::constant(0.0).is_extrapolated(1e9, -1e9, 5.0));

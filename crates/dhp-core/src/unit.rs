@@ -183,6 +183,146 @@ impl VariableUnit {
     }
 }
 
+/// The best global efficiency found in a region of a unit's operating range, and where.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peak {
+    pub eta_g: f64,
+    /// Shaft speed, rad/s.
+    pub speed: f64,
+    /// Pressure rise, Pa.
+    pub pressure: f64,
+    /// Displacement fraction ε (1 for a fixed unit).
+    pub displacement_fraction: f64,
+}
+
+/// Most grid points a peak search evaluates before refining.
+pub const PEAK_MAX_GRID: usize = 20_000_000;
+
+/// The maximum of `f` over the box `ranges`: the best of an `n`-per-axis grid (the first
+/// in index order among equals), then refined by a compass search from it (steps start
+/// at the grid spacing and halve when no move along any axis improves), never leaving
+/// the box. A range of zero width is that value.
+fn peak_over<const D: usize>(
+    names: [&str; D],
+    ranges: [(f64, f64); D],
+    n: usize,
+    f: impl Fn([f64; D]) -> f64,
+) -> Result<([f64; D], f64)> {
+    for (name, &(lo, hi)) in names.iter().zip(&ranges) {
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi) {
+            return Err(CoreError::invalid(
+                *name,
+                format!("needs finite 0 <= low <= high, got ({lo}, {hi})"),
+            ));
+        }
+    }
+    let total = (0..D).try_fold(1usize, |acc, _| acc.checked_mul(n));
+    if n < 2 || total.is_none_or(|t| t > PEAK_MAX_GRID) {
+        return Err(CoreError::invalid(
+            "n",
+            format!("needs 2 <= n and n^{D} <= {PEAK_MAX_GRID} grid points, got n = {n}"),
+        ));
+    }
+    let node = |axis: usize, k: usize| {
+        let (lo, hi) = ranges[axis];
+        if k + 1 == n {
+            hi
+        } else {
+            lo + (hi - lo) * k as f64 / (n - 1) as f64
+        }
+    };
+    let (mut best_x, mut best) = ([0.0; D], f64::NEG_INFINITY);
+    let mut index = [0usize; D];
+    'grid: loop {
+        let x: [f64; D] = std::array::from_fn(|a| node(a, index[a]));
+        let value = f(x);
+        if value > best {
+            (best_x, best) = (x, value);
+        }
+        // The next index, last axis fastest.
+        for a in (0..D).rev() {
+            index[a] += 1;
+            if index[a] < n {
+                continue 'grid;
+            }
+            index[a] = 0;
+        }
+        break;
+    }
+    let mut step: [f64; D] = std::array::from_fn(|a| (ranges[a].1 - ranges[a].0) / (n - 1) as f64);
+    let tolerance: [f64; D] = std::array::from_fn(|a| 1e-9 * (ranges[a].1 - ranges[a].0));
+    for _ in 0..10_000 {
+        if (0..D).all(|a| step[a] <= tolerance[a]) {
+            break;
+        }
+        let mut moved = false;
+        for a in 0..D {
+            for sign in [-1.0, 1.0] {
+                let mut x = best_x;
+                x[a] = (x[a] + sign * step[a]).clamp(ranges[a].0, ranges[a].1);
+                let value = f(x);
+                if value > best {
+                    (best_x, best) = (x, value);
+                    moved = true;
+                }
+            }
+        }
+        if !moved {
+            step = step.map(|s| 0.5 * s);
+        }
+    }
+    Ok((best_x, best))
+}
+
+impl FixedUnit {
+    /// The best global efficiency over `speed_range` (rad/s) × `pressure_range` (Pa):
+    /// an `n` × `n` grid, refined from its best node (see the summary of `dhp maps`).
+    pub fn peak_efficiency(
+        &self,
+        speed_range: (f64, f64),
+        pressure_range: (f64, f64),
+        n: usize,
+    ) -> Result<Peak> {
+        let ([speed, pressure], eta_g) = peak_over(
+            ["speed_range", "pressure_range"],
+            [speed_range, pressure_range],
+            n,
+            |[w, p]| self.efficiency(w, p).global,
+        )?;
+        Ok(Peak {
+            eta_g,
+            speed,
+            pressure,
+            displacement_fraction: 1.0,
+        })
+    }
+}
+
+impl VariableUnit {
+    /// The best global efficiency over speed × pressure × displacement fraction, as
+    /// [`FixedUnit::peak_efficiency`] finds it (an `n`-per-axis grid, then refined).
+    pub fn peak_efficiency(
+        &self,
+        speed_range: (f64, f64),
+        pressure_range: (f64, f64),
+        fraction_range: (f64, f64),
+        n: usize,
+    ) -> Result<Peak> {
+        let ([speed, pressure, displacement_fraction], eta_g) = peak_over(
+            ["speed_range", "pressure_range", "fraction_range"],
+            [speed_range, pressure_range, fraction_range],
+            n,
+            |[w, p, e]| self.efficiency(w, p, e).global,
+        )?;
+        Ok(Peak {
+            eta_g,
+            speed,
+            pressure,
+            displacement_fraction,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -230,5 +370,122 @@ mod tests {
         let g = Grid2::new("g", s.clone(), s, vec![0.0, -1e-9, 0.0, 0.0]).unwrap();
         let e = FixedUnit::new(1e-6, g, Grid2::constant(0.0)).unwrap_err();
         assert!(e.to_string().contains("efficiency above 1"));
+    }
+
+    /// The brute-force maximum of `f` over an `m`-per-axis grid of the box.
+    fn brute<const D: usize>(
+        ranges: [(f64, f64); D],
+        m: usize,
+        f: impl Fn([f64; D]) -> f64,
+    ) -> f64 {
+        let mut best = f64::NEG_INFINITY;
+        let total = m.pow(D as u32);
+        for flat in 0..total {
+            let mut rest = flat;
+            let x: [f64; D] = std::array::from_fn(|a| {
+                let k = rest % m;
+                rest /= m;
+                let (lo, hi) = ranges[a];
+                lo + (hi - lo) * k as f64 / (m - 1) as f64
+            });
+            best = best.max(f(x));
+        }
+        best
+    }
+
+    /// A variable unit with Wilson-form losses over speed × pressure × ε.
+    fn lossy_variable() -> VariableUnit {
+        let s = Axis::uniform("speed", 50.0, 200.0, 7).unwrap();
+        let p = Axis::uniform("pressure", 0.0, 30e6, 13).unwrap();
+        let e = Axis::uniform("fraction", 0.0, 1.0, 11).unwrap();
+        let (mut leak, mut torque) = (vec![], vec![]);
+        for &w in s.nodes() {
+            for &dp in p.nodes() {
+                for &eps in e.nodes() {
+                    leak.push(3e-12 * dp * (1.0 + 0.5 * eps) * (1.0 + w / 500.0));
+                    torque.push(2.0 + 0.02 * w + 0.05 * dp * 4.45e-6 * (0.3 + eps));
+                }
+            }
+        }
+        VariableUnit::new(
+            4.45e-6,
+            Grid3::new("leak", s.clone(), p.clone(), e.clone(), leak).unwrap(),
+            Grid3::new("torque", s, p, e, torque).unwrap(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn fixed_peak_efficiency_is_no_worse_than_brute_force_and_is_where_it_says() {
+        let u = crate::fixtures::gear_unit(5.5);
+        let (speeds, pressures) = ((52.36, 178.02), (1e5, 25e6));
+        let eta = |[w, p]: [f64; 2]| u.efficiency(w, p).global;
+        let peak = u.peak_efficiency(speeds, pressures, 97).unwrap();
+        // The value is the unit's efficiency at the point reported, inside the box.
+        assert_eq!(peak.eta_g, eta([peak.speed, peak.pressure]));
+        assert!((speeds.0..=speeds.1).contains(&peak.speed), "{peak:?}");
+        assert!(
+            (pressures.0..=pressures.1).contains(&peak.pressure),
+            "{peak:?}"
+        );
+        assert_eq!(peak.displacement_fraction, 1.0);
+        // At least the best of its own grid, and of a grid ten times finer.
+        assert!(peak.eta_g >= brute([speeds, pressures], 97, eta));
+        let fine = brute([speeds, pressures], 971, eta);
+        assert!(peak.eta_g >= fine - 1e-9, "{} < {fine}", peak.eta_g);
+        // A box of one point is that point.
+        let one = u.peak_efficiency((100.0, 100.0), (1e7, 1e7), 2).unwrap();
+        assert_eq!(
+            (one.speed, one.pressure, one.eta_g),
+            (100.0, 1e7, eta([100.0, 1e7]))
+        );
+    }
+
+    #[test]
+    fn variable_peak_efficiency_is_no_worse_than_brute_force() {
+        let u = lossy_variable();
+        let ranges = [(60.0, 190.0), (1e6, 28e6), (0.05, 1.0)];
+        let eta = |[w, p, e]: [f64; 3]| u.efficiency(w, p, e).global;
+        let peak = u
+            .peak_efficiency(ranges[0], ranges[1], ranges[2], 25)
+            .unwrap();
+        assert_eq!(
+            peak.eta_g,
+            eta([peak.speed, peak.pressure, peak.displacement_fraction])
+        );
+        for (value, (lo, hi)) in [peak.speed, peak.pressure, peak.displacement_fraction]
+            .into_iter()
+            .zip(ranges)
+        {
+            assert!((lo..=hi).contains(&value), "{peak:?}");
+        }
+        assert!(peak.eta_g >= brute(ranges, 25, eta));
+        let fine = brute(ranges, 121, eta);
+        assert!(peak.eta_g >= fine - 1e-9, "{} < {fine}", peak.eta_g);
+    }
+
+    #[test]
+    fn peak_efficiency_names_its_bad_arguments() {
+        let u = FixedUnit::ideal(1e-6).unwrap();
+        let e = u.peak_efficiency((2.0, 1.0), (0.0, 1e7), 10).unwrap_err();
+        assert!(e.to_string().starts_with("speed_range:"), "{e}");
+        let e = u
+            .peak_efficiency((1.0, 2.0), (0.0, f64::NAN), 10)
+            .unwrap_err();
+        assert!(e.to_string().starts_with("pressure_range:"), "{e}");
+        let e = u.peak_efficiency((1.0, 2.0), (0.0, 1e7), 1).unwrap_err();
+        assert!(e.to_string().starts_with("n:"), "{e}");
+        let e = u
+            .peak_efficiency((1.0, 2.0), (0.0, 1e7), 1 << 40)
+            .unwrap_err();
+        assert!(e.to_string().starts_with("n:"), "{e}");
+        let v = lossy_variable();
+        let e = v
+            .peak_efficiency((1.0, 2.0), (0.0, 1e7), (-0.5, 1.0), 5)
+            .unwrap_err();
+        assert!(e.to_string().starts_with("fraction_range:"), "{e}");
+        // An ideal unit peaks at 1 wherever it turns against a pressure.
+        let ideal = u.peak_efficiency((10.0, 20.0), (1e6, 2e6), 3).unwrap();
+        assert_eq!(ideal.eta_g, 1.0);
     }
 }

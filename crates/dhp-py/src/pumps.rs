@@ -280,6 +280,31 @@ impl PyDigitalPump {
         })
     }
 
+    /// `evaluate` of combination `mask` at every pair `(omega[i], p[i])`: a dict of
+    /// numpy columns (as `best_many`). GIL released; errors name the offending index.
+    fn evaluate_many<'py>(
+        &self,
+        py: Python<'py>,
+        mask: u32,
+        omega: PyReadonlyArray1<'py, f64>,
+        p: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        guarded(|| {
+            let (omega, p) = (slice(&omega), slice(&p));
+            let pump = &self.inner;
+            let (points, counts) = py
+                .detach(|| {
+                    let points = pump.evaluate_many(mask, &omega, &p)?;
+                    let counts = dhp_core::batch::unit_counts(&points.combination);
+                    Ok((points, counts))
+                })
+                .map_err(DhpErr)?;
+            let out = columns(py, points, false)?;
+            out.set_item("n_active", PyArray1::from_vec(py, counts))?;
+            Ok(out)
+        })
+    }
+
     fn standby(&self) -> PyOperatingPoint {
         PyOperatingPoint {
             point: self.inner.standby(),
@@ -366,6 +391,21 @@ impl PyVariableDisplacementPump {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
             let points = py.detach(|| pump.best_many(&q, &p)).map_err(DhpErr)?;
+            columns(py, points, true)
+        })
+    }
+    /// `evaluate` at every pair `(eps[i], p[i])`: a dict of numpy columns. GIL
+    /// released; errors name the offending index.
+    fn evaluate_many<'py>(
+        &self,
+        py: Python<'py>,
+        eps: PyReadonlyArray1<'py, f64>,
+        p: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        guarded(|| {
+            let (eps, p) = (slice(&eps), slice(&p));
+            let pump = &self.inner;
+            let points = py.detach(|| pump.evaluate_many(&eps, &p)).map_err(DhpErr)?;
             columns(py, points, true)
         })
     }

@@ -194,6 +194,28 @@ impl PyFixedUnit {
             ))
         })
     }
+    /// The best global efficiency over speed × pressure (an `n` × `n` grid, refined):
+    /// `(eta_g, speed, pressure, displacement_fraction)`. GIL released.
+    fn peak_efficiency(
+        &self,
+        py: Python<'_>,
+        speed_range: (f64, f64),
+        pressure_range: (f64, f64),
+        n: usize,
+    ) -> PyResult<(f64, f64, f64, f64)> {
+        guarded(|| {
+            let u = &self.inner;
+            let peak = py
+                .detach(|| u.peak_efficiency(speed_range, pressure_range, n))
+                .map_err(DhpErr)?;
+            Ok((
+                peak.eta_g,
+                peak.speed,
+                peak.pressure,
+                peak.displacement_fraction,
+            ))
+        })
+    }
     /// True where either map had to extrapolate.
     fn extrapolated<'py>(
         &self,
@@ -395,6 +417,29 @@ impl PyVariableUnit {
                 PyArray1::from_vec(py, v),
                 PyArray1::from_vec(py, m),
                 PyArray1::from_vec(py, g),
+            ))
+        })
+    }
+    /// The best global efficiency over speed × pressure × displacement fraction:
+    /// `(eta_g, speed, pressure, displacement_fraction)`. GIL released.
+    fn peak_efficiency(
+        &self,
+        py: Python<'_>,
+        speed_range: (f64, f64),
+        pressure_range: (f64, f64),
+        fraction_range: (f64, f64),
+        n: usize,
+    ) -> PyResult<(f64, f64, f64, f64)> {
+        guarded(|| {
+            let u = &self.inner;
+            let peak = py
+                .detach(|| u.peak_efficiency(speed_range, pressure_range, fraction_range, n))
+                .map_err(DhpErr)?;
+            Ok((
+                peak.eta_g,
+                peak.speed,
+                peak.pressure,
+                peak.displacement_fraction,
             ))
         })
     }

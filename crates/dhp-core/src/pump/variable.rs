@@ -52,6 +52,21 @@ impl VariableDisplacementPump {
         Ok(self.evaluate_unchecked(eps, p))
     }
 
+    /// [`Self::evaluate`] at every pair `(eps[i], p[i])`, as columns (for plots and
+    /// tables). The slices must have one length; each pair goes through the one point
+    /// evaluation and an error names the first offending index (`eps[2]: must be >= 0`).
+    pub fn evaluate_many(&self, eps: &[f64], p: &[f64]) -> Result<crate::batch::PointColumns> {
+        crate::error::require_same_len(("eps", eps.len()), ("p", p.len()))?;
+        eps.iter()
+            .zip(p)
+            .enumerate()
+            .map(|(i, (&e, &p))| {
+                self.evaluate(e, p)
+                    .map_err(|err| super::digital::indexed(err, i))
+            })
+            .collect()
+    }
+
     /// [`Self::evaluate`] without input checks (`eps`, `p` finite and >= 0).
     pub(crate) fn evaluate_unchecked(&self, eps: f64, p: f64) -> OperatingPoint {
         let (lp, le) = (self.leakage.x().locate(p), self.leakage.y().locate(eps));
@@ -114,5 +129,59 @@ impl VariableDisplacementPump {
 
     pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<crate::batch::PointColumns> {
         crate::batch::map_parallel(q, p, |q, p| self.best_unchecked(q, p))
+    }
+}
+
+#[cfg(test)]
+mod evaluate_many_tests {
+    use super::*;
+    use crate::grid::{Axis, Grid3};
+
+    fn pump() -> VariableDisplacementPump {
+        let s = Axis::uniform("speed", 50.0, 200.0, 4).unwrap();
+        let p = Axis::uniform("pressure", 0.0, 30e6, 7).unwrap();
+        let e = Axis::uniform("fraction", 0.0, 1.0, 6).unwrap();
+        let (mut leak, mut torque) = (vec![], vec![]);
+        for &w in s.nodes() {
+            for &dp in p.nodes() {
+                for &eps in e.nodes() {
+                    leak.push(3e-12 * dp * (1.0 + eps) * (1.0 + w / 500.0));
+                    torque.push(2.0 + 0.02 * w + 1e-7 * dp * eps);
+                }
+            }
+        }
+        let unit = VariableUnit::new(
+            4.45e-6,
+            Grid3::new("leak", s.clone(), p.clone(), e.clone(), leak).unwrap(),
+            Grid3::new("torque", s, p, e, torque).unwrap(),
+        )
+        .unwrap();
+        VariableDisplacementPump::new(unit, 110.0, 0.14).unwrap()
+    }
+
+    #[test]
+    fn evaluate_many_is_evaluate_at_every_pair() {
+        let pump = pump();
+        let eps: Vec<f64> = (0..40).map(|k| k as f64 / 39.0).collect();
+        let p: Vec<f64> = (0..40).map(|k| 0.7e6 * k as f64).collect();
+        let columns = pump.evaluate_many(&eps, &p).unwrap();
+        assert_eq!(columns.len(), eps.len());
+        for k in 0..eps.len() {
+            assert_eq!(columns.get(k), pump.evaluate(eps[k], p[k]).unwrap());
+        }
+        assert!(pump.evaluate_many(&[], &[]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn evaluate_many_names_the_offending_index() {
+        let pump = pump();
+        let e = pump.evaluate_many(&[0.5, -0.1], &[1e7; 2]).unwrap_err();
+        assert!(e.to_string().starts_with("eps[1]: must be >= 0"), "{e}");
+        let e = pump
+            .evaluate_many(&[0.5; 3], &[1e7, f64::NAN, 1e7])
+            .unwrap_err();
+        assert!(e.to_string().starts_with("p[1]:"), "{e}");
+        let e = pump.evaluate_many(&[0.5; 2], &[1e7; 3]).unwrap_err();
+        assert!(e.to_string().starts_with("p: length 3"), "{e}");
     }
 }

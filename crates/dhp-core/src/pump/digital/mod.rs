@@ -16,8 +16,9 @@ pub use config::{DigitalPumpConfig, SpeedMode};
 
 use super::combination::{Combination, CombinationTable};
 use super::shortlist::Shortlist;
+use crate::batch::PointColumns;
 use crate::demand::{check_demand, check_demand_limits, MAX_SPEED};
-use crate::error::{require_non_negative, CoreError, Result};
+use crate::error::{require_non_negative, require_same_len, CoreError, Result};
 use crate::point::{OperatingPoint, PointState, Status};
 use crate::unit::FixedUnit;
 use std::sync::OnceLock;
@@ -190,6 +191,29 @@ impl DigitalPump {
         point
     }
 
+    /// [`Self::evaluate`] of combination `mask` at every pair `(omega[i], p[i])`, as
+    /// columns (for plots and tables: a combination's curve over speed or pressure).
+    ///
+    /// The slices must have one length. Each pair goes through the one point
+    /// evaluation; an error names the first offending index (`omega[3]: must be >= 0`),
+    /// a mask naming no combination of this pump is refused before any point.
+    pub fn evaluate_many(&self, mask: u32, omega: &[f64], p: &[f64]) -> Result<PointColumns> {
+        require_same_len(("omega", omega.len()), ("p", p.len()))?;
+        if self.combination(mask).is_none() {
+            let n = self.units.len();
+            return Err(CoreError::invalid(
+                "combination",
+                format!("mask {mask:#b} names a unit beyond the pump's {n} units"),
+            ));
+        }
+        omega
+            .iter()
+            .zip(p)
+            .enumerate()
+            .map(|(i, (&w, &p))| self.evaluate(mask, w, p).map_err(|e| indexed(e, i)))
+            .collect()
+    }
+
     /// All units vented at the standby speed.
     pub fn standby(&self) -> OperatingPoint {
         let omega = self.config.standby_speed;
@@ -229,5 +253,85 @@ impl DigitalPump {
             .map(|c| flow(c, fastest))
             .fold(0.0, f64::max);
         Ok((if least.is_finite() { least } else { 0.0 }, most))
+    }
+}
+
+/// `e` with the parameter it names indexed (`omega` → `omega[3]`), for batch calls that
+/// go through a one-point function. (A helper of `evaluate_many` here and in the
+/// variable pump; its natural home is `error.rs`.)
+pub(super) fn indexed(e: CoreError, i: usize) -> CoreError {
+    match e {
+        CoreError::InvalidInput { name, reason } => {
+            CoreError::invalid(format!("{name}[{i}]"), reason)
+        }
+        other => other,
+    }
+}
+
+/// Points gathered into columns in order (`evaluate_many`'s results; its natural home
+/// is `batch.rs`, beside [`PointColumns`]).
+impl FromIterator<OperatingPoint> for PointColumns {
+    fn from_iter<I: IntoIterator<Item = OperatingPoint>>(points: I) -> Self {
+        let mut c = PointColumns::default();
+        for point in points {
+            c.status.push(point.status as u8);
+            c.combination.push(point.combination);
+            c.speed.push(point.speed);
+            c.displacement_fraction.push(point.displacement_fraction);
+            c.flow.push(point.flow);
+            c.eta_v.push(point.eta_v);
+            c.eta_m.push(point.eta_m);
+            c.eta_g.push(point.eta_g);
+            c.torque.push(point.torque);
+            c.power_in.push(point.power_in);
+            c.power_out.push(point.power_out);
+        }
+        c
+    }
+}
+
+#[cfg(test)]
+mod evaluate_many_tests {
+    use super::*;
+    use crate::fixtures::gear_unit;
+
+    fn pump() -> DigitalPump {
+        let units = [4.0, 5.5, 8.0].map(gear_unit).to_vec();
+        DigitalPump::new(units, DigitalPumpConfig::default()).unwrap()
+    }
+
+    #[test]
+    fn evaluate_many_is_evaluate_at_every_pair() {
+        let pump = pump();
+        let omega: Vec<f64> = (0..50).map(|k| 40.0 + 3.0 * k as f64).collect();
+        let p: Vec<f64> = (0..50).map(|k| 1e6 * (k % 7) as f64).collect();
+        for mask in [0, 1, 0b101, 0b111] {
+            let columns = pump.evaluate_many(mask, &omega, &p).unwrap();
+            assert_eq!(columns.len(), omega.len());
+            for k in 0..omega.len() {
+                assert_eq!(columns.get(k), pump.evaluate(mask, omega[k], p[k]).unwrap());
+            }
+        }
+        assert!(pump.evaluate_many(0b11, &[], &[]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn evaluate_many_names_the_offending_index() {
+        let pump = pump();
+        let e = pump
+            .evaluate_many(1, &[100.0, 100.0, -1.0, f64::NAN], &[1e7; 4])
+            .unwrap_err();
+        assert!(e.to_string().starts_with("omega[2]: must be >= 0"), "{e}");
+        let e = pump
+            .evaluate_many(1, &[100.0; 3], &[1e7, 1e7, f64::INFINITY])
+            .unwrap_err();
+        assert!(e.to_string().starts_with("p[2]:"), "{e}");
+        let e = pump.evaluate_many(1, &[100.0; 3], &[1e7; 2]).unwrap_err();
+        assert!(e.to_string().starts_with("p: length 2"), "{e}");
+        // A mask beyond the units is refused even with no points to evaluate.
+        let e = pump.evaluate_many(0b1000, &[], &[]).unwrap_err();
+        assert!(e.to_string().starts_with("combination:"), "{e}");
+        let e = pump.evaluate_many(1, &[2e5], &[1e7]).unwrap_err();
+        assert!(e.to_string().starts_with("omega[0]:"), "{e}");
     }
 }
