@@ -78,12 +78,17 @@ def test_threads_give_the_results_of_serial_calls(paper_dhp, paper_vdp):
     assert all(f.equals(serial) for f in frames)
     window = cycles.Cycle(np.array([0.0, 0.5, 1.0]), u.lpm(np.array([4.0, 12.0, 12.0])))
     one = dhp.simulate(paper_dhp, window, u.mpa(10)).frame
-    with ThreadPoolExecutor(max_workers=3) as pool:
+    one_vdp = dhp.simulate(paper_vdp, window, u.mpa(10)).frame
+    with ThreadPoolExecutor(max_workers=4) as pool:
         runs = list(
             pool.map(
                 lambda pump: dhp.simulate(pump, window, u.mpa(10)).frame,
-                [paper_dhp, paper_dhp, paper_vdp],
+                [paper_dhp, paper_vdp, paper_dhp, paper_vdp],
             )
         )
-    assert runs[0].equals(one) and runs[1].equals(one)
-    assert runs[2].height == one.height
+    # Each threaded run is its serial run, value for value (the VDP's too: its swash
+    # plate moves in this window, so a run sharing state with another would show).
+    assert runs[0].equals(one) and runs[2].equals(one)
+    assert runs[1].equals(one_vdp) and runs[3].equals(one_vdp)
+    eps = one_vdp["displacement_fraction"].to_numpy()
+    assert eps.max() - eps.min() > 0.05

@@ -397,7 +397,7 @@ def test_scaled_is_the_cores_scaling(gear_units):
     np.testing.assert_array_equal(big.leakage_table, family.leakage)
     assert maps.scaled(unit, np.float32(1e-6), name="x").name == "x"
     for bad in (0.0, -1e-6, float("nan"), float("inf"), "big"):
-        with pytest.raises(dhp.MapError, match="scaled: displacement must be a positive"):
+        with pytest.raises(dhp.InputError, match="scaled: displacement must be a positive"):
             maps.scaled(unit, bad)  # type: ignore[arg-type]
 
 

@@ -34,7 +34,7 @@ def test_a_small_grid_whose_best_design_is_known():
     c = cycles.Cycle(np.array([0.0, 10.0, 20.0]), u.lpm(np.array([6.0, 12.0, 12.0])))
     base = dhp.FixedUnit.ideal(u.cc_per_rev(1.0))
     designs = [sweep._cc([4.0, 8.0]), sweep._cc([16.0]), sweep._cc([2.0])]
-    f = sweep.run(designs, c, [u.mpa(10)], family=base)
+    f = sweep.run(designs, c, load_pressures=[u.mpa(10)], family=base)
     by = {tuple(r["displacements_cc"]): r for r in f.iter_rows(named=True)}
     assert by[(4.0, 8.0)]["useful_efficiency"] == pytest.approx(1.0, rel=1e-12)
     assert by[(4.0, 8.0)]["covers_cycle"]
@@ -99,6 +99,7 @@ def _sweep_forever(out: str) -> None:
     sweep.run(_designs() * 8, out=out, chunk_size=8)
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_resumes_to_the_full_result(tmp_path):
     out = tmp_path / "killed"
     reference = sweep.run(_designs() * 8, chunk_size=8)
@@ -169,17 +170,52 @@ def test_optimize_beats_or_matches_the_grid():
         .max()
     )
     found = sweep.optimize(2, bounds_cc=(1.0, 16.0), maxiter=25, seed=1)
-    assert found["useful_efficiency"] >= grid_best - 1e-3
-    assert found["rows"]["covers_cycle"].all()
+    assert isinstance(found, sweep.OptimizeResult)
+    assert found.useful_efficiency >= grid_best - 1e-3
+    assert found.rows["covers_cycle"].all()
+    # The result is the design it names: its rows are that design's, and they average to
+    # the efficiency reported.
+    assert found.rows["displacements_cc"][0].to_list() == pytest.approx(list(found.design_cc))
+    assert found.rows["useful_efficiency"].mean() == pytest.approx(found.useful_efficiency)
+    assert found.design == pytest.approx(sweep._cc(found.design_cc))
+    with pytest.raises(AttributeError):
+        found.useful_efficiency = 0.0  # frozen
 
 
 def test_sweep_plots():
     from dhp import plot
+    from tests.figures import assert_drawn
 
     frame = sweep.run(sweep.grid([2, 3, 4, 5.5, 8, 10], [2, 3])).filter(pl.col("load_mpa") == 10)
     front = sweep.pareto(
         frame.filter(pl.col("covers_cycle")),
         {"useful_efficiency": "max", "flow_resolution_lpm": "min"},
     )
-    assert plot.pareto_front(frame, front=front).axes
-    assert plot.design_map(frame).axes
+    fig = plot.pareto_front(frame, front=front)
+    assert_drawn(fig)
+    # Every design is a point of the scatter, and the red line is the front.
+    scatter, line = fig.axes[0].collections[0], fig.axes[0].lines[0]
+    assert len(scatter.get_offsets()) == frame.height
+    np.testing.assert_array_equal(
+        line.get_xdata(), front.sort("flow_resolution_lpm")["flow_resolution_lpm"].to_numpy()
+    )
+    assert_drawn(plot.design_map(frame))
+
+
+def test_bad_sweep_arguments_are_input_errors():
+    design = sweep._cc([4.0, 8.0])
+    for kwargs, pattern in [
+        ({"load_pressures": [-1.0]}, "load_pressures"),
+        ({"load_pressures": "10"}, "load_pressures"),
+        ({"family": ["azpw-4"]}, "family"),
+        ({"cycles": ["paper"]}, r"cycles\[0\]"),
+        ({"chunk_size": 0}, "chunk_size"),
+    ]:
+        with pytest.raises(dhp.InputError, match=pattern):
+            sweep.run([design], **kwargs)
+    with pytest.raises(dhp.InputError, match=r"designs\[0\]"):
+        sweep.run([("a", "b")])
+    with pytest.raises(dhp.InputError, match="n_units"):
+        sweep.optimize(0)
+    with pytest.raises(dhp.InputError, match="bounds_cc"):
+        sweep.optimize(2, bounds_cc=(4.0, 2.0))

@@ -28,4 +28,4 @@ def cycle_core(cycle: object, name: str = "cycle") -> Any:
 
     if not isinstance(cycle, Cycle):
         raise InputError(f"{name}: expected a dhp.cycles.Cycle, got {type(cycle).__name__}")
-    return cycle._core
+    return cycle._core  # type: ignore[attr-defined]  # until Cycle declares `_core: _dhp.Cycle`

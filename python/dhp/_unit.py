@@ -5,11 +5,25 @@ Real flow ``q = ω·D − q_loss(ω, Δp)``; real torque ``T = Δp·D + T_loss(�
 Δp = 0 the undefined efficiency is reported as 0, never NaN. Outside its grid a map is
 clamped to its edge; :meth:`FixedUnit.extrapolated` says where that (or a cell with no
 data behind it) happened.
+
+Units are immutable: their attributes cannot be reassigned (so :func:`dhp.catalog.load`
+can hand out one shared object per name); :meth:`FixedUnit.renamed` gives a copy under
+another name.
+
+>>> import dhp
+>>> unit = dhp.FixedUnit.ideal(1e-6, name="P1")
+>>> unit.name = "P2"
+Traceback (most recent call last):
+    ...
+AttributeError: FixedUnit is immutable: cannot set 'name' (use .renamed(name) ...)
+>>> unit.renamed("P2").name
+'P2'
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -20,10 +34,75 @@ from dhp._arrays import apply
 if TYPE_CHECKING:
     from dhp.maps.report import MapReport
 
-__all__ = ["FixedUnit", "VariableUnit"]
+__all__ = ["FixedUnit", "PeakEfficiency", "VariableUnit"]
+
+_U = TypeVar("_U", bound="_Frozen")
 
 
-class FixedUnit:
+@dataclass(frozen=True)
+class PeakEfficiency:
+    """The best global efficiency found in a region of a unit's range, and where
+    (:meth:`FixedUnit.peak_efficiency`, :meth:`VariableUnit.peak_efficiency`)."""
+
+    eta_g: float
+    speed: float  # rad/s
+    pressure: float  # Pa
+    displacement_fraction: float  # ε; 1 for a fixed unit
+
+
+class _Frozen:
+    """Attributes set once, in the constructor (through :meth:`_set`), then never again."""
+
+    __slots__ = ()
+
+    _core: Any
+    name: str
+    report: MapReport | None
+
+    def _set(self, **values: Any) -> None:
+        for key, value in values.items():
+            object.__setattr__(self, key, value)
+
+    def __setattr__(self, key: str, value: object) -> None:
+        raise AttributeError(
+            f"{type(self).__name__} is immutable: cannot set '{key}' "
+            "(use .renamed(name) for a copy under another name)"
+        )
+
+    def __delattr__(self, key: str) -> None:
+        raise AttributeError(f"{type(self).__name__} is immutable: cannot delete '{key}'")
+
+    def renamed(self: _U, name: str) -> _U:
+        """A copy of this unit under another `name` (the same maps and report)."""
+        if not isinstance(name, str) or not name:
+            raise _dhp.InputError(f"name: a non-empty string, got {name!r}")
+        copy = object.__new__(type(self))
+        copy._set(_core=self._core, name=name, report=self.report)
+        return copy
+
+
+def _range(
+    name: str, given: tuple[float, float] | None, fallback: tuple[float, float]
+) -> tuple[float, float]:
+    values = fallback if given is None else given
+    try:
+        lo, hi = (float(v) for v in values)
+    except (TypeError, ValueError):
+        raise _dhp.InputError(f"{name}: a (low, high) pair of numbers, got {given!r}") from None
+    return lo, hi
+
+
+def _count(n: int) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise _dhp.InputError(f"n: an integer >= 2, got {n!r}")
+    return int(n)
+
+
+def _span(nodes: NDArray[np.float64]) -> tuple[float, float]:
+    return float(nodes[0]), float(nodes[-1])
+
+
+class FixedUnit(_Frozen):
     """A fixed-displacement pump unit (e.g. an external gear pump).
 
     Build one from a data file with :func:`dhp.maps.read`, from the shipped catalog with
@@ -41,6 +120,7 @@ class FixedUnit:
     """
 
     __slots__ = ("_core", "name", "report")
+    _core: _dhp.FixedUnit
 
     def __init__(
         self,
@@ -55,7 +135,7 @@ class FixedUnit:
         name: str | None = None,
         report: MapReport | None = None,
     ) -> None:
-        self._core = _dhp.FixedUnit(
+        core = _dhp.FixedUnit(
             float(displacement),
             [float(v) for v in np.asarray(speed_nodes, dtype=np.float64).ravel()],
             [float(v) for v in np.asarray(pressure_nodes, dtype=np.float64).ravel()],
@@ -64,17 +144,30 @@ class FixedUnit:
             None if leakage_covered is None else np.asarray(leakage_covered, dtype=bool),
             None if torque_covered is None else np.asarray(torque_covered, dtype=bool),
         )
-        self.name = name or f"fixed {displacement * 2e6 * np.pi:.3g} cc/rev"
-        self.report = report
+        self._set(
+            _core=core,
+            name=name or f"fixed {displacement * 2e6 * np.pi:.3g} cc/rev",
+            report=report,
+        )
+
+    @classmethod
+    def _from_core(
+        cls, core: _dhp.FixedUnit, name: str, report: MapReport | None = None
+    ) -> FixedUnit:
+        """A unit around a compiled one the core made (scaled, blended from a family)."""
+        if not isinstance(core, _dhp.FixedUnit):
+            raise _dhp.InputError(f"core: a dhp._dhp.FixedUnit, got {type(core).__name__}")
+        unit = object.__new__(cls)
+        unit._set(_core=core, name=name, report=report)
+        return unit
 
     @classmethod
     def ideal(cls, displacement: float, name: str | None = None) -> FixedUnit:
         """A lossless unit of `displacement` m³/rad: η_v = η_m = 1 everywhere."""
-        unit = cls.__new__(cls)
-        unit._core = _dhp.FixedUnit.ideal(float(displacement))
-        unit.name = name or f"ideal {displacement * 2e6 * np.pi:.3g} cc/rev"
-        unit.report = None
-        return unit
+        return cls._from_core(
+            _dhp.FixedUnit.ideal(float(displacement)),
+            name or f"ideal {displacement * 2e6 * np.pi:.3g} cc/rev",
+        )
 
     @property
     def displacement(self) -> float:
@@ -121,11 +214,35 @@ class FixedUnit:
 
     def efficiency(self, omega: ArrayLike, dp: ArrayLike) -> tuple[Any, Any, Any]:
         """``(eta_v, eta_m, eta_g)`` at (ω, Δp), broadcast over arrays."""
-        return apply(self._core.efficiency, omega, dp)
+        eta_v, eta_m, eta_g = apply(self._core.efficiency, omega, dp)
+        return eta_v, eta_m, eta_g
 
     def extrapolated(self, omega: ArrayLike, dp: ArrayLike) -> Any:
         """True where a loss map was clamped or the cell has no data behind it."""
         return apply(self._core.extrapolated, omega, dp)
+
+    def peak_efficiency(
+        self,
+        speed_range: tuple[float, float] | None = None,
+        pressure_range: tuple[float, float] | None = None,
+        *,
+        n: int = 97,
+    ) -> PeakEfficiency:
+        """The best global efficiency over `speed_range` (rad/s) × `pressure_range` (Pa),
+        by default the data's ranges (the map's grid without a report). The core
+        searches an `n` × `n` grid and refines from its best node.
+
+        >>> import dhp
+        >>> peak = dhp.catalog.load("azpw-8").peak_efficiency()
+        >>> 0.7 < peak.eta_g < 0.95
+        True
+        """
+        r = self.report
+        speeds = _range("speed_range", speed_range, r.speed_data if r else _span(self.speed_nodes))
+        pressures = _range(
+            "pressure_range", pressure_range, r.pressure_data if r else _span(self.pressure_nodes)
+        )
+        return PeakEfficiency(*self._core.peak_efficiency(speeds, pressures, _count(n)))
 
     def _state(self) -> dict[str, Any]:
         c = self._core
@@ -148,7 +265,7 @@ class FixedUnit:
         return f"FixedUnit({self.name!r}, displacement={self.displacement:.4g} m³/rad)"
 
 
-class VariableUnit:
+class VariableUnit(_Frozen):
     """A variable-displacement pump unit (e.g. an axial piston pump with swash plate).
 
     Loss maps are over speed (rad/s) × pressure (Pa) × displacement fraction ε ∈ [0, 1];
@@ -156,6 +273,7 @@ class VariableUnit:
     """
 
     __slots__ = ("_core", "name", "report")
+    _core: _dhp.VariableUnit
 
     def __init__(
         self,
@@ -174,7 +292,7 @@ class VariableUnit:
         def nodes(v: ArrayLike) -> list[float]:
             return [float(x) for x in np.asarray(v, dtype=np.float64).ravel()]
 
-        self._core = _dhp.VariableUnit(
+        core = _dhp.VariableUnit(
             float(max_displacement),
             nodes(speed_nodes),
             nodes(pressure_nodes),
@@ -184,17 +302,30 @@ class VariableUnit:
             None if leakage_covered is None else np.asarray(leakage_covered, dtype=bool),
             None if torque_covered is None else np.asarray(torque_covered, dtype=bool),
         )
-        self.name = name or f"variable {max_displacement * 2e6 * np.pi:.3g} cc/rev"
-        self.report = report
+        self._set(
+            _core=core,
+            name=name or f"variable {max_displacement * 2e6 * np.pi:.3g} cc/rev",
+            report=report,
+        )
+
+    @classmethod
+    def _from_core(
+        cls, core: _dhp.VariableUnit, name: str, report: MapReport | None = None
+    ) -> VariableUnit:
+        """A unit around a compiled one the core made."""
+        if not isinstance(core, _dhp.VariableUnit):
+            raise _dhp.InputError(f"core: a dhp._dhp.VariableUnit, got {type(core).__name__}")
+        unit = object.__new__(cls)
+        unit._set(_core=core, name=name, report=report)
+        return unit
 
     @classmethod
     def ideal(cls, max_displacement: float, name: str | None = None) -> VariableUnit:
         """A lossless variable unit."""
-        unit = cls.__new__(cls)
-        unit._core = _dhp.VariableUnit.ideal(float(max_displacement))
-        unit.name = name or f"ideal variable {max_displacement * 2e6 * np.pi:.3g} cc/rev"
-        unit.report = None
-        return unit
+        return cls._from_core(
+            _dhp.VariableUnit.ideal(float(max_displacement)),
+            name or f"ideal variable {max_displacement * 2e6 * np.pi:.3g} cc/rev",
+        )
 
     @property
     def max_displacement(self) -> float:
@@ -239,11 +370,32 @@ class VariableUnit:
 
     def efficiency(self, omega: ArrayLike, dp: ArrayLike, eps: ArrayLike) -> tuple[Any, Any, Any]:
         """``(eta_v, eta_m, eta_g)`` at (ω, Δp, ε)."""
-        return apply(self._core.efficiency, omega, dp, eps)
+        eta_v, eta_m, eta_g = apply(self._core.efficiency, omega, dp, eps)
+        return eta_v, eta_m, eta_g
 
     def extrapolated(self, omega: ArrayLike, dp: ArrayLike, eps: ArrayLike) -> Any:
         """True where a loss map was clamped or the cell has no data behind it."""
         return apply(self._core.extrapolated, omega, dp, eps)
+
+    def peak_efficiency(
+        self,
+        speed_range: tuple[float, float] | None = None,
+        pressure_range: tuple[float, float] | None = None,
+        fraction_range: tuple[float, float] | None = None,
+        *,
+        n: int = 61,
+    ) -> PeakEfficiency:
+        """The best global efficiency over speed × pressure × displacement fraction ε, by
+        default over the data's ranges; the core searches an `n`-per-axis grid and
+        refines from its best node."""
+        r = self.report
+        speeds = _range("speed_range", speed_range, r.speed_data if r else _span(self.speed_nodes))
+        pressures = _range(
+            "pressure_range", pressure_range, r.pressure_data if r else _span(self.pressure_nodes)
+        )
+        fallback = r.fraction_data if r and r.fraction_data else _span(self.fraction_nodes)
+        fractions = _range("fraction_range", fraction_range, fallback)
+        return PeakEfficiency(*self._core.peak_efficiency(speeds, pressures, fractions, _count(n)))
 
     def _state(self) -> dict[str, Any]:
         c = self._core

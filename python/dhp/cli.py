@@ -9,6 +9,10 @@
 Quantities on the command line take an optional unit suffix: flows ``6`` or ``6lpm``
 (L/min, the default), ``1e-4m3s``; pressures ``10`` or ``10mpa`` (MPa, the default),
 ``100bar``, ``1e7pa``.
+
+A bad argument or configuration prints ``dhp: <what is wrong>`` on stderr and exits with
+status 2; the functions underneath raise :class:`dhp.InputError` (or another
+:class:`dhp.DhpError`), never ``SystemExit``.
 """
 
 from __future__ import annotations
@@ -17,13 +21,17 @@ import argparse
 import re
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
 import polars as pl
 
 from dhp import units as u
+from dhp._dhp import DhpError, InputError
+
+if TYPE_CHECKING:
+    from dhp import FixedUnit, OperatingPoint, VariableUnit
 
 _FLOW = {"lpm": u.M3S_PER_LPM, "m3s": 1.0, "": u.M3S_PER_LPM}
 _PRESSURE = {"mpa": 1e6, "bar": 1e5, "pa": 1.0, "kpa": 1e3, "": 1e6}
@@ -42,50 +50,63 @@ def _quantity(text: str, table: dict[str, float], what: str) -> float:
     return value * table[match.group(2).lower()]
 
 
-def _load_unit(spec: str, displacement_cc: float | None = None):  # type: ignore[no-untyped-def]
+def _load_unit(spec: str, displacement_cc: float | None = None) -> FixedUnit | VariableUnit:
+    """A catalog unit by name, or a unit read from a data file."""
     from dhp import catalog, maps
 
     if spec in catalog.names():
         return catalog.load(spec)
     path = Path(spec)
     if not path.exists():
-        raise SystemExit(
-            f"dhp: '{spec}' is neither a catalog unit ({', '.join(catalog.names())}) nor a file"
+        raise InputError(
+            f"'{spec}' is neither a catalog unit ({', '.join(catalog.names())}) nor a file"
         )
     d = None if displacement_cc is None else u.cc_per_rev(displacement_cc)
     return maps.read(path, displacement=d)
 
 
-def _summary(unit) -> dict[str, object]:  # type: ignore[no-untyped-def]
-    """One table row per map: ranges, best efficiency point within the data, extrapolation."""
+def _fixed_unit(spec: str) -> FixedUnit:
+    from dhp import FixedUnit
+
+    unit = _load_unit(spec)
+    if not isinstance(unit, FixedUnit):
+        raise InputError(f"'{spec}' is a variable-displacement unit; a fixed unit is needed here")
+    return unit
+
+
+def _variable_unit(spec: str) -> VariableUnit:
+    from dhp import VariableUnit
+
+    unit = _load_unit(spec)
+    if not isinstance(unit, VariableUnit):
+        raise InputError(f"'{spec}' is a fixed unit; a variable-displacement unit is needed here")
+    return unit
+
+
+def _summary(unit: FixedUnit | VariableUnit) -> dict[str, object]:
+    """One table row per map: ranges, best efficiency point within the data (the core's
+    peak search), extrapolation."""
     from dhp import FixedUnit
 
     r = unit.report
-    s = np.linspace(*r.speed_data, 97)
-    p = np.linspace(max(r.pressure_data[0], 1.0), r.pressure_data[1], 97)
+    if r is None:
+        raise InputError(f"{unit.name}: a unit read from a data file is needed (it has no report)")
+    speeds = r.speed_data
+    pressures = (max(r.pressure_data[0], 1.0), r.pressure_data[1])
     if isinstance(unit, FixedUnit):
-        S, P = np.meshgrid(s, p)
-        _, _, eta = unit.efficiency(S, P)
-        k = np.unravel_index(np.argmax(eta), eta.shape)
-        best = {
-            "best_eta_g": float(eta[k]),
-            "at_rpm": float(u.to_rpm(S[k])),
-            "at_bar": float(u.to_bar(P[k])),
-            "at_fraction": None,
-        }
+        peak = unit.peak_efficiency(speeds, pressures)
+        fraction = None
         displacement = u.to_cc_per_rev(unit.displacement)
     else:
-        e = np.linspace(*r.fraction_data, 61)
-        S, P, E = np.meshgrid(s, p, e)
-        _, _, eta = unit.efficiency(S, P, E)
-        k = np.unravel_index(np.argmax(eta), eta.shape)
-        best = {
-            "best_eta_g": float(eta[k]),
-            "at_rpm": float(u.to_rpm(S[k])),
-            "at_bar": float(u.to_bar(P[k])),
-            "at_fraction": float(E[k]),
-        }
+        peak = unit.peak_efficiency(speeds, pressures, r.fraction_data)
+        fraction = peak.displacement_fraction
         displacement = u.to_cc_per_rev(unit.max_displacement)
+    best = {
+        "best_eta_g": peak.eta_g,
+        "at_rpm": float(u.to_rpm(peak.speed)),
+        "at_bar": float(u.to_bar(peak.pressure)),
+        "at_fraction": fraction,
+    }
     return {
         "unit": unit.name,
         "kind": r.kind,
@@ -105,6 +126,7 @@ def _summary(unit) -> dict[str, object]:  # type: ignore[no-untyped-def]
 
 
 def cmd_maps(args: argparse.Namespace) -> int:
+    """``dhp maps``: a summary row and an efficiency-map figure per data file."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -121,7 +143,8 @@ def cmd_maps(args: argparse.Namespace) -> int:
     for unit in units:
         fig = plot.unit_map(unit)
         fig.savefig(out / f"{unit.name}-map.png", dpi=110)
-        print(unit.report.describe())
+        if unit.report is not None:
+            print(unit.report.describe())
     fixed = [unit for unit in units if isinstance(unit, FixedUnit)]
     if 1 < len(fixed) <= 6:
         plot.combination_efficiency(fixed).savefig(out / "combinations.png", dpi=110)
@@ -130,12 +153,13 @@ def cmd_maps(args: argparse.Namespace) -> int:
 
 
 def cmd_point(args: argparse.Namespace) -> int:
+    """``dhp point``: the candidates (or the VDP's setting) for one demand."""
     from dhp import DigitalPump, VariableDisplacementPump
 
     q, p = args.flow, args.pressure
-    rows = []
+    rows: list[dict[str, object]] = []
     if args.vdp:
-        vdp = VariableDisplacementPump(_load_unit(args.vdp))
+        vdp = VariableDisplacementPump(_variable_unit(args.vdp))
         pt = vdp.best(q, p)
         rows.append(
             {
@@ -147,7 +171,7 @@ def cmd_point(args: argparse.Namespace) -> int:
             }
         )
     else:
-        units = [_load_unit(s) for s in args.units]
+        units = [_fixed_unit(s) for s in args.units]
         lo, hi = (u.rpm(v) for v in args.speed_range)
         pump = DigitalPump(units, (lo, hi))
         points = pump.candidates(q, p) or [pump.best(q, p)]
@@ -166,7 +190,7 @@ def cmd_point(args: argparse.Namespace) -> int:
     return 0
 
 
-def _fields(pt) -> dict[str, float | None]:  # type: ignore[no-untyped-def]
+def _fields(pt: OperatingPoint) -> dict[str, float | None]:
     if not pt.served:
         return {
             "rpm": None,
@@ -187,16 +211,17 @@ def _fields(pt) -> dict[str, float | None]:  # type: ignore[no-untyped-def]
 
 
 def cmd_study(args: argparse.Namespace) -> int:
+    """``dhp study``: the paper's study, its table printed and its files written."""
     import matplotlib
 
     matplotlib.use("Agg")
     from dhp import cycles, study
 
-    units = [_load_unit(s) for s in args.units]
-    vdp = _load_unit(args.vdp)
+    units = [_fixed_unit(s) for s in args.units]
+    vdp = _variable_unit(args.vdp)
     cycle = cycles.read(args.cycle) if args.cycle else None
     result = study.run(
-        pressures=[u.mpa(p) for p in args.pressures],
+        [u.mpa(p) for p in args.load_pressures],  # the load pressures, Pa
         cycle=cycle,
         units=units,
         vdp=vdp,
@@ -232,17 +257,36 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
-def _designs_from(config: dict, source: str) -> list[tuple[float, ...]]:
+def _section(config: Mapping[str, Any], key: str, source: str) -> Mapping[str, Any]:
+    """The table `[key]` of a sweep configuration (empty when absent)."""
+    section = config.get(key, {})
+    if not isinstance(section, Mapping):
+        raise InputError(f"{source}: '{key}' must be a table ([{key}]), got {section!r}")
+    return section
+
+
+def _numbers(section: Mapping[str, Any], key: str, default: object, where: str) -> list[float]:
+    """`section[key]` as a list of floats (a single number is a list of one)."""
+    value = section.get(key, default)
+    values = value if isinstance(value, list) else [value]
+    try:
+        return [float(v) for v in values]
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: '{key}' must be a number or a list of numbers") from None
+
+
+def _designs_from(config: Mapping[str, Any], source: str) -> list[tuple[float, ...]]:
+    """The designs a sweep configuration's ``[designs]`` table names."""
     from dhp import sweep
 
-    d = config.get("designs", {})
+    d = _section(config, "designs", source)
     family = d.get("family", "grid")
-    counts = d.get("n", [3])
-    counts = [counts] if isinstance(counts, int) else list(counts)
+    where = f"{source}: [designs] family '{family}'"
+    counts = [int(n) for n in _numbers(d, "n", [3], where)]
     try:
         if family == "grid":
             return sweep.grid(
-                d["sizes_cc"],
+                _numbers(d, "sizes_cc", d["sizes_cc"], where),
                 counts,
                 min_total_cc=d.get("min_total_cc"),
                 max_total_cc=d.get("max_total_cc"),
@@ -256,34 +300,48 @@ def _designs_from(config: dict, source: str) -> list[tuple[float, ...]]:
         if family == "geometric":
             return [sweep.geometric(k, float(d["ratio"]), float(d["total_cc"])) for k in counts]
     except KeyError as exc:
-        raise SystemExit(
-            f"dhp: {source}: [designs] family '{family}' needs '{exc.args[0]}'"
-        ) from None
-    raise SystemExit(
-        f"dhp: {source}: [designs] family '{family}' is not one of grid, list, "
-        "binary, equal, geometric"
-    )
+        raise InputError(f"{where} needs '{exc.args[0]}'") from None
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{where}: {exc}") from None
+    raise InputError(f"{where} is not one of grid, list, binary, equal, geometric")
+
+
+def _read_config(path: Path) -> dict[str, Any]:
+    """A sweep configuration file (TOML)."""
+    if sys.version_info < (3, 11):
+        raise DhpError("dhp sweep needs Python >= 3.11 (tomllib)")
+    import tomllib
+
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such sweep configuration") from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"{path}: {exc}") from None
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        raise SystemExit("dhp: dhp sweep needs Python >= 3.11 (tomllib)") from None
+    """``dhp sweep``: score the designs of a TOML configuration, optionally verify the best."""
     from dhp import DigitalPump, cycles, simulate, sweep
 
     path = Path(args.config)
-    try:
-        config = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise SystemExit(f"dhp: {path}: {exc}") from None
+    config = _read_config(path)
     designs = _designs_from(config, str(path))
-    source = config.get("cycle", {}).get("source", "paper")
-    cycle = cycles.paper() if source == "paper" else cycles.read(path.parent / source)
-    pressures = [u.mpa(float(p)) for p in config.get("loads", {}).get("pressures_mpa", [10, 20])]
-    pump_cfg = config.get("pump", {})
-    lo, hi = (u.rpm(float(v)) for v in pump_cfg.get("speed_range_rpm", [500, 1700]))
-    family = [_load_unit(n) for n in pump_cfg.get("family", ["azpw-4", "azpw-5.5", "azpw-8"])]
+    source = _section(config, "cycle", str(path)).get("source", "paper")
+    cycle = cycles.paper() if source == "paper" else cycles.read(path.parent / str(source))
+    loads = _section(config, "loads", str(path))
+    load_pressures = [
+        u.mpa(p) for p in _numbers(loads, "pressures_mpa", [10, 20], f"{path}: [loads]")
+    ]
+    pump_cfg = _section(config, "pump", str(path))
+    speed_range = _numbers(pump_cfg, "speed_range_rpm", [500, 1700], f"{path}: [pump]")
+    if len(speed_range) != 2:
+        raise InputError(f"{path}: [pump] 'speed_range_rpm' must be [low, high], in rpm")
+    lo, hi = (u.rpm(v) for v in speed_range)
+    names = pump_cfg.get("family", ["azpw-4", "azpw-5.5", "azpw-8"])
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise InputError(f"{path}: [pump] 'family' must be a list of catalog names or files")
+    family = [_fixed_unit(n) for n in names]
     total = len(designs)
 
     started = time.perf_counter()
@@ -305,7 +363,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     frame = sweep.run(
         designs,
         cycle,
-        pressures,
+        load_pressures,
         family=family,
         speed_range=(lo, hi),
         out=args.out,
@@ -315,9 +373,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     )
     if sys.stderr.isatty():
         print(file=sys.stderr)
-    first = frame.filter(pl.col("load_mpa") == pressures[0] / 1e6)
+    first = frame.filter(pl.col("load_mpa") == load_pressures[0] / 1e6)
     ranked = first.filter(pl.col("covers_cycle")).sort("useful_efficiency", descending=True)
-    print(f"{total} designs × {len(pressures)} loads on '{cycle.name}'; results in {args.out}")
+    print(f"{total} designs × {len(load_pressures)} loads on '{cycle.name}'; results in {args.out}")
     with pl.Config(
         tbl_rows=12, tbl_width_chars=160, tbl_hide_dataframe_shape=True, float_precision=3
     ):
@@ -335,7 +393,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         rows = []
         for r in ranked.head(args.verify).iter_rows(named=True):
             units = [sweep.family_unit(family, u.cc_per_rev(x)) for x in r["displacements_cc"]]
-            result = simulate(DigitalPump(units, (lo, hi)), cycle, pressures[0])
+            result = simulate(DigitalPump(units, (lo, hi)), cycle, load_pressures[0])
             rows.append(
                 {
                     "displacements_cc": " + ".join(f"{x:g}" for x in r["displacements_cc"]),
@@ -369,6 +427,7 @@ def _add_pump_options(sub: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``dhp`` and its subcommands."""
     parser = argparse.ArgumentParser(
         prog="dhp", description="Digital hydraulic pump design toolkit"
     )
@@ -378,6 +437,7 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--out", default="dhp-study", help="output folder (default ./dhp-study)")
     study.add_argument(
         "--pressures",
+        dest="load_pressures",
         nargs="+",
         type=float,
         default=[10.0, 20.0],
@@ -447,8 +507,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from dhp import DhpError
-
+    """Run the command line; 0 on success, 2 (with ``dhp: <message>`` on stderr) when an
+    argument, a configuration or a data file is wrong."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.run(args))

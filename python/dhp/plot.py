@@ -1,6 +1,7 @@
-"""Figures. Each function takes computed objects (units, pumps, results) and an
-optional ``ax``/``axes`` to draw on, and returns the matplotlib Figure it drew on.
-Nothing here computes physics: it asks the core for values and draws them.
+"""Figures. Each function takes computed objects (units, pumps, results) and, as the
+keyword ``ax=``, an Axes to draw on (a sequence of Axes for the figures of several
+panels); it returns the matplotlib Figure it drew on. Nothing here computes physics:
+it asks the core for values (one batch call per curve) and draws them.
 
 Figures are built with :class:`matplotlib.figure.Figure` (no pyplot state), so they
 work headless and show in notebooks.
@@ -9,15 +10,20 @@ work headless and show in notebooks.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+import polars as pl
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from dhp._dhp import InputError
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.pump import DigitalPump
 from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
+
+if TYPE_CHECKING:
+    from dhp.simulation import SimulationResult
 
 __all__ = [
     "combination_efficiency",
@@ -35,37 +41,46 @@ _LEVELS = np.array([0.3, 0.4, 0.5, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.93, 0
 
 
 def _axes_row(
-    n: int, axes: Sequence[Axes] | Axes | None, width: float = 4.6, height: float = 3.8
+    n: int, ax: Sequence[Axes] | Axes | None, width: float = 4.6, height: float = 3.8
 ) -> tuple[Figure, list[Axes]]:
-    if axes is None:
+    if ax is None:
         fig = Figure(figsize=(width * n, height), layout="constrained")
         return fig, list(np.atleast_1d(fig.subplots(1, n)))
-    listed = [axes] if isinstance(axes, Axes) else list(axes)
-    if len(listed) != n:
-        raise ValueError(f"this figure needs {n} axes, got {len(listed)}")
-    fig = listed[0].get_figure()
-    assert isinstance(fig, Figure)
-    return fig, listed
+    listed = [ax] if isinstance(ax, Axes) else list(ax)
+    if len(listed) != n or not all(isinstance(a, Axes) for a in listed):
+        raise InputError(f"ax: this figure draws on {n} matplotlib Axes, got {ax!r}")
+    owner = listed[0].get_figure()
+    if not isinstance(owner, Figure):
+        raise InputError("ax: the Axes must belong to a matplotlib Figure")
+    return owner, listed
 
 
-def _label(unit: Any, fallback: str) -> str:
-    return getattr(unit, "name", None) or fallback
+def _column(ax: Sequence[Axes] | Axes | None, n: int, height: float) -> tuple[Figure, list[Axes]]:
+    """`n` panels stacked over a shared time axis, or the `n` Axes given."""
+    if ax is not None:
+        return _axes_row(n, ax)
+    fig = Figure(figsize=(9.0, height), layout="constrained")
+    return fig, list(np.atleast_1d(fig.subplots(n, 1, sharex=True)))
+
+
+def _combination_label(combination: Sequence[int]) -> str:
+    return "+".join(f"P{i + 1}" for i in combination)
 
 
 def unit_map(
     unit: FixedUnit | VariableUnit,
-    axes: Sequence[Axes] | None = None,
     *,
     speed: float | None = None,
     resolution: int = 121,
+    ax: Sequence[Axes] | None = None,
 ) -> Figure:
-    """Contours of η_v, η_m and η_g.
+    """Contours of η_v, η_m and η_g, on three panels (or the three Axes of `ax`).
 
     A fixed unit is drawn over speed × pressure (its data range); a variable unit over
     pressure × displacement fraction at `speed` (rad/s; default the middle of its data,
     e.g. 1050 rpm for the shipped A10VO). Hatching marks where the map extrapolates.
     """
-    fig, ax = _axes_row(3, axes)
+    fig, axes = _axes_row(3, ax)
     report = unit.report
     if isinstance(unit, FixedUnit):
         s_lo, s_hi = report.speed_data if report else (rpm(500), rpm(3000))
@@ -90,7 +105,7 @@ def unit_map(
         x, y, xlabel, ylabel = to_bar(P), E, "pressure [bar]", "displacement fraction ε [-]"
         title = f"{unit.name} at {to_rpm(speed):.0f} rpm"
     for a, values, name in zip(
-        ax, effs, ("η_v volumetric", "η_m mechanical", "η_g global"), strict=True
+        axes, effs, ("η_v volumetric", "η_m mechanical", "η_g global"), strict=True
     ):
         filled = a.contourf(x, y, values, levels=np.r_[0.0, _LEVELS, 1.0], cmap="viridis")
         lines = a.contour(x, y, values, levels=_LEVELS, colors="k", linewidths=0.5)
@@ -100,21 +115,21 @@ def unit_map(
                 x, y, extrap.astype(float), levels=[0.5, 1.5], colors="none", hatches=["////"]
             )
         a.set(xlabel=xlabel, ylabel=ylabel, title=f"{title}: {name}")
-    fig.colorbar(filled, ax=ax, shrink=0.85, label="efficiency [-]")
+    fig.colorbar(filled, ax=axes, shrink=0.85, label="efficiency [-]")
     return fig
 
 
 def combination_efficiency(
     units: Sequence[FixedUnit] | DigitalPump,
-    pressures: Sequence[float] = (10e6, 20e6),
-    axes: Sequence[Axes] | None = None,
+    load_pressures: Sequence[float] = (10e6, 20e6),
     *,
     speed_range: tuple[float, float] | None = None,
     points: int = 160,
+    ax: Sequence[Axes] | Axes | None = None,
 ) -> Figure:
     """η_g against delivered flow for each unit and each combination, one panel per
-    pressure (the paper's figure 7). Each curve runs over the speed range; vented units'
-    drag is included, as the controller sees it."""
+    load pressure (Pa; the paper's figure 7). Each curve runs over the speed range;
+    vented units' drag is included, as the controller sees it."""
     pump = (
         units
         if isinstance(units, DigitalPump)
@@ -122,14 +137,17 @@ def combination_efficiency(
     )
     lo, hi = speed_range or pump.speed_range
     speeds = np.linspace(lo, hi, points)
-    fig, ax = _axes_row(len(pressures), axes, width=5.2)
+    fig, axes = _axes_row(len(load_pressures), ax, width=5.2)
     names = [u.name for u in pump.units]
-    for a, p in zip(ax, pressures, strict=True):
+    for a, p in zip(axes, load_pressures, strict=True):
         for combo in pump.combinations():
-            pts = [pump.evaluate(combo, w, p) for w in speeds]
-            flow = to_lpm(np.array([pt.flow for pt in pts]))
-            eta = np.array([pt.eta_g for pt in pts])
-            a.plot(flow, eta, lw=1.4, label=" + ".join(names[i] for i in combo))
+            curve = pump.evaluate_many(combo, speeds, p)
+            a.plot(
+                to_lpm(curve["flow"].to_numpy()),
+                curve["eta_g"].to_numpy(),
+                lw=1.4,
+                label=" + ".join(names[i] for i in combo),
+            )
         a.set(
             xlabel="delivered flow [L/min]",
             ylabel="global efficiency η_g [-]",
@@ -137,26 +155,31 @@ def combination_efficiency(
             ylim=(0, 1),
         )
         a.grid(alpha=0.3)
-    ax[-1].legend(fontsize=7, loc="lower right")
+    axes[-1].legend(fontsize=7, loc="lower right")
     return fig
 
 
 def flow_combinations(
-    pump: DigitalPump, ax: Axes | None = None, *, speed: float | None = None, pressure: float = 10e6
+    pump: DigitalPump,
+    *,
+    speed: float | None = None,
+    load_pressure: float = 10e6,
+    ax: Axes | None = None,
 ) -> Figure:
     """Flow of each combination at one speed (the paper's figure 3a): the discrete flows
-    a fixed-speed digital pump can deliver. `speed` defaults to the pump's single speed
-    or 1500 rpm."""
+    a fixed-speed digital pump can deliver at `load_pressure` (Pa). `speed` defaults to
+    the pump's single speed or 1500 rpm."""
     if speed is None:
         speed = pump.speeds[0] if pump.speeds and len(pump.speeds) == 1 else rpm(1500.0)
     fig, (a,) = _axes_row(1, ax, width=6.0)
-    combos = sorted(pump.combinations(), key=lambda c: pump.evaluate(c, speed, pressure).flow)
-    flows = [to_lpm(pump.evaluate(c, speed, pressure).flow) for c in combos]
+    flow_of = {c: pump.evaluate(c, speed, load_pressure).flow for c in pump.combinations()}
+    combos = sorted(flow_of, key=flow_of.__getitem__)
+    flows = [to_lpm(flow_of[c]) for c in combos]
     ideal = [to_lpm(speed * pump.displacement_of(c)) for c in combos]
-    labels = ["+".join(f"P{i + 1}" for i in c) for c in combos]
+    labels = [_combination_label(c) for c in combos]
     xs = np.arange(len(combos))
     a.bar(xs, ideal, color="0.85", label="theoretical (ω·D)")
-    a.bar(xs, flows, width=0.5, label=f"real at {to_mpa(pressure):g} MPa")
+    a.bar(xs, flows, width=0.5, label=f"real at {to_mpa(load_pressure):g} MPa")
     a.set_xticks(xs, labels, rotation=45 if len(xs) > 8 else 0, fontsize=8)
     a.set(ylabel="flow [L/min]", title=f"Flow per combination at {to_rpm(speed):.0f} rpm")
     a.legend(fontsize=8)
@@ -165,21 +188,25 @@ def flow_combinations(
 
 
 def flow_speed(
-    pump: DigitalPump, demand: float = lpm(6.0), ax: Axes | None = None, *, pressure: float = 10e6
+    pump: DigitalPump,
+    demand: float = lpm(6.0),
+    *,
+    load_pressure: float = 10e6,
+    ax: Axes | None = None,
 ) -> Figure:
-    """Delivered flow against speed for every combination, the demand line, and the
-    feasible points where the lines cross it (the paper's figure 3b); the best is starred."""
+    """Delivered flow against speed for every combination at `load_pressure` (Pa), the
+    `demand` line (m³/s), and the feasible points where the lines cross it (the paper's
+    figure 3b); the best is starred."""
     fig, (a,) = _axes_row(1, ax, width=6.4, height=4.4)
     lo, hi = pump.speed_range
     speeds = np.linspace(0.5 * lo, 1.05 * hi, 200)
-    names = ["+".join(f"P{i + 1}" for i in c) for c in pump.combinations()]
-    for combo, name in zip(pump.combinations(), names, strict=True):
-        flow = [to_lpm(pump.evaluate(combo, w, pressure).flow) for w in speeds]
-        a.plot(speeds, flow, lw=1.2, label=name)
+    for combo in pump.combinations():
+        curve = pump.evaluate_many(combo, speeds, load_pressure)
+        a.plot(speeds, to_lpm(curve["flow"].to_numpy()), lw=1.2, label=_combination_label(combo))
     a.axhline(to_lpm(demand), color="k", ls="--", lw=1, label=f"demand {to_lpm(demand):.3g} L/min")
     a.axvspan(0.5 * lo, lo, color="0.9")
     a.axvspan(hi, 1.05 * hi, color="0.9")
-    cands = pump.candidates(demand, pressure)
+    cands = pump.candidates(demand, load_pressure)
     if cands:
         a.plot(
             [c.speed for c in cands],
@@ -200,7 +227,7 @@ def flow_speed(
     a.set(
         xlabel="shaft speed [rad/s]",
         ylabel="flow [L/min]",
-        title=f"Combinations against speed at {to_mpa(pressure):g} MPa",
+        title=f"Combinations against speed at {to_mpa(load_pressure):g} MPa",
         xlim=(0.5 * lo, 1.05 * hi),
     )
     a.legend(fontsize=7, ncol=2)
@@ -208,52 +235,50 @@ def flow_speed(
     return fig
 
 
-def simulation(result: Any, axes: Sequence[Axes] | None = None) -> Figure:
-    """A simulation over its cycle (the paper's figures 9–11): delivered flow against the
-    demand, system pressure, shaft speed (digital pump) or displacement setting
-    (variable pump), and the instantaneous global efficiency."""
+def simulation(result: SimulationResult, *, ax: Sequence[Axes] | None = None) -> Figure:
+    """A simulation over its cycle (the paper's figures 9–11), on four panels (or the
+    four Axes of `ax`): delivered flow against the demand, system pressure, shaft speed
+    (digital pump) or displacement setting (variable pump), and the instantaneous
+    global efficiency."""
     frame = result.frame
     digital = result.kind == "digital"
-    if axes is None:
-        fig = Figure(figsize=(9.0, 8.0), layout="constrained")
-        ax = list(fig.subplots(4, 1, sharex=True))
-    else:
-        fig, ax = _axes_row(4, axes)
+    fig, axes = _column(ax, 4, 8.0)
     t = frame["t"].to_numpy()
-    ax[0].plot(t, to_lpm(frame["demand"].to_numpy()), "k--", lw=1, label="demand")
-    ax[0].plot(t, to_lpm(frame["flow"].to_numpy()), lw=1.2, label="delivered")
-    ax[0].set(ylabel="flow [L/min]")
-    ax[0].legend(fontsize=8, loc="upper right")
-    ax[1].plot(t, to_mpa(frame["pressure"].to_numpy()), lw=1.2)
-    ax[1].set(ylabel="pressure [MPa]")
+    axes[0].plot(t, to_lpm(frame["demand"].to_numpy()), "k--", lw=1, label="demand")
+    axes[0].plot(t, to_lpm(frame["flow"].to_numpy()), lw=1.2, label="delivered")
+    axes[0].set(ylabel="flow [L/min]")
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[1].plot(t, to_mpa(frame["pressure"].to_numpy()), lw=1.2)
+    axes[1].set(ylabel="pressure [MPa]")
     if digital:
-        ax[2].plot(t, frame["speed"].to_numpy(), lw=1.2)
-        ax[2].set(ylabel="speed [rad/s]")
+        axes[2].plot(t, frame["speed"].to_numpy(), lw=1.2)
+        axes[2].set(ylabel="speed [rad/s]")
     else:
-        ax[2].plot(t, frame["displacement_fraction"].to_numpy(), lw=1.2)
-        ax[2].set(ylabel="displacement ε [-]")
+        axes[2].plot(t, frame["displacement_fraction"].to_numpy(), lw=1.2)
+        axes[2].set(ylabel="displacement ε [-]")
     eta = frame["eta_g"].to_numpy()
-    ax[3].plot(t, np.clip(eta, 0, 1), lw=1.2)
-    ax[3].set(ylabel="η_g [-]", xlabel="time [s]", ylim=(0, 1))
+    axes[3].plot(t, np.clip(eta, 0, 1), lw=1.2)
+    axes[3].set(ylabel="η_g [-]", xlabel="time [s]", ylim=(0, 1))
     s = result.summary
-    ax[0].set_title(
+    axes[0].set_title(
         f"{'Digital' if digital else 'Variable-displacement'} pump at "
         f"{to_mpa(result.load_pressure):g} MPa: mean η_g {s.mean_eta_g:.3f}, "
         f"cycle efficiency {s.cycle_efficiency:.3f}"
     )
-    for a in ax:
+    for a in axes:
         a.grid(alpha=0.3)
     return fig
 
 
 def cycle_traces(
-    results: Sequence[Any],
+    results: Sequence[SimulationResult],
     quantities: Sequence[str] = ("flow", "eta_g"),
-    axes: Sequence[Axes] | None = None,
+    *,
+    ax: Sequence[Axes] | Axes | None = None,
 ) -> Figure:
     """Signals of several simulations over the same cycle (one line per load), one panel
-    per quantity: ``flow`` (with the demand), ``eta_g``, ``speed``, ``pressure`` or
-    ``displacement_fraction``."""
+    per quantity (or the Axes of `ax`, one per quantity): ``flow`` (with the demand),
+    ``eta_g``, ``speed``, ``pressure`` or ``displacement_fraction``."""
     labels = {
         "flow": "flow [L/min]",
         "eta_g": "η_g [-]",
@@ -261,12 +286,15 @@ def cycle_traces(
         "pressure": "pressure [MPa]",
         "displacement_fraction": "ε [-]",
     }
-    if axes is None:
-        fig = Figure(figsize=(9.0, 2.6 * len(quantities) + 0.6), layout="constrained")
-        ax = list(np.atleast_1d(fig.subplots(len(quantities), 1, sharex=True)))
-    else:
-        fig, ax = _axes_row(len(quantities), axes)
-    for a, name in zip(ax, quantities, strict=True):
+    columns = results[0].frame.columns if results else list(labels)
+    unknown = [q for q in quantities if q not in columns]
+    if unknown or not quantities:
+        raise InputError(
+            f"quantities: columns of the results' frames ({', '.join(labels)}, …), "
+            f"got {list(quantities)}"
+        )
+    fig, axes = _column(ax, len(quantities), 2.6 * len(quantities) + 0.6)
+    for a, name in zip(axes, quantities, strict=True):
         if name == "flow" and results:
             f = results[0].frame
             a.plot(f["t"].to_numpy(), to_lpm(f["demand"].to_numpy()), "k--", lw=1, label="demand")
@@ -280,11 +308,11 @@ def cycle_traces(
         a.set(ylabel=labels.get(name, name))
         a.grid(alpha=0.3)
         a.legend(fontsize=8, loc="upper right")
-    ax[-1].set(xlabel="time [s]")
+    axes[-1].set(xlabel="time [s]")
     return fig
 
 
-def energy_bars(table: Any, ax: Axes | None = None) -> Figure:
+def energy_bars(table: pl.DataFrame, *, ax: Axes | None = None) -> Figure:
     """Energy drawn over the cycle by each pump at each load (from a study table)."""
     fig, (a,) = _axes_row(1, ax, width=8.0, height=4.0)
     pumps = list(dict.fromkeys(table["pump"].to_list()))
@@ -306,12 +334,12 @@ def energy_bars(table: Any, ax: Axes | None = None) -> Figure:
 
 
 def pareto_front(
-    frame: Any,
+    frame: pl.DataFrame,
     x: str = "flow_resolution_lpm",
     y: str = "useful_efficiency",
-    ax: Axes | None = None,
     *,
-    front: Any = None,
+    front: pl.DataFrame | None = None,
+    ax: Axes | None = None,
 ) -> Figure:
     """A sweep's designs in the (`x`, `y`) plane coloured by number of units, with the
     non-dominated front (`front`, e.g. from :func:`dhp.sweep.pareto`) drawn over them."""
@@ -333,28 +361,31 @@ def pareto_front(
 
 
 def design_map(
-    frame: Any,
+    frame: pl.DataFrame,
     value: str = "useful_efficiency",
-    ax: Axes | None = None,
     *,
     mark: Sequence[float] | None = (4.0, 5.5, 8.0),
+    ax: Axes | None = None,
 ) -> Figure:
     """Heat map of `value` over the design space of two- or three-unit designs: the two
     smallest sizes on the axes (for three units, the best over the largest size), with
     `mark` (cm³/rev, default the paper's design) drawn on it."""
     fig, (a,) = _axes_row(1, ax, width=6.4, height=5.0)
-    rows = [r for r in frame.iter_rows(named=True) if len(r["displacements_cc"]) in (2, 3)]
-    if not rows:
-        raise ValueError("design_map needs two- or three-unit designs")
-    best: dict[tuple[float, float], float] = {}
-    for r in rows:
-        key = (r["displacements_cc"][0], r["displacements_cc"][1])
-        best[key] = max(best.get(key, -np.inf), r[value])
-    xs = sorted({k[0] for k in best})
-    ys = sorted({k[1] for k in best})
+    best = (
+        frame.filter(pl.col("displacements_cc").list.len().is_in([2, 3]))
+        .group_by(
+            d1=pl.col("displacements_cc").list.get(0), d2=pl.col("displacements_cc").list.get(1)
+        )
+        .agg(pl.col(value).max())
+    )
+    if not best.height:
+        raise InputError("frame: design_map needs two- or three-unit designs")
+    xs = np.unique(best["d1"].to_numpy())
+    ys = np.unique(best["d2"].to_numpy())
     grid_values = np.full((len(ys), len(xs)), np.nan)
-    for (d1, d2), v in best.items():
-        grid_values[ys.index(d2), xs.index(d1)] = v
+    grid_values[np.searchsorted(ys, best["d2"].to_numpy()), np.searchsorted(xs, best["d1"])] = best[
+        value
+    ].to_numpy()
     mesh = a.pcolormesh(xs, ys, grid_values, shading="nearest", cmap="viridis")
     fig.colorbar(mesh, ax=a, label=value)
     if mark is not None:

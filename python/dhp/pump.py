@@ -149,17 +149,75 @@ class DigitalPump:
         """(least, greatest) deliverable flow at pressure `p`, m³/s."""
         return self._core.flow_range(p)
 
-    def best_many(self, q: ArrayLike, p: ArrayLike) -> pl.DataFrame:
+    def evaluate_many(
+        self, combination: Sequence[int], omega: ArrayLike, p: ArrayLike
+    ) -> pl.DataFrame:
+        """:meth:`evaluate` of one combination at arrays of speeds and pressures
+        (broadcast), as a DataFrame with the columns of :meth:`best_many`: a
+        combination's curve over speed, for plots and tables, in one core call.
+
+        >>> import numpy as np, dhp
+        >>> pump = dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6), dhp.FixedUnit.ideal(2e-6)])
+        >>> pump.evaluate_many((0, 1), np.array([100.0, 150.0]), 1e7)["flow"].to_list()
+        [0.0003, 0.00045]
+        """
+        mask = _mask(combination, len(self._units))
+        (wa, pa), _, _ = flat_inputs(omega, p)
+        return _frame(self._core.evaluate_many(mask, wa, pa), variable=False)
+
+    def best_many(self, q: ArrayLike, p: ArrayLike, *, labels: bool = False) -> pl.DataFrame:
         """Best points for arrays of demands (broadcast), as a polars DataFrame.
 
         Columns: ``status`` (Enum), ``combination`` (bit mask: bit i = unit i active),
         ``n_active``, ``speed``, ``flow``, ``eta_v``, ``eta_m``, ``eta_g``, ``torque``,
         ``power_in``, ``power_out``; numeric fields are null where the demand is not
-        served. Contiguous float64 input is not copied; the work runs on all cores
-        with the GIL released.
+        served. With ``labels=True`` a ``units`` column follows ``combination``: the
+        active units as :meth:`combination_labels` names them (``"P1+P3"``). Contiguous
+        float64 input is not copied; the work runs on all cores with the GIL released.
         """
         (qa, pa), _, _ = flat_inputs(q, p)
-        return _frame(self._core.best_many(qa, pa), variable=False)
+        frame = _frame(self._core.best_many(qa, pa), variable=False)
+        if labels:
+            where = frame.get_column_index("combination") + 1
+            frame = frame.insert_column(where, self.combination_labels(frame["combination"]))
+        return frame
+
+    def combination_labels(self, masks: ArrayLike, *, names: bool = False) -> pl.Series:
+        """Readable labels of combination bit masks (a frame's ``combination`` column):
+        ``"P1+P3"`` (units numbered from 1, as the figures number them), or with
+        ``names=True`` the units' names joined by ``" + "``; ``"none"`` for mask 0
+        (standby, or a demand not served). A polars Enum Series named ``units`` whose
+        categories are every label in mask order, so it sorts like the masks.
+
+        >>> import dhp
+        >>> pump = dhp.DigitalPump([dhp.FixedUnit.ideal(d) for d in (1e-6, 2e-6, 3e-6)])
+        >>> pump.combination_labels([5, 0, 7]).to_list()
+        ['P1+P3', 'none', 'P1+P2+P3']
+        """
+        n = len(self._units)
+        values = np.asarray(masks)
+        if values.size and (
+            not np.issubdtype(values.dtype, np.integer)
+            or values.min() < 0
+            or values.max() >= 1 << n
+        ):
+            raise _dhp.InputError(
+                f"masks: combination bit masks of this pump's {n} units (0 to {(1 << n) - 1})"
+            )
+
+        def label(mask: int) -> str:
+            active = _indices(mask)
+            if not active:
+                return "none"
+            if names:
+                return " + ".join(self._units[i].name for i in active)
+            return "+".join(f"P{i + 1}" for i in active)
+
+        categories = [label(m) for m in range(1 << n)]
+        if len(set(categories)) < len(categories):  # units sharing a name
+            raise _dhp.InputError("names: the units' names do not tell the combinations apart")
+        enum = pl.Enum(categories)
+        return pl.Series("units", categories, dtype=enum)[values.astype(np.int64).ravel()]
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (
@@ -228,6 +286,12 @@ class VariableDisplacementPump:
         """Like :meth:`DigitalPump.best_many`, with ``displacement_fraction`` for the setting."""
         (qa, pa), _, _ = flat_inputs(q, p)
         return _frame(self._core.best_many(qa, pa), variable=True)
+
+    def evaluate_many(self, eps: ArrayLike, p: ArrayLike) -> pl.DataFrame:
+        """:meth:`evaluate` at arrays of displacement fractions and pressures (broadcast),
+        as a DataFrame with the columns of :meth:`best_many`, in one core call."""
+        (ea, pa), _, _ = flat_inputs(eps, p)
+        return _frame(self._core.evaluate_many(ea, pa), variable=True)
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (VariableDisplacementPump, (self._unit, self.speed, self.tau))

@@ -35,6 +35,7 @@ import json
 import os
 import re
 from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -42,11 +43,22 @@ import numpy as np
 import polars as pl
 
 from dhp import _dhp, catalog
+from dhp._checks import cycle_core
 from dhp._unit import FixedUnit
 from dhp.cycles import Cycle, paper
 from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, rpm
 
-__all__ = ["binary", "equal", "family_unit", "geometric", "grid", "optimize", "pareto", "run"]
+__all__ = [
+    "OptimizeResult",
+    "binary",
+    "equal",
+    "family_unit",
+    "geometric",
+    "grid",
+    "optimize",
+    "pareto",
+    "run",
+]
 
 Design = tuple[float, ...]
 
@@ -96,17 +108,71 @@ def family_unit(
     family: Sequence[FixedUnit], displacement: float, name: str | None = None
 ) -> FixedUnit:
     """The unit of `displacement` (m³/rad) a sweep builds from `family`."""
-    unit = FixedUnit.__new__(FixedUnit)
-    unit._core = _dhp.family_unit([m._core for m in family], float(displacement))
-    unit.name = name or f"{displacement / M3RAD_PER_CC_REV:.3g} cc/rev"
-    unit.report = None
-    return unit
+    members = _family(family)
+    core = _dhp.family_unit([m._core for m in members], float(displacement))
+    return FixedUnit._from_core(core, name or f"{displacement / M3RAD_PER_CC_REV:.3g} cc/rev")
+
+
+def _family(family: Sequence[FixedUnit] | FixedUnit | None) -> list[FixedUnit]:
+    """The family's members: the shipped gear series by default."""
+    if family is None:
+        members: list[object] = [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]
+    elif isinstance(family, FixedUnit):
+        members = [family]
+    else:
+        members = list(family)
+    units = [u for u in members if isinstance(u, FixedUnit)]
+    if not units or len(units) != len(members):
+        raise _dhp.InputError("family: the sweep builds its units from fixed units' maps")
+    return units
+
+
+def _design(k: int, design: Iterable[float]) -> Design:
+    """Design `k` as a tuple of floats, each a positive displacement."""
+    try:
+        d = tuple(float(x) for x in design)
+    except (TypeError, ValueError):
+        d = ()
+    if not d or any(not (np.isfinite(x) and x > 0) for x in d):
+        raise _dhp.InputError(
+            f"designs[{k}]: displacements must be positive numbers (m³/rad), got {design!r}"
+        )
+    return d
+
+
+def _cycles(cycles: Sequence[Cycle] | Cycle | None) -> list[Cycle]:
+    """The cycles to score over: the paper's by default."""
+    if cycles is None:
+        return [paper()]
+    listed: list[object] = [cycles] if isinstance(cycles, Cycle) else list(cycles)
+    for k, c in enumerate(listed):
+        if not isinstance(c, Cycle):
+            raise _dhp.InputError(f"cycles[{k}]: a dhp.cycles.Cycle, got {type(c).__name__}")
+    if not listed:
+        raise _dhp.InputError("cycles: at least one cycle")
+    return [c for c in listed if isinstance(c, Cycle)]
+
+
+def _loads(load_pressures: Sequence[float]) -> list[float]:
+    """The load load_pressures, Pa, each a positive number."""
+    try:
+        loads = [float(p) for p in load_pressures]
+    except (TypeError, ValueError):
+        raise _dhp.InputError(
+            f"load_pressures: a sequence of load_pressures in Pa, got {load_pressures!r}"
+        ) from None
+    bad = [p for p in loads if not (np.isfinite(p) and p > 0)]
+    if not loads or bad:
+        raise _dhp.InputError(
+            f"load_pressures: one or more positive load_pressures in Pa, got {load_pressures!r}"
+        )
+    return loads
 
 
 def _fingerprint(
     designs: Sequence[Design],
     cycles: Sequence[Cycle],
-    pressures: Sequence[float],
+    load_pressures: Sequence[float],
     family: Sequence[FixedUnit],
     speed_range: tuple[float, float],
     chunk_size: int,
@@ -115,7 +181,7 @@ def _fingerprint(
     h.update(np.asarray([d for design in designs for d in (*design, -1.0)]).tobytes())
     for c in cycles:
         h.update(c.times.tobytes() + c.flows.tobytes() + c.interpolation.encode())
-    h.update(np.asarray([*pressures, *speed_range, chunk_size]).tobytes())
+    h.update(np.asarray([*load_pressures, *speed_range, chunk_size]).tobytes())
     for unit in family:
         h.update(np.asarray([unit.displacement]).tobytes())
         h.update(unit.leakage_table.tobytes() + unit.torque_loss_table.tobytes())
@@ -126,7 +192,7 @@ def _score_chunk(
     family: Sequence[FixedUnit],
     designs: Sequence[Design],
     cycles: Sequence[Cycle],
-    pressures: Sequence[float],
+    load_pressures: Sequence[float],
     speed_range: tuple[float, float],
     first_id: int,
 ) -> pl.DataFrame:
@@ -139,10 +205,10 @@ def _score_chunk(
             lo,
             hi,
             rpm(1000.0),
-            cycle._core,
-            [float(p) for p in pressures],
+            cycle_core(cycle),
+            [float(p) for p in load_pressures],
         )
-        n, m = len(designs), len(pressures)
+        n, m = len(designs), len(load_pressures)
         ids = np.repeat(np.arange(first_id, first_id + n), m)
         energy_in = raw["energy_in"]
         useful, delivered = raw["useful_efficiency"], raw["cycle_efficiency"]
@@ -158,7 +224,7 @@ def _score_chunk(
                     ],
                     "total_cc": np.repeat([sum(d) / M3RAD_PER_CC_REV for d in designs], m),
                     "cycle": [cycle.name] * (n * m),
-                    "load_mpa": np.tile(np.asarray(pressures) / 1e6, n),
+                    "load_mpa": np.tile(np.asarray(load_pressures) / 1e6, n),
                     "useful_efficiency": useful,
                     "cycle_efficiency": delivered,
                     "mean_eta_g": raw["mean_eta_g"],
@@ -179,7 +245,7 @@ def _score_chunk(
 def run(
     designs: Sequence[Design],
     cycles: Sequence[Cycle] | Cycle | None = None,
-    pressures: Sequence[float] = (10e6, 20e6),
+    load_pressures: Sequence[float] = (10e6, 20e6),
     *,
     family: Sequence[FixedUnit] | FixedUnit | None = None,
     speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
@@ -188,7 +254,7 @@ def run(
     executor: Any = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> pl.DataFrame:
-    """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `pressures` (Pa).
+    """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `load_pressures` (Pa).
 
     With `out` (a folder), each chunk of `chunk_size` designs is written as a Parquet file
     when it finishes; rerunning with the same inputs resumes. Returns all rows, ordered by
@@ -200,29 +266,20 @@ def run(
     process and remote workers receive them; results are written here as they return,
     so resuming works the same way.
     """
-    designs = [tuple(float(x) for x in d) for d in designs]
-    for k, d in enumerate(designs):
-        if not d or any(not (np.isfinite(x) and x > 0) for x in d):
-            raise _dhp.InputError(f"designs[{k}]: displacements must be positive numbers, got {d}")
-    if cycles is None:
-        cycles = [paper()]
-    elif isinstance(cycles, Cycle):
-        cycles = [cycles]
-    if family is None:
-        family = [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]  # type: ignore[misc]
-    elif isinstance(family, FixedUnit):
-        family = [family]
-    family = list(family)  # type: ignore[arg-type]
-    if not family or not all(isinstance(u, FixedUnit) for u in family):
-        raise _dhp.InputError("family: the sweep builds its units from fixed units' maps")
-    if chunk_size < 1:
+    designs = [_design(k, d) for k, d in enumerate(designs)]
+    cycles = _cycles(cycles)
+    members = _family(family)
+    load_pressures = _loads(load_pressures)
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise _dhp.InputError(f"chunk_size: must be >= 1, got {chunk_size}")
     chunks = [designs[i : i + chunk_size] for i in range(0, len(designs), chunk_size)]
     folder = None if out is None else Path(out)
     done: dict[int, pl.DataFrame] = {}
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
-        fingerprint = _fingerprint(designs, cycles, pressures, family, speed_range, chunk_size)
+        fingerprint = _fingerprint(
+            designs, cycles, load_pressures, members, speed_range, chunk_size
+        )
         manifest = folder / "sweep.json"
         previous = None
         if manifest.exists():
@@ -248,7 +305,7 @@ def run(
             )
         for stale in folder.glob("*.tmp"):
             stale.unlink()
-        schema = _score_chunk(family, [], cycles, pressures, speed_range, 0).schema
+        schema = _score_chunk(members, [], cycles, load_pressures, speed_range, 0).schema
         for path in sorted(folder.glob("chunk-*.parquet")):
             name = _CHUNK_NAME.fullmatch(path.name)
             if name is None:
@@ -263,7 +320,7 @@ def run(
                 if digest is not None and hashlib.sha256(data).hexdigest()[:16] != digest:
                     raise ValueError("contents do not match the digest in the name")
                 frame = pl.read_parquet(io.BytesIO(data))
-                keys = _chunk_keys(index * chunk_size, len(chunks[index]), cycles, pressures)
+                keys = _chunk_keys(index * chunk_size, len(chunks[index]), cycles, load_pressures)
                 if frame.schema != schema or not frame.select(keys.columns).equals(keys):
                     raise ValueError("not the rows of this chunk")
                 done[index] = frame
@@ -291,14 +348,14 @@ def run(
             finished(
                 index,
                 _score_chunk(
-                    family, chunks[index], cycles, pressures, speed_range, index * chunk_size
+                    members, chunks[index], cycles, load_pressures, speed_range, index * chunk_size
                 ),
             )
     else:
         with _dask_client(executor) as client:
             from distributed import as_completed
 
-            shared = client.scatter([family, cycles, list(pressures)], broadcast=True)
+            shared = client.scatter([members, cycles, list(load_pressures)], broadcast=True)
             futures = {
                 client.submit(
                     _score_chunk,
@@ -315,7 +372,7 @@ def run(
             for future in as_completed(futures):
                 finished(futures[future], future.result())
     if not done:
-        return _score_chunk(family, [], cycles, pressures, speed_range, 0)
+        return _score_chunk(members, [], cycles, load_pressures, speed_range, 0)
     return pl.concat([done[i] for i in sorted(done)]).sort(["design_id", "cycle", "load_mpa"])
 
 
@@ -331,15 +388,15 @@ def _write_atomically(path: Path, data: bytes) -> None:
 
 
 def _chunk_keys(
-    first_id: int, n: int, cycles: Sequence[Cycle], pressures: Sequence[float]
+    first_id: int, n: int, cycles: Sequence[Cycle], load_pressures: Sequence[float]
 ) -> pl.DataFrame:
     """design_id, cycle and load_mpa of a chunk's rows, in the order it writes them."""
-    m = len(pressures)
+    m = len(load_pressures)
     return pl.DataFrame(
         {
             "design_id": np.tile(np.repeat(np.arange(first_id, first_id + n), m), len(cycles)),
             "cycle": [c.name for c in cycles for _ in range(n * m)],
-            "load_mpa": np.tile(np.asarray(pressures) / 1e6, n * len(cycles)),
+            "load_mpa": np.tile(np.asarray(load_pressures) / 1e6, n * len(cycles)),
         },
         schema_overrides={"design_id": pl.Int64, "cycle": pl.String, "load_mpa": pl.Float64},
     )
@@ -379,39 +436,67 @@ class _dask_client:
             thing.close()
 
 
+@dataclass(frozen=True)
+class OptimizeResult:
+    """What :func:`optimize` found.
+
+    Attributes:
+        design_cc: the best design's displacements, cm³/rev, ascending.
+        useful_efficiency: its useful efficiency averaged over the loads.
+        rows: its score rows, one per cycle and load (the columns of :func:`run`).
+        result: scipy's ``OptimizeResult`` of the differential evolution.
+    """
+
+    design_cc: tuple[float, ...]
+    useful_efficiency: float
+    rows: pl.DataFrame
+    result: Any
+
+    @property
+    def design(self) -> Design:
+        """The best design's displacements, m³/rad (as :func:`run` takes designs)."""
+        return _cc(self.design_cc)
+
+
 def optimize(
     n_units: int,
     cycles: Sequence[Cycle] | Cycle | None = None,
-    pressures: Sequence[float] = (10e6, 20e6),
+    load_pressures: Sequence[float] = (10e6, 20e6),
     *,
     bounds_cc: tuple[float, float] = (1.0, 16.0),
     max_total_cc: float | None = None,
-    family: Sequence[FixedUnit] | None = None,
+    family: Sequence[FixedUnit] | FixedUnit | None = None,
     speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
     seed: int = 0,
     maxiter: int = 60,
     popsize: int = 15,
-) -> dict[str, Any]:
+) -> OptimizeResult:
     """Search continuous displacements for the best mean useful efficiency over the loads,
     with scipy's differential evolution (each generation scored in one core sweep).
 
     Constraints: every size within `bounds_cc`, the total within `max_total_cc` (if given)
     and the design must cover the cycle (no time it cannot serve); designs that break
-    them are penalised, not scored. Returns the best design, its score rows and the
-    optimiser's result.
+    them are penalised, not scored. Returns an :class:`OptimizeResult`: the best design,
+    its score rows and the optimiser's result.
     """
     from scipy.optimize import differential_evolution
 
-    if not 1 <= n_units <= 8:
-        raise _dhp.InputError(f"n_units: 1 to 8, got {n_units}")
-    lo, hi = bounds_cc
+    if isinstance(n_units, bool) or not isinstance(n_units, int) or not 1 <= n_units <= 8:
+        raise _dhp.InputError(f"n_units: 1 to 8, got {n_units!r}")
+    try:
+        lo, hi = (float(b) for b in bounds_cc)
+    except (TypeError, ValueError):
+        lo = hi = float("nan")
     if not 0 < lo < hi:
-        raise _dhp.InputError(f"bounds_cc: need 0 < low < high, got {bounds_cc}")
+        raise _dhp.InputError(f"bounds_cc: need 0 < low < high, got {bounds_cc!r}")
+    cycles = _cycles(cycles)
+    load_pressures = _loads(load_pressures)
+    members = _family(family)
 
     def objective(population: np.ndarray) -> np.ndarray:
         pop = np.atleast_2d(population.T)  # (members, n_units)
         designs = [_cc(np.sort(member)) for member in pop]
-        frame = run(designs, cycles, pressures, family=family, speed_range=speed_range)
+        frame = run(designs, cycles, load_pressures, family=members, speed_range=speed_range)
         scores = frame.group_by("design_id", maintain_order=True).agg(
             pl.col("useful_efficiency").mean(), pl.col("covers_cycle").all()
         )
@@ -433,13 +518,10 @@ def optimize(
         updating="deferred",
     )
     best = tuple(float(x) for x in np.sort(result.x))
-    rows = run([_cc(best)], cycles, pressures, family=family, speed_range=speed_range)
-    return {
-        "design_cc": best,
-        "useful_efficiency": float(-result.fun),
-        "rows": rows,
-        "result": result,
-    }
+    rows = run([_cc(best)], cycles, load_pressures, family=members, speed_range=speed_range)
+    return OptimizeResult(
+        design_cc=best, useful_efficiency=float(-result.fun), rows=rows, result=result
+    )
 
 
 def pareto(frame: pl.DataFrame, objectives: dict[str, str]) -> pl.DataFrame:

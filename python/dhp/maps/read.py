@@ -11,7 +11,7 @@ return a :class:`dhp.FixedUnit` or :class:`dhp.VariableUnit` carrying a
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -205,18 +205,34 @@ def _unit(
         clipped_nodes=clipped,
         notes=tuple(notes),
     )
-    tables = dict(
-        leakage=leak.nodes.reshape(shape),
-        torque_loss=tloss.nodes.reshape(shape),
-        leakage_covered=leak.covered.reshape(shape),
-        torque_covered=tloss.covered.reshape(shape),
-        name=label,
-        report=report,
-    )
+    leakage, torque_loss = leak.nodes.reshape(shape), tloss.nodes.reshape(shape)
+    covered = {
+        "leakage_covered": leak.covered.reshape(shape),
+        "torque_covered": tloss.covered.reshape(shape),
+    }
     try:
         if variable:
-            return VariableUnit(pts.displacement, grid[0], grid[1], grid[2], **tables)  # type: ignore[arg-type]
-        return FixedUnit(pts.displacement, grid[0], grid[1], **tables)  # type: ignore[arg-type]
+            return VariableUnit(
+                pts.displacement,
+                grid[0],
+                grid[1],
+                grid[2],
+                leakage,
+                torque_loss,
+                **covered,
+                name=label,
+                report=report,
+            )
+        return FixedUnit(
+            pts.displacement,
+            grid[0],
+            grid[1],
+            leakage,
+            torque_loss,
+            **covered,
+            name=label,
+            report=report,
+        )
     except (MapError, _dhp.InputError) as exc:
         # The core checks magnitudes (losses, displacement) the file gave: name the file.
         raise table.fail(str(exc)) from exc
@@ -399,7 +415,7 @@ def _check_physical(
     present: NDArray[np.bool_],
     what: str,
     efficiency_name: str,
-    efficiency,  # type: ignore[no-untyped-def]
+    efficiency: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]],
 ) -> None:
     negative = present & (values < 0)
     if negative.any():

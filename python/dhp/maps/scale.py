@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from dhp import _dhp
-from dhp._dhp import MapError
+from dhp._dhp import InputError
 from dhp._unit import FixedUnit
 
 __all__ = ["scaled"]
@@ -32,11 +32,7 @@ def scaled(unit: FixedUnit, displacement: float, name: str | None = None) -> Fix
     except (TypeError, ValueError):
         d = math.nan
     if not (math.isfinite(d) and d > 0):
-        raise MapError(f"scaled: displacement must be a positive m³/rad, got {displacement}")
+        raise InputError(f"scaled: displacement must be a positive m³/rad, got {displacement}")
     core = _dhp.scaled_unit(unit._core, d)
     ratio = d / unit.displacement
-    out = FixedUnit.__new__(FixedUnit)
-    out._core = core
-    out.name = name or f"{unit.name}×{ratio:.3g}"
-    out.report = unit.report
-    return out
+    return FixedUnit._from_core(core, name or f"{unit.name}×{ratio:.3g}", unit.report)
