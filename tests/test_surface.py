@@ -19,12 +19,11 @@ import dhp
 from dhp import catalog
 from dhp import units as u
 
-ROOT = Path(__file__).resolve().parents[1]
-
 
 def _fresh(code: str) -> subprocess.CompletedProcess[str]:
-    """Run `code` in a fresh interpreter with this checkout's package."""
-    env_path = str(ROOT / "python")
+    """Run `code` in a fresh interpreter that imports the dhp these tests import (a
+    checkout's python/ folder or the installed package)."""
+    env_path = str(Path(dhp.__file__).resolve().parents[1])
     return subprocess.run(
         [sys.executable, "-c", textwrap.dedent(code)],
         capture_output=True,

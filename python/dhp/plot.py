@@ -5,6 +5,17 @@ it asks the core for values (one batch call per curve) and draws them.
 
 Figures are built with :class:`matplotlib.figure.Figure` (no pyplot state), so they
 work headless and show in notebooks.
+
+>>> import dhp
+>>> from dhp import plot
+>>> pump = dhp.DigitalPump([dhp.catalog.load(n) for n in ("azpw-4", "azpw-8")])
+>>> fig = plot.flow_speed(pump, dhp.units.lpm(6.0))
+>>> [len(a.lines) >= len(pump.combinations()) for a in fig.axes]
+[True]
+>>> fig, axes = plot.Figure(figsize=(8, 3)), None
+>>> axes = fig.subplots(1, 2)
+>>> plot.combination_efficiency(pump, (10e6, 20e6), ax=axes) is fig
+True
 """
 
 from __future__ import annotations

@@ -158,8 +158,9 @@ class DigitalPump:
 
         >>> import numpy as np, dhp
         >>> pump = dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6), dhp.FixedUnit.ideal(2e-6)])
-        >>> pump.evaluate_many((0, 1), np.array([100.0, 150.0]), 1e7)["flow"].to_list()
-        [0.0003, 0.00045]
+        >>> curve = pump.evaluate_many((0, 1), np.array([100.0, 150.0]), 1e7)
+        >>> curve["flow"].round(12).to_list(), curve["eta_g"].to_list()
+        ([0.0003, 0.00045], [1.0, 1.0])
         """
         mask = _mask(combination, len(self._units))
         (wa, pa), _, _ = flat_inputs(omega, p)

@@ -24,6 +24,12 @@ duplicates nothing, and a chunk that does not read back is recomputed). Each chu
 written to a ``.tmp`` file and renamed, and its name carries a digest of its bytes
 (``chunk-000012-<sha256[:16]>.parquet``): a damaged file, or one not holding that chunk's
 rows and columns, is recomputed rather than reused.
+
+>>> from dhp import sweep, units
+>>> [round(units.to_cc_per_rev(d), 9) for d in sweep.binary(3, 2.0)]
+[2.0, 4.0, 8.0]
+>>> len(sweep.grid([4, 5.5, 8], 3, max_total_cc=20))  # multisets of three sizes
+8
 """
 
 from __future__ import annotations
@@ -525,7 +531,13 @@ def optimize(
 
 
 def pareto(frame: pl.DataFrame, objectives: dict[str, str]) -> pl.DataFrame:
-    """The non-dominated rows: `objectives` maps column → ``"max"`` or ``"min"``."""
+    """The non-dominated rows: `objectives` maps column → ``"max"`` or ``"min"``.
+
+    >>> import polars as pl
+    >>> frame = pl.DataFrame({"eff": [0.7, 0.8, 0.6], "gap": [1.0, 2.0, 3.0]})
+    >>> pareto(frame, {"eff": "max", "gap": "min"})["eff"].to_list()
+    [0.7, 0.8]
+    """
     if not objectives:
         raise _dhp.InputError("pareto: name at least one objective")
     for column, sense in objectives.items():

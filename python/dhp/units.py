@@ -5,7 +5,7 @@ Each converter takes a float or a numpy array and returns the same kind:
 >>> from dhp.units import rpm, lpm, bar, to_rpm
 >>> round(rpm(1000), 4)        # rad/s
 104.7198
->>> to_rpm(rpm(1500))
+>>> round(to_rpm(rpm(1500)), 9)  # and back (to rounding)
 1500.0
 """
 
