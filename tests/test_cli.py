@@ -9,6 +9,7 @@ from dhp import synth
 from dhp.cli import main
 
 
+@pytest.mark.slow
 def test_maps_on_the_catalog_writes_a_table_and_figures(tmp_path, capsys):
     assert main(["maps", "--out", str(tmp_path)]) == 0
     table = pl.read_csv(tmp_path / "maps.csv")

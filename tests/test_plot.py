@@ -61,9 +61,9 @@ def runs(paper_dhp, paper_vdp):
 
 
 def test_every_unit_and_pump_figure_draws(gear_units, paper_dhp, paper_vdp):
-    assert_drawn(plot.unit_map(gear_units[0]))
-    assert_drawn(plot.unit_map(paper_vdp.unit))
-    assert_drawn(plot.combination_efficiency(gear_units))
+    assert_drawn(plot.unit_map(gear_units[0], resolution=41))
+    assert_drawn(plot.unit_map(paper_vdp.unit, resolution=41))
+    assert_drawn(plot.combination_efficiency(gear_units, points=40))
     assert_drawn(plot.flow_combinations(paper_dhp))
     assert_drawn(plot.flow_speed(paper_dhp, u.lpm(6)))
 

@@ -8,6 +8,7 @@ import sys
 import pytest
 
 
+@pytest.mark.slow
 def test_stub_matches_compiled_module():
     pytest.importorskip("mypy")
     run = subprocess.run(

@@ -138,7 +138,7 @@ def test_cli_sweep_with_the_example_config(tmp_path, capsys):
     assert "designs" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("processes", [False, True])
+@pytest.mark.parametrize("processes", [False, pytest.param(True, marks=pytest.mark.slow)])
 def test_dask_local_cluster_gives_the_identical_frame(processes):
     distributed = pytest.importorskip("distributed")
     designs = sweep.grid([2, 4, 5.5, 8, 12], [2, 3])

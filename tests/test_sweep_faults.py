@@ -94,6 +94,7 @@ def _kill_after(ctx, out: Path, delay: float) -> dict:  # type: ignore[no-untype
     }
 
 
+@pytest.mark.slow
 def test_random_sigkills_then_resume_give_the_uninterrupted_result(tmp_path, long_reference):
     """Seven SIGKILLs at seeded random moments (the first before the child can have
     written anything, the others spread over the sweep, more rounds if the machine is
@@ -131,6 +132,7 @@ def test_random_sigkills_then_resume_give_the_uninterrupted_result(tmp_path, lon
     assert on_disk.equals(long_reference)  # no stray duplicate chunk files either
 
 
+@pytest.mark.slow
 def test_a_kill_inside_a_chunk_write_leaves_only_a_tmp_that_is_cleaned(tmp_path, long_reference):
     out, marker = tmp_path / "torn", tmp_path / "stalled"
     ctx = mp.get_context("spawn")

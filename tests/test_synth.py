@@ -99,6 +99,7 @@ def test_the_entry_point_keeps_the_calibration_section(tmp_path):
     assert "Not computed yet" in calibration_section((fresh / "PROVENANCE.md").read_text())
 
 
+@pytest.mark.slow
 def test_provenance_calibration_is_current_and_every_target_is_met():
     """The section in PROVENANCE.md is what the tool computes now, through dhp's engine
     on the maps; every calibration figure is met; the DHP trend is reported as an
@@ -222,6 +223,7 @@ def test_unit_reproduces_the_shipped_gear_units(cc):
     np.testing.assert_allclose(made.flow(w, p), model_q, rtol=1e-9)
 
 
+@pytest.mark.slow  # fits a piston map over speed × pressure × ε (~5 s)
 def test_unit_of_the_piston_family_reproduces_the_shipped_map():
     made = synth.unit("a10vo", u.cc_per_rev(28.0))
     shipped = catalog.load("a10vo-28")
@@ -274,6 +276,7 @@ def test_unit_refuses_what_it_cannot_make():
             synth.unit("azpw", bad)  # type: ignore[arg-type]
 
 
+@pytest.mark.slow  # fits a piston map over speed × pressure × ε (~5 s)
 def test_family_of_knows_the_shipped_and_made_units_and_nothing_else(tmp_path):
     """The study scales by the model where it knows it, linearly for a user's map."""
     assert synth.family_of(catalog.load("azpw-8")) == "azpw"

@@ -129,10 +129,13 @@ def fit(
     # Residuals of the fitted map at the data points, through the units' interpolation.
     fitted = _dhp.eval_grid(node_lists, np.ascontiguousarray(nodes), data_coords)
     residual = np.abs(fitted - values)
+    largest = float(residual.max())
+    # RMS scaled by the largest residual: no overflow in the squares of huge values.
+    rms = largest * float(np.sqrt(np.mean((residual / largest) ** 2))) if largest > 0 else 0.0
     return Fitted(
         nodes=nodes,
         covered=covered,
-        residual_max=float(residual.max()),
-        residual_rms=float(np.sqrt(np.mean(residual**2))),
+        residual_max=largest,
+        residual_rms=rms if np.isfinite(largest) else largest,
         clipped=clipped,
     )
