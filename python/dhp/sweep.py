@@ -160,17 +160,17 @@ def _cycles(cycles: Sequence[Cycle] | Cycle | None) -> list[Cycle]:
 
 
 def _loads(load_pressures: Sequence[float]) -> list[float]:
-    """The load load_pressures, Pa, each a positive number."""
+    """The load pressures, Pa, each a positive number."""
     try:
         loads = [float(p) for p in load_pressures]
     except (TypeError, ValueError):
         raise _dhp.InputError(
-            f"load_pressures: a sequence of load_pressures in Pa, got {load_pressures!r}"
+            f"load_pressures: a sequence of pressures in Pa, got {load_pressures!r}"
         ) from None
     bad = [p for p in loads if not (np.isfinite(p) and p > 0)]
     if not loads or bad:
         raise _dhp.InputError(
-            f"load_pressures: one or more positive load_pressures in Pa, got {load_pressures!r}"
+            f"load_pressures: one or more positive pressures in Pa, got {load_pressures!r}"
         )
     return loads
 
