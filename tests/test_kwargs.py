@@ -75,14 +75,7 @@ ALLOWED = {
 }
 
 #: Offenders in modules another change is editing: "module.qualname: problem" -> why.
-PENDING: dict[str, str] = {
-    "dhp.study.run: pressures -> load_pressures": "study.run(pressures=…) is renamed (lead)",
-    "dhp.study.StudyResult.__init__: pressures -> load_pressures": (
-        "StudyResult.pressures is renamed with study.run (lead)"
-    ),
-    "dhp.cycles.Cycle.frame: no docstring": "cycles.py (lead)",
-    "dhp.summary.Summary.as_dict: no docstring": "summary.py (lead)",
-}
+PENDING: dict[str, str] = {}
 
 
 def _public_modules() -> Iterator[Any]:

@@ -44,6 +44,7 @@ def dhp_reference(paper_dhp) -> reference.ReferenceResult:
     return reference.simulate(paper_dhp, _window(), 20e6, time_limit=120, **TIGHT)
 
 
+@pytest.mark.slow
 def test_dhp_matches_the_reference_through_a_commutation(paper_dhp, dhp_reference):
     cycle, load, ref = _window(), 20e6, dhp_reference
     result = dhp.simulate(paper_dhp, cycle, load)
@@ -56,6 +57,7 @@ def test_dhp_matches_the_reference_through_a_commutation(paper_dhp, dhp_referenc
     assert result.summary.energy_in == pytest.approx(ref.energies["shaft"], rel=1e-3)
 
 
+@pytest.mark.slow
 def test_dhp_converges_to_the_reference_at_its_tolerances(paper_dhp, dhp_reference):
     # Same equations, two integrators: at the reference's own tolerances dhp's trace
     # must close on it, far below the default run's 2e-5 (measured: 8.7e-8 RMS, 4 Pa
@@ -75,6 +77,7 @@ def test_atol_scale_must_be_positive(paper_dhp):
             dhp.simulate(paper_dhp, _window(), 20e6, atol_scale=bad)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("load", [10e6, 20e6])
 def test_vdp_matches_the_reference_through_a_step(paper_vdp, load):
     cycle = _window()

@@ -8,13 +8,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import polars as pl
 import pytest
 
 import dhp
 from dhp import cycles, study
 from dhp import units as u
+from tests.figures import assert_drawn, ink_fraction
 
 FIGURES = {
     "fig3a_flow_combinations",
@@ -42,6 +42,7 @@ def _png_size(path: Path) -> tuple[int, int]:
     return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
+@pytest.mark.slow
 def test_every_file_is_written_and_well_formed(dynamic):
     result, out, written = dynamic
     names = {p.name for p in written}
@@ -51,6 +52,7 @@ def test_every_file_is_written_and_well_formed(dynamic):
         w, h = _png_size(out / f"{fig}.png")
         expected = result.figures[fig].get_size_inches() * 110
         assert (w, h) == pytest.approx(tuple(expected), abs=2)
+        assert_drawn(result.figures[fig])
         assert (out / f"{fig}.svg").read_text().lstrip().startswith("<?xml")
     table = pl.read_csv(out / "results.csv")
     assert table.height == 8  # four pumps × two loads
@@ -58,6 +60,7 @@ def test_every_file_is_written_and_well_formed(dynamic):
     assert "| pump |" in (out / "results.md").read_text()
 
 
+@pytest.mark.slow
 def test_the_report_embeds_every_image_and_links_nothing_else(dynamic):
     _, out, _ = dynamic
     page = (out / "report.html").read_text()
@@ -69,6 +72,7 @@ def test_the_report_embeds_every_image_and_links_nothing_else(dynamic):
     assert "representative" in page and "reconstruction" in page
 
 
+@pytest.mark.slow
 def test_each_claim_is_checked_against_its_tolerance(dynamic):
     result, out, _ = dynamic
     c = result.claims
@@ -94,6 +98,7 @@ def test_each_claim_is_checked_against_its_tolerance(dynamic):
     assert pl.read_csv(out / "claims.csv").height == c.height
 
 
+@pytest.mark.slow
 def test_sensitivity_moves_the_means_the_way_physics_says(dynamic):
     result, out, _ = dynamic
     s = result.sensitivity
@@ -120,6 +125,7 @@ def test_sensitivity_moves_the_means_the_way_physics_says(dynamic):
     assert mean("as run", study.DHP, 10.0) == row["mean_eta_g"][0]
 
 
+@pytest.mark.slow
 def test_an_interrupted_study_never_looks_complete(dynamic, tmp_path, monkeypatch):
     result, _, _ = dynamic
     out = tmp_path / "study"
@@ -141,6 +147,7 @@ def test_an_interrupted_study_never_looks_complete(dynamic, tmp_path, monkeypatc
         study.write(result, file)
 
 
+@pytest.mark.slow
 def test_numbers_equal_those_of_simulate_called_directly(dynamic):
     result, _, _ = dynamic
     pump = result.pumps[study.DHP]
@@ -154,6 +161,7 @@ def test_numbers_equal_those_of_simulate_called_directly(dynamic):
     assert row["paper_mean_eta_g"] == 0.65
 
 
+@pytest.mark.slow
 def test_the_same_inputs_give_the_same_numbers(dynamic):
     result, _, _ = dynamic
     again = study.run(load_pressures=(u.mpa(10),), with_sensitivity=False)
@@ -161,6 +169,7 @@ def test_the_same_inputs_give_the_same_numbers(dynamic):
     assert again.table.select(first.columns).equals(first)
 
 
+@pytest.mark.slow
 def test_quasi_static_agrees_with_the_dynamic_run(dynamic):
     """The plant adds valve losses (check valves, ~3 % of the power at 10 MPa) and the
     commutation transients; the engine alone does not see them. Stated tolerance:
@@ -194,6 +203,7 @@ def test_options_change_what_they_say(tmp_path):
     assert (result.claims["verdict"] == "not run").sum() >= 4
 
 
+@pytest.mark.slow
 def test_cli_study_quasi_static(tmp_path, capsys):
     from dhp.cli import main
 
@@ -210,6 +220,7 @@ def _browser() -> str | None:
     return None
 
 
+@pytest.mark.slow
 def test_report_renders_in_a_headless_browser(dynamic, tmp_path):
     browser = _browser()
     if browser is None:
@@ -238,6 +249,4 @@ def test_report_renders_in_a_headless_browser(dynamic, tmp_path):
     w, h = _png_size(shot)
     assert (w, h) == (1200, 3000)
     # Not a blank page: the rendered screenshot has figure ink in it.
-    data = shot.read_bytes()
-    assert len(data) > 50_000
-    assert np.frombuffer(data, np.uint8).std() > 10
+    assert ink_fraction(shot) > 0.02

@@ -67,11 +67,6 @@ def test_submodules_load_on_first_access():
     assert run.stdout.strip() == "azpw-4"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="simulation.py and study.py import matplotlib's Figure at module level; the lead "
-    "moves those imports under TYPE_CHECKING (then remove this marker)",
-)
 def test_simulating_and_the_study_module_import_no_matplotlib():
     run = _fresh(
         """

@@ -50,6 +50,7 @@ class Cycle:
 
     __slots__ = ("_core", "flows", "interpolation", "name", "times")
 
+    _core: _dhp.Cycle
     times: NDArray[np.float64]
     flows: NDArray[np.float64]
     interpolation: Literal["step", "linear"]
@@ -106,6 +107,7 @@ class Cycle:
         return self._core.instants(float(period))
 
     def frame(self) -> pl.DataFrame:
+        """The cycle as a table: ``t_s`` and ``flow_lpm`` (the form :func:`read` takes)."""
         return pl.DataFrame({"t_s": self.times, "flow_lpm": self.flows / M3S_PER_LPM})
 
 

@@ -15,10 +15,9 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import polars as pl
-from matplotlib.figure import Figure
 
 from dhp import _dhp
 from dhp._checks import circuit_or_default, cycle_core, pump_core
@@ -26,6 +25,9 @@ from dhp._dhp import Circuit, SimulationOptions
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["Circuit", "SimulationOptions", "SimulationResult", "Summary", "simulate"]
 

@@ -59,11 +59,18 @@ class Summary:
     rejected_steps: int | None = None
 
     @classmethod
-    def _from_core(cls, raw: dict[str, Any], **counts: int) -> Summary:
+    def _from_core(
+        cls,
+        raw: dict[str, Any],
+        *,
+        steps: int | None = None,
+        rejected_steps: int | None = None,
+    ) -> Summary:
         fields = {name: raw[name] for name in cls.__dataclass_fields__ if name in raw}
         fields["commutations"] = int(fields["commutations"])
         fields["time_by_status"] = dict(raw["time_by_status"])
-        return cls(**fields, **counts)
+        return cls(**fields, steps=steps, rejected_steps=rejected_steps)
 
     def as_dict(self) -> dict[str, Any]:
+        """The fields as a dict (``time_by_status`` a nested dict)."""
         return asdict(self)

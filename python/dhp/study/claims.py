@@ -79,14 +79,14 @@ def claims(
     table: pl.DataFrame,
     pumps: Mapping[str, Pump],
     cycle: Cycle,
-    loads: Sequence[float],
+    load_pressures: Sequence[float],
     sensitivity: pl.DataFrame | None = None,
 ) -> pl.DataFrame:
     """Each claim of the paper as a row (see the module docs); claims about a load that
     was not run are ``not run``. With the `sensitivity` table the causes carry its
     numbers (how a mean moves with the time at the lowest flow, and with the VDP's
     displacement reference)."""
-    mpa = {round(p / 1e6, 6) for p in loads}
+    mpa = {round(p / 1e6, 6) for p in load_pressures}
     have_both = {10.0, 20.0} <= mpa
     dhp, vdp = pumps[DHP], pumps[VDP]
     positive = cycle.flows[cycle.flows > 0]
@@ -222,8 +222,8 @@ def claims(
         (DHP, "eta_g_low_flow", 0.60, "above 60 % at the lowest flow"),
         (VDP, "eta_g_low_flow", 0.40, "below 40 % at the lowest flow"),
     ):
-        values = [_value(table, pump, p, column) for p in sorted(mpa & {10.0, 20.0})]
-        values = [v for v in values if v is not None]
+        found = [_value(table, pump, p, column) for p in sorted(mpa & {10.0, 20.0})]
+        values = [v for v in found if v is not None]
         if pump == DHP:
             got = min(values) if values else None
             ok = None if got is None else got > bound
@@ -232,7 +232,12 @@ def claims(
             ok = None if got is None else got < bound
         rows.append(
             _row(
-                f"{pump} {text} (both loads)", bound, got, "a bound", ok, "" if ok else cycle_cause
+                f"{pump} {text} (both loads)",
+                bound,
+                got,
+                "a bound",
+                ok,
+                "" if ok else cycle_cause,
             )
         )
 
@@ -251,8 +256,8 @@ def claims(
                 )
             )
 
-    eps = [_value(table, VDP, p, "max_displacement_fraction") for p in sorted(mpa)]
-    eps = [e for e in eps if e is not None]
+    found_eps = [_value(table, VDP, p, "max_displacement_fraction") for p in sorted(mpa)]
+    eps = [e for e in found_eps if e is not None]
     largest = max(eps) if eps else None
     reference = vdp.reference if isinstance(vdp, VariableDisplacementPump) else "?"
     rows.append(

@@ -150,7 +150,7 @@ def run(
     units = (
         list(units)
         if units is not None
-        else [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]  # type: ignore[misc]
+        else [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]
     )
     vdp_unit = vdp if vdp is not None else catalog.load("a10vo-28")
     if not units or not all(isinstance(unit, FixedUnit) for unit in units):
@@ -163,9 +163,11 @@ def run(
     for p in loads:
         if not (np.isfinite(p) and p > 0):
             raise _dhp.InputError(f"load_pressures: each must be a positive pressure, got {p}")
-    pumps = study_pumps(units, vdp_unit, speed_range, cycle)  # type: ignore[arg-type]
+    fixed_units = [unit for unit in units if isinstance(unit, FixedUnit)]
+    pumps = study_pumps(fixed_units, vdp_unit, speed_range, cycle)
 
-    rows, runs = [], {}
+    rows: list[dict[str, object]] = []
+    runs: dict[tuple[str, float], SimulationResult | None] = {}
     jobs = [(name, p) for p in loads for name in pumps]
     for k, (name, load) in enumerate(jobs, 1):
         mode = " (quasi-static)" if quasi_static else ""
@@ -193,8 +195,8 @@ def run(
         "energy": plot.energy_bars(table),
     }
     if not quasi_static:
-        dhp_runs = [runs[(DHP, p)] for p in loads]
-        vdp_runs = [runs[(VDP, p)] for p in loads]
+        dhp_runs = [r for p in loads if (r := runs[(DHP, p)]) is not None]
+        vdp_runs = [r for p in loads if (r := runs[(VDP, p)]) is not None]
         figures["fig9_dhp_flow_efficiency"] = plot.cycle_traces(dhp_runs, ("flow", "eta_g"))
         figures["fig10_dhp_speed"] = plot.cycle_traces(dhp_runs, ("speed",))
         figures["fig11_vdp_flow_efficiency"] = plot.cycle_traces(vdp_runs, ("flow", "eta_g"))
@@ -234,4 +236,5 @@ def run(
 
 
 def main_progress(message: str) -> None:
+    """Progress of ``dhp study`` on standard error."""
     print(f"dhp study: {message}", file=sys.stderr, flush=True)

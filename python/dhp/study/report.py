@@ -108,11 +108,12 @@ def explanation(result: StudyResult) -> list[str]:
             )
     vdp = table.filter(pl.col("pump") == VDP)
     if vdp.height:
+        eps = float(vdp["max_displacement_fraction"].to_numpy().max())
+        short = float(vdp["shortfall"].to_numpy().max())
         lines.append(
             "The VDP runs the paper's displacement reference ε = q/(ω·D): it reaches at most "
-            f"ε = {vdp['max_displacement_fraction'].max():.3f} and delivers "
-            f"{100 * vdp['shortfall'].max():.1f} % less volume than demanded at worst "
-            "(its leakage, not made up)."
+            f"ε = {eps:.3f} and delivers {100 * short:.1f} % less volume than demanded at "
+            "worst (its leakage, not made up)."
         )
     lines.append(
         "The fixed-speed DHP and the single unit score well on the pump's own η_g but must "

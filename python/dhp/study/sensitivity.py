@@ -59,7 +59,7 @@ def with_standby(cycle: Cycle, seconds: float = STANDBY) -> Cycle:
 def sensitivity(
     pumps: Mapping[str, Pump],
     cycle: Cycle,
-    loads: Sequence[float],
+    load_pressures: Sequence[float],
     *,
     quasi_static: bool = False,
 ) -> pl.DataFrame:
@@ -104,7 +104,7 @@ def sensitivity(
         for pump_name in (DHP, VDP):
             if pump_name not in affected:
                 continue
-            for load in loads:
+            for load in load_pressures:
                 pump = dhp if pump_name == DHP else change.get("pump", vdp)
                 run_cycle = change.get("cycle", cycle)
                 settings = {k: v for k, v in change.items() if k not in ("pump", "cycle")}
