@@ -196,12 +196,22 @@ def test_cycle_files_and_their_errors(tmp_path):
         dhp.simulate(dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)]), c, 1e7, output_period=0)
 
 
-def test_a_too_coarse_fixed_step_is_an_error_naming_the_step(paper_dhp):
-    # 1e-4 s cannot resolve the check valve opening at the commutation: the run stops
-    # with the time and the step, instead of returning a wrong trace.
+@pytest.mark.parametrize("step", [1e-5, 2e-5, 1e-4, 1e-3])
+def test_fixed_steps_get_through_jumps_by_splitting_them(paper_dhp, step):
+    """Fixed steps that Newton cannot take (a commutation at 6 s, the ideal motor's drop
+    from 1470 to 500 rpm on one 8 cm³/rev unit) are split into substeps up to the next
+    grid point: every step finishes, and the energies converge on the adaptive run's as
+    the step shrinks (measured: shaft energy within 2e-6 at 1e-5 s, 6e-4 at 1e-3 s)."""
     window = cycles.Cycle(np.array([5.5, 6.0, 7.5]), u.lpm(np.array([2.0, 5.0, 5.0])))
-    with pytest.raises(dhp.SimulationError, match=r"fixed step 1\.000e-4 s"):
-        dhp.simulate(paper_dhp, window, u.mpa(20), fixed_step=1e-4)
+    drop = cycles.Cycle(np.array([0.0, 1.0, 2.0]), u.lpm(np.array([25.0, 2.0, 2.0])))
+    one = dhp.DigitalPump([catalog.load("azpw-8")])
+    for pump, cycle in ((paper_dhp, window), (one, drop)):
+        adaptive = dhp.simulate(pump, cycle, u.mpa(20)).summary
+        fixed = dhp.simulate(pump, cycle, u.mpa(20), fixed_step=step).summary
+        tolerance = 1e-4 if step <= 1e-4 else 1e-3
+        assert fixed.energy_in == pytest.approx(adaptive.energy_in, rel=tolerance)
+        assert abs(fixed.energy_balance_error) < tolerance
+        assert fixed.steps >= cycle.duration / step
 
 
 @pytest.mark.parametrize("load", [10e6, 20e6])

@@ -30,6 +30,7 @@ from dhp._dhp import (
     SimulationOptions,
     __version__,
 )
+from dhp._extrapolation import ExtrapolationWarning
 from dhp._unit import FixedUnit, PeakEfficiency, VariableUnit
 from dhp.pump import DigitalPump, OperatingPoint, VariableDisplacementPump
 from dhp.scoring import score
@@ -76,6 +77,7 @@ __all__ = [
     "Circuit",
     "DhpError",
     "DigitalPump",
+    "ExtrapolationWarning",
     "FixedUnit",
     "InfeasibleError",
     "InputError",

@@ -3,11 +3,33 @@ when the wrong kind of thing is passed."""
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
+
+import numpy as np
 
 from dhp._dhp import InputError
 
-__all__ = ["circuit_or_default", "cycle_core", "pump_core"]
+__all__ = ["circuit_or_default", "cycle_core", "optional_real", "pump_core", "real"]
+
+
+def real(value: object, name: str) -> float:
+    """`value` as a float, refusing strings, booleans, complex numbers and None with the
+    argument's name (Python would take ``True`` as 1 and a numeric string nowhere)."""
+    if type(value) is float:  # the common case, first
+        return value
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+            return float(value)
+        raise InputError(
+            f"{name}: expected a real number, got {type(value).__name__} {value!r:.40}"
+        )
+    return float(value)
+
+
+def optional_real(value: object, name: str) -> float | None:
+    """:func:`real`, or None."""
+    return None if value is None else real(value, name)
 
 
 def pump_core(pump: object, name: str = "pump") -> Any:

@@ -198,28 +198,28 @@ class FixedUnit(_Frozen):
 
     def flow(self, omega: ArrayLike, dp: ArrayLike) -> Any:
         """Real delivered flow (m³/s) at speed `omega` (rad/s) and pressure rise `dp` (Pa)."""
-        return apply(self._core.flow, omega, dp)
+        return apply(self._core.flow, omega, dp, names=("omega", "dp"))
 
     def torque(self, omega: ArrayLike, dp: ArrayLike) -> Any:
         """Real shaft torque (N·m)."""
-        return apply(self._core.torque, omega, dp)
+        return apply(self._core.torque, omega, dp, names=("omega", "dp"))
 
     def leakage(self, omega: ArrayLike, dp: ArrayLike) -> Any:
         """Leakage flow q_loss (m³/s)."""
-        return apply(self._core.leakage_flow, omega, dp)
+        return apply(self._core.leakage_flow, omega, dp, names=("omega", "dp"))
 
     def loss_torque(self, omega: ArrayLike, dp: ArrayLike) -> Any:
         """Loss torque T_loss (N·m)."""
-        return apply(self._core.loss_torque, omega, dp)
+        return apply(self._core.loss_torque, omega, dp, names=("omega", "dp"))
 
     def efficiency(self, omega: ArrayLike, dp: ArrayLike) -> tuple[Any, Any, Any]:
         """``(eta_v, eta_m, eta_g)`` at (ω, Δp), broadcast over arrays."""
-        eta_v, eta_m, eta_g = apply(self._core.efficiency, omega, dp)
+        eta_v, eta_m, eta_g = apply(self._core.efficiency, omega, dp, names=("omega", "dp"))
         return eta_v, eta_m, eta_g
 
     def extrapolated(self, omega: ArrayLike, dp: ArrayLike) -> Any:
         """True where a loss map was clamped or the cell has no data behind it."""
-        return apply(self._core.extrapolated, omega, dp)
+        return apply(self._core.extrapolated, omega, dp, names=("omega", "dp"))
 
     def peak_efficiency(
         self,
@@ -354,28 +354,30 @@ class VariableUnit(_Frozen):
 
     def flow(self, omega: ArrayLike, dp: ArrayLike, eps: ArrayLike) -> Any:
         """Real delivered flow (m³/s) at speed, pressure rise and displacement fraction."""
-        return apply(self._core.flow, omega, dp, eps)
+        return apply(self._core.flow, omega, dp, eps, names=("omega", "dp", "eps"))
 
     def torque(self, omega: ArrayLike, dp: ArrayLike, eps: ArrayLike) -> Any:
         """Real shaft torque (N·m)."""
-        return apply(self._core.torque, omega, dp, eps)
+        return apply(self._core.torque, omega, dp, eps, names=("omega", "dp", "eps"))
 
     def leakage(self, omega: ArrayLike, dp: ArrayLike, eps: ArrayLike) -> Any:
         """Leakage flow q_loss (m³/s)."""
-        return apply(self._core.leakage_flow, omega, dp, eps)
+        return apply(self._core.leakage_flow, omega, dp, eps, names=("omega", "dp", "eps"))
 
     def loss_torque(self, omega: ArrayLike, dp: ArrayLike, eps: ArrayLike) -> Any:
         """Loss torque T_loss (N·m)."""
-        return apply(self._core.loss_torque, omega, dp, eps)
+        return apply(self._core.loss_torque, omega, dp, eps, names=("omega", "dp", "eps"))
 
     def efficiency(self, omega: ArrayLike, dp: ArrayLike, eps: ArrayLike) -> tuple[Any, Any, Any]:
         """``(eta_v, eta_m, eta_g)`` at (ω, Δp, ε)."""
-        eta_v, eta_m, eta_g = apply(self._core.efficiency, omega, dp, eps)
+        eta_v, eta_m, eta_g = apply(
+            self._core.efficiency, omega, dp, eps, names=("omega", "dp", "eps")
+        )
         return eta_v, eta_m, eta_g
 
     def extrapolated(self, omega: ArrayLike, dp: ArrayLike, eps: ArrayLike) -> Any:
         """True where a loss map was clamped or the cell has no data behind it."""
-        return apply(self._core.extrapolated, omega, dp, eps)
+        return apply(self._core.extrapolated, omega, dp, eps, names=("omega", "dp", "eps"))
 
     def peak_efficiency(
         self,

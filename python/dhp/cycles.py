@@ -33,7 +33,7 @@ import polars as pl
 from numpy.typing import ArrayLike, NDArray
 
 from dhp import _dhp, _tables
-from dhp._arrays import flat_inputs
+from dhp._arrays import flat_inputs, real_array
 from dhp._dhp import InputError
 from dhp.units import M3S_PER_LPM
 
@@ -63,8 +63,8 @@ class Cycle:
         interpolation: Literal["step", "linear"] = "step",
         name: str = "cycle",
     ) -> None:
-        t = np.ascontiguousarray(np.asarray(times, dtype=np.float64).ravel())
-        q = np.ascontiguousarray(np.asarray(flows, dtype=np.float64).ravel())
+        t = np.ascontiguousarray(real_array(times, "times").ravel())
+        q = np.ascontiguousarray(real_array(flows, "flows").ravel())
         try:
             core = _dhp.Cycle(t, q, interpolation)
         except InputError as exc:
@@ -99,7 +99,7 @@ class Cycle:
 
     def demand(self, t: ArrayLike) -> NDArray[np.float64]:
         """Demanded flow at times `t` (s), m³/s (held constant outside the cycle)."""
-        (flat,), shape, _ = flat_inputs(t)
+        (flat,), shape, _ = flat_inputs(t, names=("t",))
         return self._core.demand(flat).reshape(shape)
 
     def instants(self, period: float) -> NDArray[np.float64]:

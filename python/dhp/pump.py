@@ -26,7 +26,8 @@ import polars as pl
 from numpy.typing import ArrayLike
 
 from dhp import _dhp
-from dhp._arrays import flat_inputs
+from dhp._arrays import flat_inputs, real_array
+from dhp._checks import real
 from dhp._dhp import OperatingPoint
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.units import rpm
@@ -57,10 +58,13 @@ def _frame(columns: dict[str, np.ndarray], variable: bool) -> pl.DataFrame:
         columns.pop("displacement_fraction")
         data["combination"] = pl.Series("combination", mask, dtype=pl.UInt32)
         data["n_active"] = pl.Series("n_active", columns.pop("n_active"), dtype=pl.UInt8)
+    extrapolated = columns.pop("extrapolated")
     unserved = None if served.all() else pl.Series(~served)
     for name, values in columns.items():
         column = pl.Series(name, values)
         data[name] = column if unserved is None else column.set(unserved, None)
+    # Beyond the maps' data (never for unserved rows, which have no point).
+    data["extrapolated"] = pl.Series("extrapolated", extrapolated, dtype=pl.Boolean)
     return pl.DataFrame(data)
 
 
@@ -93,15 +97,21 @@ class DigitalPump:
                 raise _dhp.InputError(
                     f"units[{i}]: a digital pump takes FixedUnit objects, got {type(u).__name__}"
                 )
-        lo, hi = (float(v) for v in speed_range)
+        try:
+            lo, hi = speed_range
+        except (TypeError, ValueError):
+            raise _dhp.InputError(
+                f"speed_range: expected (lowest, highest) in rad/s, got {speed_range!r:.60}"
+            ) from None
+        lo, hi = real(lo, "speed_range[0]"), real(hi, "speed_range[1]")
         self._units = tuple(units)
         self._core = _dhp.DigitalPump(
             [u._core for u in units],
             lo,
             hi,
-            float(standby_speed),
-            float(vent_pressure),
-            None if speeds is None else [float(s) for s in np.asarray(speeds, float).ravel()],
+            real(standby_speed, "standby_speed"),
+            real(vent_pressure, "vent_pressure"),
+            None if speeds is None else [float(s) for s in real_array(speeds, "speeds").ravel()],
         )
 
     @property
@@ -135,19 +145,20 @@ class DigitalPump:
 
     def best(self, q: float, p: float) -> OperatingPoint:
         """The best operating point for demand `q` (m³/s) at pressure `p` (Pa)."""
-        return self._core.best(q, p)
+        return self._core.best(real(q, "q"), real(p, "p"))
 
     def candidates(self, q: float, p: float) -> list[OperatingPoint]:
         """Every feasible combination with its speed and efficiencies, best first."""
-        return self._core.candidates(q, p)
+        return self._core.candidates(real(q, "q"), real(p, "p"))
 
     def evaluate(self, combination: Sequence[int], omega: float, p: float) -> OperatingPoint:
         """Combination `combination` at speed `omega` and pressure `p`, whatever it delivers."""
-        return self._core.evaluate(_mask(combination, len(self._units)), omega, p)
+        mask = _mask(combination, len(self._units))
+        return self._core.evaluate(mask, real(omega, "omega"), real(p, "p"))
 
     def flow_range(self, p: float) -> tuple[float, float]:
         """(least, greatest) deliverable flow at pressure `p`, m³/s."""
-        return self._core.flow_range(p)
+        return self._core.flow_range(real(p, "p"))
 
     def evaluate_many(
         self, combination: Sequence[int], omega: ArrayLike, p: ArrayLike
@@ -163,7 +174,7 @@ class DigitalPump:
         ([0.0003, 0.00045], [1.0, 1.0])
         """
         mask = _mask(combination, len(self._units))
-        (wa, pa), _, _ = flat_inputs(omega, p)
+        (wa, pa), _, _ = flat_inputs(omega, p, names=("omega", "p"))
         return _frame(self._core.evaluate_many(mask, wa, pa), variable=False)
 
     def best_many(self, q: ArrayLike, p: ArrayLike, *, labels: bool = False) -> pl.DataFrame:
@@ -176,7 +187,7 @@ class DigitalPump:
         active units as :meth:`combination_labels` names them (``"P1+P3"``). Contiguous
         float64 input is not copied; the work runs on all cores with the GIL released.
         """
-        (qa, pa), _, _ = flat_inputs(q, p)
+        (qa, pa), _, _ = flat_inputs(q, p, names=("q", "p"))
         frame = _frame(self._core.best_many(qa, pa), variable=False)
         if labels:
             where = frame.get_column_index("combination") + 1
@@ -266,7 +277,9 @@ class VariableDisplacementPump:
                 f"got {type(unit).__name__}"
             )
         self._unit = unit
-        self._core = _dhp.VariableDisplacementPump(unit._core, float(speed), float(tau), reference)
+        self._core = _dhp.VariableDisplacementPump(
+            unit._core, real(speed, "speed"), real(tau, "tau"), reference
+        )
 
     @property
     def unit(self) -> VariableUnit:
@@ -287,26 +300,26 @@ class VariableDisplacementPump:
 
     def best(self, q: float, p: float) -> OperatingPoint:
         """The displacement setting that delivers `q` at `p`."""
-        return self._core.best(q, p)
+        return self._core.best(real(q, "q"), real(p, "p"))
 
     def candidates(self, q: float, p: float) -> list[OperatingPoint]:
         """The one way to serve the demand (a list, like :meth:`DigitalPump.candidates`)."""
-        point = self._core.best(q, p)
+        point = self._core.best(real(q, "q"), real(p, "p"))
         return [point] if point.status == "feasible" else []
 
     def evaluate(self, eps: float, p: float) -> OperatingPoint:
         """The pump at displacement fraction `eps` and pressure `p`."""
-        return self._core.evaluate(eps, p)
+        return self._core.evaluate(real(eps, "eps"), real(p, "p"))
 
     def best_many(self, q: ArrayLike, p: ArrayLike) -> pl.DataFrame:
         """Like :meth:`DigitalPump.best_many`, with ``displacement_fraction`` for the setting."""
-        (qa, pa), _, _ = flat_inputs(q, p)
+        (qa, pa), _, _ = flat_inputs(q, p, names=("q", "p"))
         return _frame(self._core.best_many(qa, pa), variable=True)
 
     def evaluate_many(self, eps: ArrayLike, p: ArrayLike) -> pl.DataFrame:
         """:meth:`evaluate` at arrays of displacement fractions and pressures (broadcast),
         as a DataFrame with the columns of :meth:`best_many`, in one core call."""
-        (ea, pa), _, _ = flat_inputs(eps, p)
+        (ea, pa), _, _ = flat_inputs(eps, p, names=("eps", "p"))
         return _frame(self._core.evaluate_many(ea, pa), variable=True)
 
     def __reduce__(self) -> tuple[Any, ...]:

@@ -6,8 +6,9 @@ wants, in the same :class:`dhp.Summary` the plant returns.
 from __future__ import annotations
 
 from dhp import _dhp
-from dhp._checks import circuit_or_default, cycle_core, pump_core
+from dhp._checks import circuit_or_default, cycle_core, pump_core, real
 from dhp._dhp import Circuit
+from dhp._extrapolation import warn_if_extrapolated
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
@@ -37,9 +38,11 @@ def score(
     raw = _dhp.score(
         pump_core(pump),
         cycle_core(cycle),
-        load_pressure,
-        control_period,
-        switch_margin,
+        real(load_pressure, "load_pressure"),
+        real(control_period, "control_period"),
+        real(switch_margin, "switch_margin"),
         circuit_or_default(circuit),
     )
-    return Summary._from_core(raw)
+    summary = Summary._from_core(raw)
+    warn_if_extrapolated(summary.extrapolated_time, summary.duration, "dhp.score")
+    return summary

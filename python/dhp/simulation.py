@@ -20,8 +20,9 @@ from typing import TYPE_CHECKING, Any
 import polars as pl
 
 from dhp import _dhp
-from dhp._checks import circuit_or_default, cycle_core, pump_core
+from dhp._checks import circuit_or_default, cycle_core, optional_real, pump_core, real
 from dhp._dhp import Circuit, SimulationOptions
+from dhp._extrapolation import warn_if_extrapolated
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
@@ -80,9 +81,10 @@ def simulate(
             this share of shaft power (hysteresis against hunting), in [0, 1).
         rtol: relative tolerance of the adaptive integrator, in (0, 0.1].
         fixed_step: integrate with this fixed step (s) instead: BDF2, restarted by
-            backward Euler at every input change. The step must resolve the check
-            valves' opening at a commutation (2e-5 s does for the paper's circuit);
-            one that does not stops with a :class:`dhp.SimulationError` naming it.
+            backward Euler at every input change. Where Newton cannot take a step (a
+            commutation, the ideal motor's speed jumping), the step is split into
+            substeps up to the next grid point; 2e-5 s follows the paper's circuit to
+            1e-6 of the adaptive energies, 1e-3 s to about 1e-3.
         max_step: largest integrator step, s.
         atol_scale: multiplies the integrator's absolute tolerances (10 Pa for pressures,
             1 nm for the relief spool's opening, 1e-6 for valve positions, ...). Below
@@ -100,16 +102,17 @@ def simulate(
     """
     core_pump, core_cycle = pump_core(pump), cycle_core(cycle)
     options = SimulationOptions(
-        control_period=control_period,
-        output_period=output_period,
-        motor_tau=motor_tau,
-        switch_margin=switch_margin,
-        rtol=rtol,
-        atol_scale=atol_scale,
-        fixed_step=fixed_step,
-        max_step=max_step,
+        control_period=real(control_period, "control_period"),
+        output_period=real(output_period, "output_period"),
+        motor_tau=optional_real(motor_tau, "motor_tau"),
+        switch_margin=real(switch_margin, "switch_margin"),
+        rtol=real(rtol, "rtol"),
+        atol_scale=real(atol_scale, "atol_scale"),
+        fixed_step=optional_real(fixed_step, "fixed_step"),
+        max_step=real(max_step, "max_step"),
     )
-    raw = _dhp.simulate(core_pump, core_cycle, load_pressure, options, circuit_or_default(circuit))
+    load = real(load_pressure, "load_pressure")
+    raw = _dhp.simulate(core_pump, core_cycle, load, options, circuit_or_default(circuit))
     trace = raw["trace"]
     digital = isinstance(pump, DigitalPump)
     columns: dict[str, Any] = {
@@ -133,6 +136,7 @@ def simulate(
     summary = Summary._from_core(
         raw["summary"], steps=int(raw["steps"]), rejected_steps=int(raw["rejected_steps"])
     )
+    warn_if_extrapolated(summary.extrapolated_time, summary.duration, "dhp.simulate")
     if abs(summary.energy_balance_error) > 1e-3:
         warnings.warn(
             f"dhp.simulate: the energy balance closes only to {summary.energy_balance_error:.1e} "
@@ -142,4 +146,4 @@ def simulate(
             RuntimeWarning,
             stacklevel=2,
         )
-    return SimulationResult(frame, summary, pump, cycle, float(load_pressure), options, circuit)
+    return SimulationResult(frame, summary, pump, cycle, load, options, circuit)

@@ -28,7 +28,8 @@ class Summary:
     demands of each status (``feasible``, ``standby``, ``below_minimum``,
     ``above_maximum``, ``unreachable``); ``unserved_time`` is the sum of the last three.
     ``volume_demanded`` is ∫q_demand dt (m³) and ``shortfall`` the share of it the pump
-    did not deliver.
+    did not deliver. ``extrapolated_time`` is how long the controller's operating point
+    relied on a loss map beyond its data (see :class:`dhp.ExtrapolationWarning`).
     Quasi-static summaries have no valve losses, no stored energy and no integrator
     counts (``steps`` and ``rejected_steps`` are None).
     """
@@ -52,6 +53,7 @@ class Summary:
     energy_stored_change: float
     energy_balance_error: float  # (in − losses − relief − stored) / in
     unserved_time: float
+    extrapolated_time: float
     volume_demanded: float
     shortfall: float  # share of the demanded volume not delivered
     time_by_status: dict[str, float] = field(default_factory=dict)

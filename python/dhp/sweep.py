@@ -11,6 +11,8 @@ the cycle, quasi-statically, by the compiled core on all cores:
   oversupply at low flow pays for the excess it relieves);
 - ``cycle_efficiency`` — delivered hydraulic energy / shaft energy;
 - ``mean_eta_g`` — time mean of η_g while there is a demand (the paper's metric);
+- ``extrapolated_s``: time the design's operating points relied on loss maps beyond
+  their data (a :class:`dhp.ExtrapolationWarning` says so when any row has it);
 - ``energy_in_kj``, ``unserved_s`` (time the demand could not be met exactly) and
   ``covers_cycle`` (no such time: filter on it before ranking, or undersized designs
   that simply cannot deliver the peak look efficient),
@@ -40,6 +42,7 @@ import itertools
 import json
 import os
 import re
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,6 +53,7 @@ import polars as pl
 
 from dhp import _dhp, catalog
 from dhp._checks import cycle_core
+from dhp._extrapolation import ExtrapolationWarning
 from dhp._unit import FixedUnit
 from dhp.cycles import Cycle, paper
 from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, rpm
@@ -236,6 +240,7 @@ def _score_chunk(
                     "mean_eta_g": raw["mean_eta_g"],
                     "energy_in_kj": energy_in / 1e3,
                     "unserved_s": raw["unserved_time"],
+                    "extrapolated_s": raw["extrapolated_time"],
                     "covers_cycle": raw["unserved_time"] == 0.0,
                     "commutations": raw["commutations"].astype(np.int32),
                     "flow_min_lpm": raw["flow_min"] / M3S_PER_LPM,
@@ -379,7 +384,16 @@ def run(
                 finished(futures[future], future.result())
     if not done:
         return _score_chunk(members, [], cycles, load_pressures, speed_range, 0)
-    return pl.concat([done[i] for i in sorted(done)]).sort(["design_id", "cycle", "load_mpa"])
+    frame = pl.concat([done[i] for i in sorted(done)]).sort(["design_id", "cycle", "load_mpa"])
+    extrapolated = frame.filter(pl.col("extrapolated_s") > 0)
+    if extrapolated.height:
+        warnings.warn(
+            f"dhp.sweep.run: {extrapolated.height} of {frame.height} rows relied on loss maps "
+            "beyond their data (column 'extrapolated_s')",
+            ExtrapolationWarning,
+            stacklevel=2,
+        )
+    return frame
 
 
 _CHUNK_NAME = re.compile(r"chunk-(\d+)(?:-([0-9a-f]{16}))?\.parquet")

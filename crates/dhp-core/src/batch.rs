@@ -4,6 +4,7 @@
 //! threads: the caller (Python, polars) wants columns, and transposing a vector of
 //! points afterwards would cost as much memory traffic as the search itself.
 
+use crate::demand::Limits;
 use crate::error::{require_same_len, Result};
 use crate::point::{OperatingPoint, Status};
 use rayon::prelude::*;
@@ -12,13 +13,12 @@ use std::mem::MaybeUninit;
 /// Points per parallel task: large enough to amortise scheduling, small enough to balance.
 pub const CHUNK: usize = 4096;
 
-/// Whether every demand of a chunk is finite, non-negative and within the magnitude
-/// limits: one branch-free pass (NaN fails every comparison, ±inf one of the bounds).
-fn clean(q: &[f64], p: &[f64]) -> bool {
-    use crate::demand::{MAX_FLOW, MAX_PRESSURE};
-    q.iter().zip(p).fold(true, |ok, (&q, &p)| {
-        ok & (0.0..=MAX_FLOW).contains(&q) & (0.0..=MAX_PRESSURE).contains(&p)
-    })
+/// Whether every demand of a chunk is finite, non-negative and within the limits: one
+/// branch-free pass (NaN fails every comparison, ±inf one of the bounds).
+fn clean(q: &[f64], p: &[f64], limits: &Limits) -> bool {
+    q.iter()
+        .zip(p)
+        .fold(true, |ok, (&q, &p)| ok & limits.admits(q, p))
 }
 
 /// No offender (an index past any slice).
@@ -26,10 +26,9 @@ const NONE: usize = usize::MAX;
 
 /// Per check (q finite and >= 0, p finite and >= 0, the magnitude limits), the first
 /// offending index of a chunk starting at `start`, or [`NONE`].
-fn first_offenders(start: usize, q: &[f64], p: &[f64]) -> [usize; 3] {
+fn first_offenders(start: usize, q: &[f64], p: &[f64], limits: &Limits) -> [usize; 3] {
     let bad = |v: f64| !(v.is_finite() && v >= 0.0);
-    let beyond =
-        |q: f64, p: f64| !(q <= crate::demand::MAX_FLOW && p <= crate::demand::MAX_PRESSURE);
+    let beyond = |q: f64, p: f64| !limits.admits(q, p);
     let at = |i: Option<usize>| i.map_or(NONE, |i| start + i);
     [
         at(q.iter().position(|&v| bad(v))),
@@ -45,7 +44,12 @@ fn earliest(a: [usize; 3], b: [usize; 3]) -> [usize; 3] {
 
 /// The error a serial scan (all of `q`, then all of `p`, then the magnitude limits)
 /// would report for these first offenders.
-fn offender_error(q: &[f64], p: &[f64], [q_bad, p_bad, limit]: [usize; 3]) -> Result<()> {
+fn offender_error(
+    q: &[f64],
+    p: &[f64],
+    limits: &Limits,
+    [q_bad, p_bad, limit]: [usize; 3],
+) -> Result<()> {
     let non_negative = |name: &str, i: usize, v: f64| {
         Err(crate::CoreError::invalid(
             format!("{name}[{i}]"),
@@ -57,7 +61,7 @@ fn offender_error(q: &[f64], p: &[f64], [q_bad, p_bad, limit]: [usize; 3]) -> Re
     } else if p_bad != NONE {
         non_negative("p", p_bad, p[p_bad])
     } else if limit != NONE {
-        crate::demand::check_demand_limits(Some(limit), q[limit], p[limit])
+        limits.check(Some(limit), q[limit], p[limit])
     } else {
         Ok(())
     }
@@ -78,6 +82,29 @@ pub struct PointColumns {
     pub torque: Vec<f64>,
     pub power_in: Vec<f64>,
     pub power_out: Vec<f64>,
+    pub extrapolated: Vec<bool>,
+}
+
+/// Points gathered into columns in order (one-by-one batches such as `evaluate_many`).
+impl FromIterator<OperatingPoint> for PointColumns {
+    fn from_iter<I: IntoIterator<Item = OperatingPoint>>(points: I) -> Self {
+        let mut c = PointColumns::default();
+        for point in points {
+            c.status.push(point.status as u8);
+            c.combination.push(point.combination);
+            c.speed.push(point.speed);
+            c.displacement_fraction.push(point.displacement_fraction);
+            c.flow.push(point.flow);
+            c.eta_v.push(point.eta_v);
+            c.eta_m.push(point.eta_m);
+            c.eta_g.push(point.eta_g);
+            c.torque.push(point.torque);
+            c.power_in.push(point.power_in);
+            c.power_out.push(point.power_out);
+            c.extrapolated.push(point.extrapolated);
+        }
+        c
+    }
 }
 
 /// One task's rows of every column, written in order by [`ColumnsMut::push`].
@@ -88,6 +115,7 @@ pub struct PointColumns {
 pub struct ColumnsMut<'a> {
     status: &'a mut [MaybeUninit<u8>],
     combination: &'a mut [MaybeUninit<u32>],
+    extrapolated: &'a mut [MaybeUninit<bool>],
     /// speed, displacement_fraction, flow, eta_v, eta_m, eta_g, torque, power_in, power_out
     values: [&'a mut [MaybeUninit<f64>]; 9],
     /// Rows written so far (the next row to write).
@@ -109,6 +137,7 @@ impl ColumnsMut<'_> {
         let k = self.filled;
         self.status[k].write(point.status as u8);
         self.combination[k].write(point.combination);
+        self.extrapolated[k].write(point.extrapolated);
         let row = [
             point.speed,
             point.displacement_fraction,
@@ -177,6 +206,7 @@ impl PointColumns {
             torque: column(n),
             power_in: column(n),
             power_out: column(n),
+            extrapolated: column(n),
         }
     }
 
@@ -201,6 +231,7 @@ impl PointColumns {
             torque: self.torque[k],
             power_in: self.power_in[k],
             power_out: self.power_out[k],
+            extrapolated: self.extrapolated[k],
         }
     }
 
@@ -211,6 +242,7 @@ impl PointColumns {
         }
         let mut status = rows(&mut self.status, n);
         let mut combination = rows(&mut self.combination, n);
+        let mut extrapolated = rows(&mut self.extrapolated, n);
         let mut values = [
             rows(&mut self.speed, n),
             rows(&mut self.displacement_fraction, n),
@@ -227,6 +259,7 @@ impl PointColumns {
             out.push(ColumnsMut {
                 status,
                 combination,
+                extrapolated: extrapolated.next().expect("equal lengths"),
                 values: std::array::from_fn(|i| values[i].next().expect("equal lengths")),
                 filled: 0,
             });
@@ -238,8 +271,8 @@ impl PointColumns {
 /// Fills the columns for every (q, p) pair in parallel: `fill(q, p, rows)` answers one
 /// task's demands into its rows, pushing one point per demand in order.
 ///
-/// The demands must pair up and be finite, non-negative and within the magnitude
-/// limits; the error names the first offender as a serial scan (all of `q`, then all
+/// The demands must pair up and be finite, non-negative and within `limits`; the error
+/// names the first offender as a serial scan (all of `q`, then all
 /// of `p`, then the limits) would. They are checked inside the tasks, each chunk just
 /// before it is answered: one pass over the inputs instead of two.
 ///
@@ -247,6 +280,7 @@ impl PointColumns {
 pub fn fill_parallel(
     q: &[f64],
     p: &[f64],
+    limits: &Limits,
     fill: impl Fn(&[f64], &[f64], &mut ColumnsMut<'_>) + Sync,
 ) -> Result<PointColumns> {
     require_same_len(("q", q.len()), ("p", p.len()))?;
@@ -257,7 +291,7 @@ pub fn fill_parallel(
         .into_par_iter()
         .zip(q.par_chunks(CHUNK).zip(p.par_chunks(CHUNK)).enumerate())
         .map(|(mut rows, (task, (q, p)))| {
-            if clean(q, p) {
+            if clean(q, p, limits) {
                 fill(q, p, &mut rows);
                 (rows.filled == rows.len(), [NONE; 3])
             } else {
@@ -265,7 +299,7 @@ pub fn fill_parallel(
                 for _ in 0..q.len() {
                     rows.push(&OperatingPoint::unserved(Status::Standby));
                 }
-                (true, first_offenders(task * CHUNK, q, p))
+                (true, first_offenders(task * CHUNK, q, p, limits))
             }
         })
         .reduce(
@@ -294,9 +328,10 @@ pub fn fill_parallel(
         eta_g,
         torque,
         power_in,
-        power_out
+        power_out,
+        extrapolated
     );
-    offender_error(q, p, offenders)?;
+    offender_error(q, p, limits, offenders)?;
     Ok(columns)
 }
 
@@ -310,9 +345,10 @@ pub fn unit_counts(masks: &[u32]) -> Vec<u8> {
 pub fn map_parallel(
     q: &[f64],
     p: &[f64],
+    limits: &Limits,
     f: impl Fn(f64, f64) -> OperatingPoint + Sync,
 ) -> Result<PointColumns> {
-    fill_parallel(q, p, |q, p, rows| {
+    fill_parallel(q, p, limits, |q, p, rows| {
         for k in 0..q.len() {
             rows.push(&f(q[k], p[k]));
         }
@@ -341,13 +377,16 @@ mod tests {
             torque: q * p,
             power_in: -q,
             power_out: 7.0,
+            extrapolated: q > 0.5,
         };
-        let columns = map_parallel(&q, &p, point).unwrap();
+        let columns = map_parallel(&q, &p, &Limits::ANY, point).unwrap();
         assert_eq!(columns.len(), n);
         for k in [0, 1, CHUNK - 1, CHUNK, 2 * CHUNK + 5, n - 1] {
             assert_eq!(columns.get(k), point(q[k], p[k]));
         }
-        assert!(map_parallel(&[], &[], point).unwrap().is_empty());
+        assert!(map_parallel(&[], &[], &Limits::ANY, point)
+            .unwrap()
+            .is_empty());
     }
 
     /// The serial checks the batch must agree with, error for error.
@@ -368,8 +407,8 @@ mod tests {
         let n = 5 * CHUNK + 11;
         let ok = (vec![1e-4; n], vec![1e7; n]);
         let standby = |_, _| OperatingPoint::unserved(Status::Standby);
-        assert!(map_parallel(&ok.0, &ok.1, standby).is_ok());
-        assert!(map_parallel(&[], &[], standby).is_ok());
+        assert!(map_parallel(&ok.0, &ok.1, &Limits::ANY, standby).is_ok());
+        assert!(map_parallel(&[], &[], &Limits::ANY, standby).is_ok());
         let bads = [f64::NAN, -1.0, f64::INFINITY, 1e300];
         let mut cases = 0;
         for (qi, pi) in [
@@ -393,7 +432,7 @@ mod tests {
                     }
                     // The batch checks inside its tasks, to the serial scan's error.
                     assert_eq!(
-                        map_parallel(&q, &p, standby).map(|_| ()),
+                        map_parallel(&q, &p, &Limits::ANY, standby).map(|_| ()),
                         serial_check(&q, &p)
                     );
                     assert!(serial_check(&q, &p).is_err());
@@ -403,7 +442,7 @@ mod tests {
         }
         assert_eq!(cases, 64);
         assert_eq!(
-            map_parallel(&[1.0], &[1.0, 2.0], standby).map(|_| ()),
+            map_parallel(&[1.0], &[1.0, 2.0], &Limits::ANY, standby).map(|_| ()),
             serial_check(&[1.0], &[1.0, 2.0])
         );
     }
@@ -412,7 +451,7 @@ mod tests {
     #[should_panic(expected = "left rows unwritten")]
     fn a_task_that_skips_rows_is_caught_before_the_columns_are_read() {
         let q = vec![1.0; CHUNK + 3];
-        let _ = fill_parallel(&q, &q, |q, _, rows| {
+        let _ = fill_parallel(&q, &q, &Limits::ANY, |q, _, rows| {
             for _ in 1..q.len() {
                 rows.push(&OperatingPoint::unserved(Status::Standby));
             }

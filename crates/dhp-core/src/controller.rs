@@ -17,6 +17,7 @@
 //! maximum).
 
 use crate::error::{require_finite, CoreError, Result};
+use crate::load::Load;
 use crate::point::{OperatingPoint, Status};
 use crate::pump::{DigitalPump, VariableDisplacementPump};
 
@@ -43,6 +44,26 @@ pub trait Controller {
     fn decide(&mut self, q: f64, p: f64) -> Decision;
     /// The combination currently commanded (1 for the variable pump).
     fn combination(&self) -> u32;
+}
+
+/// The decision for `q` and the pressure it settles at: the load's steady pressure for
+/// the flow the decision delivers (a few fixed-point passes: the delivered flow depends
+/// on the pressure only through leakage).
+pub fn settle(controller: &mut impl Controller, load: &Load, q: f64) -> (OperatingPoint, f64) {
+    let mut p = load.steady_pressure(q);
+    let mut point = controller.decide(q, p).point;
+    for _ in 0..4 {
+        if (point.flow - q).abs() <= 1e-12 * q.max(1e-300) {
+            break;
+        }
+        let next = load.steady_pressure(point.flow.max(0.0));
+        if (next - p).abs() <= 1e-9 * p {
+            break;
+        }
+        p = next;
+        point = controller.decide(q, p).point;
+    }
+    (point, p)
 }
 
 /// Checks a switching margin: a share of shaft power in [0, 1).

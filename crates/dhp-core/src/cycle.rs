@@ -84,6 +84,11 @@ impl Cycle {
         self.times[self.times.len() - 1]
     }
 
+    /// The greatest demanded flow, m³/s.
+    pub fn max_flow(&self) -> f64 {
+        self.flows.iter().copied().fold(0.0, f64::max)
+    }
+
     /// Duration, s.
     pub fn duration(&self) -> f64 {
         self.end() - self.start()

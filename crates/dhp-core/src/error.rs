@@ -26,6 +26,17 @@ impl CoreError {
             reason: reason.into(),
         }
     }
+
+    /// The error with the parameter it names indexed (`omega` → `omega[3]`), for batch
+    /// calls that go through a one-point function.
+    pub fn at_index(self, i: usize) -> Self {
+        match self {
+            CoreError::InvalidInput { name, reason } => {
+                CoreError::invalid(format!("{name}[{i}]"), reason)
+            }
+            other => other,
+        }
+    }
 }
 
 /// Fails with a message naming `name` unless `value` is finite.

@@ -78,6 +78,11 @@ fn blended_unit(
 ) -> Result<FixedUnit> {
     require_positive("displacement", displacement)?;
     let mix = |ga: &Grid2, gb: &Grid2| -> Result<Grid2> {
+        if ga.is_constant() && gb.is_constant() {
+            // Maps without data (ideal units) stay without data.
+            let (a, b) = (ga.values()[0], gb.values()[0]);
+            return Ok(Grid2::constant(scale * ((1.0 - w) * a + w * b)));
+        }
         if ga.x() != gb.x() || ga.y() != gb.y() {
             return Err(CoreError::invalid(
                 "family",

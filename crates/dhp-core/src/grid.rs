@@ -266,6 +266,19 @@ impl Grid2 {
     pub fn covered(&self) -> &[bool] {
         &self.covered
     }
+
+    /// The range of each axis that the data support (the covered nodes; all nodes if
+    /// none is), or None for a grid without a range of data (constant, or one node on an
+    /// axis).
+    pub fn data_extent(&self) -> Option<[(f64, f64); 2]> {
+        if self.is_constant() || self.x.len() < 2 || self.y.len() < 2 {
+            return None;
+        }
+        let ny = self.y.len();
+        Some(extent(&self.covered, |k| {
+            [self.x.nodes()[k / ny], self.y.nodes()[k % ny]]
+        }))
+    }
     /// True for the grids of [`Grid2::constant`]: no axis, nothing to extrapolate.
     pub fn is_constant(&self) -> bool {
         self.constant
@@ -292,10 +305,15 @@ impl Grid2 {
 
     /// Whether `(x, y)` lies outside the axes or in a cell with a corner no data supports.
     pub fn is_extrapolated(&self, x: f64, y: f64) -> bool {
+        self.is_extrapolated_located(self.x.locate(x), self.y.locate(y))
+    }
+
+    /// [`Self::is_extrapolated`] of a located point.
+    #[inline]
+    pub fn is_extrapolated_located(&self, lx: Located, ly: Located) -> bool {
         if self.is_constant() {
             return false;
         }
-        let (lx, ly) = (self.x.locate(x), self.y.locate(y));
         if lx.clamped || ly.clamped {
             return true;
         }
@@ -325,6 +343,21 @@ impl Grid2 {
             constant: false,
         }
     }
+}
+
+/// Per axis, the least and greatest coordinate of the covered nodes (all nodes if none
+/// is covered); `at(k)` gives node k's coordinates.
+fn extent<const D: usize>(covered: &[bool], at: impl Fn(usize) -> [f64; D]) -> [(f64, f64); D] {
+    let any = covered.iter().any(|&c| c);
+    let mut out = [(f64::INFINITY, f64::NEG_INFINITY); D];
+    for (k, &c) in covered.iter().enumerate() {
+        if c || !any {
+            for (d, v) in at(k).into_iter().enumerate() {
+                out[d] = (out[d].0.min(v), out[d].1.max(v));
+            }
+        }
+    }
+    out
 }
 
 /// Values on a 3-D grid, `values[(i * ny + j) * nz + k]`, trilinear in between.
@@ -390,6 +423,21 @@ impl Grid3 {
     }
     pub fn covered(&self) -> &[bool] {
         &self.covered
+    }
+
+    /// The range of each axis that the data support (see [`Grid2::data_extent`]).
+    pub fn data_extent(&self) -> Option<[(f64, f64); 3]> {
+        if self.is_constant() || self.x.len() < 2 || self.y.len() < 2 {
+            return None;
+        }
+        let (ny, nz) = (self.y.len(), self.z.len());
+        Some(extent(&self.covered, |k| {
+            [
+                self.x.nodes()[k / (ny * nz)],
+                self.y.nodes()[(k / nz) % ny],
+                self.z.nodes()[k % nz],
+            ]
+        }))
     }
     /// True for the grids of [`Grid3::constant`].
     pub fn is_constant(&self) -> bool {

@@ -101,6 +101,9 @@ pub struct OperatingPoint {
     pub power_in: f64,
     /// Hydraulic power delivered, W (pressure × delivered flow).
     pub power_out: f64,
+    /// Whether a loss map had to go beyond its data here (outside its axes, or in a cell
+    /// with a corner no data supports): the numbers are the maps' extrapolation.
+    pub extrapolated: bool,
 }
 
 /// What a pump does at one point: the inputs of [`OperatingPoint::evaluate`].
@@ -120,6 +123,8 @@ pub struct PointState {
     pub pressure: f64,
     /// Loss torque of the whole shaft (vented units' drag included), N·m.
     pub torque_loss: f64,
+    /// Whether the maps extrapolated to give `flow` and `torque_loss`.
+    pub extrapolated: bool,
 }
 
 impl OperatingPoint {
@@ -142,6 +147,7 @@ impl OperatingPoint {
             torque,
             power_in: torque * s.speed,
             power_out: s.pressure * s.flow,
+            extrapolated: s.extrapolated,
         }
     }
 
@@ -158,6 +164,7 @@ impl OperatingPoint {
             torque: 0.0,
             power_in: 0.0,
             power_out: 0.0,
+            extrapolated: false,
         }
     }
 
@@ -182,6 +189,7 @@ mod tests {
             flow: 9e-5,
             pressure: 1e7,
             torque_loss: 1.0,
+            extrapolated: false,
         });
         assert!((p.eta_v - 0.9).abs() < 1e-15);
         assert!((p.eta_m - 10.0 / 11.0).abs() < 1e-15);

@@ -3,11 +3,12 @@
 //! to for the flow the pump then delivers. No valve dynamics, no stored energy: the
 //! plant ([`crate::plant`]) adds those. It returns the plant's [`Summary`] type.
 
-use crate::controller::{check_margin, Controller, DigitalController, VariableController};
+use crate::controller::{check_margin, settle, Controller, DigitalController, VariableController};
 use crate::cycle::Cycle;
+use crate::demand::check_cycle_flow;
 use crate::error::{require_positive, Result};
 use crate::load::Load;
-use crate::point::{OperatingPoint, Status};
+use crate::point::Status;
 use crate::pump::{DigitalPump, VariableDisplacementPump};
 use crate::summary::{Accumulator, Summary};
 
@@ -45,6 +46,9 @@ pub fn score_digital(
     opts: &ScoreOptions,
 ) -> Result<Summary> {
     opts.validate()?;
+    pump.limits()
+        .check_pressure("load_pressure", load.nominal_pressure())?;
+    check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     let mut controller = DigitalController::new(pump, opts.switch_margin)?;
     Ok(score_with(
         &mut controller,
@@ -62,6 +66,9 @@ pub fn score_variable(
     opts: &ScoreOptions,
 ) -> Result<Summary> {
     opts.validate()?;
+    pump.limits()
+        .check_pressure("load_pressure", load.nominal_pressure())?;
+    check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     let mut controller = VariableController::new(pump);
     Ok(score_with(
         &mut controller,
@@ -69,26 +76,6 @@ pub fn score_variable(
         load,
         opts.control_period,
     ))
-}
-
-/// The decision for `q` and the pressure it settles at: the load's steady pressure for
-/// the flow the decision delivers (a few fixed-point passes: the delivered flow depends
-/// on the pressure only through leakage).
-fn settle(controller: &mut impl Controller, load: &Load, q: f64) -> (OperatingPoint, f64) {
-    let mut p = load.steady_pressure(q);
-    let mut point = controller.decide(q, p).point;
-    for _ in 0..4 {
-        if (point.flow - q).abs() <= 1e-12 * q.max(1e-300) {
-            break;
-        }
-        let next = load.steady_pressure(point.flow.max(0.0));
-        if (next - p).abs() <= 1e-9 * p {
-            break;
-        }
-        p = next;
-        point = controller.decide(q, p).point;
-    }
-    (point, p)
 }
 
 /// Runs `controller` over the cycle's control instants. Instants of one constant demand
@@ -126,6 +113,9 @@ pub(crate) fn score_with(
         s.volume_demanded += q * dt;
         s.volume_shortfall += (q - point.flow).max(0.0) * dt;
         s.time_by_status[point.status as usize] += dt;
+        if point.extrapolated {
+            s.extrapolated_time += dt;
+        }
         if previous.is_some_and(|m| m != point.combination) {
             s.commutations += 1;
         }

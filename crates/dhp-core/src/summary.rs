@@ -42,6 +42,8 @@ pub struct Summary {
     pub commutations: usize,
     /// Time the controller spent on demands of each status (index: `Status as usize`).
     pub time_by_status: [f64; 5],
+    /// Time the controller's operating point relied on a map beyond its data.
+    pub extrapolated_time: f64,
 }
 
 impl Summary {

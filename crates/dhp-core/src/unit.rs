@@ -110,6 +110,12 @@ impl FixedUnit {
         )
     }
 
+    /// The speeds (rad/s) and pressures (Pa) the unit's data cover, or None for maps
+    /// without data (an ideal unit).
+    pub fn data_extent(&self) -> Option<[(f64, f64); 2]> {
+        join(self.leakage.data_extent(), self.torque_loss.data_extent())
+    }
+
     /// Whether either map had to extrapolate at (ω, Δp).
     pub fn is_extrapolated(&self, omega: f64, dp: f64) -> bool {
         self.leakage.is_extrapolated(omega, dp) || self.torque_loss.is_extrapolated(omega, dp)
@@ -175,6 +181,11 @@ impl VariableUnit {
             dp * d,
             self.torque(omega, dp, eps),
         )
+    }
+
+    /// The speeds, pressures and displacement fractions the unit's data cover.
+    pub fn data_extent(&self) -> Option<[(f64, f64); 3]> {
+        join(self.leakage.data_extent(), self.torque_loss.data_extent())
     }
 
     pub fn is_extrapolated(&self, omega: f64, dp: f64, eps: f64) -> bool {
@@ -320,6 +331,20 @@ impl VariableUnit {
             pressure,
             displacement_fraction,
         })
+    }
+}
+
+/// The union of two optional extents.
+pub fn join<const D: usize>(
+    a: Option<[(f64, f64); D]>,
+    b: Option<[(f64, f64); D]>,
+) -> Option<[(f64, f64); D]> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(std::array::from_fn(|d| {
+            (a[d].0.min(b[d].0), a[d].1.max(b[d].1))
+        })),
+        (a, None) => a,
+        (None, b) => b,
     }
 }
 

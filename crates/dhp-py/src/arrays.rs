@@ -40,7 +40,9 @@ pub fn map2<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (a, b) = (slice(&a), slice(&b));
     check_inputs(&[(names.0, &a), (names.1, &b)])?;
-    let out: Vec<f64> = py.detach(|| a.iter().zip(b.iter()).map(|(&x, &y)| f(x, y)).collect());
+    let out: Vec<f64> = crate::pool::detach(py, || {
+        a.iter().zip(b.iter()).map(|(&x, &y)| f(x, y)).collect()
+    });
     Ok(PyArray1::from_vec(py, out))
 }
 
@@ -55,7 +57,7 @@ pub fn map3<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (a, b, c) = (slice(&a), slice(&b), slice(&c));
     check_inputs(&[(names.0, &a), (names.1, &b), (names.2, &c)])?;
-    let out: Vec<f64> = py.detach(|| {
+    let out: Vec<f64> = crate::pool::detach(py, || {
         a.iter()
             .zip(b.iter())
             .zip(c.iter())

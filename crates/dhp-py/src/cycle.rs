@@ -74,7 +74,8 @@ impl PyCycle {
         t: PyReadonlyArray1<'py, f64>,
     ) -> Bound<'py, PyArray1<f64>> {
         let t = slice(&t);
-        let out: Vec<f64> = py.detach(|| t.iter().map(|&x| self.inner.demand(x)).collect());
+        let out: Vec<f64> =
+            crate::pool::detach(py, || t.iter().map(|&x| self.inner.demand(x)).collect());
         PyArray1::from_vec(py, out)
     }
     /// The control instants `start + k·period` before the end.
@@ -184,6 +185,7 @@ pub fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, Py
         ("useful_efficiency", s.useful_efficiency()),
         ("energy_balance_error", s.energy_balance_error()),
         ("unserved_time", s.unserved_time()),
+        ("extrapolated_time", s.extrapolated_time),
         ("volume_demanded", s.volume_demanded),
         ("shortfall", s.shortfall()),
     ] {

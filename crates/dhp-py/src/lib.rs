@@ -7,6 +7,7 @@ mod cycle;
 mod errors;
 mod maps;
 mod plant;
+mod pool;
 mod pumps;
 mod sweep;
 mod units;
@@ -23,6 +24,7 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 #[pymodule]
 fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    pool::init();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     m.add_function(wrap_pyfunction!(errors::_internal_error_for_tests, m)?)?;

@@ -42,8 +42,7 @@ pub fn fit_grid<'py>(
         let coords: Vec<_> = coords.iter().map(slice).collect();
         let values = slice(&values);
         let refs: Vec<&[f64]> = coords.iter().map(|c| c.as_ref()).collect();
-        let out = py
-            .detach(|| gridfit::fit_grid(&axes, &refs, &values, smoothing))
+        let out = crate::pool::detach(py, || gridfit::fit_grid(&axes, &refs, &values, smoothing))
             .map_err(DhpErr)?;
         Ok(PyArray1::from_vec(py, out))
     })
@@ -60,9 +59,8 @@ pub fn coverage<'py>(
         let axes = axes_from(axes)?;
         let coords: Vec<_> = coords.iter().map(slice).collect();
         let refs: Vec<&[f64]> = coords.iter().map(|c| c.as_ref()).collect();
-        let out = py
-            .detach(|| core_coverage::coverage(&axes, &refs))
-            .map_err(DhpErr)?;
+        let out =
+            crate::pool::detach(py, || core_coverage::coverage(&axes, &refs)).map_err(DhpErr)?;
         Ok(PyArray1::from_vec(py, out))
     })
 }
@@ -81,9 +79,8 @@ pub fn eval_grid<'py>(
         let nodes = slice(&nodes);
         let coords: Vec<_> = coords.iter().map(slice).collect();
         let refs: Vec<&[f64]> = coords.iter().map(|c| c.as_ref()).collect();
-        let out = py
-            .detach(|| gridfit::eval_grid(&axes, &nodes, &refs))
-            .map_err(DhpErr)?;
+        let out =
+            crate::pool::detach(py, || gridfit::eval_grid(&axes, &nodes, &refs)).map_err(DhpErr)?;
         Ok(PyArray1::from_vec(py, out))
     })
 }
@@ -98,9 +95,8 @@ pub fn scaled_unit(
 ) -> PyResult<PyFixedUnit> {
     guarded(|| {
         let base = unit.inner.clone();
-        let scaled = py
-            .detach(|| family::scaled_unit(&base, displacement))
-            .map_err(DhpErr)?;
+        let scaled =
+            crate::pool::detach(py, || family::scaled_unit(&base, displacement)).map_err(DhpErr)?;
         Ok(PyFixedUnit {
             inner: Arc::new(scaled),
         })

@@ -33,12 +33,16 @@ pub fn simulate<'py>(
         let params = circuit.map(|c| c.inner.clone());
         let out: SimulationOutput = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();
-            py.detach(|| simulate_digital(&core, cycle, load_pressure, params, opts))
-                .map_err(DhpErr)?
+            crate::pool::detach(py, || {
+                simulate_digital(&core, cycle, load_pressure, params, opts)
+            })
+            .map_err(DhpErr)?
         } else if let Ok(p) = pump.cast::<PyVariableDisplacementPump>() {
             let core = p.get().inner.clone();
-            py.detach(|| simulate_variable(&core, cycle, load_pressure, params, opts))
-                .map_err(DhpErr)?
+            crate::pool::detach(py, || {
+                simulate_variable(&core, cycle, load_pressure, params, opts)
+            })
+            .map_err(DhpErr)?
         } else {
             return Err(wrong_pump());
         };
@@ -105,10 +109,10 @@ pub fn score<'py>(
         };
         let summary = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();
-            py.detach(|| score_digital(&core, cycle, &load, &opts))
+            crate::pool::detach(py, || score_digital(&core, cycle, &load, &opts))
         } else if let Ok(p) = pump.cast::<PyVariableDisplacementPump>() {
             let core = p.get().inner.clone();
-            py.detach(|| score_variable(&core, cycle, &load, &opts))
+            crate::pool::detach(py, || score_variable(&core, cycle, &load, &opts))
         } else {
             return Err(wrong_pump());
         }

@@ -90,6 +90,11 @@ impl PyOperatingPoint {
     fn served(&self) -> bool {
         self.point.status.is_served()
     }
+    /// Whether a loss map went beyond its data for this point.
+    #[getter]
+    fn extrapolated(&self) -> bool {
+        self.point.extrapolated
+    }
 
     /// The fields as a dict.
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -105,6 +110,7 @@ impl PyOperatingPoint {
         d.set_item("torque", self.point.torque)?;
         d.set_item("power_in", self.point.power_in)?;
         d.set_item("power_out", self.point.power_out)?;
+        d.set_item("extrapolated", self.point.extrapolated)?;
         Ok(d)
     }
 
@@ -147,6 +153,7 @@ fn columns<'py>(
         points.combination
     };
     d.set_item("combination", PyArray1::from_vec(py, mask))?;
+    d.set_item("extrapolated", PyArray1::from_vec(py, points.extrapolated))?;
     let named = [
         ("speed", points.speed),
         ("displacement_fraction", points.displacement_fraction),
@@ -192,9 +199,8 @@ impl PyDigitalPump {
                 vent_pressure,
                 speeds,
             };
-            let pump = py
-                .detach(|| DigitalPump::new(units, config))
-                .map_err(DhpErr)?;
+            let pump =
+                crate::pool::detach(py, || DigitalPump::new(units, config)).map_err(DhpErr)?;
             Ok(PyDigitalPump {
                 inner: Arc::new(pump),
             })
@@ -261,7 +267,7 @@ impl PyDigitalPump {
 
     fn candidates(&self, py: Python<'_>, q: f64, p: f64) -> PyResult<Vec<PyOperatingPoint>> {
         guarded(|| {
-            let points = py.detach(|| self.inner.candidates(q, p)).map_err(DhpErr)?;
+            let points = crate::pool::detach(py, || self.inner.candidates(q, p)).map_err(DhpErr)?;
             Ok(points
                 .into_iter()
                 .map(|point| PyOperatingPoint {
@@ -292,13 +298,12 @@ impl PyDigitalPump {
         guarded(|| {
             let (omega, p) = (slice(&omega), slice(&p));
             let pump = &self.inner;
-            let (points, counts) = py
-                .detach(|| {
-                    let points = pump.evaluate_many(mask, &omega, &p)?;
-                    let counts = dhp_core::batch::unit_counts(&points.combination);
-                    Ok((points, counts))
-                })
-                .map_err(DhpErr)?;
+            let (points, counts) = crate::pool::detach(py, || {
+                let points = pump.evaluate_many(mask, &omega, &p)?;
+                let counts = dhp_core::batch::unit_counts(&points.combination);
+                Ok((points, counts))
+            })
+            .map_err(DhpErr)?;
             let out = columns(py, points, false)?;
             out.set_item("n_active", PyArray1::from_vec(py, counts))?;
             Ok(out)
@@ -327,13 +332,12 @@ impl PyDigitalPump {
         guarded(|| {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
-            let (points, counts) = py
-                .detach(|| {
-                    let points = pump.best_many(&q, &p)?;
-                    let counts = dhp_core::batch::unit_counts(&points.combination);
-                    Ok((points, counts))
-                })
-                .map_err(DhpErr)?;
+            let (points, counts) = crate::pool::detach(py, || {
+                let points = pump.best_many(&q, &p)?;
+                let counts = dhp_core::batch::unit_counts(&points.combination);
+                Ok((points, counts))
+            })
+            .map_err(DhpErr)?;
             let out = columns(py, points, false)?;
             out.set_item("n_active", PyArray1::from_vec(py, counts))?;
             Ok(out)
@@ -414,7 +418,7 @@ impl PyVariableDisplacementPump {
         guarded(|| {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
-            let points = py.detach(|| pump.best_many(&q, &p)).map_err(DhpErr)?;
+            let points = crate::pool::detach(py, || pump.best_many(&q, &p)).map_err(DhpErr)?;
             columns(py, points, true)
         })
     }
@@ -429,7 +433,8 @@ impl PyVariableDisplacementPump {
         guarded(|| {
             let (eps, p) = (slice(&eps), slice(&p));
             let pump = &self.inner;
-            let points = py.detach(|| pump.evaluate_many(&eps, &p)).map_err(DhpErr)?;
+            let points =
+                crate::pool::detach(py, || pump.evaluate_many(&eps, &p)).map_err(DhpErr)?;
             columns(py, points, true)
         })
     }

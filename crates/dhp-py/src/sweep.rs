@@ -29,6 +29,7 @@ fn columns<'py>(py: Python<'py>, scores: &[DesignScore]) -> PyResult<Bound<'py, 
     d.set_item("cycle_efficiency", col(|s| s.summary.cycle_efficiency()))?;
     d.set_item("useful_efficiency", col(|s| s.summary.useful_efficiency()))?;
     d.set_item("unserved_time", col(|s| s.summary.unserved_time()))?;
+    d.set_item("extrapolated_time", col(|s| s.summary.extrapolated_time))?;
     d.set_item("flow_min", col(|s| s.flow_min))?;
     d.set_item("flow_max", col(|s| s.flow_max))?;
     d.set_item("flow_resolution", col(|s| s.flow_resolution))?;
@@ -88,9 +89,10 @@ pub fn sweep<'py>(
             switch_margin,
         };
         let cycle = &cycle.inner;
-        let scores = py
-            .detach(|| core_sweep(&family, &designs, &config, cycle, &loads, &opts))
-            .map_err(DhpErr)?;
+        let scores = crate::pool::detach(py, || {
+            core_sweep(&family, &designs, &config, cycle, &loads, &opts)
+        })
+        .map_err(DhpErr)?;
         columns(py, &scores)
     })
 }

@@ -178,7 +178,7 @@ impl PyFixedUnit {
             let (w, p) = (slice(&omega), slice(&dp));
             check_inputs(&[("omega", &w), ("dp", &p)])?;
             let u = &self.inner;
-            let (v, (m, g)): (Vec<f64>, (Vec<f64>, Vec<f64>)) = py.detach(|| {
+            let (v, (m, g)): (Vec<f64>, (Vec<f64>, Vec<f64>)) = crate::pool::detach(py, || {
                 w.iter()
                     .zip(p.iter())
                     .map(|(&w, &p)| {
@@ -205,9 +205,9 @@ impl PyFixedUnit {
     ) -> PyResult<(f64, f64, f64, f64)> {
         guarded(|| {
             let u = &self.inner;
-            let peak = py
-                .detach(|| u.peak_efficiency(speed_range, pressure_range, n))
-                .map_err(DhpErr)?;
+            let peak =
+                crate::pool::detach(py, || u.peak_efficiency(speed_range, pressure_range, n))
+                    .map_err(DhpErr)?;
             Ok((
                 peak.eta_g,
                 peak.speed,
@@ -227,7 +227,7 @@ impl PyFixedUnit {
             let (w, p) = (slice(&omega), slice(&dp));
             check_inputs(&[("omega", &w), ("dp", &p)])?;
             let u = &self.inner;
-            let out: Vec<bool> = py.detach(|| {
+            let out: Vec<bool> = crate::pool::detach(py, || {
                 w.iter()
                     .zip(p.iter())
                     .map(|(&w, &p)| u.is_extrapolated(w, p))
@@ -405,7 +405,7 @@ impl PyVariableUnit {
             let (w, p, e) = (slice(&omega), slice(&dp), slice(&eps));
             check_inputs(&[("omega", &w), ("dp", &p), ("eps", &e)])?;
             let u = &self.inner;
-            let (v, (m, g)): (Vec<f64>, (Vec<f64>, Vec<f64>)) = py.detach(|| {
+            let (v, (m, g)): (Vec<f64>, (Vec<f64>, Vec<f64>)) = crate::pool::detach(py, || {
                 (0..w.len())
                     .map(|i| {
                         let x = u.efficiency(w[i], p[i], e[i]);
@@ -432,9 +432,10 @@ impl PyVariableUnit {
     ) -> PyResult<(f64, f64, f64, f64)> {
         guarded(|| {
             let u = &self.inner;
-            let peak = py
-                .detach(|| u.peak_efficiency(speed_range, pressure_range, fraction_range, n))
-                .map_err(DhpErr)?;
+            let peak = crate::pool::detach(py, || {
+                u.peak_efficiency(speed_range, pressure_range, fraction_range, n)
+            })
+            .map_err(DhpErr)?;
             Ok((
                 peak.eta_g,
                 peak.speed,
@@ -454,7 +455,7 @@ impl PyVariableUnit {
             let (w, p, e) = (slice(&omega), slice(&dp), slice(&eps));
             check_inputs(&[("omega", &w), ("dp", &p), ("eps", &e)])?;
             let u = &self.inner;
-            let out: Vec<bool> = py.detach(|| {
+            let out: Vec<bool> = crate::pool::detach(py, || {
                 (0..w.len())
                     .map(|i| u.is_extrapolated(w[i], p[i], e[i]))
                     .collect()

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -13,6 +14,7 @@ import numpy as np
 import polars as pl
 
 from dhp import _dhp, catalog
+from dhp._extrapolation import ExtrapolationWarning
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.cycles import Cycle, paper
 from dhp.pump import DigitalPump, VariableDisplacementPump
@@ -116,6 +118,7 @@ def _row(
         max_displacement_fraction=largest_eps,
         commutations=s.commutations,
         energy_in_kj=s.energy_in / 1e3,
+        extrapolated_s=s.extrapolated_time,
     )
     reported = PAPER.get((name, round(to_mpa(load), 6)), {})
     for key in ("mean_eta_g", "eta_g_low_flow", "eta_g_high_flow"):
@@ -169,18 +172,30 @@ def run(
     rows: list[dict[str, object]] = []
     runs: dict[tuple[str, float], SimulationResult | None] = {}
     jobs = [(name, p) for p in loads for name in pumps]
-    for k, (name, load) in enumerate(jobs, 1):
-        mode = " (quasi-static)" if quasi_static else ""
-        _say(progress, f"[{k}/{len(jobs)}] {name} at {to_mpa(load):g} MPa{mode}")
-        row, result = _row(name, pumps[name], cycle, load, quasi_static)
-        rows.append(row)
-        runs[(name, load)] = result
+    # Runs relying on maps beyond their data are reported once, by the table's
+    # extrapolated_s column and one warning, not by every run.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        for k, (name, load) in enumerate(jobs, 1):
+            mode = " (quasi-static)" if quasi_static else ""
+            _say(progress, f"[{k}/{len(jobs)}] {name} at {to_mpa(load):g} MPa{mode}")
+            row, result = _row(name, pumps[name], cycle, load, quasi_static)
+            rows.append(row)
+            runs[(name, load)] = result
+        if with_sensitivity:
+            _say(progress, "sensitivity to the choices the paper leaves open")
+            varied = sensitivity(pumps, cycle, loads, quasi_static=quasi_static)
+        else:
+            varied = pl.DataFrame()
     table = pl.DataFrame(rows, infer_schema_length=None)
-    if with_sensitivity:
-        _say(progress, "sensitivity to the choices the paper leaves open")
-        varied = sensitivity(pumps, cycle, loads, quasi_static=quasi_static)
-    else:
-        varied = pl.DataFrame()
+    beyond = table.filter(pl.col("extrapolated_s") > 0)
+    if beyond.height:
+        warnings.warn(
+            f"dhp.study: {beyond.height} of {table.height} runs relied on loss maps beyond "
+            "their data (column 'extrapolated_s')",
+            ExtrapolationWarning,
+            stacklevel=2,
+        )
     checked = claims(table, pumps, cycle, loads, varied)
 
     _say(progress, "figures")

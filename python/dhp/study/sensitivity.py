@@ -121,6 +121,7 @@ def sensitivity(
                         "mean_eta_system": s.mean_eta_system,
                         "useful_efficiency": s.useful_efficiency,
                         "energy_in_kj": s.energy_in / 1e3,
+                        "extrapolated_s": s.extrapolated_time,
                     }
                 )
     return pl.DataFrame(rows)

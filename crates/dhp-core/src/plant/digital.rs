@@ -11,9 +11,11 @@ use super::digital_circuit::{DigitalCircuit, DIGITAL_OFFSET, UNIT_STATES};
 use super::integrator::{Integrator, Step, System};
 use super::options::SimulationOptions;
 use super::recorder::{Recorder, SimulationOutput};
-use crate::controller::{Controller, DigitalController};
+use crate::controller::{settle, Controller, Decision, DigitalController};
 use crate::cycle::Cycle;
+use crate::demand::check_cycle_flow;
 use crate::error::{require_positive, CoreError, Result};
+use crate::load::Load;
 use crate::pump::DigitalPump;
 
 /// A spool move waiting for its valve's dead time: (time, unit, reference, ω_n).
@@ -30,6 +32,9 @@ pub fn simulate_digital(
     opts: &SimulationOptions,
 ) -> Result<SimulationOutput> {
     require_positive("load_pressure", load_pressure)?;
+    pump.limits()
+        .check_pressure("load_pressure", load_pressure)?;
+    check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     opts.validate_for(cycle)?;
     let params = match params {
         Some(p) => p.with_load(load_pressure),
@@ -41,13 +46,15 @@ pub fn simulate_digital(
     let mut controller = DigitalController::new(pump, opts.switch_margin)?;
     let (t0, t_end) = (cycle.start(), cycle.end());
 
-    // Start settled: the relief valve passing the first demand, the first decision in force.
+    // Start settled: the first decision in force, the relief valve passing what the pump
+    // then delivers (not the demand, which a saturated pump does not deliver).
     let q0 = cycle.demand(t0);
-    let p0 = circuit
-        .params
-        .relief
-        .static_pressure(q0, circuit.params.fluid.density);
-    let first = controller.decide(q0, p0);
+    let load = Load::Relief {
+        valve: circuit.params.relief.clone(),
+        density: circuit.params.fluid.density,
+    };
+    let (first, p0) = settle(&mut controller, &load, q0);
+    let first = Decision { point: first };
     let mut y = settled_state(&mut circuit, first.point.combination, first.point.speed, p0);
 
     let y_start = y.clone();
@@ -55,7 +62,13 @@ pub fn simulate_digital(
         Integrator::<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>::new(opts.integrator.clone());
     let mut f = vec![0.0; y.len()];
     circuit.rhs(&y, &mut f);
-    let mut rec = Recorder::new(t0, opts.output_period, t_end, n, first.status());
+    let mut rec = Recorder::new(
+        t0,
+        opts.output_period,
+        t_end,
+        n,
+        (first.status(), first.point.extrapolated),
+    );
     let mut pending: Vec<Pending> = Vec::new();
     let period = opts.control_period;
     let instants = cycle.instant_count(period);
@@ -113,7 +126,11 @@ pub fn simulate_digital(
             let decision = controller.decide(cycle.demand(t), y[0]);
             let (mask, speed) = (decision.point.combination, decision.point.speed);
             let commuted = mask != circuit.active;
-            rec.decided(t, decision.status(), commuted);
+            rec.decided(
+                t,
+                (decision.status(), decision.point.extrapolated),
+                commuted,
+            );
             if commuted {
                 schedule_valves(&circuit, mask, t, &mut pending);
                 circuit.active = mask;

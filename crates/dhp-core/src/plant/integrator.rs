@@ -49,6 +49,12 @@ pub struct Settings {
     pub max_step: f64,
     /// Smallest step before giving up, s.
     pub min_step: f64,
+    /// Step budget: at most this many steps (accepted and rejected) per simulated
+    /// second, beyond a first 100 000 (fixed steps: at least four times 1/h). The paper's cycle takes ~250 per second and a
+    /// fast 100 Hz machine cycle ~2 000; a run far past the budget is not making
+    /// progress (a valve ringing at the integrator's resolution), and ends with an error
+    /// instead of running for hours.
+    pub max_steps_per_second: f64,
 }
 
 impl Default for Settings {
@@ -59,9 +65,13 @@ impl Default for Settings {
             fixed_step: None,
             max_step: 0.05,
             min_step: 1e-12,
+            max_steps_per_second: 50_000.0,
         }
     }
 }
+
+/// Fixed steps that Newton cannot take are split into at most 4^MAX_SPLIT substeps.
+const MAX_SPLIT: i32 = 8;
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;
@@ -87,6 +97,8 @@ pub struct Integrator<L: LinearSolver> {
     /// Fixed steps: the step size, the state one step back and the state the last step
     /// ended on, for BDF2.
     history: Option<(f64, Vec<f64>, Vec<f64>)>,
+    /// The time of the first call (for the step budget).
+    started: Option<f64>,
 }
 
 /// One accepted step: endpoint state and derivatives, for dense output and quadrature.
@@ -122,6 +134,30 @@ impl Step<'_> {
 }
 
 impl<L: LinearSolver> Integrator<L> {
+    /// Fails when more steps were spent than the budget allows since the first call
+    /// (see [`Settings::max_steps_per_second`]), saying where.
+    fn check_budget(&mut self, t: f64) -> Result<(), String> {
+        let start = *self.started.get_or_insert(t);
+        let elapsed = t - start;
+        let spent = (self.steps + self.rejected) as f64;
+        // Fixed steps set their own count: the budget grants it four times over.
+        let rate = match self.settings.fixed_step {
+            Some(h) => self.settings.max_steps_per_second.max(4.0 / h),
+            None => self.settings.max_steps_per_second,
+        };
+        let budget = 1e5 + rate * elapsed.max(0.0);
+        if spent > budget {
+            return Err(format!(
+                "no progress: {spent:.0} steps ({} rejected, {} Newton failures) for \
+                 {elapsed:.4} s simulated, up to t = {t:.6} s; the circuit rings at the \
+                 integrator's resolution there (a saturated pump or a valve at its \
+                 cracking point?); a tighter rtol or a smaller max_step may get through",
+                self.rejected, self.newton_failures
+            ));
+        }
+        Ok(())
+    }
+
     pub fn new(settings: Settings) -> Self {
         let h = settings.fixed_step.unwrap_or(1e-5);
         Integrator {
@@ -136,6 +172,7 @@ impl<L: LinearSolver> Integrator<L> {
             newton_failures: 0,
             jacobians: 0,
             history: None,
+            started: None,
         }
     }
 
@@ -289,6 +326,7 @@ impl<L: LinearSolver> Integrator<L> {
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let (mut c, mut error) = (vec![0.0; n], vec![0.0; n]);
         while *t < t_end - 1e-15 * t_end.abs().max(1.0) {
+            self.check_budget(*t)?;
             let h = self.h.min(self.settings.max_step).min(t_end - *t);
             if self.jacobian.is_none() {
                 self.jacobian = Some(self.jacobian(sys, y, f));
@@ -431,8 +469,18 @@ impl<L: LinearSolver> Integrator<L> {
         if matches!(&self.history, Some((_, _, last)) if last != y) {
             self.history = None;
         }
+        // Where Newton cannot follow a jump of the inputs (the ideal motor dropping from
+        // 1500 to 500 rpm stalls a unit's outlet within microseconds), the step is split:
+        // substeps of h/4^level up to the grid point the fixed step was meant to reach,
+        // then back to h. `grid_end` is that point while splitting.
+        let mut level: i32 = 0;
+        let mut grid_end: Option<f64> = None;
         while *t < t_end - 1e-15 * t_end.abs().max(1.0) {
-            let h = h_fixed.min(t_end - *t);
+            self.check_budget(*t)?;
+            let h = match grid_end {
+                Some(g) => (h_fixed / 4f64.powi(level)).min(g - *t),
+                None => h_fixed.min(t_end - *t),
+            };
             // Taken out for the step (Newton borrows the integrator), put back after it.
             let history = self.history.take();
             let previous = match &history {
@@ -474,8 +522,17 @@ impl<L: LinearSolver> Integrator<L> {
                 self.newton_failures += 1;
             }
             if !solved {
+                if level < MAX_SPLIT {
+                    level += 1;
+                    grid_end.get_or_insert(*t + h_fixed.min(t_end - *t));
+                    self.history = None;
+                    continue;
+                }
                 return Err(format!(
-                    "Newton iteration failed at t = {t:.6} s with fixed step {h_fixed:.3e} s"
+                    "fixed_step: Newton iteration failed at t = {t:.6} s even with the step \
+                     {h_fixed:.3e} s split into {:.0} substeps; use the adaptive default \
+                     (fixed_step=None)",
+                    4f64.powi(MAX_SPLIT)
                 ));
             }
             unprojected.copy_from_slice(&z);
@@ -484,7 +541,14 @@ impl<L: LinearSolver> Integrator<L> {
             // carries: extrapolating it would bounce the spool off the stop. Restart.
             let stopped = unprojected != z;
             sys.rhs(&z, &mut fz);
-            self.accept(t, t_end, h, (y, f), (&mut z, &mut fz), &mut on_step);
+            let landing = grid_end.unwrap_or(t_end);
+            self.accept(t, landing, h, (y, f), (&mut z, &mut fz), &mut on_step);
+            if grid_end.is_some_and(|g| *t >= g - 1e-12 * g.abs().max(1.0)) {
+                // Through the jump: back to the fixed step, restarted by backward Euler.
+                (grid_end, level) = (None, 0);
+                self.history = None;
+                continue;
+            }
             // The state one step back (now in z) and the new one, reusing the buffers.
             self.history = match history {
                 _ if stopped => None,

@@ -64,6 +64,7 @@ impl SimulationOptions {
         }
         require_positive("max_step", s.max_step)?;
         require_positive("min_step", s.min_step)?;
+        require_positive("max_steps_per_second", s.max_steps_per_second)?;
         require_finite("min_step", s.min_step)?;
         Ok(())
     }

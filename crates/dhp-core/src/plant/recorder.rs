@@ -78,6 +78,9 @@ pub(super) struct Recorder {
     time_by_status: [f64; 5],
     status: Status,
     status_since: f64,
+    /// Whether the decision in force relied on a map beyond its data, and for how long.
+    extrapolated: bool,
+    extrapolated_time: f64,
     pub commutations: usize,
     /// Scratch for the interpolated state and its measures at output times.
     state: Vec<f64>,
@@ -88,7 +91,14 @@ pub(super) struct Recorder {
 pub(super) type Probe = (f64, f64, u32, f64);
 
 impl Recorder {
-    pub fn new(t0: f64, output_period: f64, t_end: f64, units: usize, status: Status) -> Self {
+    /// `status`: the first decision's status, and whether its point was extrapolated.
+    pub fn new(
+        t0: f64,
+        output_period: f64,
+        t_end: f64,
+        units: usize,
+        status: (Status, bool),
+    ) -> Self {
         Recorder {
             t0,
             next_output: 0,
@@ -101,18 +111,26 @@ impl Recorder {
             },
             units,
             time_by_status: [0.0; 5],
-            status,
+            status: status.0,
             status_since: t0,
+            extrapolated: status.1,
+            extrapolated_time: 0.0,
             commutations: 0,
             state: Vec::new(),
             measures: Measures::default(),
         }
     }
 
-    /// The controller decided at `t`: the status of its demand from now on.
-    pub fn decided(&mut self, t: f64, status: Status, commuted: bool) {
-        self.time_by_status[self.status as usize] += t - self.status_since;
+    /// The controller decided at `t`: the status of its demand from now on, whether its
+    /// point relies on a map beyond its data, and whether it changed combination.
+    pub fn decided(&mut self, t: f64, (status, extrapolated): (Status, bool), commuted: bool) {
+        let held = t - self.status_since;
+        self.time_by_status[self.status as usize] += held;
+        if self.extrapolated {
+            self.extrapolated_time += held;
+        }
         self.status = status;
+        self.extrapolated = extrapolated;
         self.status_since = t;
         self.commutations += usize::from(commuted);
     }
@@ -224,7 +242,7 @@ impl Recorder {
         stored_change: f64,
         stats: (usize, usize, usize, usize),
     ) -> SimulationOutput {
-        self.decided(t_end, self.status, false);
+        self.decided(t_end, (self.status, self.extrapolated), false);
         let mut energies = self.energies;
         energies.stored_change = stored_change;
         let mut acc = Accumulator::default();
@@ -242,6 +260,7 @@ impl Recorder {
             volume_shortfall: energies.volume_shortfall,
             commutations: self.commutations,
             time_by_status: self.time_by_status,
+            extrapolated_time: self.extrapolated_time,
             ..Default::default()
         };
         // The paper's mean η_g and the flow errors: over the samples, each weighing alike.

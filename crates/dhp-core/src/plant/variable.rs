@@ -8,9 +8,11 @@ use super::linear::DenseLu;
 use super::options::SimulationOptions;
 use super::recorder::{Recorder, SimulationOutput};
 use super::variable_circuit::VariableCircuit;
-use crate::controller::{Controller, VariableController};
+use crate::controller::{settle, Controller, Decision, VariableController};
 use crate::cycle::Cycle;
+use crate::demand::check_cycle_flow;
 use crate::error::{require_positive, CoreError, Result};
+use crate::load::Load;
 use crate::pump::VariableDisplacementPump;
 
 /// Simulates the variable-displacement pump over `cycle` in its test circuit.
@@ -22,6 +24,9 @@ pub fn simulate_variable(
     opts: &SimulationOptions,
 ) -> Result<SimulationOutput> {
     require_positive("load_pressure", load_pressure)?;
+    pump.limits()
+        .check_pressure("load_pressure", load_pressure)?;
+    check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     require_positive("tau", pump.tau())?;
     opts.validate_for(cycle)?;
     let params = match params {
@@ -33,8 +38,12 @@ pub fn simulate_variable(
     let (t0, t_end) = (cycle.start(), cycle.end());
     let mut controller = VariableController::new(pump);
     let q0 = cycle.demand(t0);
-    let p0 = params.relief.static_pressure(q0, rho);
-    let first = controller.decide(q0, p0);
+    let load = Load::Relief {
+        valve: params.relief.clone(),
+        density: rho,
+    };
+    let (first, p0) = settle(&mut controller, &load, q0);
+    let first = Decision { point: first };
     let mut circuit = VariableCircuit {
         unit: pump.unit().clone(),
         speed: pump.speed(),
@@ -51,7 +60,13 @@ pub fn simulate_variable(
     let mut integrator = Integrator::<DenseLu>::new(opts.integrator.clone());
     let mut f = vec![0.0; y.len()];
     circuit.rhs(&y, &mut f);
-    let mut rec = Recorder::new(t0, opts.output_period, t_end, 1, first.status());
+    let mut rec = Recorder::new(
+        t0,
+        opts.output_period,
+        t_end,
+        1,
+        (first.status(), first.point.extrapolated),
+    );
     let mut t = t0;
     let mut measures = circuit.measures(&y);
     let stored0 = measures.stored;
@@ -84,7 +99,7 @@ pub fn simulate_variable(
         if next_control <= t + 1e-12 {
             next_instant += 1;
             let decision = controller.decide(cycle.demand(t), y[0]);
-            rec.decided(t, decision.status(), false);
+            rec.decided(t, (decision.status(), decision.point.extrapolated), false);
             let reference = decision.point.displacement_fraction;
             if reference != circuit.fraction_ref {
                 // The swash plate lags its reference smoothly: the step size stands.

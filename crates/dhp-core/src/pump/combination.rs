@@ -10,7 +10,7 @@
 //! search reads them without chasing a pointer per combination.
 
 use crate::error::{CoreError, Result};
-use crate::grid::{Axis, Grid2};
+use crate::grid::{Axis, Grid2, Located};
 use crate::unit::FixedUnit;
 
 /// Upper bound on stored table values: keeps N = 12 on differing grids from eating
@@ -47,6 +47,13 @@ pub struct CombinationTable {
     pub vented: Combination,
     /// Slot of each non-empty mask (index: the mask), so a mask finds its combination at once.
     slot_of: Vec<u32>,
+    /// Per slot and cell of the shared grid: whether every unit's maps have data behind
+    /// it (active units at the cell's pressure, vented ones at the cell's speed).
+    covered: Vec<bool>,
+    /// Cells per slot along speed and pressure.
+    cells: (usize, usize),
+    /// Whether any unit's maps come from data (ideal units never extrapolate).
+    from_data: bool,
     /// Active-unit leakage, per slot a speed × pressure block (row-major).
     leakage: Vec<f64>,
     /// Loss torque of all units (active at the pressure, vented at the vent pressure).
@@ -165,6 +172,11 @@ impl CombinationTable {
             combinations,
             vented,
             slot_of,
+            covered: Vec::new(),
+            cells: (ns.saturating_sub(1).max(1), np.saturating_sub(1).max(1)),
+            from_data: units
+                .iter()
+                .any(|u| !u.leakage().is_constant() || !u.torque_loss().is_constant()),
             leakage: vec![0.0; slots * block],
             torque_loss: vec![0.0; slots * block],
             leakage_min: vec![0.0; slots * np],
@@ -210,7 +222,89 @@ impl CombinationTable {
                 }
             }
         }
+        table.covered = table.coverage(units, vent_pressure);
         Ok(table)
+    }
+
+    /// The `covered` flags (see the field).
+    fn coverage(&self, units: &[FixedUnit], vent_pressure: f64) -> Vec<bool> {
+        let (cx, cy) = self.cells;
+        let centre = |axis: &Axis, i: usize| {
+            let nodes = axis.nodes();
+            if nodes.len() == 1 {
+                nodes[0]
+            } else {
+                0.5 * (nodes[i] + nodes[i + 1])
+            }
+        };
+        let active: Vec<Vec<bool>> = units
+            .iter()
+            .map(|u| {
+                let mut ok = Vec::with_capacity(cx * cy);
+                for i in 0..cx {
+                    for j in 0..cy {
+                        let (w, p) = (centre(&self.speed, i), centre(&self.pressure, j));
+                        ok.push(!u.is_extrapolated(w, p));
+                    }
+                }
+                ok
+            })
+            .collect();
+        // A vented unit's drag is read at the vent pressure, usually below the lowest
+        // pressure of a data sheet (10 bar for the catalog): the map's short linear
+        // extension down to tank, which the loss model's form (viscous + Coulomb·Δp +
+        // constant) makes reliable, is not counted as going beyond the data. The speed is.
+        let vented: Vec<Vec<bool>> = units
+            .iter()
+            .map(|u| {
+                let floor = u
+                    .torque_loss()
+                    .data_extent()
+                    .map_or(vent_pressure, |e| e[1].0.max(vent_pressure));
+                (0..cx)
+                    .map(|i| {
+                        !u.torque_loss()
+                            .is_extrapolated(centre(&self.speed, i), floor)
+                    })
+                    .collect()
+            })
+            .collect();
+        let all: Vec<Combination> = self
+            .combinations
+            .iter()
+            .copied()
+            .chain([self.vented])
+            .collect();
+        let mut covered = vec![true; all.len() * cx * cy];
+        for c in all {
+            let block = &mut covered[c.slot * cx * cy..(c.slot + 1) * cx * cy];
+            for (u, (on, off)) in active.iter().zip(&vented).enumerate() {
+                if c.mask & (1 << u) != 0 {
+                    for (flag, &ok) in block.iter_mut().zip(on) {
+                        *flag &= ok;
+                    }
+                } else {
+                    for i in 0..cx {
+                        for flag in &mut block[i * cy..(i + 1) * cy] {
+                            *flag &= off[i];
+                        }
+                    }
+                }
+            }
+        }
+        covered
+    }
+
+    /// Whether combination `c` at the located speed and pressure relies on a map beyond
+    /// its data.
+    #[inline(always)]
+    pub fn extrapolated(&self, c: &Combination, lx: Located, ly: Located) -> bool {
+        if !self.from_data {
+            return false;
+        }
+        let (cx, cy) = self.cells;
+        let cell = lx.lower.min(cx - 1) * cy + ly.lower.min(cy - 1);
+        lx.clamped || ly.clamped || !self.covered[c.slot * cx * cy + cell]
     }
 
     /// The leakage block of a combination (speed × pressure, row-major).

@@ -1,7 +1,7 @@
 //! The conventional baseline: one variable-displacement unit at a fixed speed.
 
 use crate::delivery::solve_delivery;
-use crate::demand::{check_demand, check_demand_limits, check_speed};
+use crate::demand::{check_demand_within, check_speed, check_speed_within, Limits};
 use crate::error::{require_non_negative, Result};
 use crate::grid::{Grid2, Located};
 use crate::point::{OperatingPoint, PointState, Status};
@@ -29,11 +29,15 @@ pub struct VariableDisplacementPump {
     /// The unit's loss maps at this speed, over pressure × ε.
     leakage: Grid2,
     torque_loss: Grid2,
+    /// The pressures it answers for (a margin past its maps' data).
+    limits: Limits,
 }
 
 impl VariableDisplacementPump {
     pub fn new(unit: VariableUnit, speed: f64, tau: f64) -> Result<Self> {
         check_speed("speed", speed)?;
+        let extent = unit.data_extent();
+        check_speed_within("speed", speed, extent.map(|e| e[0]))?;
         require_non_negative("tau", tau)?;
         let leakage = unit.leakage().slice_x(speed);
         let torque_loss = unit.torque_loss().slice_x(speed);
@@ -44,7 +48,18 @@ impl VariableDisplacementPump {
             reference: DisplacementReference::Compensated,
             leakage,
             torque_loss,
+            limits: Limits::of_data(extent.map(|e| e[1].1)),
         })
+    }
+
+    /// The pressures this pump answers for: [`Limits`].
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// The most it delivers: full displacement, unloaded, m³/s.
+    pub fn max_flow(&self) -> f64 {
+        self.evaluate_unchecked(1.0, 0.0).flow
     }
 
     pub fn unit(&self) -> &VariableUnit {
@@ -69,7 +84,7 @@ impl VariableDisplacementPump {
     pub fn evaluate(&self, eps: f64, p: f64) -> Result<OperatingPoint> {
         require_non_negative("eps", eps)?;
         require_non_negative("p", p)?;
-        check_demand_limits(None, 0.0, p)?;
+        self.limits.check(None, 0.0, p)?;
         Ok(self.evaluate_unchecked(eps, p))
     }
 
@@ -81,10 +96,7 @@ impl VariableDisplacementPump {
         eps.iter()
             .zip(p)
             .enumerate()
-            .map(|(i, (&e, &p))| {
-                self.evaluate(e, p)
-                    .map_err(|err| super::digital::indexed(err, i))
-            })
+            .map(|(i, (&e, &p))| self.evaluate(e, p).map_err(|err| err.at_index(i)))
             .collect()
     }
 
@@ -114,11 +126,13 @@ impl VariableDisplacementPump {
             flow: q,
             pressure: p,
             torque_loss: self.torque_loss.eval_located(lp, le),
+            extrapolated: self.leakage.is_extrapolated_located(lp, le)
+                || self.torque_loss.is_extrapolated_located(lp, le),
         })
     }
 
     pub fn best(&self, q: f64, p: f64) -> Result<OperatingPoint> {
-        check_demand(q, p)?;
+        check_demand_within(&self.limits, q, p)?;
         Ok(self.best_unchecked(q, p))
     }
 
@@ -157,7 +171,7 @@ impl VariableDisplacementPump {
     }
 
     pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<crate::batch::PointColumns> {
-        crate::batch::map_parallel(q, p, |q, p| self.best_unchecked(q, p))
+        crate::batch::map_parallel(q, p, &self.limits, |q, p| self.best_unchecked(q, p))
     }
 }
 

@@ -100,7 +100,7 @@ impl DigitalPump {
                         self.take_solved(c, q[k], p[k], located[k], solved[j], &mut best);
                     }
                     if best.found() {
-                        self.best_point(&best, p[k])
+                        self.best_point(&best, p[k], located[k])
                     } else {
                         self.full_search(q[k], p[k], located[k])
                     }
@@ -141,6 +141,6 @@ impl DigitalPump {
         if q.len() >= worth {
             self.prepare_shortlist();
         }
-        crate::batch::fill_parallel(q, p, |q, p, rows| self.best_rows(q, p, rows))
+        crate::batch::fill_parallel(q, p, &self.limits, |q, p, rows| self.best_rows(q, p, rows))
     }
 }

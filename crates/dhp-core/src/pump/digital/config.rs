@@ -59,6 +59,17 @@ impl DigitalPumpConfig {
             ));
         }
         check_speed("standby_speed", self.standby_speed)?;
+        if self.standby_speed < self.speed_min * (1.0 - 1e-12)
+            || self.standby_speed > self.speed_max * (1.0 + 1e-12)
+        {
+            return Err(CoreError::invalid(
+                "standby_speed",
+                format!(
+                    "{} rad/s lies outside the speed range {}–{} rad/s",
+                    self.standby_speed, self.speed_min, self.speed_max
+                ),
+            ));
+        }
         require_non_negative("vent_pressure", self.vent_pressure)?;
         Ok(match &self.speeds {
             None => SpeedMode::Continuous,

@@ -30,11 +30,12 @@ impl DigitalPump {
         ly: Located,
     ) -> OperatingPoint {
         let torque_loss = self.bilinear(self.table.torque_loss(c), lx, ly);
-        self.solved_point(c, omega, q, p, torque_loss)
+        let extrapolated = self.table.extrapolated(c, lx, ly);
+        self.solved_point(c, omega, q, p, torque_loss, extrapolated)
     }
 
     /// The point of combination `c` at `omega`, delivering `q` against `p`, with loss
-    /// torque `torque_loss`.
+    /// torque `torque_loss`, the maps `extrapolated` there or not.
     #[inline(always)]
     pub(super) fn solved_point(
         &self,
@@ -43,6 +44,7 @@ impl DigitalPump {
         q: f64,
         p: f64,
         torque_loss: f64,
+        extrapolated: bool,
     ) -> OperatingPoint {
         OperatingPoint::evaluate(PointState {
             status: Status::Feasible,
@@ -53,6 +55,7 @@ impl DigitalPump {
             flow: q,
             pressure: p,
             torque_loss,
+            extrapolated,
         })
     }
 

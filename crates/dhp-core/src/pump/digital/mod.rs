@@ -17,10 +17,10 @@ pub use config::{DigitalPumpConfig, SpeedMode};
 use super::combination::{Combination, CombinationTable};
 use super::shortlist::Shortlist;
 use crate::batch::PointColumns;
-use crate::demand::{check_demand, check_demand_limits, MAX_SPEED};
+use crate::demand::{check_demand_within, check_speed_within, Limits, MAX_SPEED};
 use crate::error::{require_non_negative, require_same_len, CoreError, Result};
 use crate::point::{OperatingPoint, PointState, Status};
-use crate::unit::FixedUnit;
+use crate::unit::{join, FixedUnit};
 use std::sync::OnceLock;
 
 /// Most units a digital pump may have (4095 combinations).
@@ -37,6 +37,8 @@ pub struct DigitalPump {
     leakage_max: Vec<f64>,
     /// Built on the first large batch (continuous speed only); `None` inside: not worth it.
     shortlist: OnceLock<Option<Shortlist>>,
+    /// The pressures it answers for (a margin past its maps' data).
+    limits: Limits,
 }
 
 impl DigitalPump {
@@ -51,6 +53,16 @@ impl DigitalPump {
             ));
         }
         let mode = config.validate()?;
+        let extent = units.iter().fold(None, |acc, u| join(acc, u.data_extent()));
+        let speeds = extent.map(|e| e[0]);
+        check_speed_within("speed_min", config.speed_min, speeds)?;
+        check_speed_within("speed_max", config.speed_max, speeds)?;
+        if let SpeedMode::Discrete(list) = &mode {
+            for &s in list {
+                check_speed_within("speeds", s, speeds)?;
+            }
+        }
+        let limits = Limits::of_data(extent.map(|e| e[1].1));
         let table = CombinationTable::build(&units, config.vent_pressure)?;
         let np = table.pressure.len();
         let leakage_max = (0..np)
@@ -69,7 +81,22 @@ impl DigitalPump {
             table,
             leakage_max,
             shortlist: OnceLock::new(),
+            limits,
         })
+    }
+
+    /// The pressures this pump answers for: [`Limits`].
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// The most it delivers: every unit at the highest speed, unloaded, m³/s.
+    pub fn max_flow(&self) -> f64 {
+        let all = self
+            .table
+            .find(self.all_units())
+            .expect("the full combination");
+        self.evaluate_unchecked(all, self.speed_span().1, 0.0).flow
     }
 
     pub fn units(&self) -> &[FixedUnit] {
@@ -99,13 +126,13 @@ impl DigitalPump {
 
     /// The best operating point for demand `q` (m³/s) at load pressure `p` (Pa).
     pub fn best(&self, q: f64, p: f64) -> Result<OperatingPoint> {
-        check_demand(q, p)?;
+        check_demand_within(&self.limits, q, p)?;
         Ok(self.best_unchecked(q, p))
     }
 
     /// Every feasible operating point for the demand, best first.
     pub fn candidates(&self, q: f64, p: f64) -> Result<Vec<OperatingPoint>> {
-        check_demand(q, p)?;
+        check_demand_within(&self.limits, q, p)?;
         if q == 0.0 {
             return Ok(vec![self.standby()]);
         }
@@ -154,7 +181,7 @@ impl DigitalPump {
     pub fn evaluate(&self, mask: u32, omega: f64, p: f64) -> Result<OperatingPoint> {
         require_non_negative("omega", omega)?;
         require_non_negative("p", p)?;
-        check_demand_limits(None, 0.0, p)?;
+        self.limits.check(None, 0.0, p)?;
         if omega > MAX_SPEED {
             return Err(CoreError::invalid(
                 "omega",
@@ -210,7 +237,7 @@ impl DigitalPump {
             .iter()
             .zip(p)
             .enumerate()
-            .map(|(i, (&w, &p))| self.evaluate(mask, w, p).map_err(|e| indexed(e, i)))
+            .map(|(i, (&w, &p))| self.evaluate(mask, w, p).map_err(|e| e.at_index(i)))
             .collect()
     }
 
@@ -220,6 +247,7 @@ impl DigitalPump {
         let lx = self.table.speed.locate(omega);
         let ly = self.table.pressure.locate(0.0);
         let torque_loss = self.bilinear(self.table.torque_loss(&self.table.vented), lx, ly);
+        let extrapolated = self.table.extrapolated(&self.table.vented, lx, ly);
         OperatingPoint::evaluate(PointState {
             status: Status::Standby,
             combination: 0,
@@ -229,6 +257,7 @@ impl DigitalPump {
             flow: 0.0,
             pressure: 0.0,
             torque_loss,
+            extrapolated,
         })
     }
 
@@ -236,7 +265,7 @@ impl DigitalPump {
     /// greatest flow at the highest speed).
     pub fn flow_range(&self, p: f64) -> Result<(f64, f64)> {
         require_non_negative("p", p)?;
-        check_demand_limits(None, 0.0, p)?;
+        self.limits.check(None, 0.0, p)?;
         let (slowest, fastest) = self.speed_span();
         let flow = |c: &Combination, omega: f64| self.evaluate_unchecked(c, omega, p).flow;
         let least = self
@@ -253,40 +282,6 @@ impl DigitalPump {
             .map(|c| flow(c, fastest))
             .fold(0.0, f64::max);
         Ok((if least.is_finite() { least } else { 0.0 }, most))
-    }
-}
-
-/// `e` with the parameter it names indexed (`omega` → `omega[3]`), for batch calls that
-/// go through a one-point function. (A helper of `evaluate_many` here and in the
-/// variable pump; its natural home is `error.rs`.)
-pub(super) fn indexed(e: CoreError, i: usize) -> CoreError {
-    match e {
-        CoreError::InvalidInput { name, reason } => {
-            CoreError::invalid(format!("{name}[{i}]"), reason)
-        }
-        other => other,
-    }
-}
-
-/// Points gathered into columns in order (`evaluate_many`'s results; its natural home
-/// is `batch.rs`, beside [`PointColumns`]).
-impl FromIterator<OperatingPoint> for PointColumns {
-    fn from_iter<I: IntoIterator<Item = OperatingPoint>>(points: I) -> Self {
-        let mut c = PointColumns::default();
-        for point in points {
-            c.status.push(point.status as u8);
-            c.combination.push(point.combination);
-            c.speed.push(point.speed);
-            c.displacement_fraction.push(point.displacement_fraction);
-            c.flow.push(point.flow);
-            c.eta_v.push(point.eta_v);
-            c.eta_m.push(point.eta_m);
-            c.eta_g.push(point.eta_g);
-            c.torque.push(point.torque);
-            c.power_in.push(point.power_in);
-            c.power_out.push(point.power_out);
-        }
-        c
     }
 }
 

@@ -145,13 +145,22 @@ impl DigitalPump {
         if !best.found() {
             return OperatingPoint::unserved(self.classify_unserved(q, ly));
         }
-        self.best_point(&best, p)
+        self.best_point(&best, p, ly)
     }
 
     #[inline(always)]
-    pub(super) fn best_point(&self, best: &Best, p: f64) -> OperatingPoint {
+    pub(super) fn best_point(&self, best: &Best, p: f64, ly: Located) -> OperatingPoint {
         let c = &self.table.combinations[best.slot];
-        self.solved_point(c, best.omega, best.delivered, p, best.torque_loss)
+        let lx = self.table.speed.locate(best.omega);
+        let extrapolated = self.table.extrapolated(c, lx, ly);
+        self.solved_point(
+            c,
+            best.omega,
+            best.delivered,
+            p,
+            best.torque_loss,
+            extrapolated,
+        )
     }
 
     /// Keeps candidate `c` if it beats `best`: lower power, or within a relative
@@ -234,7 +243,7 @@ impl DigitalPump {
             };
             self.take_solved(c, q, p, ly, solved, &mut best);
         }
-        best.found().then(|| self.best_point(&best, p))
+        best.found().then(|| self.best_point(&best, p, ly))
     }
 
     /// Why no combination serves `q`: too little, too much, or a gap in coverage.

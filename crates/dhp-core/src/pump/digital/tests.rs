@@ -159,6 +159,7 @@ fn shortlist_agrees_on_random_pumps() {
         let config = DigitalPumpConfig {
             speed_min: low,
             speed_max: low + 20.0 + 150.0 * next(),
+            standby_speed: low,
             ..Default::default()
         };
         let pump = DigitalPump::new(units, config).unwrap();
@@ -417,4 +418,65 @@ proptest::proptest! {
             proptest::prop_assert!((delivered - q).abs() <= 1e-9 * q);
         }
     }
+}
+
+/// Beyond the maps' data a point is flagged; more than twice past it, an error naming
+/// the argument and the data's range (a unit mistake, not a question for the maps).
+#[test]
+fn extrapolation_is_flagged_and_far_beyond_is_an_error() {
+    let units = [4.0, 5.5, 8.0].map(crate::fixtures::gear_unit).to_vec();
+    let pump = DigitalPump::new(units.clone(), DigitalPumpConfig::default()).unwrap();
+    let q = 10.0 / 60_000.0;
+    // The catalog-style grid reaches 25 MPa and 2000 rpm.
+    assert!(!pump.best(q, 20e6).unwrap().extrapolated);
+    let beyond = pump.best(q, 30e6).unwrap();
+    assert!(beyond.extrapolated && beyond.status == Status::Feasible);
+    let err = pump.best(q, 60e6).unwrap_err().to_string();
+    assert!(
+        err.starts_with("p:") && err.contains("25.0000 MPa"),
+        "{err}"
+    );
+    let batch = pump.best_many(&[q, q, q], &[1e7, 3e7, 4.9e7]).unwrap();
+    assert_eq!(batch.extrapolated, vec![false, true, true]);
+    let err = pump
+        .best_many(&[q, q], &[1e7, 1e9])
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("p[1]:"), "{err}");
+    // Speeds in rpm taken as rad/s (500–1700 "rad/s" = 4775–16234 rpm).
+    let rpm_mistake = DigitalPumpConfig {
+        speed_min: 500.0,
+        speed_max: 1700.0,
+        standby_speed: 1000.0,
+        ..Default::default()
+    };
+    let err = DigitalPump::new(units.clone(), rpm_mistake)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("speed_min:") && err.contains("rpm"),
+        "{err}"
+    );
+    // A standby speed outside the range is refused, not run.
+    let standby = DigitalPumpConfig {
+        standby_speed: 10.0,
+        ..Default::default()
+    };
+    let err = DigitalPump::new(units.clone(), standby)
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("standby_speed:"), "{err}");
+    // A speed range reaching past the data (but within twice it) is flagged, not refused.
+    let fast = DigitalPumpConfig {
+        speed_max: 2500.0 * std::f64::consts::PI / 30.0,
+        ..Default::default()
+    };
+    let fast = DigitalPump::new(units, fast).unwrap();
+    let top = fast
+        .best(fast.flow_range(1e7).unwrap().1 * 0.999, 1e7)
+        .unwrap();
+    assert!(top.extrapolated, "{top:?}");
+    // Ideal units have no data: never extrapolated, no data limits.
+    let ideal = ideal_pump();
+    assert!(!ideal.best(1e-4, 5e8).unwrap().extrapolated);
 }
