@@ -74,29 +74,24 @@ impl DigitalPumpConfig {
         Ok(match &self.speeds {
             None => SpeedMode::Continuous,
             Some(list) => {
+                if list.is_empty() {
+                    return Err(CoreError::invalid("speeds", "give at least one speed"));
+                }
                 for (i, &s) in list.iter().enumerate() {
                     require_positive(&format!("speeds[{i}]"), s)?;
+                    if s < self.speed_min * (1.0 - 1e-12) || s > self.speed_max * (1.0 + 1e-12) {
+                        return Err(CoreError::invalid(
+                            format!("speeds[{i}]"),
+                            format!(
+                                "{s} rad/s lies outside the speed range {}–{} rad/s",
+                                self.speed_min, self.speed_max
+                            ),
+                        ));
+                    }
                 }
-                let mut kept: Vec<f64> = list
-                    .iter()
-                    .copied()
-                    .filter(|&s| {
-                        s >= self.speed_min * (1.0 - 1e-12) && s <= self.speed_max * (1.0 + 1e-12)
-                    })
-                    .collect();
+                let mut kept = list.clone();
                 kept.sort_by(f64::total_cmp);
                 kept.dedup();
-                if kept.is_empty() {
-                    return Err(CoreError::invalid(
-                        "speeds",
-                        format!(
-                            "none of the {} speeds lies in the speed range {}–{} rad/s",
-                            list.len(),
-                            self.speed_min,
-                            self.speed_max
-                        ),
-                    ));
-                }
                 SpeedMode::Discrete(kept)
             }
         })
