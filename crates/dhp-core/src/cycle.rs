@@ -1,5 +1,6 @@
-//! Duty cycles: demanded flow over time, and the control instants at which a
-//! controller reads them.
+//! Duty cycles: demanded flow over time, optionally the pressure the pump must deliver
+//! it at (a machine's cycle: its actuators' highest pressure plus the load-sensing
+//! margin), and the control instants at which a controller reads them.
 //!
 //! One cycle type serves the plant, the quasi-static scorer and sweeps. Control
 //! instants are `start + k·period` for integer k (never accumulated, so the instant
@@ -16,11 +17,12 @@ pub enum Interpolation {
     Linear,
 }
 
-/// Demanded flow (m³/s) against time (s).
+/// Demanded flow (m³/s), and optionally pump pressure (Pa), against time (s).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cycle {
     times: Vec<f64>,
     flows: Vec<f64>,
+    pressures: Option<Vec<f64>>,
     interpolation: Interpolation,
 }
 
@@ -64,8 +66,67 @@ impl Cycle {
         Ok(Cycle {
             times,
             flows,
+            pressures: None,
             interpolation,
         })
+    }
+
+    /// A cycle that also gives the pressure (Pa, finite and >= 0) the pump must deliver
+    /// each flow at, interpolated as the flows are.
+    pub fn with_pressures(
+        times: Vec<f64>,
+        flows: Vec<f64>,
+        pressures: Vec<f64>,
+        interpolation: Interpolation,
+    ) -> Result<Self> {
+        let mut cycle = Cycle::new(times, flows, interpolation)?;
+        if pressures.len() != cycle.times.len() {
+            return Err(CoreError::invalid(
+                "pressures",
+                format!(
+                    "{} pressures for {} times",
+                    pressures.len(),
+                    cycle.times.len()
+                ),
+            ));
+        }
+        for (i, &p) in pressures.iter().enumerate() {
+            if !p.is_finite() || p < 0.0 {
+                return Err(CoreError::invalid(
+                    format!("pressures[{i}]"),
+                    format!("must be finite and >= 0, got {p}"),
+                ));
+            }
+            if p > crate::demand::MAX_PRESSURE {
+                return Err(CoreError::invalid(
+                    format!("pressures[{i}]"),
+                    format!("{p:e} Pa is beyond any hydraulic pressure"),
+                ));
+            }
+        }
+        cycle.pressures = Some(pressures);
+        Ok(cycle)
+    }
+
+    /// The same cycle with its flows times `factor` (> 0): a machine's cycle put on a
+    /// pump family of another size.
+    pub fn scaled(&self, factor: f64) -> Result<Self> {
+        crate::error::require_positive("factor", factor)?;
+        let mut out = self.clone();
+        for q in &mut out.flows {
+            *q *= factor;
+        }
+        Ok(out)
+    }
+
+    pub fn pressures(&self) -> Option<&[f64]> {
+        self.pressures.as_deref()
+    }
+    /// The greatest pressure the cycle asks for, if it gives pressures.
+    pub fn max_pressure(&self) -> Option<f64> {
+        self.pressures
+            .as_ref()
+            .map(|p| p.iter().copied().fold(0.0, f64::max))
     }
 
     pub fn times(&self) -> &[f64] {
@@ -140,9 +201,14 @@ impl Cycle {
         match self.interpolation {
             Interpolation::Step => self.times[k],
             Interpolation::Linear => {
-                // Constant on flat segments: look ahead over equal values.
+                // Constant on flat segments: look ahead over equal values (of the
+                // pressures too, where the cycle gives them).
+                let flat = |j: usize| {
+                    self.flows[j] == self.flows[k - 1]
+                        && self.pressures.as_ref().is_none_or(|p| p[j] == p[k - 1])
+                };
                 let mut j = k;
-                while j < self.times.len() && self.flows[j] == self.flows[k - 1] {
+                while j < self.times.len() && flat(j) {
                     j += 1;
                 }
                 if j == k {
@@ -156,19 +222,29 @@ impl Cycle {
 
     /// Demand at time `t` (held constant outside the cycle).
     pub fn demand(&self, t: f64) -> f64 {
+        self.value(&self.flows, t)
+    }
+
+    /// The pump pressure the cycle asks for at time `t`, if it gives pressures.
+    pub fn pressure(&self, t: f64) -> Option<f64> {
+        self.pressures.as_ref().map(|p| self.value(p, t))
+    }
+
+    /// `values` (one per time) at `t`, interpolated as the cycle says.
+    fn value(&self, values: &[f64], t: f64) -> f64 {
         let k = self.times.partition_point(|&x| x <= t);
         if k == 0 {
-            return self.flows[0];
+            return values[0];
         }
         if k >= self.times.len() {
-            return self.flows[self.flows.len() - 1];
+            return values[values.len() - 1];
         }
         match self.interpolation {
-            Interpolation::Step => self.flows[k - 1],
+            Interpolation::Step => values[k - 1],
             Interpolation::Linear => {
                 let (t0, t1) = (self.times[k - 1], self.times[k]);
                 let w = (t - t0) / (t1 - t0);
-                self.flows[k - 1] * (1.0 - w) + self.flows[k] * w
+                values[k - 1] * (1.0 - w) + values[k] * w
             }
         }
     }
@@ -225,6 +301,44 @@ mod tests {
         // Off-grid ends: the count is the instants strictly before the end.
         let odd = Cycle::new(vec![0.0, 0.035], vec![0.0, 0.0], Interpolation::Step).unwrap();
         assert_eq!(odd.instant_count(period), 4);
+    }
+
+    #[test]
+    fn pressures_interpolate_as_the_flows_and_bad_ones_are_named() {
+        let c = Cycle::with_pressures(
+            vec![0.0, 1.0, 2.0],
+            vec![1.0, 1.0, 1.0],
+            vec![5e6, 15e6, 15e6],
+            Interpolation::Linear,
+        )
+        .unwrap();
+        assert_eq!(c.pressure(0.5), Some(10e6));
+        assert_eq!(c.pressure(9.0), Some(15e6));
+        assert_eq!(c.max_pressure(), Some(15e6));
+        // Flat flow but a rising pressure: not a hold.
+        assert_eq!(c.hold_end(0.25), 0.25);
+        assert_eq!(c.hold_end(1.5), 2.0);
+        let e = Cycle::with_pressures(
+            vec![0.0, 1.0],
+            vec![0.0; 2],
+            vec![1e6, -1.0],
+            Interpolation::Step,
+        )
+        .unwrap_err();
+        assert!(e.to_string().starts_with("pressures[1]"), "{e}");
+        let e = Cycle::with_pressures(vec![0.0, 1.0], vec![0.0; 2], vec![1e6], Interpolation::Step)
+            .unwrap_err();
+        assert!(e.to_string().starts_with("pressures"), "{e}");
+        assert_eq!(
+            Cycle::new(vec![0.0, 1.0], vec![1.0, 1.0], Interpolation::Step)
+                .unwrap()
+                .pressure(0.5),
+            None
+        );
+        let doubled = c.scaled(2.0).unwrap();
+        assert_eq!(doubled.demand(0.5), 2.0);
+        assert_eq!(doubled.pressure(0.5), Some(10e6));
+        assert!(c.scaled(0.0).is_err());
     }
 
     #[test]
