@@ -509,13 +509,33 @@ CYCLE_CASES = {
     "interior blank line": (b"t_s,flow_lpm\n0,2\n\n5,10\n10,2\n", r"row 2, column 't_s'"),
     "utf-16": (CYCLE_CSV.decode().encode("utf-16"), r"UTF-16"),
     "latin-1": (b"t_s,flow_lpm\n0,2\n5,1\xb50\n", r"UTF-8"),
-    "extra column": (b"t_s,flow_lpm,pressure_bar\n0,2,100\n5,10,100\n", r"unknown column"),
+    "extra column": (b"t_s,flow_lpm,colour\n0,2,red\n5,10,red\n", r"unknown column"),
+    "two pressures": (
+        b"t_s,flow_lpm,pressure_bar,pressure_mpa\n0,2,100,10\n5,10,100,10\n",
+        r"2 pressure columns",
+    ),
+    "negative pressure": (
+        b"t_s,flow_lpm,pressure_mpa\n0,2,10\n5,10,-1\n",
+        r"row 2, column 'pressure_mpa'.*negative",
+    ),
+    "pressure text": (
+        b"t_s,flow_lpm,pressure_mpa\n0,2,10\n5,10,high\n",
+        r"row 2, column 'pressure_mpa'",
+    ),
+    "pressure empty": (
+        b"t_s,flow_lpm,pressure_mpa\n0,2,10\n5,10,\n",
+        r"row 2, column 'pressure_mpa'",
+    ),
+    "pressure inf": (
+        b"t_s,flow_lpm,pressure_mpa\n0,2,10\n5,10,inf\n",
+        r"row 2, column 'pressure_mpa'",
+    ),
     "duplicated column": (b"t_s,flow_lpm,t_s\n0,2,0\n5,10,5\n", r"'t_s'.*more than once"),
-    "two flows": (b"t_s,flow_lpm,flow_m3s\n0,2,1\n5,10,1\n", r"unknown column"),
+    "two flows": (b"t_s,flow_lpm,flow_m3s\n0,2,1\n5,10,1\n", r"2 flow columns"),
     "text cell": (b"t_s,flow_lpm\n0,2\n5,ten\n", r"row 2, column 'flow_lpm'.*'ten'"),
     "inf cell": (b"t_s,flow_lpm\n0,2\ninf,10\n", r"row 2, column 't_s'.*finite"),
     "nan cell": (b"t_s,flow_lpm\n0,2\n5,NaN\n", r"row 2, column 'flow_lpm'"),
-    "negative flow": (b"t_s,flow_lpm\n0,2\n5,-1\n", r"flows\[1\]"),
+    "negative flow": (b"t_s,flow_lpm\n0,2\n5,-1\n", r"row 2, column .flow_lpm.*negative"),
 }
 
 

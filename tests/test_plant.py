@@ -182,11 +182,13 @@ def test_cycle_files_and_their_errors(tmp_path):
     assert cycles.read(good, "linear").demand(2.5) == pytest.approx(u.lpm(6))
     back = tmp_path / "back.csv"
     back.write_text("t_s,flow_lpm\n0,2\n5,10\n5,2\n")
-    with pytest.raises(dhp.InputError, match=r"back\.csv.*times\[2\].*time must increase"):
+    with pytest.raises(
+        dhp.InputError, match=r"back\.csv:4: row 3, column .t_s.: time 5 s does not increase"
+    ):
         cycles.read(back)
     negative = tmp_path / "neg.csv"
     negative.write_text("t_s,flow_m3s\n0,1e-4\n1,-1e-5\n")
-    with pytest.raises(dhp.InputError, match=r"flows\[1\]"):
+    with pytest.raises(dhp.InputError, match=r"row 2, column .flow_m3s.*negative"):
         cycles.read(negative)
     missing = tmp_path / "nocol.csv"
     missing.write_text("time,flow_lpm\n0,1\n1,2\n")

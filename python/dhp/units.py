@@ -12,7 +12,7 @@ Each converter takes a float or a numpy array and returns the same kind:
 from __future__ import annotations
 
 import math
-from typing import TypeVar
+from typing import TypeVar, cast
 
 import numpy as np
 
@@ -40,49 +40,59 @@ M3RAD_PER_CC_REV = 1e-6 / (2.0 * math.pi)
 
 def rpm(value: Number) -> Number:
     """Shaft speed in rev/min → rad/s."""
-    return value * RAD_S_PER_RPM
+    result: Number = value * RAD_S_PER_RPM  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def to_rpm(value: Number) -> Number:
     """Shaft speed in rad/s → rev/min."""
-    return value / RAD_S_PER_RPM
+    result: Number = value / RAD_S_PER_RPM  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def lpm(value: Number) -> Number:
     """Flow in L/min → m³/s."""
-    return value * M3S_PER_LPM
+    result: Number = value * M3S_PER_LPM  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def to_lpm(value: Number) -> Number:
     """Flow in m³/s → L/min."""
-    return value / M3S_PER_LPM
+    result: Number = value / M3S_PER_LPM  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def bar(value: Number) -> Number:
     """Pressure in bar → Pa."""
-    return value * PA_PER_BAR
+    result: Number = value * PA_PER_BAR  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def to_bar(value: Number) -> Number:
     """Pressure in Pa → bar."""
-    return value / PA_PER_BAR
+    result: Number = value / PA_PER_BAR  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def mpa(value: Number) -> Number:
     """Pressure in MPa → Pa."""
-    return value * PA_PER_MPA
+    result: Number = value * PA_PER_MPA  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def to_mpa(value: Number) -> Number:
     """Pressure in Pa → MPa."""
-    return value / PA_PER_MPA
+    result: Number = value / PA_PER_MPA  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def cc_per_rev(value: Number) -> Number:
     """Displacement in cm³/rev → m³/rad."""
-    return value * M3RAD_PER_CC_REV
+    result: Number = value * M3RAD_PER_CC_REV  # numpy types ndarray arithmetic as Any
+    return result
 
 
 def to_cc_per_rev(value: Number) -> Number:
     """Displacement in m³/rad → cm³/rev."""
-    return value / M3RAD_PER_CC_REV
+    result: Number = value / M3RAD_PER_CC_REV  # numpy types ndarray arithmetic as Any
+    return result

@@ -12,7 +12,8 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Demanded flow (m³/s) over time (s), step or linear between the points.
+/// Demanded flow (m³/s), and optionally the pump pressure (Pa) it is wanted at, over
+/// time (s), step or linear between the points.
 #[pyclass(name = "Cycle", module = "dhp._dhp", frozen)]
 pub struct PyCycle {
     pub inner: Cycle,
@@ -31,17 +32,48 @@ fn interpolation(name: &str) -> PyResult<Interpolation> {
 #[pymethods]
 impl PyCycle {
     #[new]
-    #[pyo3(signature = (times, flows, interpolation="step"))]
+    #[pyo3(signature = (times, flows, interpolation="step", pressures=None))]
     fn new(
         times: PyReadonlyArray1<'_, f64>,
         flows: PyReadonlyArray1<'_, f64>,
         interpolation: &str,
+        pressures: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<Self> {
         guarded(|| {
             let kind = self::interpolation(interpolation)?;
-            let inner = Cycle::new(slice(&times).into_owned(), slice(&flows).into_owned(), kind)
-                .map_err(DhpErr)?;
+            let (times, flows) = (slice(&times).into_owned(), slice(&flows).into_owned());
+            let inner = match pressures {
+                None => Cycle::new(times, flows, kind),
+                Some(p) => Cycle::with_pressures(times, flows, slice(&p).into_owned(), kind),
+            }
+            .map_err(DhpErr)?;
             Ok(PyCycle { inner })
+        })
+    }
+    /// Pump pressures at the cycle's times (Pa), or None for a flow-only cycle.
+    #[getter]
+    fn pressures<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner.pressures().map(|p| PyArray1::from_slice(py, p))
+    }
+    /// Pressure at each time (held constant outside the cycle), Pa; None without pressures.
+    fn pressure<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+    ) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner.pressures()?;
+        let t = slice(&t);
+        let out: Vec<f64> = crate::pool::detach(py, || {
+            t.iter()
+                .map(|&x| self.inner.pressure(x).unwrap_or(0.0))
+                .collect()
+        });
+        Some(PyArray1::from_vec(py, out))
+    }
+    /// The same cycle with its flows times `factor` (> 0).
+    fn scaled(&self, factor: f64) -> PyResult<Self> {
+        Ok(PyCycle {
+            inner: self.inner.scaled(factor).map_err(DhpErr)?,
         })
     }
     #[getter]
