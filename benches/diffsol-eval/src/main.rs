@@ -328,7 +328,7 @@ fn main() {
     let mut sim = None;
     for _ in 0..runs.max(1) {
         let t = Instant::now();
-        sim = Some(simulate_digital(&pump, &cycle, setup::LOAD, None, &opts).unwrap());
+        sim = Some(simulate_digital(&pump, &cycle, &dhp_core::load::Load::relief(setup::LOAD).unwrap(), None, &opts).unwrap());
         sim_times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let sim = sim.unwrap();

@@ -5,6 +5,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use dhp_core::cycle::{Cycle, Interpolation};
 use dhp_core::fixtures::gear_unit;
+use dhp_core::load::Load;
 use dhp_core::plant::{simulate_digital, simulate_variable, SimulationOptions};
 use dhp_core::{
     Axis, DigitalPump, DigitalPumpConfig, Grid3, VariableDisplacementPump, VariableUnit,
@@ -59,13 +60,14 @@ fn bench_plant(c: &mut Criterion) {
     .unwrap();
     let vdp = VariableDisplacementPump::new(piston_unit(), 1050.0 * RPM, 0.14).unwrap();
     let opts = SimulationOptions::default();
+    let load = Load::relief(10e6).unwrap();
     let mut group = c.benchmark_group("plant_60s_cycle");
     group.sample_size(10);
     group.bench_function("dhp_10MPa", |b| {
-        b.iter(|| black_box(simulate_digital(&dhp, &cycle, 10e6, None, &opts).unwrap()))
+        b.iter(|| black_box(simulate_digital(&dhp, &cycle, &load, None, &opts).unwrap()))
     });
     group.bench_function("vdp_10MPa", |b| {
-        b.iter(|| black_box(simulate_variable(&vdp, &cycle, 10e6, None, &opts).unwrap()))
+        b.iter(|| black_box(simulate_variable(&vdp, &cycle, &load, None, &opts).unwrap()))
     });
     group.finish();
 }

@@ -10,14 +10,14 @@
 //! - above the maximum: every unit at the highest speed (it delivers what it can);
 //! - below the minimum or in a gap of the design's coverage: the combination that
 //!   delivers at least the demand at the lowest speed with the least shaft power (the
-//!   excess goes over the relief valve), or, if none does, every unit at the highest
+//!   excess raises the load's pressure), or, if none does, every unit at the highest
 //!   speed.
 //!
 //! The variable pump sets the displacement that delivers the demand (ε = 1 above its
 //! maximum).
 
 use crate::error::{require_finite, CoreError, Result};
-use crate::load::Load;
+use crate::load::LoadAt;
 use crate::point::{OperatingPoint, Status};
 use crate::pump::{DigitalPump, VariableDisplacementPump};
 
@@ -49,7 +49,11 @@ pub trait Controller {
 /// The decision for `q` and the pressure it settles at: the load's steady pressure for
 /// the flow the decision delivers (a few fixed-point passes: the delivered flow depends
 /// on the pressure only through leakage).
-pub fn settle(controller: &mut impl Controller, load: &Load, q: f64) -> (OperatingPoint, f64) {
+pub fn settle(
+    controller: &mut impl Controller,
+    load: &LoadAt<'_>,
+    q: f64,
+) -> (OperatingPoint, f64) {
     let mut p = load.steady_pressure(q);
     let mut point = controller.decide(q, p).point;
     for _ in 0..4 {

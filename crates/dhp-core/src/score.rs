@@ -46,8 +46,7 @@ pub fn score_digital(
     opts: &ScoreOptions,
 ) -> Result<Summary> {
     opts.validate()?;
-    pump.limits()
-        .check_pressure("load_pressure", load.nominal_pressure())?;
+    load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     let mut controller = DigitalController::new(pump, opts.switch_margin)?;
     Ok(score_with(
@@ -66,8 +65,7 @@ pub fn score_variable(
     opts: &ScoreOptions,
 ) -> Result<Summary> {
     opts.validate()?;
-    pump.limits()
-        .check_pressure("load_pressure", load.nominal_pressure())?;
+    load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     let mut controller = VariableController::new(pump);
     Ok(score_with(
@@ -95,7 +93,8 @@ pub(crate) fn score_with(
     while k < n {
         let t = cycle.instant(k, period);
         let q = cycle.demand(t);
-        let (point, p) = settle(controller, load, q);
+        let at = load.at(q, cycle.pressure(t));
+        let (point, p) = settle(controller, &at, q);
         let next = cycle
             .first_instant_from(cycle.hold_end(t), period)
             .clamp(k + 1, n);
@@ -109,7 +108,11 @@ pub(crate) fn score_with(
         s.duration += dt;
         s.energy_in += point.power_in * dt;
         s.energy_out += point.power_out * dt;
-        s.energy_useful += p * q.min(point.flow.max(0.0)) * dt;
+        s.energy_useful += at.useful_pressure(p) * q.min(point.flow.max(0.0)) * dt;
+        let (work, metering, relief) = at.powers(p, point.flow);
+        s.energy_load += work * dt;
+        s.energy_metering += metering * dt;
+        s.energy_relief += relief * dt;
         s.volume_demanded += q * dt;
         s.volume_shortfall += (q - point.flow).max(0.0) * dt;
         s.time_by_status[point.status as usize] += dt;
@@ -129,9 +132,9 @@ pub(crate) fn score_with(
         k = next;
     }
     let mut summary = acc.finish();
-    // No valves: the pump outlets are the system; in steady state it all goes to the load.
+    // No valves: the pump outlets are the system; in steady state it all goes to the load
+    // (its actuators, its metering and its relief valve).
     summary.energy_pump_out = summary.energy_out;
-    summary.energy_relief = summary.energy_out;
     summary.energy_pump_loss = summary.energy_in - summary.energy_out;
     summary
 }

@@ -22,8 +22,13 @@ pub struct Summary {
     pub energy_pump_loss: f64,
     /// Lost in the valves between the pumps and the system (none quasi-statically).
     pub energy_valve_loss: f64,
-    /// Taken by the load (the relief valve).
+    /// Dissipated by the relief valve (the paper's load, or a load-sensing machine's
+    /// safety valve).
     pub energy_relief: f64,
+    /// A load-sensing load: the work its actuators take, ∫ p_L·q_m dt, and the metering
+    /// loss on the way, ∫ (p_s − p_L)·q_m dt (both 0 for a relief-valve load).
+    pub energy_load: f64,
+    pub energy_metering: f64,
     /// Change of the energy stored in the circuit's volumes (none quasi-statically).
     pub energy_stored_change: f64,
     /// The paper's metric: the time mean of the instantaneous global efficiency at the
@@ -64,6 +69,8 @@ impl Summary {
         let accounted = self.energy_pump_loss
             + self.energy_valve_loss
             + self.energy_relief
+            + self.energy_load
+            + self.energy_metering
             + self.energy_stored_change;
         ratio(self.energy_in - accounted, self.energy_in)
     }

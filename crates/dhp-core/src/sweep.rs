@@ -36,7 +36,9 @@ pub fn score_design(
     opts: &ScoreOptions,
 ) -> Result<DesignScore> {
     let summary = score_digital(pump, cycle, load, opts)?;
-    let p = load.nominal_pressure();
+    // The design's flow figures at the pressure it must reach (the relief setting, or
+    // the cycle's highest pressure).
+    let p = load.design_pressure(cycle);
     let (flow_min, flow_max) = pump.flow_range(p)?;
     let slow = pump.speed_span().0;
     let mut flows: Vec<f64> = pump

@@ -207,6 +207,8 @@ pub fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, Py
         ("energy_pump_loss", s.energy_pump_loss),
         ("energy_valve_loss", s.energy_valve_loss),
         ("energy_relief", s.energy_relief),
+        ("energy_load", s.energy_load),
+        ("energy_metering", s.energy_metering),
         ("energy_stored_change", s.energy_stored_change),
         ("mean_eta_g", s.mean_eta_g),
         ("mean_eta_system", s.mean_eta_system),

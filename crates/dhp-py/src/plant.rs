@@ -5,8 +5,9 @@ use crate::circuit::PyCircuit;
 use crate::cycle::{summary_dict, PyCycle, PySimulationOptions};
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
+use dhp_core::cycle::Cycle;
 use dhp_core::load::Load;
-use dhp_core::plant::{simulate_digital, simulate_variable, SimulationOutput};
+use dhp_core::plant::{simulate_digital, simulate_variable, CircuitParams, SimulationOutput};
 use dhp_core::score::{score_digital, score_variable, ScoreOptions};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -16,33 +17,54 @@ fn wrong_pump() -> PyErr {
     input_error("pump: expected a DigitalPump or a VariableDisplacementPump")
 }
 
-/// Simulates `pump` over `cycle` with the relief valve cracking at `load_pressure`;
-/// returns a dict: `trace` (numpy columns), `energies`, `summary`, integrator counts.
+/// The load settings as a call gives them: constant load pressure, or load sensing.
+#[derive(Clone, Copy)]
+struct LoadArgs {
+    load_pressure: Option<f64>,
+    margin: Option<f64>,
+    relief_pressure: Option<f64>,
+}
+
+fn load_for(cycle: &Cycle, circuit: &CircuitParams, a: LoadArgs) -> PyResult<Load> {
+    Ok(
+        Load::for_cycle(circuit, cycle, a.load_pressure, a.margin, a.relief_pressure)
+            .map_err(DhpErr)?,
+    )
+}
+
+/// Simulates `pump` over `cycle` against its load (see `Load::for_cycle`); returns a
+/// dict: `trace` (numpy columns), `energies`, `summary`, integrator counts.
 #[pyfunction]
-#[pyo3(signature = (pump, cycle, load_pressure, options, circuit=None))]
+#[pyo3(signature = (pump, cycle, load_pressure, options, circuit=None, margin=None, relief_pressure=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     pump: &Bound<'py, PyAny>,
     cycle: PyRef<'py, PyCycle>,
-    load_pressure: f64,
+    load_pressure: Option<f64>,
     options: PyRef<'py, PySimulationOptions>,
     circuit: Option<PyRef<'py, PyCircuit>>,
+    margin: Option<f64>,
+    relief_pressure: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let (cycle, opts) = (&cycle.inner, &options.inner);
         let params = circuit.map(|c| c.inner.clone());
+        let args = LoadArgs {
+            load_pressure,
+            margin,
+            relief_pressure,
+        };
+        let probe = params.clone().unwrap_or_else(|| CircuitParams::paper(1e7));
+        let load = load_for(cycle, &probe, args)?;
         let out: SimulationOutput = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();
-            crate::pool::detach(py, || {
-                simulate_digital(&core, cycle, load_pressure, params, opts)
-            })
-            .map_err(DhpErr)?
+            crate::pool::detach(py, || simulate_digital(&core, cycle, &load, params, opts))
+                .map_err(DhpErr)?
         } else if let Ok(p) = pump.cast::<PyVariableDisplacementPump>() {
             let core = p.get().inner.clone();
-            crate::pool::detach(py, || {
-                simulate_variable(&core, cycle, load_pressure, params, opts)
-            })
-            .map_err(DhpErr)?
+            crate::pool::detach(py, || simulate_variable(&core, cycle, &load, params, opts))
+                .map_err(DhpErr)?
         } else {
             return Err(wrong_pump());
         };
@@ -54,6 +76,7 @@ pub fn simulate<'py>(
             ("demand", tr.demand),
             ("flow", tr.flow),
             ("relief_flow", tr.relief_flow),
+            ("metering_flow", tr.metering_flow),
             ("pressure", tr.pressure),
             ("speed", tr.speed),
             ("displacement_fraction", tr.displacement_fraction),
@@ -83,26 +106,32 @@ pub fn simulate<'py>(
     })
 }
 
-/// The quasi-static summary of `pump` over `cycle` against the relief valve cracking at
-/// `load_pressure`: the plant's controller at every control instant, no dynamics.
+/// The quasi-static summary of `pump` over `cycle` against its load (as `simulate`):
+/// the plant's controller at every control instant, no dynamics.
 #[pyfunction]
-#[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, switch_margin=0.01, circuit=None))]
+#[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, switch_margin=0.01,
+                    circuit=None, margin=None, relief_pressure=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn score<'py>(
     py: Python<'py>,
     pump: &Bound<'py, PyAny>,
     cycle: PyRef<'py, PyCycle>,
-    load_pressure: f64,
+    load_pressure: Option<f64>,
     control_period: f64,
     switch_margin: f64,
     circuit: Option<PyRef<'py, PyCircuit>>,
+    margin: Option<f64>,
+    relief_pressure: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let cycle = &cycle.inner;
-        let load = match circuit {
-            Some(c) => Load::relief_of(&c.inner, load_pressure),
-            None => Load::relief(load_pressure),
-        }
-        .map_err(DhpErr)?;
+        let params = circuit.map_or_else(|| CircuitParams::paper(1e7), |c| c.inner.clone());
+        let args = LoadArgs {
+            load_pressure,
+            margin,
+            relief_pressure,
+        };
+        let load = load_for(cycle, &params, args)?;
         let opts = ScoreOptions {
             control_period,
             switch_margin,

@@ -110,10 +110,50 @@ impl CircuitParams {
     }
 }
 
+/// The circuit a run uses against `load`: `params` (the paper's when None) with the
+/// relief valve set to the load's pressure, and the load as that circuit builds it.
+pub(super) fn circuit_for(
+    load: &crate::load::Load,
+    params: Option<CircuitParams>,
+) -> crate::error::Result<(CircuitParams, crate::load::Load)> {
+    let pressure = load.nominal_pressure();
+    let params = match params {
+        Some(p) => p.with_load(pressure),
+        None => CircuitParams::paper(pressure),
+    };
+    params.validate()?;
+    let load = load.in_circuit(&params)?;
+    Ok((params, load))
+}
+
+/// The load's flows and powers at system pressure `ps`: fills the relief and metering
+/// fields of `m` (both circuits discharge the system volume the same way).
+#[inline]
+pub(super) fn load_measures(
+    params: &CircuitParams,
+    metering: &crate::load::Metering,
+    ps: f64,
+    xr: f64,
+    m: &mut Measures,
+) {
+    m.relief_flow = params.relief.flow(xr, ps, params.fluid.density);
+    m.relief_power = ps * m.relief_flow;
+    m.metering_flow = metering.flow(ps);
+    m.load_power = metering.load_pressure * m.metering_flow;
+    m.metering_power = (ps - metering.load_pressure) * m.metering_flow;
+}
+
+/// Share of a spool's travel within which it counts as resting on its stop.
+const STOP_BAND: f64 = 1e-9;
+
 /// Keeps a (position, velocity) pair from pushing through an end stop.
 #[inline]
 pub(super) fn end_stop(x: f64, v: f64, a: f64, lo: f64, hi: f64) -> (f64, f64) {
-    if (x <= lo && v <= 0.0 && a <= 0.0) || (x >= hi && v >= 0.0 && a >= 0.0) {
+    // A spool within a hair of its stop and pushed onto it rests there: without the
+    // band, Newton's iterates a few ulps off the stop see the full spring force and
+    // the step size collapses (a safety valve held shut 13 MPa below its setting).
+    let band = STOP_BAND * (hi - lo);
+    if (x <= lo + band && v <= 0.0 && a <= 0.0) || (x >= hi - band && v >= 0.0 && a >= 0.0) {
         (0.0, 0.0)
     } else {
         (v, a)
@@ -144,8 +184,13 @@ pub struct Measures {
     pub pump_loss: f64,
     /// Power lost in the valves between pumps and system (check, on/off), W.
     pub valve_loss: f64,
-    /// Power dissipated by the relief valve (the load), W.
+    /// Power dissipated by the relief valve (the load, or the safety valve), W.
     pub relief_power: f64,
+    /// A load-sensing load's metering orifice: flow into the load (m³/s), the power the
+    /// actuators take (p_L·q_m) and the metering loss ((p_s − p_L)·q_m), W.
+    pub metering_flow: f64,
+    pub load_power: f64,
+    pub metering_power: f64,
     /// Stored energy of all volumes, J (p²·V / 2β).
     pub stored: f64,
     /// Hydraulic power at the pump outlets, W: Σ p_i·q_i of each unit's real flow at its

@@ -6,7 +6,7 @@
 //! instant and dead-time expiry, so inputs only ever change between steps.
 
 use super::arrow::ArrowLu;
-use super::circuit::CircuitParams;
+use super::circuit::{circuit_for, CircuitParams};
 use super::digital_circuit::{DigitalCircuit, DIGITAL_OFFSET, UNIT_STATES};
 use super::integrator::{Integrator, Step, System};
 use super::options::SimulationOptions;
@@ -14,33 +14,26 @@ use super::recorder::{Recorder, SimulationOutput};
 use crate::controller::{settle, Controller, Decision, DigitalController};
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
-use crate::error::{require_positive, CoreError, Result};
+use crate::error::{CoreError, Result};
 use crate::load::Load;
 use crate::pump::DigitalPump;
 
 /// A spool move waiting for its valve's dead time: (time, unit, reference, ω_n).
 type Pending = (f64, usize, f64, f64);
 
-/// Simulates the digital pump over `cycle` in its test circuit, the relief valve
-/// cracking at `load_pressure` (Pa); `params` give another circuit (its relief valve set
-/// to crack at `load_pressure`).
+/// Simulates the digital pump over `cycle` in its test circuit against `load`; `params`
+/// give another circuit than the paper's (its relief valve set to the load's pressure).
 pub fn simulate_digital(
     pump: &DigitalPump,
     cycle: &Cycle,
-    load_pressure: f64,
+    load: &Load,
     params: Option<CircuitParams>,
     opts: &SimulationOptions,
 ) -> Result<SimulationOutput> {
-    require_positive("load_pressure", load_pressure)?;
-    pump.limits()
-        .check_pressure("load_pressure", load_pressure)?;
+    load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     opts.validate_for(cycle)?;
-    let params = match params {
-        Some(p) => p.with_load(load_pressure),
-        None => CircuitParams::paper(load_pressure),
-    };
-    params.validate()?;
+    let (params, load) = circuit_for(load, params)?;
     let n = pump.units().len();
     let mut circuit = DigitalCircuit::new(pump.units().to_vec(), params, opts.motor_tau);
     let mut controller = DigitalController::new(pump, opts.switch_margin)?;
@@ -49,11 +42,9 @@ pub fn simulate_digital(
     // Start settled: the first decision in force, the relief valve passing what the pump
     // then delivers (not the demand, which a saturated pump does not deliver).
     let q0 = cycle.demand(t0);
-    let load = Load::Relief {
-        valve: circuit.params.relief.clone(),
-        density: circuit.params.fluid.density,
-    };
-    let (first, p0) = settle(&mut controller, &load, q0);
+    let at = load.at(q0, cycle.pressure(t0));
+    circuit.metering = at.metering();
+    let (first, p0) = settle(&mut controller, &at, q0);
     let first = Decision { point: first };
     let mut y = settled_state(&mut circuit, first.point.combination, first.point.speed, p0);
 
@@ -123,7 +114,14 @@ pub fn simulate_digital(
         });
         if next_control <= t + 1e-12 {
             next_instant += 1;
-            let decision = controller.decide(cycle.demand(t), y[0]);
+            let demand = cycle.demand(t);
+            let metering = load.at(demand, cycle.pressure(t)).metering();
+            if metering != circuit.metering {
+                // The operator's command moves the metering orifice: an input step.
+                circuit.metering = metering;
+                nudged = true;
+            }
+            let decision = controller.decide(demand, y[0]);
             let (mask, speed) = (decision.point.combination, decision.point.speed);
             let commuted = mask != circuit.active;
             rec.decided(
@@ -237,6 +235,10 @@ mod tests {
     use crate::fixtures::gear_unit;
     use crate::pump::DigitalPumpConfig;
 
+    fn relief(p: f64) -> Load {
+        Load::relief(p).unwrap()
+    }
+
     #[test]
     fn energy_is_conserved_and_the_demand_is_tracked() {
         let pump = DigitalPump::new(
@@ -251,8 +253,14 @@ mod tests {
             Interpolation::Step,
         )
         .unwrap();
-        let out =
-            simulate_digital(&pump, &cycle, 10e6, None, &SimulationOptions::default()).unwrap();
+        let out = simulate_digital(
+            &pump,
+            &cycle,
+            &relief(10e6),
+            None,
+            &SimulationOptions::default(),
+        )
+        .unwrap();
         let s = &out.summary;
         assert!(
             s.energy_balance_error().abs() < 1e-3,
@@ -289,7 +297,7 @@ mod tests {
             output_period: 1e-3,
             ..Default::default()
         };
-        let out = simulate_digital(&pump, &cycle, 10e6, None, &opts).unwrap();
+        let out = simulate_digital(&pump, &cycle, &relief(10e6), None, &opts).unwrap();
         let tr = &out.trace;
         let before = tr.active[0];
         let first_new = tr.active.iter().position(|&m| m != before).unwrap();
@@ -323,7 +331,7 @@ mod tests {
             ..Default::default()
         };
         for load in [10e6, 20e6] {
-            let out = simulate_digital(&pump, &cycle, load, None, &opts).unwrap();
+            let out = simulate_digital(&pump, &cycle, &relief(load), None, &opts).unwrap();
             let tr = &out.trace;
             assert!(out.summary.commutations >= 6);
             for (name, column) in [
@@ -347,6 +355,68 @@ mod tests {
         }
     }
 
+    /// A load-sensing load in steady windows: the system sits at the cycle's pressure,
+    /// the pump delivers the demand, the energy balance closes with the metering loss
+    /// and the actuators' work, and the metering loss is the margin times the flow.
+    #[test]
+    fn load_sensing_tracks_the_cycles_pressure_and_closes_the_balance() {
+        let pump = DigitalPump::new(
+            [4.0, 5.5, 8.0].iter().map(|&c| gear_unit(c)).collect(),
+            DigitalPumpConfig::default(),
+        )
+        .unwrap();
+        let lpm = 1.0 / 60_000.0;
+        // (flow L/min, pressure MPa) held for 2 s each.
+        let levels = [(10.0, 12.0), (18.0, 20.0), (6.0, 5.0), (3.0, 1.5)];
+        let times: Vec<f64> = (0..=levels.len()).map(|k| 2.0 * k as f64).collect();
+        let mut flows: Vec<f64> = levels.iter().map(|l| l.0 * lpm).collect();
+        let mut pressures: Vec<f64> = levels.iter().map(|l| l.1 * 1e6).collect();
+        flows.push(flows[levels.len() - 1]);
+        pressures.push(pressures[levels.len() - 1]);
+        let cycle = Cycle::with_pressures(times, flows, pressures, Interpolation::Step).unwrap();
+        let margin = 2e6;
+        let load = Load::load_sensing_of(&CircuitParams::paper(1e7), margin, 25e6).unwrap();
+        let out =
+            simulate_digital(&pump, &cycle, &load, None, &SimulationOptions::default()).unwrap();
+        let (s, tr) = (&out.summary, &out.trace);
+        assert!(
+            s.energy_balance_error().abs() < 1e-4,
+            "{}",
+            s.energy_balance_error()
+        );
+        assert!(s.energy_load > 0.0 && s.energy_metering > 0.0);
+        // The safety valve stays shut (the pump is never far above the demand here).
+        assert!(s.energy_relief < 1e-3 * s.energy_in, "{}", s.energy_relief);
+        for (k, &(q, p)) in levels.iter().enumerate() {
+            let window: Vec<usize> = (0..tr.t.len())
+                .filter(|&j| tr.t[j] > 2.0 * k as f64 + 1.5 && tr.t[j] < 2.0 * (k + 1) as f64)
+                .collect();
+            let mean =
+                |col: &[f64]| window.iter().map(|&j| col[j]).sum::<f64>() / window.len() as f64;
+            let (ps, flow, metered) = (mean(&tr.pressure), mean(&tr.flow), mean(&tr.metering_flow));
+            // The band: a flow error δ moves the pressure by about 2δ·Δ (Δ the metering
+            // drop, min(margin, p_c)); the flow is held to 1 %, so 2 % of Δ.
+            let drop = (p * 1e6).min(margin);
+            assert!(
+                (ps - p * 1e6).abs() < 0.02 * drop,
+                "window {k}: {ps} Pa for {p} MPa"
+            );
+            assert!(
+                (flow - q * lpm).abs() < 0.01 * q * lpm,
+                "window {k}: {flow}"
+            );
+            assert!(
+                (metered - q * lpm).abs() < 0.01 * q * lpm,
+                "window {k}: {metered}"
+            );
+        }
+        // A relief load refuses a cycle with pressures, and the other way round.
+        let relief = Load::relief(10e6).unwrap();
+        assert!(
+            simulate_digital(&pump, &cycle, &relief, None, &SimulationOptions::default()).is_err()
+        );
+    }
+
     #[test]
     fn bad_options_are_errors() {
         let pump = DigitalPump::new(vec![gear_unit(4.0)], DigitalPumpConfig::default()).unwrap();
@@ -355,9 +425,7 @@ mod tests {
             control_period: 0.0,
             ..Default::default()
         };
-        assert!(simulate_digital(&pump, &cycle, 10e6, None, &bad).is_err());
-        assert!(
-            simulate_digital(&pump, &cycle, -1.0, None, &SimulationOptions::default()).is_err()
-        );
+        assert!(simulate_digital(&pump, &cycle, &relief(10e6), None, &bad).is_err());
+        assert!(Load::relief(-1.0).is_err());
     }
 }

@@ -7,8 +7,9 @@
 //! relief opening (m) and velocity, shaft speed, unit pressure, on/off spool (0 open … 1
 //! closed) and velocity, check-valve opening (0 … 1) and velocity.
 
-use super::circuit::{end_stop, project_pair, CircuitParams, Measures};
+use super::circuit::{end_stop, load_measures, project_pair, CircuitParams, Measures};
 use super::integrator::System;
+use crate::load::Metering;
 use crate::unit::FixedUnit;
 
 pub const UNIT_STATES: usize = 5;
@@ -27,6 +28,9 @@ pub struct DigitalCircuit {
     pub spool_wn: Vec<f64>,
     /// Units commanded active (for η_v).
     pub active: u32,
+    /// A load-sensing load's metering orifice as set at the last control instant
+    /// (closed for the relief-valve load).
+    pub metering: Metering,
 }
 
 impl DigitalCircuit {
@@ -40,6 +44,7 @@ impl DigitalCircuit {
             speed_command: 0.0,
             motor_tau,
             active: 0,
+            metering: Metering::default(),
         }
     }
 
@@ -59,16 +64,14 @@ impl DigitalCircuit {
         let pr = &self.params;
         let (ps, xr, omega) = (y[0], y[1], y[3]);
         let rho = pr.fluid.density;
-        let relief_flow = pr.relief.flow(xr, ps, rho);
         let mut unit_flows = std::mem::take(&mut m.unit_flows);
         unit_flows.clear();
         *m = Measures {
-            relief_flow,
-            relief_power: ps * relief_flow,
             stored: ps * ps * pr.system_volume / (2.0 * pr.fluid.bulk_modulus),
             unit_flows,
             ..Default::default()
         };
+        load_measures(pr, &self.metering, ps, xr, m);
         for (i, unit) in self.units.iter().enumerate() {
             let b = DIGITAL_OFFSET + UNIT_STATES * i;
             let (pi, spool, check) = (y[b], y[b + 1], y[b + 3]);
@@ -117,7 +120,8 @@ impl System for DigitalCircuit {
             let a = cw * cw * (target - check) - 2.0 * cz * cw * check_v;
             (dy[b + 3], dy[b + 4]) = end_stop(check, check_v, a, 0.0, 1.0);
         }
-        dy[0] = beta / pr.system_volume * (into_system - pr.relief.flow(xr, ps, rho));
+        let out_of_system = pr.relief.flow(xr, ps, rho) + self.metering.flow(ps);
+        dy[0] = beta / pr.system_volume * (into_system - out_of_system);
         let a = pr.relief.acceleration(ps, xr, vr);
         (dy[1], dy[2]) = end_stop(xr, vr, a, 0.0, pr.relief.max_opening);
         dy[3] = match self.motor_tau {

@@ -15,6 +15,8 @@ pub struct Trace {
     pub demand: Vec<f64>,
     pub flow: Vec<f64>,
     pub relief_flow: Vec<f64>,
+    /// A load-sensing load's flow through its metering orifice (0 for a relief load).
+    pub metering_flow: Vec<f64>,
     pub pressure: Vec<f64>,
     pub speed: Vec<f64>,
     /// Commanded active units (bit mask); 1 for the variable pump.
@@ -33,7 +35,8 @@ pub struct Trace {
     pub unit_flows: Vec<Vec<f64>>,
 }
 
-/// Energies over the run, J: shaft = pump losses + valve losses + relief + Δ stored.
+/// Energies over the run, J: shaft = pump losses + valve losses + relief + load work +
+/// metering + Δ stored.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Energies {
     pub shaft: f64,
@@ -44,8 +47,12 @@ pub struct Energies {
     pub pump_loss: f64,
     pub valve_loss: f64,
     pub relief: f64,
+    /// A load-sensing load's actuator work and metering loss.
+    pub load: f64,
+    pub metering: f64,
     pub stored_change: f64,
-    /// ∫ p_s·min(q_delivered, q_demand) dt: the demand, as far as it was met.
+    /// ∫ p·min(q_delivered, q_demand) dt: the demand, as far as it was met (p the
+    /// system pressure, capped at the cycle's pressure where the cycle gives one).
     pub useful: f64,
     /// ∫ q_demand dt and ∫ max(q_demand − q_delivered, 0) dt, m³.
     pub volume_demanded: f64,
@@ -153,6 +160,7 @@ impl Recorder {
         tr.demand.push(demand);
         tr.flow.push(m.flow);
         tr.relief_flow.push(m.relief_flow);
+        tr.metering_flow.push(m.metering_flow);
         tr.pressure.push(pressure);
         tr.speed.push(speed);
         tr.active.push(active);
@@ -187,12 +195,13 @@ impl Recorder {
         probe: impl Fn(&[f64]) -> Probe,
     ) {
         let demand = (cycle.demand(step.t0), cycle.demand(step.t1));
+        let credited = |p: f64, t: f64| cycle.pressure(t).map_or(p, |wanted| p.min(wanted));
         self.integrate(
             step.t1 - step.t0,
             start,
             end,
             demand,
-            (step.y0[0], step.y1[0]),
+            (credited(step.y0[0], step.t0), credited(step.y1[0], step.t1)),
         );
         let mut state = std::mem::take(&mut self.state);
         let mut measures = std::mem::take(&mut self.measures);
@@ -226,6 +235,8 @@ impl Recorder {
         e.pump_loss += trap(m0.pump_loss, m1.pump_loss);
         e.valve_loss += trap(m0.valve_loss, m1.valve_loss);
         e.relief += trap(m0.relief_power, m1.relief_power);
+        e.load += trap(m0.load_power, m1.load_power);
+        e.metering += trap(m0.metering_power, m1.metering_power);
         e.volume_demanded += trap(demand.0, demand.1);
         e.volume_shortfall += trap((demand.0 - m0.flow).max(0.0), (demand.1 - m1.flow).max(0.0));
         let useful = |p: f64, q: f64, m: &Measures| p * q.min(m.flow.max(0.0));
@@ -255,6 +266,8 @@ impl Recorder {
             energy_pump_loss: energies.pump_loss,
             energy_valve_loss: energies.valve_loss,
             energy_relief: energies.relief,
+            energy_load: energies.load,
+            energy_metering: energies.metering,
             energy_stored_change: energies.stored_change,
             volume_demanded: energies.volume_demanded,
             volume_shortfall: energies.volume_shortfall,

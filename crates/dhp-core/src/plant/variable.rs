@@ -2,7 +2,7 @@
 //! instant `start + k·period` the controller sets the displacement reference for the
 //! demand at the measured pressure; the swash plate follows with its lag (Eq. 10).
 
-use super::circuit::CircuitParams;
+use super::circuit::{circuit_for, CircuitParams};
 use super::integrator::{Integrator, Step, System};
 use super::linear::DenseLu;
 use super::options::SimulationOptions;
@@ -19,30 +19,20 @@ use crate::pump::VariableDisplacementPump;
 pub fn simulate_variable(
     pump: &VariableDisplacementPump,
     cycle: &Cycle,
-    load_pressure: f64,
+    load: &Load,
     params: Option<CircuitParams>,
     opts: &SimulationOptions,
 ) -> Result<SimulationOutput> {
-    require_positive("load_pressure", load_pressure)?;
-    pump.limits()
-        .check_pressure("load_pressure", load_pressure)?;
+    load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     require_positive("tau", pump.tau())?;
     opts.validate_for(cycle)?;
-    let params = match params {
-        Some(p) => p.with_load(load_pressure),
-        None => CircuitParams::paper(load_pressure),
-    };
-    params.validate()?;
-    let rho = params.fluid.density;
+    let (params, load) = circuit_for(load, params)?;
     let (t0, t_end) = (cycle.start(), cycle.end());
     let mut controller = VariableController::new(pump);
     let q0 = cycle.demand(t0);
-    let load = Load::Relief {
-        valve: params.relief.clone(),
-        density: rho,
-    };
-    let (first, p0) = settle(&mut controller, &load, q0);
+    let at = load.at(q0, cycle.pressure(t0));
+    let (first, p0) = settle(&mut controller, &at, q0);
     let first = Decision { point: first };
     let mut circuit = VariableCircuit {
         unit: pump.unit().clone(),
@@ -50,6 +40,7 @@ pub fn simulate_variable(
         tau: pump.tau(),
         fraction_ref: first.point.displacement_fraction,
         params,
+        metering: at.metering(),
     };
     let mut y = vec![
         p0,
@@ -98,12 +89,15 @@ pub fn simulate_variable(
         result.map_err(|e| CoreError::Simulation(format!("variable pump plant: {e}")))?;
         if next_control <= t + 1e-12 {
             next_instant += 1;
-            let decision = controller.decide(cycle.demand(t), y[0]);
+            let demand = cycle.demand(t);
+            let metering = load.at(demand, cycle.pressure(t)).metering();
+            let decision = controller.decide(demand, y[0]);
             rec.decided(t, (decision.status(), decision.point.extrapolated), false);
             let reference = decision.point.displacement_fraction;
-            if reference != circuit.fraction_ref {
+            if reference != circuit.fraction_ref || metering != circuit.metering {
                 // The swash plate lags its reference smoothly: the step size stands.
                 circuit.fraction_ref = reference;
+                circuit.metering = metering;
                 circuit.rhs(&y, &mut f);
             }
         }

@@ -2,8 +2,9 @@
 //! `ω·ε·D − q_loss(ω, p_s, ε)` straight into the system volume, discharging through the
 //! relief valve; swash plate `τ·ε̇ = ε_ref − ε` (Eq. 10). State: `[p_s, x_r, v_r, ε]`.
 
-use super::circuit::{end_stop, project_pair, CircuitParams, Measures};
+use super::circuit::{end_stop, load_measures, project_pair, CircuitParams, Measures};
 use super::integrator::System;
+use crate::load::Metering;
 use crate::unit::VariableUnit;
 
 /// The variable-displacement pump's circuit.
@@ -13,6 +14,8 @@ pub struct VariableCircuit {
     pub speed: f64,
     pub tau: f64,
     pub fraction_ref: f64,
+    /// A load-sensing load's metering orifice (see [`super::digital_circuit`]).
+    pub metering: Metering,
 }
 
 pub const VARIABLE_STATES: usize = 4;
@@ -22,26 +25,25 @@ impl VariableCircuit {
         let pr = &self.params;
         let (ps, xr, eps) = (y[0], y[1], y[3]);
         let omega = self.speed;
-        let rho = pr.fluid.density;
         let d = self.unit.max_displacement();
         let p_eval = ps.max(0.0);
         let flow = self.unit.flow(omega, p_eval, eps);
         let q_loss = self.unit.leakage_flow(omega, p_eval, eps);
         let t_loss = self.unit.loss_torque(omega, p_eval, eps);
-        let relief_flow = pr.relief.flow(xr, ps, rho);
-        Measures {
+        let mut m = Measures {
             flow,
-            relief_flow,
             power_in: (ps * eps * d + t_loss) * omega,
             power_out: ps * flow,
             pump_loss: ps * q_loss + t_loss * omega,
             valve_loss: 0.0,
-            relief_power: ps * relief_flow,
             stored: ps * ps * pr.system_volume / (2.0 * pr.fluid.bulk_modulus),
             pump_power_out: ps * flow,
             pump_power_theoretical: p_eval * omega * eps * d,
             unit_flows: vec![flow],
-        }
+            ..Default::default()
+        };
+        load_measures(pr, &self.metering, ps, xr, &mut m);
+        m
     }
 }
 
@@ -55,7 +57,7 @@ impl System for VariableCircuit {
         let (ps, xr, vr, eps) = (y[0], y[1], y[2], y[3]);
         let q = self.unit.flow(self.speed, ps.max(0.0), eps.clamp(0.0, 1.0));
         dy[0] = pr.fluid.bulk_modulus / pr.system_volume
-            * (q - pr.relief.flow(xr, ps, pr.fluid.density));
+            * (q - pr.relief.flow(xr, ps, pr.fluid.density) - self.metering.flow(ps));
         let a = pr.relief.acceleration(ps, xr, vr);
         (dy[1], dy[2]) = end_stop(xr, vr, a, 0.0, pr.relief.max_opening);
         dy[3] = (self.fraction_ref - eps) / self.tau;
