@@ -72,6 +72,9 @@ SAME_DEFAULT = (
 #: Uses a synonym rule would flag that mean something else: (qualname, parameter) -> why.
 ALLOWED = {
     ("dhp._unit.PeakEfficiency.__init__", "pressure"): "a field: the pressure rise at the peak",
+    ("dhp.cycles.Cycle.__init__", "pressures"): (
+        "a cycle's pump pressure over time, sampled beside its flows; not constant loads"
+    ),
 }
 
 #: Offenders in modules another change is editing: "module.qualname: problem" -> why.

@@ -10,7 +10,14 @@ import numpy as np
 
 from dhp._dhp import InputError
 
-__all__ = ["circuit_or_default", "cycle_core", "optional_real", "pump_core", "real"]
+__all__ = [
+    "circuit_or_default",
+    "cycle_core",
+    "load_pressure_or_none",
+    "optional_real",
+    "pump_core",
+    "real",
+]
 
 
 def real(value: object, name: str) -> float:
@@ -30,6 +37,19 @@ def real(value: object, name: str) -> float:
 def optional_real(value: object, name: str) -> float | None:
     """:func:`real`, or None."""
     return None if value is None else real(value, name)
+
+
+def load_pressure_or_none(value: object) -> float | None:
+    """A constant load pressure, or None for a cycle that gives its own pressures; an
+    array names the way to give a pressure over time."""
+    if value is not None and np.ndim(value) > 0:  # type: ignore[arg-type]
+        raise InputError(
+            "load_pressure: one pressure (Pa) sets the relief valve; for a pressure that "
+            "changes over time give it to the cycle (dhp.cycles.Cycle(times, flows, "
+            "pressures=...) or a pressure column in the cycle file) and leave "
+            "load_pressure out"
+        )
+    return optional_real(value, "load_pressure")
 
 
 def pump_core(pump: object, name: str = "pump") -> Any:

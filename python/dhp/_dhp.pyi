@@ -334,17 +334,21 @@ class SimulationOptions:
 def simulate(
     pump: DigitalPump | VariableDisplacementPump,
     cycle: Cycle,
-    load_pressure: float,
+    load_pressure: float | None,
     options: SimulationOptions,
     circuit: Circuit | None = None,
+    margin: float | None = None,
+    relief_pressure: float | None = None,
 ) -> dict[str, Any]: ...
 def score(
     pump: DigitalPump | VariableDisplacementPump,
     cycle: Cycle,
-    load_pressure: float,
+    load_pressure: float | None,
     control_period: float = 0.01,
     switch_margin: float = 0.01,
     circuit: Circuit | None = None,
+    margin: float | None = None,
+    relief_pressure: float | None = None,
 ) -> dict[str, Any]: ...
 def family_unit(family: list[FixedUnit], displacement: float) -> FixedUnit: ...
 def relief_static_pressure(load_pressure: float, flow: float) -> float: ...

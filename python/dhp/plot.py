@@ -273,7 +273,7 @@ def simulation(result: SimulationResult, *, ax: Sequence[Axes] | None = None) ->
     s = result.summary
     axes[0].set_title(
         f"{'Digital' if digital else 'Variable-displacement'} pump at "
-        f"{to_mpa(result.load_pressure):g} MPa: mean η_g {s.mean_eta_g:.3f}, "
+        f"{result.load_label}: mean η_g {s.mean_eta_g:.3f}, "
         f"cycle efficiency {s.cycle_efficiency:.3f}"
     )
     for a in axes:
@@ -315,7 +315,7 @@ def cycle_traces(
             y = to_lpm(y) if name == "flow" else to_mpa(y) if name == "pressure" else y
             if name == "eta_g":
                 y = np.clip(y, 0, 1)
-            a.plot(f["t"].to_numpy(), y, lw=1.1, label=f"{to_mpa(r.load_pressure):g} MPa")
+            a.plot(f["t"].to_numpy(), y, lw=1.1, label=r.load_label)
         a.set(ylabel=labels.get(name, name))
         a.grid(alpha=0.3)
         a.legend(fontsize=8, loc="upper right")

@@ -6,7 +6,14 @@ wants, in the same :class:`dhp.Summary` the plant returns.
 from __future__ import annotations
 
 from dhp import _dhp
-from dhp._checks import circuit_or_default, cycle_core, pump_core, real
+from dhp._checks import (
+    circuit_or_default,
+    cycle_core,
+    load_pressure_or_none,
+    optional_real,
+    pump_core,
+    real,
+)
 from dhp._dhp import Circuit
 from dhp._extrapolation import warn_if_extrapolated
 from dhp.cycles import Cycle
@@ -19,18 +26,24 @@ __all__ = ["score"]
 def score(
     pump: DigitalPump | VariableDisplacementPump,
     cycle: Cycle,
-    load_pressure: float,
+    load_pressure: float | None = None,
     *,
     control_period: float = 0.01,
     switch_margin: float = 0.01,
     circuit: Circuit | None = None,
+    margin: float | None = None,
+    relief_pressure: float | None = None,
 ) -> Summary:
-    """Score `pump` over `cycle` against the relief valve cracking at `load_pressure` (Pa).
+    """Score `pump` over `cycle` against its load, quasi-statically.
+
+    The load is :func:`dhp.simulate`'s: the relief valve cracking at `load_pressure`
+    (Pa) for a flow-only cycle, the load-sensing load (`margin`, `relief_pressure`) for
+    a cycle with pressures.
 
     At every control instant ``start + k·period`` the controller of :func:`dhp.simulate`
     decides for the demand (with its switching margin, and its handling of demands no
     combination serves exactly), and its steady point holds until the next instant, at
-    the pressure the relief valve settles to for the flow delivered. No valve dynamics,
+    the pressure the load settles to for the flow delivered. No valve dynamics,
     no stored energy: where the plant and the scorer differ, the difference is the
     dynamics (commutation transients, check-valve drops). `circuit` gives the relief
     valve (default: the paper's).
@@ -38,10 +51,12 @@ def score(
     raw = _dhp.score(
         pump_core(pump),
         cycle_core(cycle),
-        real(load_pressure, "load_pressure"),
+        load_pressure_or_none(load_pressure),
         real(control_period, "control_period"),
         real(switch_margin, "switch_margin"),
         circuit_or_default(circuit),
+        optional_real(margin, "margin"),
+        optional_real(relief_pressure, "relief_pressure"),
     )
     summary = Summary._from_core(raw)
     warn_if_extrapolated(summary.extrapolated_time, summary.duration, "dhp.score")

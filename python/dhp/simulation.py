@@ -3,8 +3,11 @@
 :func:`simulate` runs the compiled plant (``dhp-core``'s ``plant`` module): the digital
 pump's units with their outlet volumes, check valves and normally-open on/off valves
 (with the paper's dead times), or the variable-displacement pump with its swash-plate
-lag, feeding a system volume that discharges through the relief valve that sets the
-load. The controller (``dhp-core``'s ``controller``, the same one :func:`dhp.score`
+lag, feeding a system volume that discharges into the load: the relief valve cracking
+at one ``load_pressure`` (the paper's), or, for a cycle that gives pressures, a
+load-sensing load (the system drains through a metering orifice into the cycle's load
+pressure, ``margin`` below the cycle's pump pressure, with a safety valve at
+``relief_pressure``). The controller (``dhp-core``'s ``controller``, the same one :func:`dhp.score`
 uses) decides at every control instant ``start + k·period``. Parameters are the
 paper's; where it gives none, the choices are documented in
 ``crates/dhp-core/src/plant/components.rs`` and ``circuit.rs`` (β = 1 GPa, relief spool
@@ -20,7 +23,14 @@ from typing import TYPE_CHECKING, Any
 import polars as pl
 
 from dhp import _dhp
-from dhp._checks import circuit_or_default, cycle_core, optional_real, pump_core, real
+from dhp._checks import (
+    circuit_or_default,
+    cycle_core,
+    load_pressure_or_none,
+    optional_real,
+    pump_core,
+    real,
+)
 from dhp._dhp import Circuit, SimulationOptions
 from dhp._extrapolation import warn_if_extrapolated
 from dhp.cycles import Cycle
@@ -41,13 +51,24 @@ class SimulationResult:
     summary: Summary
     pump: DigitalPump | VariableDisplacementPump
     cycle: Cycle
-    load_pressure: float
+    load_pressure: float | None  # None: the load-sensing load on the cycle's pressures
     options: SimulationOptions
     circuit: Circuit | None = None
+    margin: float | None = None
+    relief_pressure: float | None = None
 
     @property
     def kind(self) -> str:
+        """``"digital"`` or ``"variable"``."""
         return "digital" if isinstance(self.pump, DigitalPump) else "variable"
+
+    @property
+    def load_label(self) -> str:
+        """The load in a few words, for titles and legends: ``"10 MPa"`` or
+        ``"load sensing"``."""
+        if self.load_pressure is None:
+            return "load sensing"
+        return f"{self.load_pressure / 1e6:g} MPa"
 
     def plot(self) -> Figure:
         """Flow and demand, pressure, speed or displacement, η_g against time."""
@@ -59,7 +80,7 @@ class SimulationResult:
 def simulate(
     pump: DigitalPump | VariableDisplacementPump,
     cycle: Cycle,
-    load_pressure: float,
+    load_pressure: float | None = None,
     *,
     control_period: float = 0.01,
     output_period: float = 0.01,
@@ -70,10 +91,20 @@ def simulate(
     max_step: float = 0.05,
     atol_scale: float = 1.0,
     circuit: Circuit | None = None,
+    margin: float | None = None,
+    relief_pressure: float | None = None,
 ) -> SimulationResult:
-    """Simulate `pump` over `cycle` with the relief valve cracking at `load_pressure` (Pa).
+    """Simulate `pump` over `cycle` against its load.
+
+    A flow-only cycle runs against the relief valve cracking at `load_pressure` (Pa), the
+    paper's test. A cycle with pressures (:attr:`dhp.cycles.Cycle.has_pressures`) runs
+    against a load-sensing load and takes no `load_pressure`: the cycle's pressure is
+    the pump pressure the load asks for, the actuators sit `margin` below it, and the
+    system drains into them through a metering orifice sized each control instant to
+    pass the demanded flow at that margin; the relief valve stays as the safety valve.
 
     Args:
+        load_pressure: the relief valve's cracking pressure, Pa (flow-only cycles).
         control_period: controller period, s (100 Hz by default).
         output_period: sampling period of ``result.frame``, s.
         motor_tau: first-order motor lag of the digital pump's drive, s (None: ideal).
@@ -91,11 +122,18 @@ def simulate(
             ``rtol`` ≈ 1e-6 these bound the error, so a tighter run lowers both, e.g.
             ``rtol=1e-8, atol_scale=1e-3``.
         circuit: the test circuit's parameters (:class:`dhp.Circuit`; default: the
-            paper's), its relief valve set to crack at `load_pressure`.
+            paper's), its relief valve set to crack at `load_pressure` (or at
+            `relief_pressure` under load sensing).
+        margin: load-sensing margin, Pa: the metering orifice's pressure drop (default
+            2 MPa; where the cycle's pressure is lower, the whole pressure).
+        relief_pressure: the safety valve's cracking pressure under load sensing, Pa
+            (default 10 % above the cycle's highest pressure, at least 1 MPa; below the
+            highest pressure it is refused).
 
     The frame's ``eta_v``, ``eta_m``, ``eta_g`` are the pump-outlet efficiencies (the
     paper's Eq. 1–3, each unit at its own outlet pressure), ``eta_system`` the
-    efficiency after the valves; all stay in [0, 1].
+    efficiency after the valves; all stay in [0, 1]. ``metering_flow`` is the flow
+    through the load-sensing orifice (zero against a relief valve).
 
     Every setting is checked by the core (:class:`dhp.SimulationOptions`); a bad one is
     a :class:`dhp.InputError` naming it.
@@ -111,8 +149,20 @@ def simulate(
         fixed_step=optional_real(fixed_step, "fixed_step"),
         max_step=real(max_step, "max_step"),
     )
-    load = real(load_pressure, "load_pressure")
-    raw = _dhp.simulate(core_pump, core_cycle, load, options, circuit_or_default(circuit))
+    load = load_pressure_or_none(load_pressure)
+    margin, relief_pressure = (
+        optional_real(margin, "margin"),
+        optional_real(relief_pressure, "relief_pressure"),
+    )
+    raw = _dhp.simulate(
+        core_pump,
+        core_cycle,
+        load,
+        options,
+        circuit_or_default(circuit),
+        margin,
+        relief_pressure,
+    )
     trace = raw["trace"]
     digital = isinstance(pump, DigitalPump)
     columns: dict[str, Any] = {
@@ -120,6 +170,7 @@ def simulate(
         "demand": trace["demand"],
         "flow": trace["flow"],
         "relief_flow": trace["relief_flow"],
+        "metering_flow": trace["metering_flow"],
         "pressure": trace["pressure"],
         "speed": trace["speed"],
     }
@@ -146,4 +197,6 @@ def simulate(
             RuntimeWarning,
             stacklevel=2,
         )
-    return SimulationResult(frame, summary, pump, cycle, load, options, circuit)
+    return SimulationResult(
+        frame, summary, pump, cycle, load, options, circuit, margin, relief_pressure
+    )

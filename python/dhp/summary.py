@@ -30,6 +30,10 @@ class Summary:
     ``volume_demanded`` is ∫q_demand dt (m³) and ``shortfall`` the share of it the pump
     did not deliver. ``extrapolated_time`` is how long the controller's operating point
     relied on a loss map beyond its data (see :class:`dhp.ExtrapolationWarning`).
+    Under a load-sensing load, ``energy_load`` is the work the actuators receive (at the
+    cycle's pressure less the margin) and ``energy_metering`` the loss across the
+    metering orifice; both are part of the balance (zero against a relief valve, whose
+    flow is ``energy_relief``).
     Quasi-static summaries have no valve losses, no stored energy and no integrator
     counts (``steps`` and ``rejected_steps`` are None).
     """
@@ -47,11 +51,13 @@ class Summary:
     energy_out: float
     energy_pump_out: float
     energy_useful: float
+    energy_load: float  # work done on the load: ∫p_load·q_metered dt (load sensing)
+    energy_metering: float  # lost across the load-sensing orifice
     energy_pump_loss: float
     energy_valve_loss: float
     energy_relief: float
     energy_stored_change: float
-    energy_balance_error: float  # (in − losses − relief − stored) / in
+    energy_balance_error: float  # (in − losses − relief − metering − load − stored) / in
     unserved_time: float
     extrapolated_time: float
     volume_demanded: float

@@ -99,6 +99,9 @@ pub fn simulate_variable(
                 circuit.fraction_ref = reference;
                 circuit.metering = metering;
                 circuit.rhs(&y, &mut f);
+                // The orifice changed here: the next step's energies start from the
+                // powers after the change, not before.
+                measures = circuit.measures(&y);
             }
         }
     }
