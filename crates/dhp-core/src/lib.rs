@@ -16,6 +16,7 @@
 // Numerical loops index several arrays at once; iterator chains would hide that.
 #![allow(clippy::needless_range_loop)]
 
+pub mod actuators;
 pub mod batch;
 pub mod controller;
 pub mod coverage;
@@ -35,6 +36,7 @@ pub mod pump;
 pub mod score;
 pub mod summary;
 pub mod sweep;
+pub mod synthetic;
 pub mod unit;
 
 pub use error::{CoreError, Result};
