@@ -1,6 +1,7 @@
 //! `dhp._dhp`: the thin binding of dhp-core. It converts arguments, releases the GIL
 //! around core work, and maps core errors onto the dhp exception tree. No physics here.
 
+mod actuators;
 mod arrays;
 mod circuit;
 mod cycle;
@@ -42,6 +43,8 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::family_unit, m)?)?;
+    m.add_function(wrap_pyfunction!(actuators::from_actuators, m)?)?;
+    m.add_function(wrap_pyfunction!(actuators::random_cycle, m)?)?;
     maps::register(m)?;
     Ok(())
 }
