@@ -26,6 +26,8 @@ __all__ = [
     "eval_grid",
     "family_unit",
     "fit_grid",
+    "from_actuators",
+    "random_cycle",
     "relief_static_pressure",
     "scaled_unit",
     "score",
@@ -365,3 +367,32 @@ def fit_grid(
 def coverage(axes: list[list[float]], coords: list[_F64]) -> _Bools: ...
 def eval_grid(axes: list[list[float]], nodes: _F64, coords: list[_F64]) -> _F64: ...
 def scaled_unit(unit: FixedUnit, displacement: float) -> FixedUnit: ...
+
+# Cycles built by the core: from actuator traces (dhp-core actuators) and from a seed
+# (dhp-core synthetic).
+def from_actuators(
+    times: _F64,
+    cylinders: list[tuple[int, str, float, float, _F64, _F64 | None, _F64 | None]],
+    motors: list[tuple[int, str, float, _F64, _F64 | None, _F64 | None]],
+    margin: float,
+    standby_pressure: float,
+    moving_flow: float,
+) -> tuple[Cycle, dict[str, Any]]: ...
+def random_cycle(
+    duration: float,
+    seed: int,
+    *,
+    output_period: float,
+    mean_flow: float,
+    flow_std: float,
+    max_flow: float,
+    mean_pressure: float,
+    pressure_std: float,
+    min_pressure: float,
+    max_pressure: float,
+    standby_pressure: float,
+    bandwidth: float,
+    correlation: float,
+    idle_share: float,
+    mean_idle: float,
+) -> Cycle: ...

@@ -26,7 +26,8 @@ in kind, not to the decimal.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
@@ -40,7 +41,17 @@ from dhp._checks import real
 from dhp._dhp import InputError
 from dhp.units import M3S_PER_LPM
 
-__all__ = ["Cycle", "paper", "read"]
+__all__ = [
+    "LS_MARGIN",
+    "ActuatorCycle",
+    "Cycle",
+    "Cylinder",
+    "Motor",
+    "from_actuators",
+    "paper",
+    "random",
+    "read",
+]
 
 
 class Cycle:
@@ -309,3 +320,375 @@ def read(
         return Cycle(t, q, interpolation, name=path.stem, pressures=p)
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from exc
+
+
+# Actuator traces ----------------------------------------------------------------------
+
+
+def _trace(value: ArrayLike, what: str) -> NDArray[np.float64]:
+    """A 1-D read-only float trace, or an error naming it."""
+    array = real_array(value, what)
+    if array.ndim != 1:
+        raise InputError(f"{what}: expected a 1-D trace over time, got shape {array.shape}")
+    array = np.array(array, dtype=np.float64, order="C")
+    array.flags.writeable = False
+    return array
+
+
+def _optional_trace(value: ArrayLike | None, what: str) -> NDArray[np.float64] | None:
+    return None if value is None else _trace(value, what)
+
+
+def _one_of(who: str, first: tuple[str, object], second: tuple[str, object]) -> None:
+    given = [label for label, value in (first, second) if value is not None]
+    if len(given) != 1:
+        detail = "not both" if given else "one is needed"
+        raise InputError(f"{who}: give {first[0]} or {second[0]} ({detail})")
+
+
+def _name(value: object, kind: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise InputError(f"{kind}: name must be a non-empty str, got {value!r:.40}")
+    return value
+
+
+@dataclass(frozen=True, eq=False, init=False, repr=False)
+class Cylinder:
+    """A hydraulic cylinder's traces for :func:`from_actuators`, SI units.
+
+    ``piston_area`` is the piston side's area (m²), ``rod_area`` the rod side's annular
+    area ``piston_area − π·d_rod²/4`` (m², smaller than the piston area). ``force`` (N)
+    is the force the cylinder must exert on its load, positive pushing outwards (in the
+    extending direction): a boom held up against gravity by a cylinder pushing it makes
+    it positive. Give either ``position`` (m, positive extending; the velocity is then
+    its central-difference derivative, as ``numpy.gradient(position, times)``) or
+    ``velocity`` (m/s, positive extending). Every trace is sampled at the ``times``
+    given to :func:`from_actuators`.
+
+    Traces are stored as read-only float64 arrays; numbers and kinds are checked here,
+    lengths and finiteness by :func:`from_actuators` (which knows the time base).
+    """
+
+    name: str
+    piston_area: float
+    rod_area: float
+    force: NDArray[np.float64]
+    position: NDArray[np.float64] | None
+    velocity: NDArray[np.float64] | None
+
+    def __init__(
+        self,
+        name: str,
+        piston_area: float,
+        rod_area: float,
+        force: ArrayLike,
+        position: ArrayLike | None = None,
+        velocity: ArrayLike | None = None,
+    ) -> None:
+        name = _name(name, "Cylinder")
+        who = f"Cylinder {name!r}"
+        _one_of(who, ("position", position), ("velocity", velocity))
+        for attr, value in (
+            ("name", name),
+            ("piston_area", real(piston_area, f"{who}: piston_area")),
+            ("rod_area", real(rod_area, f"{who}: rod_area")),
+            ("force", _trace(force, f"{who}: force")),
+            ("position", _optional_trace(position, f"{who}: position")),
+            ("velocity", _optional_trace(velocity, f"{who}: velocity")),
+        ):
+            object.__setattr__(self, attr, value)
+
+    def __repr__(self) -> str:
+        motion = "position" if self.position is not None else "velocity"
+        return (
+            f"Cylinder({self.name!r}, piston_area={self.piston_area:g}, "
+            f"rod_area={self.rod_area:g}, {self.force.size} samples of force and {motion})"
+        )
+
+
+@dataclass(frozen=True, eq=False, init=False, repr=False)
+class Motor:
+    """A hydraulic motor's traces for :func:`from_actuators`, SI units.
+
+    ``displacement`` in m³/rad, ``speed`` in rad/s (positive forward: flow into port A).
+    Give either ``torque`` (N·m, the torque the motor must deliver on its shaft in the
+    forward direction) or ``pressure_difference`` (Pa, ``p_A − p_B`` the load asks for,
+    the same as ``torque / displacement``). Either way a load that drives the motor
+    (a swing braking) needs no supply pressure.
+    """
+
+    name: str
+    displacement: float
+    speed: NDArray[np.float64]
+    torque: NDArray[np.float64] | None
+    pressure_difference: NDArray[np.float64] | None
+
+    def __init__(
+        self,
+        name: str,
+        displacement: float,
+        speed: ArrayLike,
+        torque: ArrayLike | None = None,
+        pressure_difference: ArrayLike | None = None,
+    ) -> None:
+        name = _name(name, "Motor")
+        who = f"Motor {name!r}"
+        _one_of(who, ("torque", torque), ("pressure_difference", pressure_difference))
+        for attr, value in (
+            ("name", name),
+            ("displacement", real(displacement, f"{who}: displacement")),
+            ("speed", _trace(speed, f"{who}: speed")),
+            ("torque", _optional_trace(torque, f"{who}: torque")),
+            (
+                "pressure_difference",
+                _optional_trace(pressure_difference, f"{who}: pressure_difference"),
+            ),
+        ):
+            object.__setattr__(self, attr, value)
+
+    def __repr__(self) -> str:
+        load = "torque" if self.torque is not None else "pressure_difference"
+        return (
+            f"Motor({self.name!r}, displacement={self.displacement:g}, "
+            f"{self.speed.size} samples of speed and {load})"
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class ActuatorCycle:
+    """What :func:`from_actuators` returns.
+
+    ``cycle``: the pump's demand (flow and pressure over the actuators' times, linear
+    between them). ``report``: one row per actuator, in the order given: ``actuator``,
+    ``kind`` (``cylinder``/``motor``), ``energy_used_j`` (∫ p·q dt on its supplied side),
+    ``metering_loss_j`` (∫ (p_pump − p)·q dt, what its valve throttles in a single-pump
+    LS system), ``peak_flow_lpm``, ``peak_pressure_mpa`` (its highest supplied-side
+    pressure while moving). ``traces``: every actuator's supplied flow and pressure,
+    long form (``actuator``, ``t_s``, ``flow_lpm``, ``pressure_mpa``; both 0 while it is
+    at rest). ``pump_energy_j``: ∫ p_pump·q_pump dt, which equals the sum of
+    ``energy_used_j`` and ``metering_loss_j`` over the actuators (same trapezoidal rule
+    at the same samples).
+    """
+
+    cycle: Cycle
+    report: pl.DataFrame
+    traces: pl.DataFrame
+    pump_energy_j: float
+
+
+#: Load-sensing margin (Pa) of :func:`from_actuators`: the low end of mobile LS margins
+#: (1.4-2.5 MPa), enough for a compact machine's metering valves and lines.
+LS_MARGIN = 1.5e6
+
+
+def from_actuators(
+    times: ArrayLike,
+    actuators: Sequence[Cylinder | Motor],
+    *,
+    margin: float = LS_MARGIN,
+    standby_pressure: float | None = None,
+    moving_flow: float = 1e-7,
+    name: str = "actuators",
+) -> ActuatorCycle:
+    """The pump demand of a machine's actuators, as a single-pump load-sensing system
+    sees it (docs/cycles.md states every assumption).
+
+    At each of ``times`` (s, >= 0, strictly increasing, at least two; every trace is
+    sampled there) each moving actuator takes flow on its supplied side (a
+    :class:`Cylinder` extending: piston side, ``piston_area·v``; retracting: rod side,
+    ``rod_area·|v|``; a :class:`Motor`: ``displacement·|speed|``) at the pressure its
+    load needs there (``force/piston_area``, ``−force/rod_area``, ``torque/displacement``
+    or the pressure difference), floored at 0: a load that assists the motion
+    (overrunning: a boom lowered by its weight) needs no supply pressure, only flow. The
+    pump delivers the sum of the flows (ideal: no leakage) at the highest of those
+    pressures plus ``margin`` (Pa, default 1.5 MPa), never below ``standby_pressure``
+    (Pa, default: the margin), which it also holds when nothing moves. An actuator
+    whose flow is at most ``moving_flow`` (m³/s, default 1e-7 = 0.006 L/min: one
+    threshold for cylinders and motors) is at rest: it takes no flow and sets no
+    pressure.
+
+    Returns an :class:`ActuatorCycle`: the pump's :class:`Cycle` (named ``name``, with
+    pressures, linear) and the per-actuator report of energy used and metering loss.
+    Raises :class:`dhp.InputError` naming the actuator (its index and name) and the
+    argument for a bad input (lengths that differ from the times, values that are not
+    finite, areas or displacement <= 0, a rod area not below the piston area, both or
+    neither of position/velocity or torque/pressure_difference, two actuators of one
+    name).
+
+    >>> import numpy as np
+    >>> from dhp import cycles
+    >>> t = np.array([0.0, 1.0, 2.0])
+    >>> boom = cycles.Cylinder("boom", 2e-3, 1e-3, force=np.full(3, 2e4),
+    ...                        velocity=np.full(3, 0.1))
+    >>> out = cycles.from_actuators(t, [boom])
+    >>> out.cycle.pressures / 1e6  # 2e4 N / 2e-3 m² + 1.5 MPa
+    array([11.5, 11.5, 11.5])
+    >>> out.report["energy_used_j"][0], out.report["metering_loss_j"][0]
+    (4000.0, 600.0)
+    """
+    if isinstance(actuators, (str, Cylinder, Motor)) or not isinstance(actuators, Sequence):
+        raise InputError(
+            f"actuators: expected a list of Cylinder and Motor, got {type(actuators).__name__}"
+        )
+    t = _trace(times, "times")
+    cylinders = []
+    motors = []
+    for i, actuator in enumerate(actuators):
+        if isinstance(actuator, Cylinder):
+            cylinders.append(
+                (
+                    i,
+                    actuator.name,
+                    actuator.piston_area,
+                    actuator.rod_area,
+                    actuator.force,
+                    actuator.position,
+                    actuator.velocity,
+                )
+            )
+        elif isinstance(actuator, Motor):
+            motors.append(
+                (
+                    i,
+                    actuator.name,
+                    actuator.displacement,
+                    actuator.speed,
+                    actuator.torque,
+                    actuator.pressure_difference,
+                )
+            )
+        else:
+            raise InputError(
+                f"actuators[{i}]: expected a dhp.cycles.Cylinder or Motor, "
+                f"got {type(actuator).__name__}"
+            )
+    margin = real(margin, "margin")
+    standby = margin if standby_pressure is None else real(standby_pressure, "standby_pressure")
+    core, raw = _dhp.from_actuators(
+        t, cylinders, motors, margin, standby, real(moving_flow, "moving_flow")
+    )
+    cycle = Cycle._from_core(core, name)
+    names: list[str] = raw["actuator"]
+    report = pl.DataFrame(
+        {
+            "actuator": names,
+            "kind": raw["kind"],
+            "energy_used_j": raw["energy_used"],
+            "metering_loss_j": raw["metering_loss"],
+            "peak_flow_lpm": raw["peak_flow"] / M3S_PER_LPM,
+            "peak_pressure_mpa": raw["peak_pressure"] / 1e6,
+        }
+    )
+    traces = pl.concat(
+        [
+            pl.DataFrame(
+                {
+                    "actuator": [actuator] * t.size,
+                    "t_s": cycle.times,
+                    "flow_lpm": q / M3S_PER_LPM,
+                    "pressure_mpa": p / 1e6,
+                }
+            )
+            for actuator, q, p in zip(names, raw["flows"], raw["pressures"], strict=True)
+        ]
+    )
+    return ActuatorCycle(cycle, report, traces, float(raw["pump_energy"]))
+
+
+# A reproducible fast-varying cycle ------------------------------------------------------
+
+
+def _seed(value: object) -> int:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise InputError(f"seed: expected an int, got {type(value).__name__} {value!r:.40}")
+    seed = int(value)
+    if not 0 <= seed < 2**64:
+        raise InputError(f"seed: must be in [0, 2**64), got {seed}")
+    return seed
+
+
+def random(
+    duration: float,
+    seed: int,
+    *,
+    output_period: float = 0.01,
+    mean_flow: float = 14.0 * M3S_PER_LPM,
+    flow_std: float = 7.0 * M3S_PER_LPM,
+    max_flow: float = 32.0 * M3S_PER_LPM,
+    mean_pressure: float = 14e6,
+    pressure_std: float = 6e6,
+    min_pressure: float = 2e6,
+    max_pressure: float = 27e6,
+    standby_pressure: float | None = None,
+    bandwidth: float = 1.5,
+    correlation: float = 0.4,
+    idle_share: float = 0.2,
+    mean_idle: float = 1.5,
+) -> Cycle:
+    """A synthetic, reproducible, fast-varying duty cycle with pressure: band-limited
+    flow and pressure as a machine's load-sensing pump sees them, not a staircase.
+    Named ``random(seed=…)`` so results on it read as synthetic. SI units.
+
+    The defaults describe a mini-excavator-like cycle scaled to the catalog pumps: flow
+    0-32 L/min around 14 ± 7 L/min, pressure 2-27 MPa around 14 ± 6 MPa, changing
+    several times a second (``bandwidth`` 1.5 Hz), idle a fifth of the time in pauses of
+    1.5 s on average, a point every ``output_period`` (0.01 s; the step used is the
+    nearest one that divides ``duration``, s, evenly). The cycle is linear between its
+    points.
+
+    How it is made (docs/cycles.md has the details):
+
+    - two unit-variance Gaussian processes, the output of a second-order Butterworth
+      low-pass at ``bandwidth`` Hz driven by white noise, discretised exactly (so the
+      spectrum falls 40 dB per decade above the corner, 1.1 % of the power beyond three
+      times it, before clipping and idle periods);
+    - flow ``mean_flow + flow_std·z₁`` and pressure ``mean_pressure + pressure_std·z₂``,
+      correlated by ``correlation`` (in [−1, 1]) as in a real LS machine where more
+      work means more flow at a higher load;
+    - **clipped**: flow to ``[0, max_flow]`` (m³/s), pressure to ``[min_pressure,
+      max_pressure]`` (Pa). ``mean_flow``/``flow_std`` and ``mean_pressure``/
+      ``pressure_std`` are therefore the moments of the working values *before*
+      clipping; with the defaults about 2 % of the working time sits at each bound;
+    - idle periods from a two-state Markov chain, idle ``idle_share`` (in [0, 1)) of the
+      time on average in periods of ``mean_idle`` s on average: flow exactly 0 and
+      pressure ``standby_pressure`` (Pa, in [min, max]; default ``min_pressure``). The
+      working values fade in and out over half a period of the bandwidth (a raised
+      cosine inside the working time), so idling puts no steps into the cycle.
+
+    The random numbers are dhp's own (SplitMix64 streams, Box–Muller normals; no
+    platform or library generator), so ``seed`` (an int in [0, 2**64)) gives the same
+    cycle on every platform and version of numpy. Raises :class:`dhp.InputError`
+    naming the argument for any value out of its domain (``duration`` and
+    ``output_period`` > 0 and at most 10 million points, standard deviations >= 0,
+    means within their bounds, ``min_pressure <= max_pressure``, ``bandwidth`` between
+    1e-4 and 0.25 cycles per step, ...).
+
+    >>> from dhp import cycles
+    >>> c = cycles.random(10.0, seed=0)
+    >>> c.name, c.times.size, c.has_pressures, c.interpolation
+    ('random(seed=0)', 1001, True, 'linear')
+    >>> bool((c.flows <= 32 / 60000 + 1e-12).all() and (c.pressures >= 2e6).all())
+    True
+    """
+    seed = _seed(seed)
+    min_p = real(min_pressure, "min_pressure")
+    core = _dhp.random_cycle(
+        real(duration, "duration"),
+        seed,
+        output_period=real(output_period, "output_period"),
+        mean_flow=real(mean_flow, "mean_flow"),
+        flow_std=real(flow_std, "flow_std"),
+        max_flow=real(max_flow, "max_flow"),
+        mean_pressure=real(mean_pressure, "mean_pressure"),
+        pressure_std=real(pressure_std, "pressure_std"),
+        min_pressure=min_p,
+        max_pressure=real(max_pressure, "max_pressure"),
+        standby_pressure=min_p
+        if standby_pressure is None
+        else real(standby_pressure, "standby_pressure"),
+        bandwidth=real(bandwidth, "bandwidth"),
+        correlation=real(correlation, "correlation"),
+        idle_share=real(idle_share, "idle_share"),
+        mean_idle=real(mean_idle, "mean_idle"),
+    )
+    return Cycle._from_core(core, f"random(seed={seed})")
