@@ -12,7 +12,7 @@ import dhp
 from dhp import cycles
 from dhp import units as u
 
-MARGIN = 2e6  # the default load-sensing margin, Pa
+MARGIN = cycles.LS_MARGIN  # the default load-sensing margin, Pa
 
 
 def _steady(q: float, p: float, duration: float = 4.0) -> cycles.Cycle:
@@ -49,9 +49,9 @@ def test_the_margin_is_a_setting_and_caps_at_the_pressure(paper_dhp):
     s = dhp.score(paper_dhp, _steady(q, 15e6, duration), margin=1e6)
     assert s.energy_metering == pytest.approx(1e6 * q * duration, rel=1e-6)
     # Below the margin the whole pressure is the orifice's drop: the load gets nothing.
-    low = dhp.score(paper_dhp, _steady(q, 1.5e6, duration))
+    low = dhp.score(paper_dhp, _steady(q, 1.2e6, duration))
     assert low.energy_load == pytest.approx(0.0, abs=1e-9 * low.energy_in)
-    assert low.energy_metering == pytest.approx(1.5e6 * q * duration, rel=1e-6)
+    assert low.energy_metering == pytest.approx(1.2e6 * q * duration, rel=1e-6)
 
 
 def test_the_plant_sits_at_the_cycles_pressure_in_steady_windows(paper_dhp):

@@ -7,6 +7,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "DEFAULT_SMOOTHING",
+    "LS_MARGIN",
     "Circuit",
     "Cycle",
     "DhpError",
@@ -38,6 +39,7 @@ __all__ = [
 
 __version__: str
 DEFAULT_SMOOTHING: float
+LS_MARGIN: float
 
 _F64: TypeAlias = NDArray[np.float64]
 _Bools: TypeAlias = NDArray[np.bool_]

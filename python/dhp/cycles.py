@@ -476,9 +476,11 @@ class ActuatorCycle:
     pump_energy_j: float
 
 
-#: Load-sensing margin (Pa) of :func:`from_actuators`: the low end of mobile LS margins
-#: (1.4-2.5 MPa), enough for a compact machine's metering valves and lines.
-LS_MARGIN = 1.5e6
+#: Load-sensing margin (Pa) of :func:`from_actuators` and of the load-sensing load of
+#: :func:`dhp.simulate` and :func:`dhp.score`, one default for one machine: 1.5 MPa,
+#: the low end of mobile LS margins (1.4-2.5 MPa), enough for a compact machine's
+#: metering valves and lines.
+LS_MARGIN: float = _dhp.LS_MARGIN
 
 
 def from_actuators(

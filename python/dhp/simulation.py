@@ -125,7 +125,9 @@ def simulate(
             paper's), its relief valve set to crack at `load_pressure` (or at
             `relief_pressure` under load sensing).
         margin: load-sensing margin, Pa: the metering orifice's pressure drop (default
-            2 MPa; where the cycle's pressure is lower, the whole pressure).
+            :data:`dhp.cycles.LS_MARGIN`, 1.5 MPa, the margin
+            :func:`dhp.cycles.from_actuators` adds; where the cycle's pressure is lower,
+            the whole pressure).
         relief_pressure: the safety valve's cracking pressure under load sensing, Pa
             (default 10 % above the cycle's highest pressure, at least 1 MPa; below the
             highest pressure it is refused).

@@ -97,9 +97,8 @@ impl Actuator {
 /// The load-sensing system's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadSensing {
-    /// Pump pressure above the highest load, Pa. 1.5 MPa: the low end of mobile LS
-    /// margins (1.4–2.5 MPa), enough for the metering valves and lines of a compact
-    /// machine; a larger margin raises every metering loss by `margin·q`.
+    /// Pump pressure above the highest load, Pa (default
+    /// [`crate::load::DEFAULT_MARGIN`], the plant's load-sensing margin too).
     pub margin: f64,
     /// The least pump pressure, Pa, held also when nothing moves (the LS pump's standby).
     /// Defaults to the margin: an LS pump with no load signal regulates to its margin.
@@ -115,8 +114,8 @@ pub struct LoadSensing {
 impl Default for LoadSensing {
     fn default() -> Self {
         LoadSensing {
-            margin: 1.5e6,
-            standby_pressure: 1.5e6,
+            margin: crate::load::DEFAULT_MARGIN,
+            standby_pressure: crate::load::DEFAULT_MARGIN,
             moving_flow: 1e-7,
         }
     }
@@ -359,7 +358,10 @@ pub fn from_actuators(
     settings.validate()?;
     check_times(times)?;
     if actuators.is_empty() {
-        return Err(CoreError::invalid("actuators", "give at least one actuator"));
+        return Err(CoreError::invalid(
+            "actuators",
+            "give at least one actuator",
+        ));
     }
     for (i, a) in actuators.iter().enumerate() {
         if a.name().is_empty() {
@@ -452,7 +454,12 @@ mod tests {
         let a = &out.actuators[0];
         assert!(a.flows.iter().all(|&q| close(q, 2e-4)));
         assert!(a.pressures.iter().all(|&p| close(p, 1e7)));
-        assert!(out.cycle.pressures().unwrap().iter().all(|&p| close(p, 1.15e7)));
+        assert!(out
+            .cycle
+            .pressures()
+            .unwrap()
+            .iter()
+            .all(|&p| close(p, 1.15e7)));
         assert!(close(a.energy_used, 1e7 * 2e-4 * 2.0));
         assert!(close(a.metering_loss, 1.5e6 * 2e-4 * 2.0));
         assert!(close(out.pump_energy, a.energy_used + a.metering_loss));
@@ -501,7 +508,10 @@ mod tests {
             cyl.rod_area = 3e-3;
         }
         let e = from_actuators(&t, &[c], &LoadSensing::default()).unwrap_err();
-        assert!(e.to_string().contains("actuators[0] (\"boom\").rod_area"), "{e}");
+        assert!(
+            e.to_string().contains("actuators[0] (\"boom\").rod_area"),
+            "{e}"
+        );
         let m = Actuator::Motor(Motor {
             name: "swing".into(),
             displacement: 1e-6,
@@ -510,6 +520,9 @@ mod tests {
             pressure_difference: None,
         });
         let e = from_actuators(&t, &[m], &LoadSensing::default()).unwrap_err();
-        assert!(e.to_string().contains("actuators[0] (\"swing\").speed[1]"), "{e}");
+        assert!(
+            e.to_string().contains("actuators[0] (\"swing\").speed[1]"),
+            "{e}"
+        );
     }
 }

@@ -31,9 +31,12 @@ use crate::plant::CircuitParams;
 /// regularised law does not resolve (16 kPa: the law is the square root to 0.1 %).
 pub const MIN_METERING_DROP: f64 = 16.0 * DP_EPS;
 
-/// The load-sensing margin a mobile machine's pump regulator typically holds, Pa
-/// (1.4–2.5 MPa in catalogues of LS pumps; 2 MPa here).
-pub const DEFAULT_MARGIN: f64 = 2.0e6;
+/// The load-sensing margin, Pa: the pump pressure above the highest load, both when
+/// actuator traces become a cycle (`actuators`) and when the plant's metering orifice
+/// is sized (so one default describes one machine). 1.5 MPa: the low end of mobile LS
+/// margins (1.4–2.5 MPa in catalogues of LS pumps), enough for the metering valves and
+/// lines of a compact machine; a larger margin raises every metering loss by margin·q.
+pub const DEFAULT_MARGIN: f64 = 1.5e6;
 
 /// A load.
 #[derive(Debug, Clone, PartialEq)]

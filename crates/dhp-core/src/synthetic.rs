@@ -413,8 +413,14 @@ mod tests {
     #[test]
     fn the_same_seed_gives_the_same_cycle() {
         let spec = RandomCycleSpec::default();
-        assert_eq!(random_cycle(&spec, 5).unwrap(), random_cycle(&spec, 5).unwrap());
-        assert_ne!(random_cycle(&spec, 5).unwrap(), random_cycle(&spec, 6).unwrap());
+        assert_eq!(
+            random_cycle(&spec, 5).unwrap(),
+            random_cycle(&spec, 5).unwrap()
+        );
+        assert_ne!(
+            random_cycle(&spec, 5).unwrap(),
+            random_cycle(&spec, 6).unwrap()
+        );
     }
 
     #[test]

@@ -23,7 +23,14 @@ type CylinderArgs<'py> = (
     Option<Trace<'py>>,
 );
 /// (index among all actuators, name, displacement, speed, torque, pressure difference)
-type MotorArgs<'py> = (usize, String, f64, Trace<'py>, Option<Trace<'py>>, Option<Trace<'py>>);
+type MotorArgs<'py> = (
+    usize,
+    String,
+    f64,
+    Trace<'py>,
+    Option<Trace<'py>>,
+    Option<Trace<'py>>,
+);
 
 fn owned(a: &Option<Trace<'_>>) -> Option<Vec<f64>> {
     a.as_ref().map(|a| slice(a).into_owned())
@@ -88,17 +95,18 @@ pub fn from_actuators<'py>(
             moving_flow,
         };
         let times = slice(&times);
-        let out = crate::pool::detach(py, || {
-            actuators::from_actuators(&times, &list, &settings)
-        })
-        .map_err(DhpErr)?;
+        let out = crate::pool::detach(py, || actuators::from_actuators(&times, &list, &settings))
+            .map_err(DhpErr)?;
         let report = PyDict::new(py);
         let names: Vec<&str> = out.actuators.iter().map(|a| a.name.as_str()).collect();
         let kinds: Vec<&str> = out.actuators.iter().map(|a| a.kind).collect();
         report.set_item("actuator", PyList::new(py, names)?)?;
         report.set_item("kind", PyList::new(py, kinds)?)?;
         for (key, f) in [
-            ("energy_used", (|a| a.energy_used) as fn(&actuators::ActuatorDemand) -> f64),
+            (
+                "energy_used",
+                (|a| a.energy_used) as fn(&actuators::ActuatorDemand) -> f64,
+            ),
             ("metering_loss", |a| a.metering_loss),
             ("peak_flow", |a| a.peak_flow),
             ("peak_pressure", |a| a.peak_pressure),

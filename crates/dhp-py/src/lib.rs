@@ -27,6 +27,7 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     pool::init();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("LS_MARGIN", dhp_core::load::DEFAULT_MARGIN)?;
     errors::register(m)?;
     m.add_function(wrap_pyfunction!(errors::_internal_error_for_tests, m)?)?;
     m.add_class::<units::PyFixedUnit>()?;
