@@ -250,3 +250,45 @@ def test_report_renders_in_a_headless_browser(dynamic, tmp_path):
     assert (w, h) == (1200, 3000)
     # Not a blank page: the rendered screenshot has figure ink in it.
     assert ink_fraction(shot) > 0.02
+
+
+@pytest.fixture(scope="module")
+def sensing() -> study.StudyResult:
+    """The study on a cycle with pressures, with full dynamics (a short one)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
+        return study.run(cycle=cycles.random(8.0, seed=11), with_sensitivity=False)
+
+
+def test_a_cycle_with_pressures_runs_once_on_its_own_pressures(sensing):
+    table = sensing.table
+    assert sensing.load_pressures == (None,)
+    assert table.height == 4 and set(table["load"]) == {"load sensing"}
+    assert table["load_mpa"].null_count() == 4
+    # Energy per cycle, not only efficiency: the balance of each row as the summary's.
+    for row in table.iter_rows(named=True):
+        run = sensing.runs[(row["pump"], None)]
+        assert run is not None
+        s = run.summary
+        assert row["energy_in_kj"] == pytest.approx(s.energy_in / 1e3)
+        assert row["energy_load_kj"] == pytest.approx(s.energy_load / 1e3)
+        assert row["energy_metering_kj"] > 0 and row["energy_load_kj"] > 0
+        # The step-cycle level figures do not exist on such a cycle.
+        assert row["eta_g_low_flow"] is None and row["eta_g_high_flow"] is None
+    assert set(sensing.claims["verdict"]) == {"not run"}
+    assert "load sensing" in sensing.setup["loads"]
+
+
+def test_a_cycle_with_pressures_writes_its_report(sensing, tmp_path):
+    study.write(sensing, tmp_path)
+    report = (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert "load sensing" in report and "not checked" in report
+    results = pl.read_csv(tmp_path / "results.csv")
+    assert {"energy_in_kj", "energy_load_kj", "energy_metering_kj"} <= set(results.columns)
+
+
+def test_a_cycle_with_pressures_takes_no_load_pressures():
+    with pytest.raises(dhp.InputError, match=r"load_pressures.*own pressures"):
+        study.run([10e6], cycle=cycles.random(2.0, seed=1), quasi_static=True)

@@ -324,19 +324,20 @@ def cycle_traces(
 
 
 def energy_bars(table: pl.DataFrame, *, ax: Axes | None = None) -> Figure:
-    """Energy drawn over the cycle by each pump at each load (from a study table)."""
+    """Energy drawn over the cycle by each pump at each load (from a study table: its
+    ``load`` column, or ``load_mpa`` where it has none)."""
     fig, (a,) = _axes_row(1, ax, width=8.0, height=4.0)
+    if "load" not in table.columns:
+        table = table.with_columns(load=pl.format("{} MPa", pl.col("load_mpa")))
     pumps = list(dict.fromkeys(table["pump"].to_list()))
-    loads = sorted(set(table["load_mpa"].to_list()))
+    loads = list(dict.fromkeys(table["load"].to_list()))
     width = 0.8 / max(len(loads), 1)
     for k, load in enumerate(loads):
         sub = {
-            r["pump"]: r["energy_in_kj"]
-            for r in table.iter_rows(named=True)
-            if r["load_mpa"] == load
+            r["pump"]: r["energy_in_kj"] for r in table.iter_rows(named=True) if r["load"] == load
         }
         xs = np.arange(len(pumps)) + (k - (len(loads) - 1) / 2) * width
-        a.bar(xs, [sub.get(p, 0.0) for p in pumps], width, label=f"{load:g} MPa")
+        a.bar(xs, [sub.get(p, 0.0) for p in pumps], width, label=load)
     a.set_xticks(np.arange(len(pumps)), pumps, fontsize=8)
     a.set(ylabel="shaft energy over the cycle [kJ]", title="Energy drawn per pump")
     a.legend(fontsize=8)

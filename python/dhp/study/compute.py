@@ -16,7 +16,7 @@ import polars as pl
 from dhp import _dhp, catalog
 from dhp._extrapolation import ExtrapolationWarning
 from dhp._unit import FixedUnit, VariableUnit
-from dhp.cycles import Cycle, paper
+from dhp.cycles import LS_MARGIN, Cycle, paper
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.scoring import score
 from dhp.simulation import SimulationResult, simulate
@@ -46,13 +46,23 @@ class StudyResult:
     claims: pl.DataFrame
     sensitivity: pl.DataFrame
     figures: dict[str, Figure]
-    runs: dict[tuple[str, float], SimulationResult | None]
+    runs: dict[tuple[str, Load], SimulationResult | None]
     pumps: dict[str, Pump]
     cycle: Cycle
-    load_pressures: tuple[float, ...]
+    load_pressures: tuple[Load, ...]  # (None,): the cycle's own pressures
     quasi_static: bool
     elapsed: float = 0.0
     setup: dict[str, str] = field(default_factory=dict)
+
+
+#: A study load: a relief valve cracking at this pressure (Pa), or None for the
+#: load-sensing load on the cycle's own pressures.
+Load = float | None
+
+
+def load_label(load: Load) -> str:
+    """A load in words: ``"10 MPa"``, or ``"load sensing"`` on the cycle's pressures."""
+    return "load sensing" if load is None else f"{to_mpa(load):g} MPa"
 
 
 def _say(progress: Callable[[str], None] | None, message: str) -> None:
@@ -82,24 +92,34 @@ def _row(
     name: str,
     pump: Pump,
     cycle: Cycle,
-    load: float,
+    load: Load,
     quasi_static: bool,
 ) -> tuple[dict[str, object], SimulationResult | None]:
     positive = cycle.flows[cycle.flows > 0]
     low, high = float(positive.min()), float(positive.max())
-    row: dict[str, object] = {"pump": name, "load_mpa": to_mpa(load)}
+    row: dict[str, object] = {
+        "pump": name,
+        "load": load_label(load),
+        "load_mpa": None if load is None else to_mpa(load),
+    }
     result = None
+    # The levels' η_g are the paper's step-cycle figures (Fig. 9 and 11 read at the
+    # lowest and highest flow); a cycle with pressures has no such levels.
+    levels = load is not None
+    low_eta = high_eta = largest_eps = None
     if quasi_static:
         s = score(pump, cycle, load)
-        low_eta, high_eta = _level_score(pump, low, load), _level_score(pump, high, load)
-        largest_eps = None
-        if isinstance(pump, VariableDisplacementPump):
-            p = _dhp.relief_static_pressure(load, high)
-            largest_eps = pump.best(high, p).displacement_fraction
+        if levels:
+            assert load is not None
+            low_eta, high_eta = _level_score(pump, low, load), _level_score(pump, high, load)
+            if isinstance(pump, VariableDisplacementPump):
+                p = _dhp.relief_static_pressure(load, high)
+                largest_eps = pump.best(high, p).displacement_fraction
     else:
         result = simulate(pump, cycle, load)
         s = result.summary
-        low_eta, high_eta = _at_level(result.frame, low), _at_level(result.frame, high)
+        if levels:
+            low_eta, high_eta = _at_level(result.frame, low), _at_level(result.frame, high)
         largest_eps = (
             float(result.frame["displacement_fraction"].max())  # type: ignore[arg-type]
             if isinstance(pump, VariableDisplacementPump)
@@ -118,9 +138,15 @@ def _row(
         max_displacement_fraction=largest_eps,
         commutations=s.commutations,
         energy_in_kj=s.energy_in / 1e3,
+        energy_out_kj=s.energy_out / 1e3,
+        energy_useful_kj=s.energy_useful / 1e3,
+        energy_load_kj=s.energy_load / 1e3,
+        energy_metering_kj=s.energy_metering / 1e3,
+        energy_relief_kj=s.energy_relief / 1e3,
+        unserved_s=s.unserved_time,
         extrapolated_s=s.extrapolated_time,
     )
-    reported = PAPER.get((name, round(to_mpa(load), 6)), {})
+    reported = {} if load is None else PAPER.get((name, round(to_mpa(load), 6)), {})
     for key in ("mean_eta_g", "eta_g_low_flow", "eta_g_high_flow"):
         ref = reported.get(key)
         row[f"paper_{key}"] = ref
@@ -130,7 +156,7 @@ def _row(
 
 
 def run(
-    load_pressures: Sequence[float] = (10e6, 20e6),
+    load_pressures: Sequence[float] | None = None,
     cycle: Cycle | None = None,
     units: Sequence[FixedUnit] | None = None,
     vdp: VariableUnit | None = None,
@@ -141,6 +167,11 @@ def run(
     progress: Callable[[str], None] | None = None,
 ) -> StudyResult:
     """Run the study; see :mod:`dhp.study`. Pressures in Pa, speeds in rad/s.
+
+    A flow-only cycle runs against the relief valve at each of `load_pressures`
+    (default 10 and 20 MPa, the paper's); a cycle with pressures runs once, against the
+    load-sensing load on its own pressures (see :func:`dhp.simulate`), and takes no
+    `load_pressures`.
 
     Returns a :class:`StudyResult`: the table (one row per pump and load), the paper's
     claims checked, the sensitivity table (skipped with ``with_sensitivity=False``) and
@@ -160,17 +191,29 @@ def run(
         raise _dhp.InputError("units: the digital pump needs one or more fixed units")
     if not isinstance(vdp_unit, VariableUnit):
         raise _dhp.InputError("vdp: the baseline needs a variable-displacement unit")
-    loads = tuple(float(p) for p in load_pressures)
-    if not loads:
-        raise _dhp.InputError("load_pressures: give at least one load pressure")
-    for p in loads:
-        if not (np.isfinite(p) and p > 0):
-            raise _dhp.InputError(f"load_pressures: each must be a positive pressure, got {p}")
+    loads: tuple[Load, ...]
+    if cycle.has_pressures:
+        if load_pressures is not None:
+            raise _dhp.InputError(
+                f"load_pressures: the cycle {cycle.name!r} gives its own pressures; leave "
+                "the load pressures out (or give a flow-only cycle)"
+            )
+        loads = (None,)
+    else:
+        given = (10e6, 20e6) if load_pressures is None else load_pressures
+        reliefs = tuple(float(p) for p in given)
+        if not reliefs:
+            raise _dhp.InputError("load_pressures: give at least one load pressure")
+        loads = reliefs
+        for p in reliefs:
+            if not (np.isfinite(p) and p > 0):
+                raise _dhp.InputError(f"load_pressures: each must be a positive pressure, got {p}")
+    relief_loads = tuple(p for p in loads if p is not None)
     fixed_units = [unit for unit in units if isinstance(unit, FixedUnit)]
     pumps = study_pumps(fixed_units, vdp_unit, speed_range, cycle)
 
     rows: list[dict[str, object]] = []
-    runs: dict[tuple[str, float], SimulationResult | None] = {}
+    runs: dict[tuple[str, Load], SimulationResult | None] = {}
     jobs = [(name, p) for p in loads for name in pumps]
     # Runs relying on maps beyond their data are reported once, by the table's
     # extrapolated_s column and one warning, not by every run.
@@ -178,7 +221,7 @@ def run(
         warnings.simplefilter("ignore", ExtrapolationWarning)
         for k, (name, load) in enumerate(jobs, 1):
             mode = " (quasi-static)" if quasi_static else ""
-            _say(progress, f"[{k}/{len(jobs)}] {name} at {to_mpa(load):g} MPa{mode}")
+            _say(progress, f"[{k}/{len(jobs)}] {name} at {load_label(load)}{mode}")
             row, result = _row(name, pumps[name], cycle, load, quasi_static)
             rows.append(row)
             runs[(name, load)] = result
@@ -196,16 +239,20 @@ def run(
             ExtrapolationWarning,
             stacklevel=2,
         )
-    checked = claims(table, pumps, cycle, loads, varied)
+    checked = claims(table, pumps, cycle, relief_loads, varied)
 
     _say(progress, "figures")
     dhp_pump, fixed, vdp_pump = pumps[DHP], pumps[DHP_FIXED], pumps[VDP]
     assert isinstance(dhp_pump, DigitalPump) and isinstance(fixed, DigitalPump)
     assert isinstance(vdp_pump, VariableDisplacementPump)
+    # The pump-level figures need pressures: the loads, or the cycle's median working
+    # pressure under load sensing.
+    figure_pressures = relief_loads or (_working_pressure(cycle),)
+    fig3_pressure = 10e6 if relief_loads else figure_pressures[0]  # the paper's Fig. 3: 10
     figures: dict[str, Figure] = {
-        "fig3a_flow_combinations": plot.flow_combinations(fixed),
-        "fig3b_flow_speed": plot.flow_speed(dhp_pump, demand=lpm(6.0)),
-        "fig7_combination_efficiency": plot.combination_efficiency(dhp_pump, loads),
+        "fig3a_flow_combinations": plot.flow_combinations(fixed, load_pressure=fig3_pressure),
+        "fig3b_flow_speed": plot.flow_speed(dhp_pump, demand=lpm(6.0), load_pressure=fig3_pressure),
+        "fig7_combination_efficiency": plot.combination_efficiency(dhp_pump, figure_pressures),
         "fig8_vdp_maps": plot.unit_map(vdp_unit),
         "energy": plot.energy_bars(table),
     }
@@ -221,7 +268,10 @@ def run(
             f"{cycle.name}: {cycle.duration:g} s, {to_lpm(positive.min()):.3g}–"
             f"{to_lpm(positive.max()):.3g} L/min"
         ),
-        "loads": ", ".join(f"{to_mpa(p):g} MPa" for p in loads),
+        "loads": ", ".join(
+            f"{to_mpa(p):g} MPa (relief valve)" if p is not None else _sensing_setup(cycle)
+            for p in loads
+        ),
         "DHP units": ", ".join(
             f"{u.name} ({u.displacement * 2e6 * np.pi:.3g} cm³/rev)" for u in units
         ),
@@ -247,6 +297,23 @@ def run(
         quasi_static,
         time.perf_counter() - started,
         setup,
+    )
+
+
+def _working_pressure(cycle: Cycle) -> float:
+    """The median pressure of a cycle with pressures over its samples with flow."""
+    assert cycle.pressures is not None
+    working = cycle.pressures[cycle.flows > 0]
+    return float(np.median(working if working.size else cycle.pressures))
+
+
+def _sensing_setup(cycle: Cycle) -> str:
+    assert cycle.pressures is not None
+    lo, hi = float(cycle.pressures.min()), float(cycle.pressures.max())
+    return (
+        f"load sensing on the cycle's pressures ({to_mpa(lo):.3g}–{to_mpa(hi):.3g} MPa, "
+        f"median {to_mpa(_working_pressure(cycle)):.3g} MPa while working; margin "
+        f"{to_mpa(LS_MARGIN):g} MPa; safety valve at {to_mpa(max(1.1 * hi, 1e6)):.3g} MPa)"
     )
 
 

@@ -80,20 +80,25 @@ def sensitivity_means(sensitivity: pl.DataFrame) -> pl.DataFrame:
     """The sensitivity rows as one row per variant, a column of mean η_g per pump and load."""
     if sensitivity.height == 0:
         return sensitivity
-    keyed = sensitivity.with_columns(
-        (pl.col("pump") + " " + pl.col("load_mpa").cast(pl.String) + " MPa").alias("case")
-    )
+    keyed = sensitivity.with_columns((pl.col("pump") + " " + pl.col("load")).alias("case"))
     return keyed.pivot("case", index="variant", values="mean_eta_g", maintain_order=True)
 
 
 def explanation(result: StudyResult) -> list[str]:
     """Plain sentences: what agrees, what not, and why."""
     c = result.claims
-    lines = [
-        f"{(c['verdict'] == 'pass').sum()} of {c.height} claims of the paper pass, "
-        f"{(c['verdict'] == 'fail').sum()} fail, {(c['verdict'] == 'not run').sum()} were "
-        "not run (a load the paper used was not given)."
-    ]
+    if None in result.load_pressures:
+        lines = [
+            "The paper's claims are about its own cycle against relief-valve loads of 10 and "
+            "20 MPa; this cycle runs against its own pressures (load sensing), so they are "
+            "not checked: the table's energies are the answer."
+        ]
+    else:
+        lines = [
+            f"{(c['verdict'] == 'pass').sum()} of {c.height} claims of the paper pass, "
+            f"{(c['verdict'] == 'fail').sum()} fail, {(c['verdict'] == 'not run').sum()} "
+            "were not run (a load the paper used was not given)."
+        ]
     for row in c.filter(pl.col("verdict") == "fail").iter_rows(named=True):
         dhp, paper = _cell(row["dhp"]), _cell(row["paper"])
         lines.append(f"{row['claim']}: dhp {dhp} against {paper} — {row['cause']}.")
@@ -102,13 +107,13 @@ def explanation(result: StudyResult) -> list[str]:
         rows = table.filter(pl.col("pump") == pump).iter_rows(named=True)
         for row in rows:
             lines.append(
-                f"{pump} at {row['load_mpa']:g} MPa: mean η_g {row['mean_eta_g']:.3f} at the "
+                f"{pump} at {row['load']}: mean η_g {row['mean_eta_g']:.3f} at the "
                 f"pump outlets, {row['mean_eta_system']:.3f} after the valves "
                 f"(valve losses {100 * (row['mean_eta_g'] - row['mean_eta_system']):.1f} points)."
             )
     vdp = table.filter(pl.col("pump") == VDP)
-    if vdp.height:
-        eps = float(vdp["max_displacement_fraction"].to_numpy().max())
+    if vdp.height and vdp["max_displacement_fraction"].null_count() < vdp.height:
+        eps = float(vdp["max_displacement_fraction"].drop_nulls().to_numpy().max())
         short = float(vdp["shortfall"].to_numpy().max())
         lines.append(
             "The VDP runs the paper's displacement reference ε = q/(ω·D): it reaches at most "
@@ -117,7 +122,8 @@ def explanation(result: StudyResult) -> list[str]:
         )
     lines.append(
         "The fixed-speed DHP and the single unit score well on the pump's own η_g but must "
-        "deliver more than the demand at low flow (the excess goes over the relief valve): "
+        "deliver more than the demand at low flow (the excess goes over the relief valve, "
+        "under load sensing over the safety valve: the model has no bypass compensator): "
         "their useful efficiency, which counts only the demanded flow, is the fair comparison."
     )
     lines.append(

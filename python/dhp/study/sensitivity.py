@@ -49,17 +49,26 @@ def retimed(cycle: Cycle, share: float) -> Cycle:
 
 
 def with_standby(cycle: Cycle, seconds: float = STANDBY) -> Cycle:
-    """The cycle with `seconds` of zero demand before and after it (standby, §4)."""
+    """The cycle with `seconds` of zero demand before and after it (standby, §4); a
+    cycle's pressures hold their first and last values there (a load-sensing pump at
+    standby holds its lowest pressure: the cycle's own standby value)."""
     times = np.concatenate([[0.0], cycle.times - cycle.times[0] + seconds])
     times = np.concatenate([times, [times[-1] + seconds]])
     flows = np.concatenate([[0.0], cycle.flows[:-1], [0.0, 0.0]])
-    return Cycle(times, flows, cycle.interpolation, name=f"{cycle.name}-standby")
+    pressures = None
+    if cycle.pressures is not None:
+        p = cycle.pressures
+        standby = float(p.min())
+        pressures = np.concatenate([[standby], p[:-1], [standby, standby]])
+    return Cycle(
+        times, flows, cycle.interpolation, name=f"{cycle.name}-standby", pressures=pressures
+    )
 
 
 def sensitivity(
     pumps: Mapping[str, Pump],
     cycle: Cycle,
-    load_pressures: Sequence[float],
+    load_pressures: Sequence[float | None],
     *,
     quasi_static: bool = False,
 ) -> pl.DataFrame:
@@ -116,7 +125,8 @@ def sensitivity(
                     {
                         "variant": name,
                         "pump": pump_name,
-                        "load_mpa": load / 1e6,
+                        "load": "load sensing" if load is None else f"{load / 1e6:g} MPa",
+                        "load_mpa": None if load is None else load / 1e6,
                         "mean_eta_g": s.mean_eta_g,
                         "mean_eta_system": s.mean_eta_system,
                         "useful_efficiency": s.useful_efficiency,
