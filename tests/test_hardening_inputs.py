@@ -122,7 +122,11 @@ def test_non_numbers_are_refused_with_the_argument_name(paper_dhp, paper_vdp, ba
         "tau": lambda: dhp.VariableDisplacementPump(paper_vdp.unit, tau=bad),
     }
     for name, call in calls.items():
-        with pytest.raises(dhp.InputError, match=rf"^{name}(\[\d+\])?: expected a real number"):
+        # No load pressure means the cycle's own (load sensing), and a list is a pressure
+        # over time: both are refused for a flow-only cycle with what to do instead.
+        sensing = name == "load_pressure" and (bad is None or isinstance(bad, list))
+        what = "" if sensing else "expected a real number"
+        with pytest.raises(dhp.InputError, match=rf"^{name}(\[\d+\])?: {what}"):
             call()
 
 

@@ -650,7 +650,11 @@ def random(
     - **clipped**: flow to ``[0, max_flow]`` (m³/s), pressure to ``[min_pressure,
       max_pressure]`` (Pa). ``mean_flow``/``flow_std`` and ``mean_pressure``/
       ``pressure_std`` are therefore the moments of the working values *before*
-      clipping; with the defaults about 2 % of the working time sits at each bound;
+      clipping; with the defaults about 2.3 % of the working time sits at each lower
+      bound, 0.5 % at the highest flow and 1.3–1.5 % at the highest pressure (the
+      catalog's three-unit DHP tops out at 29.6 L/min and its maps at 25 MPa, so the
+      defaults exercise its above-maximum and extrapolation handling, as a measured
+      machine cycle did);
     - idle periods from a two-state Markov chain, idle ``idle_share`` (in [0, 1)) of the
       time on average in periods of ``mean_idle`` s on average: flow exactly 0 and
       pressure ``standby_pressure`` (Pa, in [min, max]; default ``min_pressure``). The

@@ -4,8 +4,11 @@ A design is a tuple of unit displacements (m³/rad). Each unit's loss maps come 
 *family* of units (default: the shipped gear series azpw-4, azpw-5.5, azpw-8): at a
 member's displacement its own maps, between members their loss maps blended linearly in
 displacement, outside the family the nearest member scaled ∝ D (gear pumps of one series
-differ mostly in gear width). Every design is scored at every load pressure over
-the cycle, quasi-statically, by the compiled core on all cores:
+differ mostly in gear width). Every design is scored over each cycle, quasi-statically,
+by the compiled core on all cores: a flow-only cycle at every load pressure (a relief
+valve, ``load_mpa``), a cycle with pressures on its own pressures (the load-sensing load
+of :func:`dhp.simulate`, ``load_mpa`` null). :func:`mix` weighs several cycles into a
+machine's working day; :func:`sized` scales designs to a cycle's flow. Columns:
 
 - ``useful_efficiency`` — demanded hydraulic energy / shaft energy (a design that must
   oversupply at low flow pays for the excess it relieves);
@@ -13,7 +16,10 @@ the cycle, quasi-statically, by the compiled core on all cores:
 - ``mean_eta_g`` — time mean of η_g while there is a demand (the paper's metric);
 - ``extrapolated_s``: time the design's operating points relied on loss maps beyond
   their data (a :class:`dhp.ExtrapolationWarning` says so when any row has it);
-- ``energy_in_kj``, ``unserved_s`` (time the demand could not be met exactly) and
+- ``energy_in_kj`` (shaft energy per cycle), ``energy_useful_kj``, and under a
+  load-sensing load ``energy_metering_kj`` (lost across the metering orifice) and
+  ``energy_relief_kj`` (over the safety valve); ``duration_s`` of the cycle;
+- ``unserved_s`` (time the demand could not be met exactly) and
   ``covers_cycle`` (no such time: filter on it before ranking, or undersized designs
   that simply cannot deliver the peak look efficient),
   ``commutations``, ``flow_min_lpm`` / ``flow_max_lpm`` (coverage at the load),
@@ -43,7 +49,7 @@ import json
 import os
 import re
 import warnings
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -63,11 +69,14 @@ __all__ = [
     "binary",
     "equal",
     "family_unit",
+    "flow_percentile",
     "geometric",
     "grid",
+    "mix",
     "optimize",
     "pareto",
     "run",
+    "sized",
 ]
 
 Design = tuple[float, ...]
@@ -191,11 +200,18 @@ def _fingerprint(
     h.update(np.asarray([d for design in designs for d in (*design, -1.0)]).tobytes())
     for c in cycles:
         h.update(c.times.tobytes() + c.flows.tobytes() + c.interpolation.encode())
+        h.update(b"no pressures" if c.pressures is None else c.pressures.tobytes())
     h.update(np.asarray([*load_pressures, *speed_range, chunk_size]).tobytes())
     for unit in family:
         h.update(np.asarray([unit.displacement]).tobytes())
         h.update(unit.leakage_table.tobytes() + unit.torque_loss_table.tobytes())
     return h.hexdigest()[:16]
+
+
+def _cycle_loads(cycle: Cycle, load_pressures: Sequence[float]) -> list[float | None]:
+    """The loads a cycle is scored at: each load pressure for a flow-only cycle, its own
+    pressures (the load-sensing load, ``None``) for a cycle that gives them."""
+    return [None] if cycle.has_pressures else list(load_pressures)
 
 
 def _score_chunk(
@@ -209,6 +225,7 @@ def _score_chunk(
     frames = []
     lo, hi = speed_range
     for cycle in cycles:
+        loads = _cycle_loads(cycle, load_pressures)
         raw = _dhp.sweep(
             [u._core for u in family],
             [list(d) for d in designs],
@@ -216,9 +233,9 @@ def _score_chunk(
             hi,
             rpm(1000.0),
             cycle_core(cycle),
-            [float(p) for p in load_pressures],
+            [float(p) for p in loads if p is not None],
         )
-        n, m = len(designs), len(load_pressures)
+        n, m = len(designs), len(loads)
         ids = np.repeat(np.arange(first_id, first_id + n), m)
         energy_in = raw["energy_in"]
         useful, delivered = raw["useful_efficiency"], raw["cycle_efficiency"]
@@ -234,11 +251,15 @@ def _score_chunk(
                     ],
                     "total_cc": np.repeat([sum(d) / M3RAD_PER_CC_REV for d in designs], m),
                     "cycle": [cycle.name] * (n * m),
-                    "load_mpa": np.tile(np.asarray(load_pressures) / 1e6, n),
+                    "load_mpa": pl.Series(_load_mpa(loads) * n, dtype=pl.Float64),
+                    "duration_s": np.full(n * m, cycle.duration),
                     "useful_efficiency": useful,
                     "cycle_efficiency": delivered,
                     "mean_eta_g": raw["mean_eta_g"],
                     "energy_in_kj": energy_in / 1e3,
+                    "energy_useful_kj": raw["energy_useful"] / 1e3,
+                    "energy_metering_kj": raw["energy_metering"] / 1e3,
+                    "energy_relief_kj": raw["energy_relief"] / 1e3,
                     "unserved_s": raw["unserved_time"],
                     "extrapolated_s": raw["extrapolated_time"],
                     "covers_cycle": raw["unserved_time"] == 0.0,
@@ -267,9 +288,10 @@ def run(
 ) -> pl.DataFrame:
     """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `load_pressures` (Pa).
 
-    With `out` (a folder), each chunk of `chunk_size` designs is written as a Parquet file
-    when it finishes; rerunning with the same inputs resumes. Returns all rows, ordered by
-    design, cycle and load.
+    A cycle with pressures is scored once, on its own pressures (``load_mpa`` null);
+    `load_pressures` apply to the flow-only cycles. With `out` (a folder), each chunk of
+    `chunk_size` designs is written as a Parquet file when it finishes; rerunning with
+    the same inputs resumes. Returns all rows, ordered by design, cycle and load.
 
     `executor`: None runs the chunks here (each on all cores); a Dask
     ``distributed.Client`` (or the string ``"local"`` for a two-worker LocalCluster on
@@ -384,7 +406,9 @@ def run(
                 finished(futures[future], future.result())
     if not done:
         return _score_chunk(members, [], cycles, load_pressures, speed_range, 0)
-    frame = pl.concat([done[i] for i in sorted(done)]).sort(["design_id", "cycle", "load_mpa"])
+    frame = pl.concat([done[i] for i in sorted(done)]).sort(
+        ["design_id", "cycle", "load_mpa"], nulls_last=True
+    )
     extrapolated = frame.filter(pl.col("extrapolated_s") > 0)
     if extrapolated.height:
         warnings.warn(
@@ -394,6 +418,152 @@ def run(
             stacklevel=2,
         )
     return frame
+
+
+#: The name of the rows :func:`mix` adds.
+MIX = "mix"
+
+
+def mix(frame: pl.DataFrame, weights: Mapping[str, float]) -> pl.DataFrame:
+    """One row per design (and load) for a machine's mix of cycles: a working day of so
+    much grading and so much trenching.
+
+    `weights` maps each cycle's name in `frame` (a :func:`run` result) to how many times
+    it runs in the mix (repetitions; hours of it divided by its duration serve as well):
+    any positive number, each cycle of the frame named once. The mix's energies,
+    unserved, extrapolated and commutations are the weighted sums (J per mix), its
+    efficiencies the ratios of the summed energies, ``mean_eta_g`` the time-weighted
+    mean, ``covers_cycle`` true where every cycle is covered, ``flow_max_lpm`` the
+    smallest and ``flow_min_lpm``/``flow_resolution_lpm`` the largest over the cycles.
+    Flow-only cycles are mixed load by load, with the cycles that give their own
+    pressures (``load_mpa`` null) in every load's mix. Rows are named ``cycle = "mix"``.
+    """
+    names = list(dict.fromkeys(frame["cycle"].to_list()))
+    unknown = sorted(set(weights) - set(names))
+    missing = [n for n in names if n not in weights]
+    if unknown or missing:
+        raise _dhp.InputError(
+            f"weights: one weight per cycle of the sweep ({', '.join(names)}); "
+            + (f"no such cycle: {', '.join(unknown)}; " if unknown else "")
+            + (f"no weight for: {', '.join(missing)}" if missing else "")
+        )
+    for name, given in weights.items():
+        if (
+            isinstance(given, bool)
+            or not isinstance(given, (int, float))
+            or not (np.isfinite(given) and given > 0)
+        ):
+            raise _dhp.InputError(f"weights[{name!r}]: a positive number, got {given!r}")
+    weighted = frame.with_columns(
+        w=pl.col("cycle").replace_strict({k: float(v) for k, v in weights.items()})
+    )
+    loads = weighted.filter(pl.col("load_mpa").is_not_null())["load_mpa"].unique().sort()
+    parts = []
+    own = weighted.filter(pl.col("load_mpa").is_null())
+    for load in loads.to_list() or [None]:
+        at = weighted.filter(pl.col("load_mpa") == load) if load is not None else own
+        if load is not None:
+            at = pl.concat([at, own]).with_columns(load_mpa=pl.lit(load, dtype=pl.Float64))
+        parts.append(at)
+    design = ["design_id", "n_units", "displacements_cc", "total_cc"]
+    w = pl.col("w")
+    rows = (
+        pl.concat(parts)
+        .group_by([*design, "load_mpa"], maintain_order=True)
+        .agg(
+            duration_s=(w * pl.col("duration_s")).sum(),
+            energy_in_kj=(w * pl.col("energy_in_kj")).sum(),
+            energy_useful_kj=(w * pl.col("energy_useful_kj")).sum(),
+            energy_out_kj=(w * pl.col("cycle_efficiency") * pl.col("energy_in_kj")).sum(),
+            energy_metering_kj=(w * pl.col("energy_metering_kj")).sum(),
+            energy_relief_kj=(w * pl.col("energy_relief_kj")).sum(),
+            eta_time=(w * pl.col("duration_s") * pl.col("mean_eta_g")).sum(),
+            unserved_s=(w * pl.col("unserved_s")).sum(),
+            extrapolated_s=(w * pl.col("extrapolated_s")).sum(),
+            covers_cycle=pl.col("covers_cycle").all(),
+            commutations=(w * pl.col("commutations")).sum(),
+            flow_min_lpm=pl.col("flow_min_lpm").max(),
+            flow_max_lpm=pl.col("flow_max_lpm").min(),
+            flow_resolution_lpm=pl.col("flow_resolution_lpm").max(),
+        )
+        .with_columns(
+            cycle=pl.lit(MIX),
+            useful_efficiency=pl.col("energy_useful_kj") / pl.col("energy_in_kj"),
+            cycle_efficiency=pl.col("energy_out_kj") / pl.col("energy_in_kj"),
+            mean_eta_g=pl.col("eta_time") / pl.col("duration_s"),
+        )
+    )
+    return rows.select(
+        [c for c in frame.columns if c in rows.columns]
+        + [c for c in rows.columns if c not in frame.columns and c not in ("eta_time",)]
+    ).sort(["design_id", "load_mpa"], nulls_last=True)
+
+
+def flow_percentile(cycles: Sequence[Cycle] | Cycle, percentile: float) -> float:
+    """The flow (m³/s) a cycle's demand stays at or below for `percentile` % of its time
+    (time-weighted: a step held longer counts longer), the largest over `cycles`."""
+    p = float(percentile)
+    if not (0.0 < p <= 100.0):
+        raise _dhp.InputError(f"percentile: in (0, 100], got {percentile!r}")
+    result = 0.0
+    for cycle in _cycles(cycles):
+        t, q = cycle.times, cycle.flows
+        dt = np.diff(t)
+        if cycle.interpolation == "step":
+            values, held = q[:-1], dt
+        else:  # linear: each point holds half of each interval beside it
+            values, held = q, np.r_[dt, 0.0] / 2 + np.r_[0.0, dt] / 2
+        order = np.argsort(values, kind="stable")
+        share = np.cumsum(held[order]) / held.sum()
+        k = int(np.searchsorted(share, p / 100.0 - 1e-12))
+        result = max(result, float(values[order][min(k, order.size - 1)]))
+    return result
+
+
+def sized(
+    designs: Sequence[Design],
+    cycles: Sequence[Cycle] | Cycle,
+    percentile: float = 100.0,
+    *,
+    load_pressures: Sequence[float] = (10e6, 20e6),
+    family: Sequence[FixedUnit] | FixedUnit | None = None,
+    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+) -> list[Design]:
+    """`designs` scaled (each unit alike, its ratios kept) so that each design's largest
+    flow covers `percentile` % of the cycles' flow (:func:`flow_percentile`) at the
+    highest pressure it meets: the highest load pressure for flow-only cycles, the
+    highest pressure of a cycle that gives them. The flow is the design's real one
+    (leakage at its top speed, the family's maps at the scaled sizes), found in a few
+    fixed-point steps to 0.1 %. Put a real machine's cycle on a family of any size."""
+    listed = _cycles(cycles)
+    members = _family(family)
+    target = flow_percentile(listed, percentile)
+    if target <= 0.0:
+        raise _dhp.InputError(
+            f"percentile: {percentile} % of the cycles' time has no flow; nothing to size for"
+        )
+    pressures = [float(c.pressures.max()) for c in listed if c.pressures is not None]
+    if any(not c.has_pressures for c in listed):
+        pressures += _loads(load_pressures)
+    pressure = max(pressures)
+    from dhp.pump import DigitalPump
+
+    out: list[Design] = []
+    for k, design in enumerate(designs):
+        d = np.asarray(_design(k, design))
+        scale = target / (d.sum() * speed_range[1])  # ideal first guess
+        for _ in range(8):
+            units = [family_unit(members, float(x)) for x in scale * d]
+            top = DigitalPump(units, speed_range).flow_range(pressure)[1]
+            if top <= 0.0:
+                raise _dhp.InputError(
+                    f"designs[{k}]: delivers no flow at {pressure / 1e6:g} MPa once scaled"
+                )
+            if abs(top / target - 1.0) < 1e-3:
+                break
+            scale *= target / top
+        out.append(tuple(float(x) for x in scale * d))
+    return out
 
 
 _CHUNK_NAME = re.compile(r"chunk-(\d+)(?:-([0-9a-f]{16}))?\.parquet")
@@ -407,18 +577,25 @@ def _write_atomically(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
+def _load_mpa(loads: Sequence[float | None]) -> list[float | None]:
+    return [None if p is None else p / 1e6 for p in loads]
+
+
 def _chunk_keys(
     first_id: int, n: int, cycles: Sequence[Cycle], load_pressures: Sequence[float]
 ) -> pl.DataFrame:
     """design_id, cycle and load_mpa of a chunk's rows, in the order it writes them."""
-    m = len(load_pressures)
+    ids: list[int] = []
+    names: list[str] = []
+    mpa: list[float | None] = []
+    for c in cycles:
+        loads = _cycle_loads(c, load_pressures)
+        ids += np.repeat(np.arange(first_id, first_id + n), len(loads)).tolist()
+        names += [c.name] * (n * len(loads))
+        mpa += _load_mpa(loads) * n
     return pl.DataFrame(
-        {
-            "design_id": np.tile(np.repeat(np.arange(first_id, first_id + n), m), len(cycles)),
-            "cycle": [c.name for c in cycles for _ in range(n * m)],
-            "load_mpa": np.tile(np.asarray(load_pressures) / 1e6, n * len(cycles)),
-        },
-        schema_overrides={"design_id": pl.Int64, "cycle": pl.String, "load_mpa": pl.Float64},
+        {"design_id": ids, "cycle": names, "load_mpa": mpa},
+        schema={"design_id": pl.Int64, "cycle": pl.String, "load_mpa": pl.Float64},
     )
 
 

@@ -5,6 +5,7 @@ use crate::errors::{guarded, DhpErr};
 use crate::units::PyFixedUnit;
 use dhp_core::family::Family;
 use dhp_core::load::Load;
+use dhp_core::plant::CircuitParams;
 use dhp_core::score::ScoreOptions;
 use dhp_core::sweep::{sweep as core_sweep, DesignScore};
 use dhp_core::DigitalPumpConfig;
@@ -25,6 +26,9 @@ fn columns<'py>(py: Python<'py>, scores: &[DesignScore]) -> PyResult<Bound<'py, 
     d.set_item("energy_in", col(|s| s.summary.energy_in))?;
     d.set_item("energy_out", col(|s| s.summary.energy_out))?;
     d.set_item("energy_useful", col(|s| s.summary.energy_useful))?;
+    d.set_item("energy_load", col(|s| s.summary.energy_load))?;
+    d.set_item("energy_metering", col(|s| s.summary.energy_metering))?;
+    d.set_item("energy_relief", col(|s| s.summary.energy_relief))?;
     d.set_item("mean_eta_g", col(|s| s.summary.mean_eta_g))?;
     d.set_item("cycle_efficiency", col(|s| s.summary.cycle_efficiency()))?;
     d.set_item("useful_efficiency", col(|s| s.summary.useful_efficiency()))?;
@@ -66,18 +70,35 @@ pub fn sweep<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let family = family_of(&family)?;
-        let loads = load_pressures
-            .iter()
-            .enumerate()
-            .map(|(j, &p)| {
-                Load::relief(p).map_err(|e| {
-                    DhpErr(dhp_core::CoreError::invalid(
-                        format!("load_pressures[{j}]"),
-                        e.to_string(),
-                    ))
+        let cycle = &cycle.inner;
+        // A cycle with pressures is its own load (load sensing, the plant's defaults);
+        // a flow-only cycle runs against a relief valve at each load pressure.
+        let loads = if cycle.max_pressure().is_some() {
+            if !load_pressures.is_empty() {
+                return Err(DhpErr(dhp_core::CoreError::invalid(
+                    "load_pressures",
+                    "the cycle gives its own pressures; give no load pressures for it",
+                ))
+                .into());
+            }
+            vec![
+                Load::for_cycle(&CircuitParams::paper(1e7), cycle, None, None, None)
+                    .map_err(DhpErr)?,
+            ]
+        } else {
+            load_pressures
+                .iter()
+                .enumerate()
+                .map(|(j, &p)| {
+                    Load::relief(p).map_err(|e| {
+                        DhpErr(dhp_core::CoreError::invalid(
+                            format!("load_pressures[{j}]"),
+                            e.to_string(),
+                        ))
+                    })
                 })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+                .collect::<Result<Vec<_>, _>>()?
+        };
         let config = DigitalPumpConfig {
             speed_min,
             speed_max,
@@ -88,7 +109,6 @@ pub fn sweep<'py>(
             control_period,
             switch_margin,
         };
-        let cycle = &cycle.inner;
         let scores = crate::pool::detach(py, || {
             core_sweep(&family, &designs, &config, cycle, &loads, &opts)
         })
