@@ -1,32 +1,50 @@
 """The ``dhp`` command line.
 
+    dhp --version
     dhp study [--out DIR] [--pressures MPA ...] [--cycle FILE] [--units NAME_OR_FILE ...]
-              [--vdp NAME_OR_FILE] [--speed-range LO HI] [--quasi-static]
-    dhp sweep CONFIG.toml --out DIR [--dask ADDRESS|local] [--verify K]
-    dhp maps [FILE ...] [--out DIR] [--displacement CC_REV]
+              [--vdp NAME_OR_FILE] [--speed-range LO HI] [--quasi-static] [--quiet]
+              [--cycle-separator SEP] [--cycle-decimal {.,,}] [--cycle-skip-rows N]
+              [--cycle-encoding NAME] [--cycle-column HEADER=NAME ...]
+    dhp sweep CONFIG.toml [--out DIR] [--dask ADDRESS|local] [--chunk-size N] [--verify K]
+              [--quiet]
+    dhp maps [FILE ...] [--out DIR] [--displacement CC_REV] [--separator SEP]
+             [--decimal {.,,}] [--skip-rows N] [--encoding NAME] [--column HEADER=NAME ...]
     dhp point Q P [--units NAME_OR_FILE ...] [--vdp NAME_OR_FILE] [--speed-range LO HI]
 
 Quantities on the command line take an optional unit suffix: flows ``6`` or ``6lpm``
 (L/min, the default), ``1e-4m3s``; pressures ``10`` or ``10mpa`` (MPa, the default),
-``100bar``, ``1e7pa``.
+``100bar``, ``1e7pa``. The file options (separator, decimal mark, lines above the
+header, encoding, a column mapping) go straight to :func:`dhp.maps.read` and
+:func:`dhp.cycles.read`; a sweep's cycle file takes the same keys in its ``[cycle]``
+table (:mod:`dhp._config`).
 
-A bad argument or configuration prints ``dhp: <what is wrong>`` on stderr and exits with
-status 2; the functions underneath raise :class:`dhp.InputError` (or another
-:class:`dhp.DhpError`), never ``SystemExit``.
+A bad argument, configuration, data file or output folder prints one line,
+``dhp <command>: <what is wrong>``, on stderr and exits with status 2 (for a sweep
+configuration ``dhp sweep: <file>: <message>``); the functions underneath raise
+:class:`dhp.InputError` (or another :class:`dhp.DhpError`), never ``SystemExit``.
+Ctrl-C ends any command with ``dhp <command>: interrupted`` and status 130; an
+interrupted sweep says the command that resumes it. A sweep first prints how many
+designs and loads it will score and how long that should take (timed on a sample), then
+its progress; ``--quiet`` keeps both to itself.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import shlex
 import sys
+import tempfile
 import time
-from collections.abc import Mapping, Sequence
+import warnings
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TextIO
 
 import polars as pl
 
+from dhp import _config
 from dhp import units as u
 from dhp._dhp import DhpError, InputError
 
@@ -50,8 +68,11 @@ def _quantity(text: str, table: dict[str, float], what: str) -> float:
     return value * table[match.group(2).lower()]
 
 
-def _load_unit(spec: str, displacement_cc: float | None = None) -> FixedUnit | VariableUnit:
-    """A catalog unit by name, or a unit read from a data file."""
+def _load_unit(
+    spec: str, displacement_cc: float | None = None, **options: Any
+) -> FixedUnit | VariableUnit:
+    """A catalog unit by name, or a unit read from a data file (`options`: the file's
+    dialect, as :func:`dhp.maps.read` takes it)."""
     from dhp import catalog, maps
 
     if spec in catalog.names():
@@ -62,7 +83,214 @@ def _load_unit(spec: str, displacement_cc: float | None = None) -> FixedUnit | V
             f"'{spec}' is neither a catalog unit ({', '.join(catalog.names())}) nor a file"
         )
     d = None if displacement_cc is None else u.cc_per_rev(displacement_cc)
-    return maps.read(path, displacement=d)
+    return maps.read(path, displacement=d, **options)
+
+
+# --- output folders, file dialects, progress ---------------------------------------------
+
+
+def check_output_folder(out: str | Path) -> Path:
+    """`out` as a folder a command can write into, checked before any work: an existing
+    folder we may write in, or a path whose nearest existing parent is such a folder
+    (nothing is created here but a probe file, removed at once).
+
+    Raises :class:`dhp.InputError` (``--out <path>: ...``): a file where the folder
+    should be, a file among its parents, or a folder that cannot be written.
+    """
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"--out {out}: is a file, not a folder")
+    existing = path
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise InputError(f"--out {out}: {existing} is a file, so no folder can be made inside it")
+    try:
+        handle, probe = tempfile.mkstemp(prefix=".dhp-probe-", dir=existing)
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as exc:
+        where = "the folder" if existing == path else f"its parent {existing}"
+        raise InputError(
+            f"--out {out}: {where} cannot be written ({exc.strerror or exc})"
+        ) from None
+    return path
+
+
+def _separator(text: str) -> str:
+    """A field separator from the command line (``tab`` or ``\\t`` for a tab)."""
+    return "\t" if text in ("tab", "\\t", "TAB") else text
+
+
+def _column(text: str) -> tuple[str, str | None]:
+    """``HEADER=NAME`` (``HEADER=`` ignores the column)."""
+    header, sep, name = text.rpartition("=")
+    if not sep or not header:
+        raise argparse.ArgumentTypeError(
+            f"'{text}': HEADER=NAME, e.g. 'Speed [rpm]=speed_rpm' (HEADER= ignores a column)"
+        )
+    return header, (name.strip() or None)
+
+
+def _add_dialect_options(sub: argparse.ArgumentParser, prefix: str, what: str) -> None:
+    """The file options :func:`dhp.maps.read` and :func:`dhp.cycles.read` take, as
+    ``--<prefix>separator`` etc."""
+    group = sub.add_argument_group(f"{what} as it comes (passed to the reader)")
+    group.add_argument(
+        f"--{prefix}separator",
+        type=_separator,
+        default=None,
+        metavar="SEP",
+        help="CSV field separator (default: ',', or ';'/tab when the header uses it); "
+        "'tab' for a tab",
+    )
+    group.add_argument(
+        f"--{prefix}decimal",
+        choices=[".", ","],
+        default=None,
+        help="decimal mark (default: ',' where a ';'/tab file writes numbers with commas)",
+    )
+    group.add_argument(
+        f"--{prefix}skip-rows",
+        type=int,
+        default=None,
+        metavar="N",
+        help="lines above the header (default: found, the first line naming a dhp column)",
+    )
+    group.add_argument(
+        f"--{prefix}encoding",
+        default=None,
+        metavar="NAME",
+        help="text encoding (default utf-8; cp1252 for an old Excel export)",
+    )
+    group.add_argument(
+        f"--{prefix}column",
+        type=_column,
+        action="append",
+        default=None,
+        metavar="HEADER=NAME",
+        help="map a header of the file to a dhp name, e.g. 'Speed [rpm]=speed_rpm' "
+        "(repeat for more; 'HEADER=' ignores the column)",
+    )
+
+
+def _dialect(args: argparse.Namespace, prefix: str = "") -> dict[str, Any]:
+    """The file options given on the command line, as the readers' keywords (only those
+    given: the readers' own defaults stand for the rest)."""
+    key = prefix.replace("-", "_")
+    options: dict[str, Any] = {
+        name: getattr(args, key + name)
+        for name in ("separator", "decimal", "skip_rows", "encoding")
+        if getattr(args, key + name) is not None
+    }
+    pairs = getattr(args, key + "column")
+    if pairs:
+        options["columns"] = dict(pairs)
+    return options
+
+
+#: Progress starts after this many seconds, and without a terminal repeats at this interval.
+PROGRESS_DELAY = 3.0
+PROGRESS_INTERVAL = 15.0
+
+
+class Progress:
+    """Progress of a long run on a stream (stderr): on a terminal one line rewritten at
+    each update, otherwise a line every `interval` seconds; nothing for the first
+    `delay` seconds, so short runs stay quiet.
+
+    Call it with (done, of) as :func:`dhp.sweep.run` calls its `progress`; :meth:`close`
+    ends a rewritten line. `command` starts each line (``dhp sweep``), `what` names the
+    items counted (``designs``).
+    """
+
+    def __init__(
+        self,
+        command: str,
+        what: str,
+        stream: TextIO | None = None,
+        *,
+        delay: float | None = None,
+        interval: float | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.command = command
+        self.what = what
+        self.stream = sys.stderr if stream is None else stream
+        self.delay = PROGRESS_DELAY if delay is None else delay
+        self.interval = PROGRESS_INTERVAL if interval is None else interval
+        self.clock = clock
+        self.started = clock()
+        self.last: float | None = None
+        self.open = False
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+
+    def __call__(self, done: int, of: int) -> None:
+        """Report `done` of `of` items (shown only once the run has lasted `delay`)."""
+        now = self.clock()
+        elapsed = now - self.started
+        if elapsed < self.delay:
+            return
+        if not self.tty and self.last is not None and now - self.last < self.interval:
+            if done < of:
+                return
+        self.last = now
+        rate = done / elapsed if elapsed > 0 else 0.0
+        left = (of - done) / rate if rate > 0 else float("inf")
+        share = done / max(of, 1)
+        text = (
+            f"{done:,}/{of:,} {self.what} ({100 * share:.0f} %), {rate * 60:,.0f}/min, "
+            f"{_duration(left)} left"
+        )
+        if self.tty:
+            bar = "#" * int(30 * share)
+            print(f"\r{self.command} [{bar:<30}] {text}", end="", file=self.stream, flush=True)
+            self.open = True
+        else:
+            print(f"{self.command}: {text}", file=self.stream, flush=True)
+
+    def close(self) -> None:
+        """End the rewritten line, if any."""
+        if self.open:
+            print(file=self.stream, flush=True)
+            self.open = False
+
+
+def _duration(seconds: float) -> str:
+    """``0.4 s``, ``12 s``, ``3.5 min``, ``2.1 h``."""
+    if seconds != seconds or seconds == float("inf"):
+        return "unknown time"
+    if seconds < 10:
+        return f"{seconds:.1f} s"
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+#: Designs per task and per Parquet chunk of ``dhp sweep`` (``--chunk-size``).
+CHUNK_SIZE = 20_000
+
+#: Designs timed to estimate a sweep's duration.
+SAMPLE_DESIGNS = 200
+
+
+def estimate_seconds(
+    designs: Sequence[tuple[float, ...]],
+    score: Callable[[Sequence[tuple[float, ...]]], object],
+    clock: Callable[[], float] = time.perf_counter,
+) -> tuple[float, int]:
+    """How long `score` (a sweep over some designs) will take over all `designs`:
+    scored once on one design to warm up, then timed on the first
+    min(:data:`SAMPLE_DESIGNS`, n) and extrapolated. Returns (seconds, designs timed)."""
+    k = min(SAMPLE_DESIGNS, len(designs))
+    if k == 0:
+        return 0.0, 0
+    score(designs[:1])
+    started = clock()
+    score(designs[:k])
+    return (clock() - started) / k * len(designs), k
 
 
 def _fixed_unit(spec: str) -> FixedUnit:
@@ -132,9 +360,10 @@ def cmd_maps(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     from dhp import FixedUnit, catalog, plot
 
+    out = check_output_folder(args.out)
     specs = args.files or catalog.names()
-    units = [_load_unit(s, args.displacement) for s in specs]
-    out = Path(args.out)
+    options = _dialect(args)
+    units = [_load_unit(s, args.displacement, **options) for s in specs]
     out.mkdir(parents=True, exist_ok=True)
     table = pl.DataFrame([_summary(unit) for unit in units])
     with pl.Config(tbl_rows=-1, tbl_cols=-1, tbl_width_chars=200, tbl_hide_dataframe_shape=True):
@@ -217,9 +446,16 @@ def cmd_study(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     from dhp import cycles, study
 
+    check_output_folder(args.out)
     units = [_fixed_unit(s) for s in args.units]
     vdp = _variable_unit(args.vdp)
-    cycle = cycles.read(args.cycle) if args.cycle else None
+    options = _dialect(args, "cycle-")
+    if options and not args.cycle:
+        raise InputError(
+            f"{', '.join('--cycle-' + k.replace('_', '-') for k in options)}: "
+            "only with --cycle FILE"
+        )
+    cycle = cycles.read(args.cycle, **options) if args.cycle else None
     result = study.run(
         [u.mpa(p) for p in args.load_pressures],  # the load pressures, Pa
         cycle=cycle,
@@ -227,7 +463,7 @@ def cmd_study(args: argparse.Namespace) -> int:
         vdp=vdp,
         speed_range=(u.rpm(args.speed_range[0]), u.rpm(args.speed_range[1])),
         quasi_static=args.quasi_static,
-        progress=study.main_progress,
+        progress=None if args.quiet else study.main_progress,
     )
     written = study.write(result, args.out)
     shown = result.table.select(
@@ -257,125 +493,104 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
-def _section(config: Mapping[str, Any], key: str, source: str) -> Mapping[str, Any]:
-    """The table `[key]` of a sweep configuration (empty when absent)."""
-    section = config.get(key, {})
-    if not isinstance(section, Mapping):
-        raise InputError(f"{source}: '{key}' must be a table ([{key}]), got {section!r}")
-    return section
-
-
-def _numbers(section: Mapping[str, Any], key: str, default: object, where: str) -> list[float]:
-    """`section[key]` as a list of floats (a single number is a list of one)."""
-    value = section.get(key, default)
-    values = value if isinstance(value, list) else [value]
-    try:
-        return [float(v) for v in values]
-    except (TypeError, ValueError):
-        raise InputError(f"{where}: '{key}' must be a number or a list of numbers") from None
-
-
 def _designs_from(config: Mapping[str, Any], source: str) -> list[tuple[float, ...]]:
-    """The designs a sweep configuration's ``[designs]`` table names."""
-    from dhp import sweep
-
-    d = _section(config, "designs", source)
-    family = d.get("family", "grid")
-    where = f"{source}: [designs] family '{family}'"
-    counts = [int(n) for n in _numbers(d, "n", [3], where)]
-    try:
-        if family == "grid":
-            return sweep.grid(
-                _numbers(d, "sizes_cc", d["sizes_cc"], where),
-                counts,
-                min_total_cc=d.get("min_total_cc"),
-                max_total_cc=d.get("max_total_cc"),
-            )
-        if family == "list":
-            return [tuple(u.cc_per_rev(float(x)) for x in design) for design in d["designs_cc"]]
-        if family == "binary":
-            return [sweep.binary(k, float(d["smallest_cc"])) for k in counts]
-        if family == "equal":
-            return [sweep.equal(k, float(d["total_cc"])) for k in counts]
-        if family == "geometric":
-            return [sweep.geometric(k, float(d["ratio"]), float(d["total_cc"])) for k in counts]
-    except KeyError as exc:
-        raise InputError(f"{where} needs '{exc.args[0]}'") from None
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{where}: {exc}") from None
-    raise InputError(f"{where} is not one of grid, list, binary, equal, geometric")
+    """The designs a sweep configuration's ``[designs]`` table names (see
+    :func:`dhp._config.designs`)."""
+    return _config.designs(config, source)
 
 
-def _read_config(path: Path) -> dict[str, Any]:
-    """A sweep configuration file (TOML)."""
-    if sys.version_info < (3, 11):
-        raise DhpError("dhp sweep needs Python >= 3.11 (tomllib)")
-    import tomllib
+class _Interrupted(KeyboardInterrupt):
+    """Ctrl-C, with what the user can do about it (the message after ``interrupted``)."""
 
-    try:
-        return tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such sweep configuration") from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise InputError(f"{path}: {exc}") from None
+
+def _resume_command(args: argparse.Namespace) -> str:
+    """The command that resumes an interrupted ``dhp sweep`` (the same inputs and chunk
+    size: the finished chunks are matched to them)."""
+    words = ["dhp", "sweep", str(args.config), "--out", str(args.out)]
+    if args.chunk_size != CHUNK_SIZE:
+        words += ["--chunk-size", str(args.chunk_size)]
+    if args.dask:
+        words += ["--dask", str(args.dask)]
+    if args.verify:
+        words += ["--verify", str(args.verify)]
+    if args.quiet:
+        words.append("--quiet")
+    return shlex.join(words)
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """``dhp sweep``: score the designs of a TOML configuration, optionally verify the best."""
-    from dhp import DigitalPump, cycles, simulate, sweep
+    config = _config.read_sweep(args.config)
+    out = check_output_folder(args.out)
+    if args.chunk_size < 1:
+        raise InputError(f"--chunk-size: at least 1 design per chunk, got {args.chunk_size}")
+    if args.verify < 0:
+        raise InputError(f"--verify: a number of designs >= 0, got {args.verify}")
+    family = []
+    for name in config.family:
+        try:
+            family.append(_fixed_unit(name))
+        except InputError as exc:
+            raise InputError(f"{config.source}: [pump] family: {exc}") from None
+    cycle = config.cycle.load()
+    progress = Progress("dhp sweep", "designs")
+    try:
+        return _sweep(args, config, out, cycle, family, progress)
+    except KeyboardInterrupt:
+        progress.close()
+        raise _Interrupted(
+            f"the finished chunks are kept in {out}; resume with: {_resume_command(args)}"
+        ) from None
+    finally:
+        progress.close()
 
-    path = Path(args.config)
-    config = _read_config(path)
-    designs = _designs_from(config, str(path))
-    source = _section(config, "cycle", str(path)).get("source", "paper")
-    cycle = cycles.paper() if source == "paper" else cycles.read(path.parent / str(source))
-    loads = _section(config, "loads", str(path))
-    load_pressures = [
-        u.mpa(p) for p in _numbers(loads, "pressures_mpa", [10, 20], f"{path}: [loads]")
-    ]
-    pump_cfg = _section(config, "pump", str(path))
-    speed_range = _numbers(pump_cfg, "speed_range_rpm", [500, 1700], f"{path}: [pump]")
-    if len(speed_range) != 2:
-        raise InputError(f"{path}: [pump] 'speed_range_rpm' must be [low, high], in rpm")
-    lo, hi = (u.rpm(v) for v in speed_range)
-    names = pump_cfg.get("family", ["azpw-4", "azpw-5.5", "azpw-8"])
-    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
-        raise InputError(f"{path}: [pump] 'family' must be a list of catalog names or files")
-    family = [_fixed_unit(n) for n in names]
+
+def _sweep(
+    args: argparse.Namespace,
+    config: _config.SweepConfig,
+    out: Path,
+    cycle: Any,
+    family: list[FixedUnit],
+    progress: Progress,
+) -> int:
+    """The work of ``dhp sweep`` once its inputs are read: announce, score, rank, verify."""
+    from dhp import DigitalPump, simulate, sweep
+
+    designs, load_pressures = config.designs, config.load_pressures
+    lo, hi = config.speed_range
     total = len(designs)
 
-    started = time.perf_counter()
+    def score(some: Sequence[tuple[float, ...]]) -> object:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the run itself warns, once
+            return sweep.run(some, cycle, load_pressures, family=family, speed_range=(lo, hi))
 
-    def progress(done: int, of: int) -> None:
-        if not sys.stderr.isatty():
-            return
-        elapsed = time.perf_counter() - started
-        rate = done / elapsed if elapsed > 0 else 0.0
-        eta = (of - done) / rate if rate > 0 else float("inf")
-        bar = "#" * int(30 * done / max(of, 1))
+    if not args.quiet:
+        seconds, timed = estimate_seconds(designs, score)
+        where = "" if args.dask is None else " (timed here; a cluster shares the work)"
+        reused = f"; finished chunks in {out} are reused" if any(out.glob("chunk-*")) else ""
         print(
-            f"\rdhp sweep [{bar:<30}] {done}/{of} designs, {rate * 60:,.0f}/min, ETA {eta:,.0f} s",
-            end="",
+            f"dhp sweep: {total:,} designs × {len(load_pressures)} loads on cycle "
+            f"'{cycle.name}' ({total * len(load_pressures):,} scores): about "
+            f"{_duration(seconds)} (timed on {timed} designs){where}{reused}",
             file=sys.stderr,
             flush=True,
         )
-
     frame = sweep.run(
         designs,
         cycle,
         load_pressures,
         family=family,
         speed_range=(lo, hi),
-        out=args.out,
-        progress=progress,
+        out=out,
+        progress=None if args.quiet else progress,
         executor=args.dask,
         chunk_size=args.chunk_size,
     )
-    if sys.stderr.isatty():
-        print(file=sys.stderr)
+    progress.close()
     first = frame.filter(pl.col("load_mpa") == load_pressures[0] / 1e6)
     ranked = first.filter(pl.col("covers_cycle")).sort("useful_efficiency", descending=True)
-    print(f"{total} designs × {len(load_pressures)} loads on '{cycle.name}'; results in {args.out}")
+    print(f"{total} designs × {len(load_pressures)} loads on '{cycle.name}'; results in {out}")
     with pl.Config(
         tbl_rows=12, tbl_width_chars=160, tbl_hide_dataframe_shape=True, float_precision=3
     ):
@@ -403,7 +618,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                 }
             )
         verified = pl.DataFrame(rows)
-        verified.write_csv(Path(args.out) / "verify.csv")
+        verified.write_csv(out / "verify.csv")
         print(verified)
     return 0
 
@@ -428,9 +643,12 @@ def _add_pump_options(sub: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``dhp`` and its subcommands."""
+    from dhp import __version__
+
     parser = argparse.ArgumentParser(
         prog="dhp", description="Digital hydraulic pump design toolkit"
     )
+    parser.add_argument("--version", action="version", version=f"dhp {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     study = sub.add_parser("study", help="the paper's study end to end: tables, figures, report")
@@ -452,6 +670,8 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="skip the plant: the static engine along the cycle (fast look)",
     )
+    study.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    _add_dialect_options(study, "cycle-", "the --cycle file")
     study.set_defaults(run=cmd_study)
 
     sw = sub.add_parser("sweep", help="score many designs over a cycle (TOML config)")
@@ -465,7 +685,10 @@ def build_parser() -> argparse.ArgumentParser:
         "LocalCluster on this machine",
     )
     sw.add_argument(
-        "--chunk-size", type=int, default=20_000, help="designs per task and per Parquet chunk"
+        "--chunk-size",
+        type=int,
+        default=CHUNK_SIZE,
+        help=f"designs per task and per Parquet chunk (default {CHUNK_SIZE})",
     )
     sw.add_argument(
         "--verify",
@@ -473,6 +696,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=0,
         metavar="K",
         help="re-run the K best designs through the full plant",
+    )
+    sw.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no design count, time estimate or progress on stderr",
     )
     sw.set_defaults(run=cmd_sweep)
 
@@ -485,6 +713,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="displacement in cm³/rev, for files without a displacement column",
     )
+    _add_dialect_options(maps, "", "each data file")
     maps.set_defaults(run=cmd_maps)
 
     point = sub.add_parser("point", help="candidates for one demand (flow, pressure)")
@@ -506,14 +735,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _os_message(exc: OSError) -> str:
+    """An OSError as one line: the file and what the system said."""
+    what = exc.strerror or str(exc)
+    return f"{exc.filename}: {what}" if exc.filename else what
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; 0 on success, 2 (with ``dhp: <message>`` on stderr) when an
-    argument, a configuration or a data file is wrong."""
+    """Run the command line. Returns 0 on success; 2 when an argument, a configuration,
+    a data file or the output folder is wrong, with one line ``dhp <command>: <message>``
+    on stderr; 130 on Ctrl-C, with ``dhp <command>: interrupted`` (and, for a sweep, the
+    command that resumes it)."""
     args = build_parser().parse_args(argv)
+    command = f"dhp {args.command}"
     try:
         return int(args.run(args))
-    except (DhpError, FileNotFoundError) as exc:
-        print(f"dhp: {exc}", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        detail = f"; {exc}" if isinstance(exc, _Interrupted) and str(exc) else ""
+        print(f"{command}: interrupted{detail}", file=sys.stderr, flush=True)
+        return 130
+    except DhpError as exc:
+        print(f"{command}: {' '.join(str(exc).splitlines())}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"{command}: {_os_message(exc)}", file=sys.stderr)
         return 2
 
 
