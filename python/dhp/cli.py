@@ -670,7 +670,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="skip the plant: the static engine along the cycle (fast look)",
     )
-    study.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    study.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     _add_dialect_options(study, "cycle-", "the --cycle file")
     study.set_defaults(run=cmd_study)
 
@@ -698,6 +698,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="re-run the K best designs through the full plant",
     )
     sw.add_argument(
+        "-q",
         "--quiet",
         action="store_true",
         help="no design count, time estimate or progress on stderr",
