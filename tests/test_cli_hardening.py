@@ -729,3 +729,21 @@ def test_version(capsys):
         env={**os.environ, "PYTHONPATH": str(Path(dhp.__file__).parents[1])},
     )
     assert run.returncode == 0 and run.stdout == f"dhp {dhp.__version__}\n"
+
+
+# --- values outside the data, as the command line sees them --------------------------------
+
+
+@pytest.mark.parametrize("pressure", ["250", "2500bar", "1e10pa", "60mpa"])
+def test_point_far_beyond_the_data_is_one_line_naming_the_pressure(capsys, pressure):
+    assert cli.main(["point", "10", pressure]) == 2
+    line = _one_line(capsys.readouterr().err, "dhp point: p: ")
+    assert "maps' data" in line
+
+
+def test_study_with_bar_given_as_mpa_is_refused_before_anything_is_written(tmp_path, capsys):
+    out = tmp_path / "study"
+    assert cli.main(["study", "--quasi-static", "-q", "--pressures", "250", "--out", str(out)]) == 2
+    line = _one_line(capsys.readouterr().err, "dhp study: load_pressure: ")
+    assert "250" in line and "bar" in line
+    assert not out.exists()
