@@ -2,6 +2,10 @@
 
 import sys
 
-from dhp.cli import main
+try:
+    from dhp.cli import main
+except KeyboardInterrupt:  # Ctrl-C while the libraries load: no traceback either
+    print("dhp: interrupted", file=sys.stderr)
+    sys.exit(130)
 
 sys.exit(main())
