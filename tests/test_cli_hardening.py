@@ -386,7 +386,9 @@ def test_study_passes_the_cycle_file_options_to_the_reader(
     assert "stop here" in _one_line(capsys.readouterr().err, "dhp study: ")
     # The options without a cycle file are an error, not ignored.
     assert cli.main(["study", "--out", str(tmp_path / "o"), *flags]) == 2
-    assert "only with --cycle FILE" in _one_line(capsys.readouterr().err, "dhp study: ")
+    line = _one_line(capsys.readouterr().err, "dhp study: --cycle-")
+    assert line.endswith("only with --cycle FILE")
+    assert all(f"{flag}" in line for flag in flags if flag.startswith("--cycle-"))
 
 
 def test_a_column_option_without_equals_is_a_usage_error(capsys):

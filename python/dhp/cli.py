@@ -132,9 +132,11 @@ def _column(text: str) -> tuple[str, str | None]:
     return header, (name.strip() or None)
 
 
-def _add_dialect_options(sub: argparse.ArgumentParser, prefix: str, what: str) -> None:
+def _add_dialect_options(
+    sub: argparse.ArgumentParser, prefix: str, what: str, example: str
+) -> None:
     """The file options :func:`dhp.maps.read` and :func:`dhp.cycles.read` take, as
-    ``--<prefix>separator`` etc."""
+    ``--<prefix>separator`` etc. (`example`: a ``HEADER=NAME`` for the help)."""
     group = sub.add_argument_group(f"{what} as it comes (passed to the reader)")
     group.add_argument(
         f"--{prefix}separator",
@@ -169,7 +171,7 @@ def _add_dialect_options(sub: argparse.ArgumentParser, prefix: str, what: str) -
         action="append",
         default=None,
         metavar="HEADER=NAME",
-        help="map a header of the file to a dhp name, e.g. 'Speed [rpm]=speed_rpm' "
+        help=f"map a header of the file to a dhp name, e.g. '{example}' "
         "(repeat for more; 'HEADER=' ignores the column)",
     )
 
@@ -451,9 +453,9 @@ def cmd_study(args: argparse.Namespace) -> int:
     vdp = _variable_unit(args.vdp)
     options = _dialect(args, "cycle-")
     if options and not args.cycle:
+        flags = {"skip_rows": "skip-rows", "columns": "column"}
         raise InputError(
-            f"{', '.join('--cycle-' + k.replace('_', '-') for k in options)}: "
-            "only with --cycle FILE"
+            f"{', '.join('--cycle-' + flags.get(k, k) for k in options)}: only with --cycle FILE"
         )
     cycle = cycles.read(args.cycle, **options) if args.cycle else None
     result = study.run(
@@ -671,7 +673,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="skip the plant: the static engine along the cycle (fast look)",
     )
     study.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
-    _add_dialect_options(study, "cycle-", "the --cycle file")
+    _add_dialect_options(study, "cycle-", "the --cycle file", "Time [s]=t_s")
     study.set_defaults(run=cmd_study)
 
     sw = sub.add_parser("sweep", help="score many designs over a cycle (TOML config)")
@@ -714,7 +716,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="displacement in cm³/rev, for files without a displacement column",
     )
-    _add_dialect_options(maps, "", "each data file")
+    _add_dialect_options(maps, "", "each data file", "Speed [rpm]=speed_rpm")
     maps.set_defaults(run=cmd_maps)
 
     point = sub.add_parser("point", help="candidates for one demand (flow, pressure)")
