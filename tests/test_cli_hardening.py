@@ -678,6 +678,16 @@ def test_progress_on_a_terminal_rewrites_one_line():
     text = stream.getvalue()
     assert text.count("\r") == 5 and text.endswith("\n") and text.count("\n") == 1
     assert "[" + "#" * 30 + "]" in text and "50/50 designs" in text
+    # Time counts from start(): a late start delays the first line and sets the rate.
+    late = cli.Progress("dhp sweep", "designs", io.StringIO(), delay=1.0, clock=clock)
+    clock.now += 100.0
+    late.start()
+    clock.now += 0.5
+    late(1, 4)
+    assert late.stream.getvalue() == ""
+    clock.now += 1.5
+    late(60, 120)
+    assert "60/120 designs (50 %), 1,800/min, 2.0 s left" in late.stream.getvalue()
     quiet = cli.Progress("dhp sweep", "designs", _Terminal(), delay=5.0, clock=clock)
     quiet(1, 2)
     quiet.close()

@@ -251,6 +251,11 @@ class Progress:
         else:
             print(f"{self.command}: {text}", file=self.stream, flush=True)
 
+    def start(self) -> None:
+        """Count time (for the delay and the rate) from now."""
+        self.started = self.clock()
+        self.last = None
+
     def close(self) -> None:
         """End the rewritten line, if any."""
         if self.open:
@@ -578,6 +583,7 @@ def _sweep(
             file=sys.stderr,
             flush=True,
         )
+    progress.start()
     frame = sweep.run(
         designs,
         cycle,
