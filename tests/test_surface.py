@@ -186,12 +186,13 @@ def test_cli_configuration_errors_are_input_errors_underneath_and_exit_2(tmp_pat
         config.write_text(text)
         assert cli.main(["sweep", str(config), "--out", str(tmp_path / "o")]) == 2, text
         err = capsys.readouterr().err
-        assert err.startswith("dhp: ") and message in err, (text, err)
-        assert not err.startswith("dhp: dhp:")
+        assert err.startswith(f"dhp sweep: {config}: ") and message in err, (text, err)
+        assert err.count("dhp sweep:") == 1 and err.count("\n") == 1, err
     assert cli.main(["sweep", str(tmp_path / "missing.toml")]) == 2
     assert "no such sweep configuration" in capsys.readouterr().err
     assert cli.main(["point", "6", "10", "--units", "a10vo-28"]) == 2
-    assert "a fixed unit is needed" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.startswith("dhp point: ") and "a fixed unit is needed" in err
 
 
 # Batch evaluations and peaks ------------------------------------------------------------
