@@ -759,3 +759,86 @@ def test_study_with_bar_given_as_mpa_is_refused_before_anything_is_written(tmp_p
     line = _one_line(capsys.readouterr().err, "dhp study: load_pressure: ")
     assert "250" in line and "bar" in line
     assert not out.exists()
+
+
+# --- a reader that goes away (dhp point ... | head -1) -------------------------------------
+
+
+def _with_closed_stdout(argv: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
+    """``python -m dhp <argv>`` writing into a pipe nobody reads any more: the read end is
+    closed before the command starts, so its first write meets a broken pipe (what
+    ``| head -1`` does to the rest of the output, without the race)."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        return subprocess.run(
+            [sys.executable, "-m", "dhp", *argv],
+            stdout=write_end,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=300,
+            cwd=cwd,
+            env={**os.environ, "PYTHONPATH": str(Path(dhp.__file__).parents[1])},
+        )
+    finally:
+        os.close(write_end)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["point", "6", "10"], ["point", "2lpm", "200bar", "--vdp", "a10vo-28"], ["--help"]],
+)
+def test_a_closed_pipe_ends_the_command_quietly_with_141(tmp_path, argv):
+    run = _with_closed_stdout(argv, tmp_path)
+    assert run.returncode == cli.EXIT_PIPE_CLOSED, run.stderr
+    assert run.stderr == ""
+
+
+def test_a_sweep_into_a_closed_pipe_keeps_its_results_and_says_nothing(tmp_path):
+    config = _toml(tmp_path, SMALL)
+    out = tmp_path / "results"
+    run = _with_closed_stdout(["sweep", str(config), "--out", str(out), "-q"], tmp_path)
+    assert run.returncode == cli.EXIT_PIPE_CLOSED, run.stderr
+    assert run.stderr == ""
+    assert pl.read_parquet(out / "chunk-*.parquet").height == 3 * 2  # designs × loads
+
+
+def test_piped_into_head_there_is_no_traceback_and_no_message(tmp_path):
+    """The case as typed (the pipe may or may not break before the output is written)."""
+    python = shlex.quote(sys.executable)
+    run = subprocess.run(
+        ["bash", "-c", f"set -o pipefail; {python} -m dhp point 6 10 | head -1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(Path(dhp.__file__).parents[1])},
+    )
+    assert run.returncode in (0, cli.EXIT_PIPE_CLOSED), run.stderr
+    assert run.stdout.startswith("demand 6 L/min at 10 MPa") and run.stdout.count("\n") == 1
+    assert run.stderr == ""
+
+
+class _ClosedPipe(io.StringIO):
+    def write(self, text: str) -> int:
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+def test_a_closed_stdout_in_process_returns_141_and_leaves_the_streams(capsys, monkeypatch):
+    closed = _ClosedPipe()
+    monkeypatch.setattr(sys, "stdout", closed)
+    assert cli.main(["point", "6", "10"]) == cli.EXIT_PIPE_CLOSED
+    assert sys.stdout is closed  # main puts back the streams it watched
+    assert capsys.readouterr().err == ""
+
+
+def test_a_broken_pipe_elsewhere_stays_an_error(capsys, monkeypatch):
+    """Only the output's own pipe is silent: one inside the work (a worker's connection)
+    is reported as any OSError is."""
+
+    def broken(*args, **kwargs):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(dhp.DigitalPump, "candidates", broken)
+    assert cli.main(["point", "6", "10"]) == 2
+    _one_line(capsys.readouterr().err, "dhp point: Broken pipe")

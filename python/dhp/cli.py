@@ -25,7 +25,9 @@ configuration ``dhp sweep: <file>: <message>``); the functions underneath raise
 Ctrl-C ends any command with ``dhp <command>: interrupted`` and status 130; an
 interrupted sweep says the command that resumes it. A sweep first prints how many
 designs and loads it will score and how long that should take (timed on a sample), then
-its progress; ``--quiet`` keeps both to itself.
+its progress; ``--quiet`` keeps both to itself. When the reader of the output goes away
+(``dhp point 6 10 | head -1``) a command stops without a message, status 141 (128 +
+SIGPIPE, as a shell reports any program a broken pipe ended).
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO, cast
 
 import polars as pl
 
@@ -750,12 +752,80 @@ def _os_message(exc: OSError) -> str:
     return f"{exc.filename}: {what}" if exc.filename else what
 
 
+#: The exit status when the reader of the output went away (128 + SIGPIPE, as a shell
+#: reports a command a broken pipe ended).
+EXIT_PIPE_CLOSED = 141
+
+
+class _OutputClosed(Exception):
+    """Whoever read the command's output went away (``dhp point 6 10 | head -1``)."""
+
+
+class _Watched:
+    """`stream` (stdout or stderr) with a broken pipe on writing it raised as
+    :class:`_OutputClosed`, so that one elsewhere (a worker's connection) stays an
+    error; everything else is the stream's."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except BrokenPipeError:
+            raise _OutputClosed from None
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            raise _OutputClosed from None
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
+def _discard(streams: Sequence[TextIO]) -> None:
+    """Point the file descriptors of `streams` at the null device, so what is still
+    buffered for a closed pipe goes nowhere at exit instead of raising there."""
+    for stream in streams:
+        try:
+            fd = stream.fileno()
+        except (AttributeError, OSError, ValueError):
+            continue  # not a file (captured in tests): nothing is flushed at exit
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(devnull, fd)
+        finally:
+            os.close(devnull)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line. Returns 0 on success; 2 when an argument, a configuration,
     a data file or the output folder is wrong, with one line ``dhp <command>: <message>``
     on stderr; 130 on Ctrl-C, with ``dhp <command>: interrupted`` (and, for a sweep, the
-    command that resumes it)."""
-    args = build_parser().parse_args(argv)
+    command that resumes it); 141, silently, when the reader of the output went away
+    (``dhp point 6 10 | head -1``)."""
+    streams = (sys.stdout, sys.stderr)
+    sys.stdout, sys.stderr = (cast(TextIO, _Watched(s)) for s in streams)
+    try:
+        code = _run(argv)
+        sys.stdout.flush()  # here, not at exit, so a closed pipe is seen as one
+        return code
+    except _OutputClosed:
+        _discard(streams)
+        return EXIT_PIPE_CLOSED
+    finally:
+        sys.stdout, sys.stderr = streams
+
+
+def _run(argv: Sequence[str] | None) -> int:
+    """:func:`main` with its output streams watched."""
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit:
+        sys.stdout.flush()  # --help, --version: a closed pipe is seen here too
+        raise
     command = f"dhp {args.command}"
     try:
         return int(args.run(args))

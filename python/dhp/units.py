@@ -12,7 +12,7 @@ Each converter takes a float or a numpy array and returns the same kind:
 from __future__ import annotations
 
 import math
-from typing import TypeVar, cast
+from typing import TypeVar
 
 import numpy as np
 
