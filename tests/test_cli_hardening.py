@@ -278,6 +278,15 @@ def test_a_family_member_that_is_not_a_fixed_unit_names_the_config(tmp_path, cap
         assert expected in line
 
 
+def test_the_example_names_every_section_and_key_of_the_schema():
+    """examples/sweep.toml says it names every key dhp reads (in values or comments)."""
+    text = EXAMPLE.read_text()
+    for name, section in _config.SCHEMA.items():
+        assert f"[{name}]" in text, name
+        missing = [key for key in section.keys if key not in text]
+        assert not missing, (name, missing)
+
+
 def test_the_schema_is_explicit_and_has_one_place_for_arrays_of_tables():
     assert set(_config.SCHEMA) == {"designs", "cycle", "loads", "pump"}
     assert all(not s.many for s in _config.SCHEMA.values())
