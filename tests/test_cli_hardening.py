@@ -96,12 +96,13 @@ def test_defaults_and_si_units(tmp_path):
     ("text", "expected"),
     [
         # unknown sections: the nearest valid name
-        ("[cycles]\nsource = 'paper'\n", "unknown section [cycles]; did you mean [cycle]?"),
+        ("[cycels]\nsource = 'paper'\n", "unknown section [cycels]; did you mean [cycle"),
+        ("[cycles]\nsource = 'paper'\n", "'cycles' must be an array of tables ([[cycles]])"),
         ("[design]\nsizes_cc = [4]\n", "did you mean [designs]?"),
         ("[load]\npressures_mpa = [10]\n", "did you mean [loads]?"),
         ("[pumps]\nfamily = ['azpw-4']\n", "did you mean [pump]?"),
         ("[output]\nfolder = 'x'\n", "unknown section [output] (sections: designs, cycle"),
-        ("[[cycles]]\nsource = 'paper'\n", "did you mean [cycle]?"),
+        ("[[cylce]]\nsource = 'paper'\n", "did you mean [cycle"),
         # unknown keys: the nearest valid key
         (
             "[loads]\npressure_mpa = [10]\n",
@@ -239,7 +240,7 @@ def test_empty_design_sets_and_impossible_values_are_errors(tmp_path, text, expe
 @pytest.mark.parametrize(
     ("text", "expected"),
     [
-        ("[cycles]\nsource = 'paper'\n", "did you mean [cycle]?"),
+        ("[cycels]\nsource = 'paper'\n", "did you mean [cycle"),
         ("[loads]\npressure_mpa = [10]\n", "did you mean 'pressures_mpa'?"),
         ('[designs]\nsizes_cc = [4, 8]\nn = "3"\n', "got '3' (a string)"),
         ("[designs]\nsizes_cc = [4, 8]\nmax_total_cc = 2\n", "gives no designs"),
@@ -247,7 +248,7 @@ def test_empty_design_sets_and_impossible_values_are_errors(tmp_path, text, expe
     ],
 )
 def test_cli_prints_config_errors_as_one_line_and_exits_2(tmp_path, capsys, text, expected):
-    config = _toml(tmp_path, SMALL + text if text.startswith("[cycles]") else text)
+    config = _toml(tmp_path, SMALL + text if text.startswith("[cycels]") else text)
     out = tmp_path / "out"
     assert cli.main(["sweep", str(config), "--out", str(out)]) == 2
     captured = capsys.readouterr()
@@ -288,23 +289,19 @@ def test_the_example_names_every_section_and_key_of_the_schema():
 
 
 def test_the_schema_is_explicit_and_has_one_place_for_arrays_of_tables():
-    assert set(_config.SCHEMA) == {"designs", "cycle", "loads", "pump"}
-    assert all(not s.many for s in _config.SCHEMA.values())
+    assert set(_config.SCHEMA) == {"designs", "cycle", "cycles", "sizing", "loads", "pump"}
+    assert [n for n, s in _config.SCHEMA.items() if s.many] == ["cycles"]
     every = {k for s in _config.SCHEMA.values() for k in s.keys}
     assert set(_config.DIALECT) <= set(_config.SCHEMA["cycle"].keys)
+    assert set(_config.DIALECT) <= set(_config.SCHEMA["cycles"].keys)
     assert {k for keys in _config.FAMILIES.values() for k in keys} < every
-    # An array of tables added in one place is read as a list, and its keys checked.
-    extra = _config.Section({"source": _config.SCHEMA["cycle"].keys["source"]}, "x", many=True)
-    try:
-        _config.SCHEMA["cycles"] = extra
-        found = _config.tables({"cycles": [{"source": "a"}, {"source": "b"}]}, "x.toml")
-        assert [t["source"] for t in found["cycles"]] == ["a", "b"]
-        with pytest.raises(dhp.InputError, match=r"\[cycles\] unknown key 'weigth'"):
-            _config.tables({"cycles": [{"source": "a", "weigth": 1}]}, "x.toml")
-        with pytest.raises(dhp.InputError, match=r"array of tables \(\[\[cycles\]\]\)"):
-            _config.tables({"cycles": {"source": "a"}}, "x.toml")
-    finally:
-        del _config.SCHEMA["cycles"]
+    # The array of tables is read as a list, and its keys checked.
+    found = _config.tables({"cycles": [{"source": "a"}, {"source": "b"}]}, "x.toml")
+    assert [t["source"] for t in found["cycles"]] == ["a", "b"]
+    with pytest.raises(dhp.InputError, match=r"\[cycles\] unknown key 'weigth'"):
+        _config.tables({"cycles": [{"source": "a", "weigth": 1}]}, "x.toml")
+    with pytest.raises(dhp.InputError, match=r"array of tables \(\[\[cycles\]\]\)"):
+        _config.tables({"cycles": {"source": "a"}}, "x.toml")
 
 
 # --- 6. files as they come: the readers' options on the command line -----------------------

@@ -235,6 +235,29 @@ SCHEMA: dict[str, Section] = {
         },
         "the duty cycle",
     ),
+    "cycles": Section(
+        {
+            "source": _key("string", '"paper", or a cycle file beside the configuration'),
+            "weight": _key("number", "repetitions of this cycle in the machine's mix (default 1)"),
+            "separator": _key("string", "the file's field separator"),
+            "decimal": _key("string", '"." or ","'),
+            "skip_rows": _key("integer", "lines above the header"),
+            "encoding": _key("string", "the file's text encoding"),
+            "columns": _key("columns", "the file's headers mapped to t_s, flow_lpm, ..."),
+        },
+        "several duty cycles, weighted into a machine's mix (instead of [cycle])",
+        many=True,
+    ),
+    "sizing": Section(
+        {
+            "flow_percentile": _key(
+                "number",
+                "scale each design so its largest flow covers this percentile of the "
+                "cycles' flow, in (0, 100]",
+            )
+        },
+        "designs scaled to the cycles",
+    ),
     "loads": Section(
         {"pressures_mpa": _key("numbers", "load pressures, MPa (default [10, 20])")},
         "the load pressures",
@@ -417,6 +440,7 @@ class CycleSpec:
     source: str
     path: Path | None = None
     options: dict[str, Any] = field(default_factory=dict)
+    weight: float = 1.0
 
     def load(self) -> Any:
         """The :class:`dhp.cycles.Cycle`."""
@@ -427,17 +451,36 @@ class CycleSpec:
         return cycles.read(self.path, **self.options)
 
 
-def _cycle(table: Mapping[str, Any], source: str, base: Path) -> CycleSpec:
-    name: str = _value(table, "cycle", "source", source, "paper")
-    options = {k: _value(table, "cycle", k, source, None) for k in DIALECT if k in table}
+def _cycle(table: Mapping[str, Any], source: str, base: Path, section: str = "cycle") -> CycleSpec:
+    name: str = _value(table, section, "source", source, "paper")
+    options = {k: _value(table, section, k, source, None) for k in DIALECT if k in table}
+    weight: float = _value(table, section, "weight", source, 1.0) if section == "cycles" else 1.0
+    if not (math.isfinite(weight) and weight > 0):
+        raise InputError(
+            f"{source}: [[cycles]] '{name}': 'weight' must be positive, got {weight:g}"
+        )
     if name == "paper":
         if options:
             raise InputError(
-                f"{source}: [cycle] {', '.join(options)}: only for a cycle file "
+                f"{source}: [{section}] {', '.join(options)}: only for a cycle file "
                 '(source = "paper" is built in)'
             )
-        return CycleSpec(name)
-    return CycleSpec(name, base / name, options)
+        return CycleSpec(name, weight=weight)
+    return CycleSpec(name, base / name, options, weight)
+
+
+def _cycles(found: dict[str, list[Mapping[str, Any]]], source: str, base: Path) -> list[CycleSpec]:
+    """The cycles: one ``[cycle]`` (default the paper's) or several ``[[cycles]]``."""
+    if found["cycle"] and found["cycles"]:
+        raise InputError(f"{source}: give one [cycle] or several [[cycles]], not both")
+    if not found["cycles"]:
+        return [_cycle(_one(found, "cycle"), source, base)]
+    specs = [_cycle(t, source, base, "cycles") for t in found["cycles"]]
+    sources = [s.source for s in specs]
+    twice = sorted({s for s in sources if sources.count(s) > 1})
+    if twice:
+        raise InputError(f"{source}: [[cycles]] lists {', '.join(twice)} more than once")
+    return specs
 
 
 @dataclass(frozen=True)
@@ -447,18 +490,26 @@ class SweepConfig:
     Attributes:
         source: the file it was read from (for messages).
         designs: the designs, tuples of displacements in m³/rad (never empty).
-        cycle: where the duty cycle comes from.
-        load_pressures: Pa.
+        cycles: where the duty cycles come from, each with its weight in the mix.
+        load_pressures: Pa (for the flow-only cycles).
+        flow_percentile: scale the designs to cover this percentile of the cycles'
+            flow (:func:`dhp.sweep.sized`), or None to score them as given.
         speed_range: rad/s, low < high.
         family: catalog names or map files the units are built from.
     """
 
     source: str
     designs: list[Design]
-    cycle: CycleSpec
+    cycles: list[CycleSpec]
     load_pressures: list[float]
     speed_range: tuple[float, float]
     family: list[str]
+    flow_percentile: float | None = None
+
+    @property
+    def cycle(self) -> CycleSpec:
+        """The first (with ``[cycle]``, the only) cycle."""
+        return self.cycles[0]
 
 
 def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepConfig:
@@ -479,13 +530,19 @@ def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepCon
             f"(rpm), got [{lo:g}, {hi:g}]"
         )
     family = _value(pump, "pump", "family", source, ["azpw-4", "azpw-5.5", "azpw-8"])
+    percentile = _value(_one(found, "sizing"), "sizing", "flow_percentile", source, None)
+    if percentile is not None and not (0 < percentile <= 100):
+        raise InputError(
+            f"{source}: [sizing] 'flow_percentile' must be in (0, 100], got {percentile:g}"
+        )
     return SweepConfig(
         source=source,
         designs=chosen,
-        cycle=_cycle(_one(found, "cycle"), source, base),
+        cycles=_cycles(found, source, base),
         load_pressures=[p * 1e6 for p in loads],
         speed_range=(rpm(lo), rpm(hi)),
         family=family,
+        flow_percentile=percentile,
     )
 
 

@@ -466,7 +466,8 @@ def cmd_study(args: argparse.Namespace) -> int:
         )
     cycle = cycles.read(args.cycle, **options) if args.cycle else None
     result = study.run(
-        [u.mpa(p) for p in args.load_pressures],  # the load pressures, Pa
+        # The load pressures, Pa (None: the paper's 10 and 20 MPa, or the cycle's own).
+        None if args.load_pressures is None else [u.mpa(p) for p in args.load_pressures],
         cycle=cycle,
         units=units,
         vdp=vdp,
@@ -477,7 +478,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     written = study.write(result, args.out)
     shown = result.table.select(
         "pump",
-        "load_mpa",
+        "load",
         "mean_eta_g",
         "paper_mean_eta_g",
         "cycle_efficiency",
@@ -541,10 +542,17 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             family.append(_fixed_unit(name))
         except InputError as exc:
             raise InputError(f"{config.source}: [pump] family: {exc}") from None
-    cycle = config.cycle.load()
+    cycles = [spec.load() for spec in config.cycles]
+    names = [c.name for c in cycles]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise InputError(
+            f"{config.source}: [[cycles]]: two cycles are named {', '.join(twice)}; the mix "
+            "tells cycles by name (rename a file)"
+        )
     progress = Progress("dhp sweep", "designs")
     try:
-        return _sweep(args, config, out, cycle, family, progress)
+        return _sweep(args, config, out, cycles, family, progress)
     except KeyboardInterrupt:
         progress.close()
         raise _Interrupted(
@@ -558,37 +566,63 @@ def _sweep(
     args: argparse.Namespace,
     config: _config.SweepConfig,
     out: Path,
-    cycle: Any,
+    cycles: list[Any],
     family: list[FixedUnit],
     progress: Progress,
 ) -> int:
-    """The work of ``dhp sweep`` once its inputs are read: announce, score, rank, verify."""
+    """The work of ``dhp sweep`` once its inputs are read: size, announce, score, mix,
+    rank, verify."""
     from dhp import DigitalPump, simulate, sweep
 
     designs, load_pressures = config.designs, config.load_pressures
     lo, hi = config.speed_range
+    if config.flow_percentile is not None:
+        designs = sweep.sized(
+            designs,
+            cycles,
+            config.flow_percentile,
+            load_pressures=load_pressures,
+            family=family,
+            speed_range=(lo, hi),
+        )
     total = len(designs)
+    scores_per_design = sum(1 if c.has_pressures else len(load_pressures) for c in cycles)
+    loads_label = (
+        f"{len(load_pressures)} loads"
+        if any(not c.has_pressures for c in cycles)
+        else "their own pressures"
+    )
+    label = (
+        f"cycle '{cycles[0].name}'"
+        if len(cycles) == 1
+        else f"{len(cycles)} cycles ({', '.join(c.name for c in cycles)})"
+    )
 
     def score(some: Sequence[tuple[float, ...]]) -> object:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the run itself warns, once
-            return sweep.run(some, cycle, load_pressures, family=family, speed_range=(lo, hi))
+            return sweep.run(some, cycles, load_pressures, family=family, speed_range=(lo, hi))
 
     if not args.quiet:
         seconds, timed = estimate_seconds(designs, score)
         where = "" if args.dask is None else " (timed here; a cluster shares the work)"
         reused = f"; finished chunks in {out} are reused" if any(out.glob("chunk-*")) else ""
+        sized = (
+            ""
+            if config.flow_percentile is None
+            else f", sized to {config.flow_percentile:g} % of the cycles' flow"
+        )
         print(
-            f"dhp sweep: {total:,} designs × {len(load_pressures)} loads on cycle "
-            f"'{cycle.name}' ({total * len(load_pressures):,} scores): about "
-            f"{_duration(seconds)} (timed on {timed} designs){where}{reused}",
+            f"dhp sweep: {total:,} designs × {loads_label} on {label}{sized} "
+            f"({total * scores_per_design:,} "
+            f"scores): about {_duration(seconds)} (timed on {timed} designs){where}{reused}",
             file=sys.stderr,
             flush=True,
         )
     progress.start()
     frame = sweep.run(
         designs,
-        cycle,
+        cycles,
         load_pressures,
         family=family,
         speed_range=(lo, hi),
@@ -598,9 +632,30 @@ def _sweep(
         chunk_size=args.chunk_size,
     )
     progress.close()
-    first = frame.filter(pl.col("load_mpa") == load_pressures[0] / 1e6)
+    table = frame
+    if len(cycles) > 1:
+        # A machine's mix: the designs ranked on the weighted cycles together.
+        weights = {c.name: s.weight for c, s in zip(cycles, config.cycles, strict=True)}
+        table = sweep.mix(frame, weights)
+        table.with_columns(
+            pl.col("displacements_cc").list.eval(pl.element().cast(pl.String)).list.join(" + ")
+        ).write_csv(out / "mix.csv")
+    else:
+        table = frame.filter(pl.col("cycle") == cycles[0].name)
+    loads = table["load_mpa"].unique(maintain_order=True).to_list()
+    first_load = load_pressures[0] / 1e6 if load_pressures[0] / 1e6 in loads else loads[0]
+    first = table.filter(
+        pl.col("load_mpa").is_null() if first_load is None else pl.col("load_mpa") == first_load
+    )
     ranked = first.filter(pl.col("covers_cycle")).sort("useful_efficiency", descending=True)
-    print(f"{total} designs × {len(load_pressures)} loads on '{cycle.name}'; results in {out}")
+    mixed = "" if len(cycles) == 1 else f", ranked on their mix ({out / 'mix.csv'})"
+    print(f"{total} designs × {loads_label} on {label}; results in {out}{mixed}")
+    if ranked.height == 0:
+        print(
+            "No design serves every demand exactly (each has unserved time, 'unserved_s'); "
+            "the best by useful efficiency are shown anyway."
+        )
+        ranked = first.sort("useful_efficiency", descending=True)
     with pl.Config(
         tbl_rows=12, tbl_width_chars=160, tbl_hide_dataframe_shape=True, float_precision=3
     ):
@@ -610,6 +665,7 @@ def _sweep(
                 "load_mpa",
                 "useful_efficiency",
                 "mean_eta_g",
+                "energy_in_kj",
                 "flow_resolution_lpm",
                 "commutations",
             ).head(10)
@@ -618,11 +674,20 @@ def _sweep(
         rows = []
         for r in ranked.head(args.verify).iter_rows(named=True):
             units = [sweep.family_unit(family, u.cc_per_rev(x)) for x in r["displacements_cc"]]
-            result = simulate(DigitalPump(units, (lo, hi)), cycle, load_pressures[0])
+            # Verified on the first cycle (with its own pressures when it has them).
+            cycle = cycles[0]
+            load = None if cycle.has_pressures else load_pressures[0]
+            result = simulate(DigitalPump(units, (lo, hi)), cycle, load)
+            base = frame.filter(
+                (pl.col("design_id") == r["design_id"]) & (pl.col("cycle") == cycle.name)
+            ).filter(
+                pl.col("load_mpa").is_null() if load is None else pl.col("load_mpa") == load / 1e6
+            )
             rows.append(
                 {
                     "displacements_cc": " + ".join(f"{x:g}" for x in r["displacements_cc"]),
-                    "quasi_static_useful": r["useful_efficiency"],
+                    "cycle": cycle.name,
+                    "quasi_static_useful": base["useful_efficiency"][0],
                     "dynamic_useful": result.summary.useful_efficiency,
                     "dynamic_mean_eta_g": result.summary.mean_eta_g,
                 }
@@ -668,11 +733,16 @@ def build_parser() -> argparse.ArgumentParser:
         dest="load_pressures",
         nargs="+",
         type=float,
-        default=[10.0, 20.0],
+        default=None,
         metavar="MPA",
-        help="load pressures, MPa (default 10 20)",
+        help="relief-valve load pressures, MPa (default 10 20; not for a cycle with pressures)",
     )
-    study.add_argument("--cycle", default=None, help="duty cycle file (t_s, flow_lpm)")
+    study.add_argument(
+        "--cycle",
+        default=None,
+        help="duty cycle file (t_s, flow_lpm; with a pressure column, e.g. pressure_bar, "
+        "the pumps run on the cycle's own pressures against a load-sensing load)",
+    )
     study.add_argument("--vdp", default="a10vo-28", help="the variable unit of the baseline")
     _add_pump_options(study)
     study.add_argument(

@@ -45,7 +45,13 @@ def retimed(cycle: Cycle, share: float) -> Cycle:
     scale = np.where(low, share * total / at_low, (1.0 - share) * total / (total - at_low))
     times = cycle.times[0] + np.concatenate([[0.0], np.cumsum(held * scale)])
     times[-1] = cycle.times[-1]
-    return Cycle(times, cycle.flows, cycle.interpolation, name=f"{cycle.name}-low{share:.0%}")
+    return Cycle(
+        times,
+        cycle.flows,
+        cycle.interpolation,
+        name=f"{cycle.name}-low{share:.0%}",
+        pressures=cycle.pressures,
+    )
 
 
 def with_standby(cycle: Cycle, seconds: float = STANDBY) -> Cycle:
