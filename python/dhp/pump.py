@@ -43,7 +43,9 @@ _SERVED = (_dhp.status_names().index("feasible"), _dhp.status_names().index("sta
 assert _SERVED == (0, 1)
 
 
-def _frame(columns: dict[str, np.ndarray], variable: bool) -> pl.DataFrame:
+def _frame(columns: dict[str, np.ndarray], variable: bool, commanded: bool = False) -> pl.DataFrame:
+    """The core's point columns as a frame; rows the engine does not serve are null,
+    unless they are a controller's commands (`commanded`: every row is a point)."""
     codes = columns.pop("status")
     # Enum from its codes: a gather from the categories (no string work per row).
     # Indexing by the numpy codes gathers directly (Series.gather goes through an
@@ -59,11 +61,11 @@ def _frame(columns: dict[str, np.ndarray], variable: bool) -> pl.DataFrame:
         data["combination"] = pl.Series("combination", mask, dtype=pl.UInt32)
         data["n_active"] = pl.Series("n_active", columns.pop("n_active"), dtype=pl.UInt8)
     extrapolated = columns.pop("extrapolated")
-    unserved = None if served.all() else pl.Series(~served)
+    unserved = None if commanded or served.all() else pl.Series(~served)
     for name, values in columns.items():
         column = pl.Series(name, values)
         data[name] = column if unserved is None else column.set(unserved, None)
-    # Beyond the maps' data (never for unserved rows, which have no point).
+    # Beyond the maps' data (for unserved rows only where they are commands).
     data["extrapolated"] = pl.Series("extrapolated", extrapolated, dtype=pl.Boolean)
     return pl.DataFrame(data)
 
@@ -177,18 +179,26 @@ class DigitalPump:
         (wa, pa), _, _ = flat_inputs(omega, p, names=("omega", "p"))
         return _frame(self._core.evaluate_many(mask, wa, pa), variable=False)
 
-    def best_many(self, q: ArrayLike, p: ArrayLike, *, labels: bool = False) -> pl.DataFrame:
+    def best_many(
+        self, q: ArrayLike, p: ArrayLike, *, labels: bool = False, fallback: bool = False
+    ) -> pl.DataFrame:
         """Best points for arrays of demands (broadcast), as a polars DataFrame.
 
         Columns: ``status`` (Enum), ``combination`` (bit mask: bit i = unit i active),
         ``n_active``, ``speed``, ``flow``, ``eta_v``, ``eta_m``, ``eta_g``, ``torque``,
-        ``power_in``, ``power_out``; numeric fields are null where the demand is not
-        served. With ``labels=True`` a ``units`` column follows ``combination``: the
-        active units as :meth:`combination_labels` names them (``"P1+P3"``). Contiguous
-        float64 input is not copied; the work runs on all cores with the GIL released.
+        ``power_in``, ``power_out``, ``extrapolated``; numeric fields are null where the
+        demand is not served. With ``fallback=True`` those rows hold what the
+        controller of :func:`dhp.simulate` and :func:`dhp.score` runs there instead
+        (every unit at full speed above the maximum; below the minimum or in a gap the
+        least-power combination delivering at least the demand at the lowest speed), the
+        status still saying why, so a sum over a cycle counts every instant. With
+        ``labels=True`` a ``units`` column follows ``combination``: the active units as
+        :meth:`combination_labels` names them (``"P1+P3"``). Contiguous float64 input is
+        not copied; the work runs on all cores with the GIL released.
         """
         (qa, pa), _, _ = flat_inputs(q, p, names=("q", "p"))
-        frame = _frame(self._core.best_many(qa, pa), variable=False)
+        core = self._core.commanded_many if fallback else self._core.best_many
+        frame = _frame(core(qa, pa), variable=False, commanded=fallback)
         if labels:
             where = frame.get_column_index("combination") + 1
             frame = frame.insert_column(where, self.combination_labels(frame["combination"]))
@@ -311,10 +321,13 @@ class VariableDisplacementPump:
         """The pump at displacement fraction `eps` and pressure `p`."""
         return self._core.evaluate(real(eps, "eps"), real(p, "p"))
 
-    def best_many(self, q: ArrayLike, p: ArrayLike) -> pl.DataFrame:
-        """Like :meth:`DigitalPump.best_many`, with ``displacement_fraction`` for the setting."""
+    def best_many(self, q: ArrayLike, p: ArrayLike, *, fallback: bool = False) -> pl.DataFrame:
+        """Like :meth:`DigitalPump.best_many`, with ``displacement_fraction`` for the
+        setting; with ``fallback=True`` a demand above the maximum gets the full
+        displacement (what the controller runs there)."""
         (qa, pa), _, _ = flat_inputs(q, p, names=("q", "p"))
-        return _frame(self._core.best_many(qa, pa), variable=True)
+        core = self._core.commanded_many if fallback else self._core.best_many
+        return _frame(core(qa, pa), variable=True, commanded=fallback)
 
     def evaluate_many(self, eps: ArrayLike, p: ArrayLike) -> pl.DataFrame:
         """:meth:`evaluate` at arrays of displacement fractions and pressures (broadcast),

@@ -16,6 +16,7 @@
 //! The variable pump sets the displacement that delivers the demand (ε = 1 above its
 //! maximum).
 
+use crate::batch::{map_parallel, PointColumns};
 use crate::error::{require_finite, CoreError, Result};
 use crate::load::LoadAt;
 use crate::point::{OperatingPoint, Status};
@@ -126,6 +127,17 @@ impl<'a> DigitalController<'a> {
         Decision { point }
     }
 
+    /// The command for every demand `(q[i], p[i])`, with no memory (no current
+    /// combination, so no hysteresis): the engine's best point where it serves the
+    /// demand, the fallback where it does not, the status saying which. What `score`
+    /// and the plant run there, batched on all cores; the demands are checked as
+    /// `best_many` checks them.
+    pub fn commanded_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
+        map_parallel(q, p, self.pump.limits(), |q, p| {
+            self.decision(q, p, None).point
+        })
+    }
+
     /// The best point, or the current combination's if switching saves no more than the
     /// margin.
     fn keep_or_switch(
@@ -207,6 +219,11 @@ pub struct VariableController<'a> {
 impl<'a> VariableController<'a> {
     pub fn new(pump: &'a VariableDisplacementPump) -> Self {
         VariableController { pump }
+    }
+
+    /// The command for every demand (see [`DigitalController::commanded_many`]).
+    pub fn commanded_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
+        map_parallel(q, p, self.pump.limits(), |q, p| self.decision(q, p).point)
     }
 
     pub fn decision(&self, q: f64, p: f64) -> Decision {

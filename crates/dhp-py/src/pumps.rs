@@ -4,6 +4,7 @@ use crate::arrays::slice;
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::units::{PyFixedUnit, PyVariableUnit};
 use dhp_core::batch::PointColumns;
+use dhp_core::controller::{DigitalController, VariableController};
 use dhp_core::pump::{DisplacementReference, SpeedMode};
 use dhp_core::{DigitalPump, DigitalPumpConfig, OperatingPoint, Status, VariableDisplacementPump};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -343,6 +344,29 @@ impl PyDigitalPump {
             Ok(out)
         })
     }
+    /// The controller's command for every pair `(q[i], p[i])` (`best_many` where the
+    /// demand is served, the fallback where not): a dict of numpy columns.
+    fn commanded_many<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        p: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        guarded(|| {
+            let (q, p) = (slice(&q), slice(&p));
+            let pump = &self.inner;
+            let (points, counts) = crate::pool::detach(py, || {
+                let controller = DigitalController::new(pump, 0.0)?;
+                let points = controller.commanded_many(&q, &p)?;
+                let counts = dhp_core::batch::unit_counts(&points.combination);
+                Ok((points, counts))
+            })
+            .map_err(DhpErr)?;
+            let out = columns(py, points, false)?;
+            out.set_item("n_active", PyArray1::from_vec(py, counts))?;
+            Ok(out)
+        })
+    }
 }
 
 /// A variable-displacement unit at fixed speed (compiled core).
@@ -419,6 +443,22 @@ impl PyVariableDisplacementPump {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
             let points = crate::pool::detach(py, || pump.best_many(&q, &p)).map_err(DhpErr)?;
+            columns(py, points, true)
+        })
+    }
+    /// The controller's command for every pair (see the digital pump's).
+    fn commanded_many<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        p: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        guarded(|| {
+            let (q, p) = (slice(&q), slice(&p));
+            let pump = &self.inner;
+            let points =
+                crate::pool::detach(py, || VariableController::new(pump).commanded_many(&q, &p))
+                    .map_err(DhpErr)?;
             columns(py, points, true)
         })
     }
