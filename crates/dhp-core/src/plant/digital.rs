@@ -137,6 +137,10 @@ pub fn simulate_digital(
                 circuit.speed_command = speed;
                 if opts.motor_tau.is_none() {
                     y[3] = speed;
+                    // The outlet volumes follow the flow step within microseconds:
+                    // start them there, their stored energy booked against the valves.
+                    let moved = circuit.settle_outlets(&mut y);
+                    rec.energies.valve_loss -= moved;
                 }
                 nudged = true;
             }

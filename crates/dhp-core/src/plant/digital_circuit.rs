@@ -53,6 +53,58 @@ impl DigitalCircuit {
         self.units[i].flow(omega, p.max(0.0))
     }
 
+    /// Puts every outlet pressure that its open valves hold within microseconds back on
+    /// that quasi-steady value, at the current spool and check-valve openings: what the
+    /// outlet volume reaches a few of its time constants after an ideal speed jump,
+    /// which changes each unit's flow at once. Returns the stored energy's change, J.
+    ///
+    /// An outlet volume behind an open check or on/off valve follows the unit's flow with
+    /// the time constant V_o / (β·∂q_out/∂p_i): 4–12 µs through a check valve that is a
+    /// fifth to fully open, ~10 ns through an open on/off valve, while the slowest of what
+    /// follows, the check valve's ring, has a period of 5 ms. Only outlets whose time
+    /// constant is below [`SLAVED_TAU`] are moved (a unit whose valves are both shut, or
+    /// nearly, keeps its pressure: it has no quasi-steady value). The volume the outlets
+    /// take up or give back, V_o·Δp_i/β, is taken from (given to) the system volume, so
+    /// the oil is conserved; the stored energy it moves is what the check valves did not
+    /// pass (passed) during the transient, and the caller books it against their loss.
+    pub fn settle_outlets(&self, y: &mut [f64]) -> f64 {
+        let pr = &self.params;
+        let (beta, rho) = (pr.fluid.bulk_modulus, pr.fluid.density);
+        let (vo, vs) = (pr.unit_volume, pr.system_volume);
+        let stored = |p: f64, v: f64| p * p * v / (2.0 * beta);
+        let (ps, omega) = (y[0], y[3]);
+        let before: Vec<f64> = (0..self.units.len())
+            .map(|i| y[DIGITAL_OFFSET + UNIT_STATES * i])
+            .collect();
+        // Twice: the oil the outlets take moves p_s (by ~V_o/V_s of their change), and
+        // the outlets then settle again against the moved p_s (leaving ~1e-3 Pa).
+        let mut ps_new = ps;
+        for _ in 0..2 {
+            let mut taken = 0.0;
+            for (i, &p) in before.iter().enumerate() {
+                let b = DIGITAL_OFFSET + UNIT_STATES * i;
+                let (spool, check) = (y[b + 1], y[b + 3]);
+                let excess = |p: f64| {
+                    self.unit_flow(i, omega, p)
+                        - pr.check.flow(check, p - ps_new)
+                        - pr.on_off.flow(spool, p, rho)
+                };
+                if let Some(settled) = slaved_root(excess, y[b], vo / beta) {
+                    y[b] = settled;
+                }
+                taken += vo / beta * (y[b] - p);
+            }
+            ps_new = ps - beta / vs * taken;
+        }
+        y[0] = ps_new;
+        let units: f64 = before
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| stored(y[DIGITAL_OFFSET + UNIT_STATES * i], vo) - stored(p, vo))
+            .sum();
+        units + stored(ps_new, vs) - stored(ps, vs)
+    }
+
     pub fn measures(&self, y: &[f64]) -> Measures {
         let mut m = Measures::default();
         self.measure_into(y, &mut m);
@@ -91,6 +143,75 @@ impl DigitalCircuit {
         }
         m.power_out = ps * m.flow;
     }
+}
+
+/// Largest time constant of an outlet volume that [`DigitalCircuit::settle_outlets`]
+/// treats as instantaneous, s (a hundredth of the check valve's ring period).
+pub const SLAVED_TAU: f64 = 5e-5;
+
+/// The pressure where `excess` (inflow minus outflow of an outlet volume, decreasing in
+/// the pressure) vanishes, starting from `p`, if the volume's time constant there,
+/// `compliance / −excess'`, is below [`SLAVED_TAU`]: Newton's method kept inside a
+/// bracket that bisection shrinks whenever a Newton step would leave it.
+fn slaved_root(excess: impl Fn(f64) -> f64, p: f64, compliance: f64) -> Option<f64> {
+    let slope = |p: f64| {
+        let d = 1e-6 * p.abs().max(1e4);
+        (excess(p + d) - excess(p - d)) / (2.0 * d)
+    };
+    let s0 = slope(p);
+    // (A NaN slope fails `s0 < 0.0`.)
+    if s0.partial_cmp(&0.0) != Some(std::cmp::Ordering::Less) || compliance / -s0 > SLAVED_TAU {
+        return None;
+    }
+    let f0 = excess(p);
+    if f0 == 0.0 {
+        return Some(p);
+    }
+    // Bracket the root: step away from p in the direction Newton points until the sign flips.
+    let mut step = (f0 / -s0).abs().max(1.0) * f0.signum();
+    let (mut lo, mut hi) = (p, p);
+    for _ in 0..60 {
+        let q = p + step;
+        if (excess(q) > 0.0) == (f0 > 0.0) {
+            if f0 > 0.0 {
+                lo = q
+            } else {
+                hi = q
+            }
+            step *= 2.0;
+        } else {
+            if f0 > 0.0 {
+                hi = q
+            } else {
+                lo = q
+            }
+            break;
+        }
+    }
+    if excess(lo) <= 0.0 || excess(hi) >= 0.0 {
+        return None;
+    }
+    let mut x = p;
+    for _ in 0..60 {
+        let f = excess(x);
+        if f > 0.0 {
+            lo = x
+        } else {
+            hi = x
+        }
+        let s = slope(x);
+        let newton = x - f / s;
+        let next = if s < 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - x).abs() <= 1e-9 * x.abs().max(1e3) {
+            return Some(next);
+        }
+        x = next;
+    }
+    Some(x)
 }
 
 impl System for DigitalCircuit {
@@ -160,6 +281,52 @@ mod tests {
     use crate::fixtures::gear_unit;
     use crate::plant::arrow::ArrowLu;
     use nalgebra::DMatrix;
+
+    /// After a speed step, settling the outlets puts every unit whose valves hold its
+    /// pressure on the flow balance of its outlet volume (dp_i/dt ≈ 0), leaves a unit with
+    /// both valves shut alone, conserves the oil (Σ V·Δp/β = 0 over all volumes) and
+    /// reports the stored energy's change.
+    #[test]
+    fn settling_the_outlets_balances_their_flows_and_conserves_oil() {
+        let units: Vec<FixedUnit> = [4.0, 5.5, 8.0].iter().map(|&cc| gear_unit(cc)).collect();
+        let circuit = DigitalCircuit::new(units, CircuitParams::paper(10e6), None);
+        let n = circuit.dim();
+        let mut y = vec![0.0; n];
+        (y[0], y[3]) = (12e6, 150.0);
+        // Unit 0 active, check partly open; unit 1 vented; unit 2 with both valves shut.
+        let b = |i: usize| DIGITAL_OFFSET + UNIT_STATES * i;
+        (y[b(0)], y[b(0) + 1], y[b(0) + 3]) = (12.21e6, 1.0, 0.3);
+        (y[b(1)], y[b(1) + 1]) = (2e3, 0.0);
+        (y[b(2)], y[b(2) + 1], y[b(2) + 3]) = (12.1e6, 1.0, 0.0);
+        let before = y.clone();
+        let stored = |y: &[f64]| circuit.measures(y).stored;
+        let moved = circuit.settle_outlets(&mut y);
+        assert!((moved - (stored(&y) - stored(&before))).abs() < 1e-12);
+        let pr = &circuit.params;
+        let compliance = |v: f64| v / pr.fluid.bulk_modulus;
+        let taken: f64 = (0..3)
+            .map(|i| compliance(pr.unit_volume) * (y[b(i)] - before[b(i)]))
+            .sum();
+        let given = compliance(pr.system_volume) * (before[0] - y[0]);
+        // To the rounding of p_s (12 MPa in f64: 2e-9 Pa).
+        assert!(
+            (taken - given).abs() < 1e-3 * taken.abs(),
+            "{taken} vs {given}"
+        );
+        let mut f = vec![0.0; n];
+        circuit.rhs(&y, &mut f);
+        for i in 0..2 {
+            assert!(y[b(i)] != before[b(i)], "unit {i} moved");
+            // Inflow − outflow vanishes to 1e-7 of the unit's flow (what is left: p_s moved
+            // by the second pass, ~1e-2 Pa here, after a 45 kPa settling).
+            let imbalance = f[b(i)] * compliance(pr.unit_volume);
+            assert!(
+                imbalance.abs() < 1e-7 * 150.0 * circuit.units[i].displacement(),
+                "unit {i}: {imbalance} m³/s"
+            );
+        }
+        assert_eq!(y[b(2)], before[b(2)]);
+    }
 
     /// The integrator factorises the digital circuit block-wise only if its Jacobian is
     /// an arrow (units coupled through p_s, the relief spool and ω alone): check that at
