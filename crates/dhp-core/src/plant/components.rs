@@ -71,20 +71,28 @@ impl ReliefValve {
         self.spring * self.preload / self.area()
     }
 
+    /// (sin φ, cos φ) of the jet angle: exactly (1, 0) at the paper's φ = π/2, where
+    /// the right-hand side would otherwise spend three of its transcendental calls per
+    /// evaluation on a flow force of 1e-17 of the spring's.
+    #[inline]
+    fn jet(&self) -> (f64, f64) {
+        if self.jet_angle == std::f64::consts::FRAC_PI_2 {
+            (1.0, 0.0)
+        } else {
+            self.jet_angle.sin_cos()
+        }
+    }
+
     /// The metering edge's flow gain c_d·π·d·f·sin φ, m.
     #[inline]
     fn edge(&self) -> f64 {
-        self.discharge
-            * std::f64::consts::PI
-            * self.diameter
-            * self.opening_fraction
-            * self.jet_angle.sin()
+        self.discharge * std::f64::consts::PI * self.diameter * self.opening_fraction * self.jet().0
     }
 
     /// Flow-force rate k_f at pressure difference `dp`, N/m (0 at φ = π/2).
     #[inline]
     pub fn flow_force_rate(&self, dp: f64) -> f64 {
-        2.0 * self.edge() * self.jet_angle.cos() * dp.max(0.0)
+        2.0 * self.edge() * self.jet().1 * dp.max(0.0)
     }
 
     /// Flow (m³/s) at opening `x` (m) and pressure difference `dp` (Pa), Eq. 5.
