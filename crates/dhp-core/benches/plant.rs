@@ -1,12 +1,15 @@
 //! Plant simulation: the paper-like 60 s cycle (2–25 L/min, long low-flow periods) with
-//! full valve dynamics, for the digital pump (3 gear units) and the VDP, at 10 MPa.
+//! full valve dynamics, for the digital pump (3 gear units) and the VDP, at 10 MPa; and
+//! the synthetic fast-varying cycle (`synthetic::random_cycle` at its defaults: 100 s,
+//! flow and pressure at 100 Hz, seed 1) against the load-sensing load (issue 15).
 //! Wilson-form maps on the catalog's grid. Run with `cargo bench` from the root.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use dhp_core::cycle::{Cycle, Interpolation};
 use dhp_core::fixtures::gear_unit;
 use dhp_core::load::Load;
-use dhp_core::plant::{simulate_digital, simulate_variable, SimulationOptions};
+use dhp_core::plant::{simulate_digital, simulate_variable, CircuitParams, SimulationOptions};
+use dhp_core::synthetic::{random_cycle, RandomCycleSpec};
 use dhp_core::{
     Axis, DigitalPump, DigitalPumpConfig, Grid3, VariableDisplacementPump, VariableUnit,
 };
@@ -68,6 +71,19 @@ fn bench_plant(c: &mut Criterion) {
     });
     group.bench_function("vdp_10MPa", |b| {
         b.iter(|| black_box(simulate_variable(&vdp, &cycle, &load, None, &opts).unwrap()))
+    });
+    group.finish();
+
+    // The fast-varying cycle: the speed changes at every 10 ms control instant.
+    let random = random_cycle(&RandomCycleSpec::default(), 1).unwrap();
+    let ls = Load::for_cycle(&CircuitParams::paper(10e6), &random, None, None, None).unwrap();
+    let mut group = c.benchmark_group("plant_random_100s");
+    group.sample_size(10);
+    group.bench_function("dhp_load_sensing", |b| {
+        b.iter(|| black_box(simulate_digital(&dhp, &random, &ls, None, &opts).unwrap()))
+    });
+    group.bench_function("vdp_load_sensing", |b| {
+        b.iter(|| black_box(simulate_variable(&vdp, &random, &ls, None, &opts).unwrap()))
     });
     group.finish();
 }
