@@ -260,7 +260,12 @@ impl System for DigitalCircuit {
             _ => match (i - DIGITAL_OFFSET) % UNIT_STATES {
                 0 => 10.0,
                 1 | 3 => 1e-6,
-                _ => 1e-3,
+                // Valve velocities (opening fraction per second): 1e-2 keeps the
+                // check valve's 200 Hz ring as accurate relative to the rtol-1e-6
+                // answer as 1e-3 did (energies within 5e-6, valve loss within 2e-4 on
+                // the paper and random cycles: benches/RESULTS.md 2026-12-21) in 60 %
+                // of the steps; 1e-1 starts to move the valve loss.
+                _ => 1e-2,
             },
         }
     }
