@@ -256,7 +256,7 @@ def test_actuators_refuse_what_they_cannot_be(build, match):
     [
         (T[::-1], None, {}, r"times\[1\]: time must increase"),
         (np.where(T == 1.0, 0.9, T), None, {}, r"times\[10\]: time must increase"),
-        (np.array([0.0]), None, {}, "times: needs at least two samples"),
+        (np.array([0.0]), None, {}, "times: a cycle needs at least two points"),
         (T - 1.0, None, {}, r"times\[0\]: must be finite and >= 0"),
         (T, [], {}, "actuators: give at least one actuator"),
         (T, "boom", {}, "actuators: expected a list"),

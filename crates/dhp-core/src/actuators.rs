@@ -28,8 +28,8 @@
 //! counterbalance valves, no compressibility, no inertia or friction other than what the
 //! measured force or torque already contains.
 
-use crate::cycle::{Cycle, Interpolation};
-use crate::error::{require_finite, require_non_negative, CoreError, Result};
+use crate::cycle::{check_times, Cycle, Interpolation};
+use crate::error::{require_non_negative, require_positive, CoreError, Result};
 
 /// A hydraulic cylinder over the common time base.
 ///
@@ -238,16 +238,7 @@ fn one_of<'a>(
 }
 
 fn check_area(who: &str, arg: &str, value: f64) -> Result<f64> {
-    let name = format!("{who}.{arg}");
-    require_finite(&name, value)?;
-    if value > 0.0 {
-        Ok(value)
-    } else {
-        Err(CoreError::invalid(
-            name,
-            format!("must be > 0, got {value}"),
-        ))
-    }
+    require_positive(&format!("{who}.{arg}"), value)
 }
 
 /// Supplied-side flow (m³/s) and pressure (Pa, floored at 0) of actuator `i` at every
@@ -322,30 +313,6 @@ fn supplied(i: usize, actuator: &Actuator, times: &[f64]) -> Result<(Vec<f64>, V
             Ok((q, p))
         }
     }
-}
-
-fn check_times(times: &[f64]) -> Result<()> {
-    if times.len() < 2 {
-        return Err(CoreError::invalid(
-            "times",
-            format!("needs at least two samples, got {}", times.len()),
-        ));
-    }
-    for (i, &t) in times.iter().enumerate() {
-        if !t.is_finite() || t < 0.0 {
-            return Err(CoreError::invalid(
-                format!("times[{i}]"),
-                format!("must be finite and >= 0, got {t}"),
-            ));
-        }
-        if i > 0 && t <= times[i - 1] {
-            return Err(CoreError::invalid(
-                format!("times[{i}]"),
-                format!("time must increase: {t} s follows {} s", times[i - 1]),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// The pump demand of `actuators` sampled at `times` (s, >= 0, strictly increasing, at

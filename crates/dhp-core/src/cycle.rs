@@ -26,6 +26,32 @@ pub struct Cycle {
     interpolation: Interpolation,
 }
 
+/// Sample times of a cycle or a trace: at least two, finite, >= 0, strictly increasing;
+/// the error names the first offending index.
+pub fn check_times(times: &[f64]) -> Result<()> {
+    if times.len() < 2 {
+        return Err(CoreError::invalid(
+            "times",
+            format!("a cycle needs at least two points, got {}", times.len()),
+        ));
+    }
+    for (i, &t) in times.iter().enumerate() {
+        if !t.is_finite() || t < 0.0 {
+            return Err(CoreError::invalid(
+                format!("times[{i}]"),
+                format!("must be finite and >= 0, got {t}"),
+            ));
+        }
+        if i > 0 && t <= times[i - 1] {
+            return Err(CoreError::invalid(
+                format!("times[{i}]"),
+                format!("time must increase: {t} s follows {} s", times[i - 1]),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl Cycle {
     /// Times must start at 0 or later and increase strictly; flows finite and >= 0.
     pub fn new(times: Vec<f64>, flows: Vec<f64>, interpolation: Interpolation) -> Result<Self> {
@@ -35,26 +61,7 @@ impl Cycle {
                 format!("{} flows for {} times", flows.len(), times.len()),
             ));
         }
-        if times.len() < 2 {
-            return Err(CoreError::invalid(
-                "times",
-                "a cycle needs at least two points",
-            ));
-        }
-        for (i, &t) in times.iter().enumerate() {
-            if !t.is_finite() || t < 0.0 {
-                return Err(CoreError::invalid(
-                    format!("times[{i}]"),
-                    format!("must be finite and >= 0, got {t}"),
-                ));
-            }
-            if i > 0 && t <= times[i - 1] {
-                return Err(CoreError::invalid(
-                    format!("times[{i}]"),
-                    format!("time must increase: {t} s follows {} s", times[i - 1]),
-                ));
-            }
-        }
+        check_times(&times)?;
         for (i, &q) in flows.iter().enumerate() {
             if !q.is_finite() || q < 0.0 {
                 return Err(CoreError::invalid(
