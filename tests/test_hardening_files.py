@@ -610,3 +610,10 @@ def test_a_panicking_parquet_reader_gives_a_dhp_error(tmp_path, kind):
     with pytest.raises(error, match=r"cannot be read") as info:
         read(path)
     assert str(path) in str(info.value)
+
+
+def test_a_cycle_pressure_without_its_unit_names_the_units(tmp_path):
+    path = tmp_path / "cycle.csv"
+    path.write_text("t_s,flow_lpm,pressure\n0,1,10\n1,1,10\n", encoding="utf-8")
+    with pytest.raises(dhp.InputError, match=r"'pressure': cannot tell the unit: name it "):
+        cycles.read(path)

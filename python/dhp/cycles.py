@@ -284,11 +284,19 @@ def read(
     known = {"t_s", *flow_cols, *pressure_cols}
     unknown = [c for c in names if c not in known]
     if unknown:
-        guesses = [_tables.suggest(table.headers[c], schema.names) for c in unknown]
+
+        def hint_for(column: str) -> str | None:
+            # A quantity without its unit: say which units there are, as map files do.
+            stem = column.split("_")[0]
+            if stem in ("flow", "pressure") and column not in schema.names:
+                from dhp.maps.columns import QUANTITY_HINT
+
+                return f"cannot tell the unit: name it {QUANTITY_HINT[stem]}"
+            guess = _tables.suggest(table.headers[column], schema.names)
+            return f"did you mean {guess}?" if guess and guess not in names else None
+
         hint = "".join(
-            f" ({table.header(c)}: did you mean {g}?)"
-            for c, g in zip(unknown, guesses, strict=True)
-            if g and g not in names
+            f" ({table.header(c)}: {h})" for c in unknown if (h := hint_for(c)) is not None
         )
         raise table.fail(
             f"unknown column(s) {', '.join(table.header(c) for c in unknown)}; a cycle has "
