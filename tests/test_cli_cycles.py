@@ -88,3 +88,21 @@ def test_bad_mix_and_sizing_configs_are_named(tmp_path, capsys, body, message):
     assert main(["sweep", str(config), "--out", str(tmp_path / "out"), "-q"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("dhp sweep: ") and message in err, err
+
+
+def test_study_scales_a_machines_cycle_to_the_pumps(machine_csv, tmp_path, capsys):
+    args = ["study", "--cycle", str(machine_csv), "--quasi-static", "-q"]
+    assert main([*args, "--cycle-scale", "0.5", "--out", str(tmp_path / "half")]) == 0
+    assert main([*args, "--out", str(tmp_path / "full")]) == 0
+    half = pl.read_csv(tmp_path / "half" / "results.csv")
+    full = pl.read_csv(tmp_path / "full" / "results.csv")
+    # Half the flow at the same pressures: about half the work on the load for the
+    # pumps that follow the demand (the fixed-speed and single-unit pumps oversupply at
+    # low flow, more so on the halved cycle).
+    ratio = (half["energy_load_kj"] / full["energy_load_kj"]).to_list()
+    by_pump = dict(zip(full["pump"].to_list(), ratio, strict=True))
+    for pump in ("DHP (variable speed)", "VDP"):
+        assert 0.45 < by_pump[pump] < 0.55, by_pump
+    capsys.readouterr()
+    assert main([*args, "--cycle-scale", "0", "--out", str(tmp_path / "bad")]) == 2
+    assert capsys.readouterr().err.startswith("dhp study: --cycle-scale: a factor > 0")

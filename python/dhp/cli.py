@@ -465,6 +465,12 @@ def cmd_study(args: argparse.Namespace) -> int:
             f"{', '.join('--cycle-' + flags.get(k, k) for k in options)}: only with --cycle FILE"
         )
     cycle = cycles.read(args.cycle, **options) if args.cycle else None
+    if args.cycle_scale is not None:
+        if cycle is None:
+            raise InputError("--cycle-scale: only with --cycle FILE")
+        if not args.cycle_scale > 0:
+            raise InputError(f"--cycle-scale: a factor > 0, got {args.cycle_scale:g}")
+        cycle = cycle.scaled(args.cycle_scale)
     result = study.run(
         # The load pressures, Pa (None: the paper's 10 and 20 MPa, or the cycle's own).
         None if args.load_pressures is None else [u.mpa(p) for p in args.load_pressures],
@@ -742,6 +748,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="duty cycle file (t_s, flow_lpm; with a pressure column, e.g. pressure_bar, "
         "the pumps run on the cycle's own pressures against a load-sensing load)",
+    )
+    study.add_argument(
+        "--cycle-scale",
+        type=float,
+        default=None,
+        metavar="FACTOR",
+        help="multiply the cycle's flow by FACTOR (a machine's cycle on the catalog's pumps: "
+        "0.25 for one four times their size)",
     )
     study.add_argument("--vdp", default="a10vo-28", help="the variable unit of the baseline")
     _add_pump_options(study)
