@@ -220,6 +220,20 @@ impl Cycle {
         }
     }
 
+    /// The control instants of a controller with `period`, grouped into holds: runs of
+    /// instants over which the demand (and the pressure, where the cycle gives them) keep
+    /// the value they have at the run's first instant. Each hold lasts from its first
+    /// instant to the next hold's (the last one to the cycle's end). The scorer decides
+    /// once per hold; the schedule expands each into its instants.
+    pub fn holds(&self, period: f64) -> Holds<'_> {
+        Holds {
+            cycle: self,
+            period,
+            n: self.instant_count(period),
+            k: 0,
+        }
+    }
+
     /// Demand at time `t` (held constant outside the cycle).
     pub fn demand(&self, t: f64) -> f64 {
         self.value(&self.flows, t)
@@ -247,6 +261,59 @@ impl Cycle {
                 values[k - 1] * (1.0 - w) + values[k] * w
             }
         }
+    }
+}
+
+/// A run of control instants of one constant demand: see [`Cycle::holds`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hold {
+    /// Index of its first control instant, and of the first instant after it.
+    pub first: usize,
+    pub next: usize,
+    /// Time of the first instant, and until when the hold lasts, s.
+    pub t: f64,
+    pub until: f64,
+    /// Demand over the hold, m³/s.
+    pub q: f64,
+    /// The cycle's pump pressure over the hold, Pa, if it gives pressures.
+    pub pressure: Option<f64>,
+}
+
+/// The holds of a cycle: [`Cycle::holds`].
+#[derive(Debug, Clone)]
+pub struct Holds<'a> {
+    cycle: &'a Cycle,
+    period: f64,
+    n: usize,
+    k: usize,
+}
+
+impl Iterator for Holds<'_> {
+    type Item = Hold;
+
+    fn next(&mut self) -> Option<Hold> {
+        let (cycle, period, n, k) = (self.cycle, self.period, self.n, self.k);
+        if k >= n {
+            return None;
+        }
+        let t = cycle.instant(k, period);
+        let next = cycle
+            .first_instant_from(cycle.hold_end(t), period)
+            .clamp(k + 1, n);
+        let until = if next >= n {
+            cycle.end()
+        } else {
+            cycle.instant(next, period)
+        };
+        self.k = next;
+        Some(Hold {
+            first: k,
+            next,
+            t,
+            until,
+            q: cycle.demand(t),
+            pressure: cycle.pressure(t),
+        })
     }
 }
 

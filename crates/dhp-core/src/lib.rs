@@ -10,7 +10,8 @@
 //!   one demand or a [`batch`] on all cores;
 //! - cycles: a duty [`cycle`], the [`load`] it runs against, the [`controller`] that
 //!   decides at every control instant, the quasi-static [`score`], the dynamic
-//!   [`plant`], the [`summary`] both return, and [`sweep`]s over many designs;
+//!   [`plant`], the [`summary`] both return, the optimal [`schedule`] over a known
+//!   cycle, and [`sweep`]s over many designs;
 //! - the [`error`] they all report through.
 
 // Numerical loops index several arrays at once; iterator chains would hide that.
@@ -33,6 +34,7 @@ pub mod load;
 pub mod plant;
 pub mod point;
 pub mod pump;
+pub mod schedule;
 pub mod score;
 pub mod summary;
 pub mod sweep;

@@ -87,23 +87,12 @@ pub(crate) fn score_with(
     period: f64,
 ) -> Summary {
     let mut acc = Accumulator::default();
-    let n = cycle.instant_count(period);
     let mut previous: Option<u32> = None;
-    let mut k = 0;
-    while k < n {
-        let t = cycle.instant(k, period);
-        let q = cycle.demand(t);
-        let at = load.at(q, cycle.pressure(t));
+    for hold in cycle.holds(period) {
+        let (t, q) = (hold.t, hold.q);
+        let at = load.at(q, hold.pressure);
         let (point, p) = settle(controller, &at, q);
-        let next = cycle
-            .first_instant_from(cycle.hold_end(t), period)
-            .clamp(k + 1, n);
-        let until = if next >= n {
-            cycle.end()
-        } else {
-            cycle.instant(next, period)
-        };
-        let dt = until - t;
+        let dt = hold.until - t;
         let s = &mut acc.summary;
         s.duration += dt;
         s.energy_in += point.power_in * dt;
@@ -129,7 +118,6 @@ pub(crate) fn score_with(
             point.eta_g
         };
         acc.sample(dt, q, point.flow, (eta, eta));
-        k = next;
     }
     let mut summary = acc.finish();
     // No valves: the pump outlets are the system; in steady state it all goes to the load

@@ -70,34 +70,7 @@ impl DigitalPump {
     pub(super) fn full_search(&self, q: f64, p: f64, ly: Located) -> OperatingPoint {
         let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
         let combos = &self.table.combinations;
-        // A handful of combinations: evaluate them all (the kernel rejects the ones out of
-        // range); searching for the band would cost more than it saves.
-        let d_lo = q / self.config.speed_max;
-        // Continuous speed: a larger combination would need a speed below the range. Listed
-        // speeds: it serves at the lowest one, the excess over the relief valve.
-        let d_hi = match self.mode {
-            SpeedMode::Continuous => {
-                (q + self.leakage_max[lo].max(self.leakage_max[hi])) / self.config.speed_min
-            }
-            SpeedMode::Discrete(_) => f64::INFINITY,
-        };
-        let (start, end) = if combos.len() <= 16 {
-            // Counting beats binary search on a handful: no unpredictable branches.
-            let below = combos
-                .iter()
-                .map(|c| (c.displacement < d_lo * (1.0 - 1e-12)) as usize)
-                .sum();
-            let within = combos
-                .iter()
-                .map(|c| (c.displacement <= d_hi * (1.0 + 1e-12)) as usize)
-                .sum();
-            (below, within)
-        } else {
-            let start = combos.partition_point(|c| c.displacement < d_lo * (1.0 - 1e-12));
-            let end = combos.partition_point(|c| c.displacement <= d_hi * (1.0 + 1e-12));
-            (start, end)
-        };
-        let end = end.max(start);
+        let (start, end) = self.band(q, ly);
         let prune = end - start > 1;
         let uniform = self.uniform_speed();
         let mut best = Best::NONE;
@@ -146,6 +119,42 @@ impl DigitalPump {
             return OperatingPoint::unserved(self.classify_unserved(q, ly));
         }
         self.best_point(&best, p, ly)
+    }
+
+    /// The slots `start..end` of the combinations that can deliver `q` (`q` > 0) at the
+    /// pressure located at `ly`: q/ω_max <= D <= (q + L_max)/ω_min (sorted by D).
+    #[inline(always)]
+    pub(super) fn band(&self, q: f64, ly: Located) -> (usize, usize) {
+        let (lo, hi) = (ly.lower, ly.upper);
+        let combos = &self.table.combinations;
+        // A handful of combinations: evaluate them all (the kernel rejects the ones out of
+        // range); searching for the band would cost more than it saves.
+        let d_lo = q / self.config.speed_max;
+        // Continuous speed: a larger combination would need a speed below the range. Listed
+        // speeds: it serves at the lowest one, the excess over the relief valve.
+        let d_hi = match self.mode {
+            SpeedMode::Continuous => {
+                (q + self.leakage_max[lo].max(self.leakage_max[hi])) / self.config.speed_min
+            }
+            SpeedMode::Discrete(_) => f64::INFINITY,
+        };
+        let (start, end) = if combos.len() <= 16 {
+            // Counting beats binary search on a handful: no unpredictable branches.
+            let below = combos
+                .iter()
+                .map(|c| (c.displacement < d_lo * (1.0 - 1e-12)) as usize)
+                .sum();
+            let within = combos
+                .iter()
+                .map(|c| (c.displacement <= d_hi * (1.0 + 1e-12)) as usize)
+                .sum();
+            (below, within)
+        } else {
+            let start = combos.partition_point(|c| c.displacement < d_lo * (1.0 - 1e-12));
+            let end = combos.partition_point(|c| c.displacement <= d_hi * (1.0 + 1e-12));
+            (start, end)
+        };
+        (start, end.max(start))
     }
 
     #[inline(always)]
@@ -244,6 +253,63 @@ impl DigitalPump {
             self.take_solved(c, q, p, ly, solved, &mut best);
         }
         best.found().then(|| self.best_point(&best, p, ly))
+    }
+
+    /// Every combination that serves `q` at `p`, as `f(mask, speed, shaft power)`, from
+    /// the same solve and the same numbers as [`Self::best_unchecked`]: the engine's
+    /// best is the least power among them (ties within a relative 1e-12 to fewer units,
+    /// then the lower speed). None for `q` = 0 (standby). `q` and `p` must be finite
+    /// and >= 0.
+    #[inline]
+    pub fn serving(&self, q: f64, p: f64, mut f: impl FnMut(u32, f64, f64)) {
+        if q == 0.0 {
+            return;
+        }
+        let ly = self.table.pressure.locate(p);
+        let (start, end) = self.band(q, ly);
+        for c in &self.table.combinations[start..end] {
+            if let Some((omega, _, power, _)) = self.solve(c, q, p, ly) {
+                f(c.mask, omega, power);
+            }
+        }
+    }
+
+    /// The point of combination `mask` serving `q` (> 0) at `p` as
+    /// [`Self::serving`] solves it (the same speed and power), or `None` if it
+    /// does not serve the demand.
+    pub fn serving_point(&self, mask: u32, q: f64, p: f64) -> Option<OperatingPoint> {
+        let c = self.combination(mask).filter(|_| mask != 0 && q > 0.0)?;
+        let ly = self.table.pressure.locate(p);
+        let (omega, delivered, power, torque_loss) = self.solve(c, q, p, ly)?;
+        let best = Best {
+            slot: c.slot,
+            omega,
+            delivered,
+            power,
+            torque_loss,
+        };
+        Some(self.best_point(&best, p, ly))
+    }
+
+    /// One combination's `(speed, delivered, power, loss torque)` as the search takes it
+    /// ([`Self::take_solved`]): the fast kernel, or the general path where it does not
+    /// apply; `None` when `c` cannot serve `q`.
+    #[inline(always)]
+    fn solve(&self, c: &Combination, q: f64, p: f64, ly: Located) -> Option<(f64, f64, f64, f64)> {
+        let (power, omega, t_loss) = match self.uniform_speed() {
+            Some(u) => self.fast_power(c, q, p, ly, u),
+            None => (f64::NAN, 0.0, 0.0),
+        };
+        if power.is_nan() {
+            let (omega, delivered, lx) = self.speed_for(c, q, ly)?;
+            let t_loss = self.bilinear(self.table.torque_loss(c), lx, ly);
+            let power = (p * c.displacement + t_loss) * omega;
+            Some((omega, delivered, power, t_loss))
+        } else if power.is_finite() {
+            Some((omega, q, power, t_loss))
+        } else {
+            None
+        }
     }
 
     /// Why no combination serves `q`: too little, too much, or a gap in coverage.
