@@ -4,9 +4,9 @@ SI units throughout (m³/rad, rad/s, Pa, m³/s, N·m, W); see :mod:`dhp.units`.
 
 The pump types, :func:`score` and the error classes are here at once; the submodules
 (:mod:`dhp.catalog`, :mod:`dhp.cycles`, :mod:`dhp.maps`, :mod:`dhp.plot`,
-:mod:`dhp.study`, :mod:`dhp.sweep`, :mod:`dhp.synth`, :mod:`dhp.units`, …) and
-:func:`simulate` load on first use (SPEC 1, as scipy does), so ``import dhp`` stays
-quick and imports no matplotlib until a figure is drawn:
+:mod:`dhp.study`, :mod:`dhp.sweep`, :mod:`dhp.synth`, :mod:`dhp.units`, …),
+:func:`schedule` and :func:`simulate` load on first use (SPEC 1, as scipy does), so
+``import dhp`` stays quick and imports no matplotlib until a figure is drawn:
 
 >>> import dhp
 >>> dhp.catalog.load("azpw-4").name
@@ -43,6 +43,7 @@ if TYPE_CHECKING:
     from dhp import maps as maps
     from dhp import plot as plot
     from dhp import pump as pump
+    from dhp import scheduling as scheduling
     from dhp import scoring as scoring
     from dhp import simulation as simulation
     from dhp import study as study
@@ -50,6 +51,8 @@ if TYPE_CHECKING:
     from dhp import sweep as sweep
     from dhp import synth as synth
     from dhp import units as units
+    from dhp.scheduling import Schedule as Schedule
+    from dhp.scheduling import schedule as schedule
     from dhp.simulation import SimulationResult as SimulationResult
     from dhp.simulation import simulate as simulate
 
@@ -61,6 +64,7 @@ SUBMODULES = (
     "maps",
     "plot",
     "pump",
+    "scheduling",
     "scoring",
     "simulation",
     "study",
@@ -71,7 +75,12 @@ SUBMODULES = (
 )
 
 # Public names whose module is imported on first access: name -> module.
-_LAZY = {"SimulationResult": "dhp.simulation", "simulate": "dhp.simulation"}
+_LAZY = {
+    "Schedule": "dhp.scheduling",
+    "SimulationResult": "dhp.simulation",
+    "schedule": "dhp.scheduling",
+    "simulate": "dhp.simulation",
+}
 
 __all__ = [
     "Circuit",
@@ -84,6 +93,7 @@ __all__ = [
     "MapError",
     "OperatingPoint",
     "PeakEfficiency",
+    "Schedule",
     "SimulationError",
     "SimulationOptions",
     "SimulationResult",
@@ -91,6 +101,7 @@ __all__ = [
     "VariableDisplacementPump",
     "VariableUnit",
     "__version__",
+    "schedule",
     "score",
     "simulate",
 ]

@@ -31,6 +31,7 @@ __all__ = [
     "random_cycle",
     "relief_static_pressure",
     "scaled_unit",
+    "schedule",
     "score",
     "simulate",
     "status_names",
@@ -355,6 +356,13 @@ def score(
     circuit: Circuit | None = None,
     margin: float | None = None,
     relief_pressure: float | None = None,
+) -> dict[str, Any]: ...
+def schedule(
+    pump: DigitalPump,
+    cycle: Cycle,
+    load_pressure: float | None,
+    control_period: float = 0.01,
+    commutation_penalty: float = 0.0,
 ) -> dict[str, Any]: ...
 def family_unit(family: list[FixedUnit], displacement: float) -> FixedUnit: ...
 def relief_static_pressure(load_pressure: float, flow: float) -> float: ...

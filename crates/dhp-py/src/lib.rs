@@ -10,6 +10,7 @@ mod maps;
 mod plant;
 mod pool;
 mod pumps;
+mod schedule;
 mod sweep;
 mod units;
 
@@ -42,6 +43,7 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(plant::score, m)?)?;
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
+    m.add_function(wrap_pyfunction!(schedule::schedule, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::family_unit, m)?)?;
     m.add_function(wrap_pyfunction!(actuators::from_actuators, m)?)?;

@@ -141,7 +141,7 @@ impl PyOperatingPoint {
 
 /// Columns of many operating points, as numpy arrays keyed by field name (moved, not
 /// copied).
-fn columns<'py>(
+pub(crate) fn columns<'py>(
     py: Python<'py>,
     points: PointColumns,
     variable: bool,

@@ -1,0 +1,56 @@
+//! `schedule`: the optimal sequence of combinations over a known cycle (issue 16), the
+//! quasi-static bound every switching policy is measured against.
+
+use crate::cycle::PyCycle;
+use crate::errors::{guarded, DhpErr};
+use crate::pumps::{columns, PyDigitalPump};
+use dhp_core::schedule::{schedule_cycle, NoSwitchingCost, ScheduleOptions};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The optimal plan of `pump` over `cycle`'s control instants: a dict with the point
+/// columns (as `best_many`'s, plus `n_active`), `time` and `dt` per instant, and the
+/// totals `energy_in`, `switching_energy`, `commutations`, `cost`. No switching cost
+/// but the penalty `commutation_penalty` (J) per commutation.
+#[pyfunction]
+#[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, commutation_penalty=0.0))]
+pub fn schedule<'py>(
+    py: Python<'py>,
+    pump: PyRef<'py, PyDigitalPump>,
+    cycle: PyRef<'py, PyCycle>,
+    load_pressure: Option<f64>,
+    control_period: f64,
+    commutation_penalty: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    guarded(|| {
+        let core = pump.inner.clone();
+        let cycle = &cycle.inner;
+        let opts = ScheduleOptions {
+            commutation_penalty,
+            prune: true,
+        };
+        let (plan, counts) = crate::pool::detach(py, || {
+            let plan = schedule_cycle(
+                &core,
+                cycle,
+                control_period,
+                load_pressure,
+                &opts,
+                &NoSwitchingCost,
+            )?;
+            let counts = dhp_core::batch::unit_counts(&plan.points.combination);
+            Ok((plan, counts))
+        })
+        .map_err(DhpErr)?;
+        let out = columns(py, plan.points, false)?;
+        out.set_item("n_active", PyArray1::from_vec(py, counts))?;
+        out.set_item("time", PyArray1::from_vec(py, plan.time))?;
+        out.set_item("dt", PyArray1::from_vec(py, plan.dt))?;
+        out.set_item("energy_in", plan.energy_in)?;
+        out.set_item("switching_energy", plan.switching_energy)?;
+        out.set_item("commutations", plan.commutations)?;
+        out.set_item("cost", plan.cost)?;
+        Ok(out)
+    })
+}

@@ -1,0 +1,89 @@
+"""The optimal schedule over a known cycle: :func:`schedule`, the sequence of
+combinations and speeds that draws the least energy plus a penalty per commutation —
+the quasi-static bound every switching policy is measured against (issue 16).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import polars as pl
+
+from dhp import _dhp
+from dhp._checks import cycle_core, load_pressure_or_none, real
+from dhp.cycles import Cycle
+from dhp.pump import DigitalPump, _frame
+
+__all__ = ["Schedule", "schedule"]
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """An optimal plan and what it costs. Energies in J.
+
+    ``plan`` has one row per control instant: ``t`` (its start, s) and ``dt`` (how long
+    it holds), then the columns of :meth:`dhp.DigitalPump.best_many` with
+    ``fallback=True`` (``status``, ``combination``, ``n_active``, ``speed``, ``flow``,
+    ``eta_v``, ``eta_m``, ``eta_g``, ``torque``, ``power_in``, ``power_out``,
+    ``extrapolated``): every row is what the pump runs. ``energy_in`` is
+    ∫P_in dt; ``commutations`` the changes of combination between consecutive instants
+    (into and out of standby included, as :func:`dhp.score` counts them); ``cost`` the
+    objective minimised, ``energy_in + commutation_penalty · commutations``.
+    """
+
+    plan: pl.DataFrame
+    energy_in: float
+    commutations: int
+    commutation_penalty: float
+    cost: float
+
+
+def schedule(
+    pump: DigitalPump,
+    cycle: Cycle,
+    load_pressure: float | None = None,
+    *,
+    control_period: float = 0.01,
+    commutation_penalty: float = 0.0,
+) -> Schedule:
+    """The optimal schedule of `pump` over `cycle`, quasi-statically.
+
+    At every control instant ``start + k·period`` (those of :func:`dhp.score`) each
+    combination that serves the demand is a candidate at its best point (the speed at
+    which it delivers the demand, and that point's shaft power); a demand no combination
+    serves has the controller's fallback as its one candidate, zero demand the standby
+    point. A dynamic programme over instants × combinations picks the sequence with the
+    least ``∫P_in dt + commutation_penalty · commutations`` (J): with no penalty the
+    pointwise best (:meth:`dhp.DigitalPump.best_many`), with a larger penalty never more
+    commutations — sweep it for the energy–commutations front. The pump pressure is the
+    cycle's where it gives pressures, else the constant `load_pressure` (Pa), taken as
+    given (no relief valve settles it, unlike :func:`dhp.score`). The work runs in the
+    compiled core with the GIL released: one hour at 100 Hz in well under a second for
+    three units.
+
+    >>> import dhp
+    >>> pump = dhp.DigitalPump([dhp.FixedUnit.ideal(d) for d in (1e-6, 2e-6)])
+    >>> cycle = dhp.cycles.Cycle([0.0, 0.05, 0.1], [1e-4, 2e-4, 2e-4])
+    >>> plan = dhp.schedule(pump, cycle, 1e7)
+    >>> plan.plan["combination"].to_list(), plan.commutations
+    ([1, 1, 1, 1, 1, 2, 2, 2, 2, 2], 1)
+    """
+    if not isinstance(pump, DigitalPump):
+        raise _dhp.InputError(f"pump: expected a dhp.DigitalPump, got {type(pump).__name__}")
+    raw = _dhp.schedule(
+        pump._core,
+        cycle_core(cycle),
+        load_pressure_or_none(load_pressure),
+        real(control_period, "control_period"),
+        real(commutation_penalty, "commutation_penalty"),
+    )
+    totals = {k: raw.pop(k) for k in ("energy_in", "switching_energy", "commutations", "cost")}
+    t, dt = pl.Series("t", raw.pop("time")), pl.Series("dt", raw.pop("dt"))
+    plan = _frame(raw, variable=False, commanded=True).insert_column(0, t).insert_column(1, dt)
+    return Schedule(
+        plan=plan,
+        energy_in=float(totals["energy_in"]),
+        commutations=int(totals["commutations"]),
+        commutation_penalty=float(commutation_penalty),
+        cost=float(totals["cost"]),
+    )
