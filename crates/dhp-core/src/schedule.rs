@@ -392,6 +392,7 @@ fn plan(
     let mut index = vec![u32::MAX; masks];
     let mut next: Vec<State> = Vec::new();
     let mut backs: Vec<u16> = Vec::new();
+    let mut scratch: Vec<(State, [u16; 2])> = Vec::new();
     // Per instant, the kept states as (mask, predecessor's position in the previous
     // instant's kept states), flat, and where each instant's run ends.
     let mut links: Vec<[u16; 2]> = Vec::with_capacity(n);
@@ -504,15 +505,16 @@ fn plan(
                     }
                 }
                 if !zero {
-                    // The scan over predecessors stops at the first too dear: sorted.
+                    // The scan over predecessors stops at the first too dear: sorted
+                    // (states and their links together; scratch reused across instants).
                     let start = links.len() - prev.len();
-                    let mut order_of: Vec<usize> = (0..prev.len()).collect();
-                    order_of.sort_by(|&a, &b| order(&prev[a], &prev[b]));
-                    let sorted: Vec<State> = order_of.iter().map(|&i| prev[i]).collect();
-                    let run: Vec<[u16; 2]> = order_of.iter().map(|&i| links[start + i]).collect();
-                    prev = sorted;
-                    links.truncate(start);
-                    links.extend(run);
+                    scratch.clear();
+                    scratch.extend(prev.iter().copied().zip(links[start..].iter().copied()));
+                    scratch.sort_unstable_by(|a, b| order(&a.0, &b.0));
+                    for (i, (state, link)) in scratch.iter().enumerate() {
+                        prev[i] = *state;
+                        links[start + i] = *link;
+                    }
                 } else if let Some(pos) = prev.iter().enumerate().min_by(|a, b| order(a.1, b.1)) {
                     // The least first, then the second least, for the O(1) transitions.
                     let pos = pos.0;
