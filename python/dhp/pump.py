@@ -29,45 +29,11 @@ from dhp import _dhp
 from dhp._arrays import flat_inputs, real_array
 from dhp._checks import real
 from dhp._dhp import OperatingPoint
+from dhp._points import STATUS, points_frame
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.units import rpm
 
 __all__ = ["STATUS", "DigitalPump", "OperatingPoint", "VariableDisplacementPump"]
-
-STATUS = pl.Enum(_dhp.status_names())
-
-
-_STATUS_VALUES = pl.Series("status", STATUS.categories, dtype=STATUS)
-# Codes of the served statuses (feasible, standby) are the first two.
-_SERVED = (_dhp.status_names().index("feasible"), _dhp.status_names().index("standby"))
-assert _SERVED == (0, 1)
-
-
-def _frame(columns: dict[str, np.ndarray], variable: bool, commanded: bool = False) -> pl.DataFrame:
-    """The core's point columns as a frame; rows the engine does not serve are null,
-    unless they are a controller's commands (`commanded`: every row is a point)."""
-    codes = columns.pop("status")
-    # Enum from its codes: a gather from the categories (no string work per row).
-    # Indexing by the numpy codes gathers directly (Series.gather goes through an
-    # expression: 2.5 ms against 1 ms per million rows).
-    status = _STATUS_VALUES[codes]
-    served = codes <= 1
-    data: dict[str, pl.Series] = {"status": status}
-    mask = columns.pop("combination")
-    if variable:
-        columns.pop("speed")
-    else:
-        columns.pop("displacement_fraction")
-        data["combination"] = pl.Series("combination", mask, dtype=pl.UInt32)
-        data["n_active"] = pl.Series("n_active", columns.pop("n_active"), dtype=pl.UInt8)
-    extrapolated = columns.pop("extrapolated")
-    unserved = None if commanded or served.all() else pl.Series(~served)
-    for name, values in columns.items():
-        column = pl.Series(name, values)
-        data[name] = column if unserved is None else column.set(unserved, None)
-    # Beyond the maps' data (for unserved rows only where they are commands).
-    data["extrapolated"] = pl.Series("extrapolated", extrapolated, dtype=pl.Boolean)
-    return pl.DataFrame(data)
 
 
 class DigitalPump:
@@ -177,7 +143,7 @@ class DigitalPump:
         """
         mask = _mask(combination, len(self._units))
         (wa, pa), _, _ = flat_inputs(omega, p, names=("omega", "p"))
-        return _frame(self._core.evaluate_many(mask, wa, pa), variable=False)
+        return points_frame(self._core.evaluate_many(mask, wa, pa), variable=False)
 
     def best_many(
         self, q: ArrayLike, p: ArrayLike, *, labels: bool = False, fallback: bool = False
@@ -198,7 +164,7 @@ class DigitalPump:
         """
         (qa, pa), _, _ = flat_inputs(q, p, names=("q", "p"))
         core = self._core.commanded_many if fallback else self._core.best_many
-        frame = _frame(core(qa, pa), variable=False, commanded=fallback)
+        frame = points_frame(core(qa, pa), variable=False, commanded=fallback)
         if labels:
             where = frame.get_column_index("combination") + 1
             frame = frame.insert_column(where, self.combination_labels(frame["combination"]))
@@ -327,13 +293,13 @@ class VariableDisplacementPump:
         displacement (what the controller runs there)."""
         (qa, pa), _, _ = flat_inputs(q, p, names=("q", "p"))
         core = self._core.commanded_many if fallback else self._core.best_many
-        return _frame(core(qa, pa), variable=True, commanded=fallback)
+        return points_frame(core(qa, pa), variable=True, commanded=fallback)
 
     def evaluate_many(self, eps: ArrayLike, p: ArrayLike) -> pl.DataFrame:
         """:meth:`evaluate` at arrays of displacement fractions and pressures (broadcast),
         as a DataFrame with the columns of :meth:`best_many`, in one core call."""
         (ea, pa), _, _ = flat_inputs(eps, p, names=("eps", "p"))
-        return _frame(self._core.evaluate_many(ea, pa), variable=True)
+        return points_frame(self._core.evaluate_many(ea, pa), variable=True)
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (VariableDisplacementPump, (self._unit, self.speed, self.tau, self.reference))

@@ -11,8 +11,9 @@ import polars as pl
 
 from dhp import _dhp
 from dhp._checks import cycle_core, load_pressure_or_none, real
+from dhp._points import points_frame
 from dhp.cycles import Cycle
-from dhp.pump import DigitalPump, _frame
+from dhp.pump import DigitalPump
 
 __all__ = ["Schedule", "schedule"]
 
@@ -79,7 +80,9 @@ def schedule(
     )
     totals = {k: raw.pop(k) for k in ("energy_in", "switching_energy", "commutations", "cost")}
     t, dt = pl.Series("t", raw.pop("time")), pl.Series("dt", raw.pop("dt"))
-    plan = _frame(raw, variable=False, commanded=True).insert_column(0, t).insert_column(1, dt)
+    plan = (
+        points_frame(raw, variable=False, commanded=True).insert_column(0, t).insert_column(1, dt)
+    )
     return Schedule(
         plan=plan,
         energy_in=float(totals["energy_in"]),
