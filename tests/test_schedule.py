@@ -58,14 +58,16 @@ def test_a_penalty_sweep_traces_a_monotone_front(paper_dhp, cycle):
         assert f.cost == pytest.approx(f.energy_in + f.commutation_penalty * f.commutations)
 
 
-def test_a_flow_only_cycle_runs_at_the_given_pressure(paper_dhp):
+def test_a_flow_only_cycle_runs_against_the_scorers_load(paper_dhp):
     cycle = dhp.cycles.Cycle([0.0, 0.05, 0.1], [1e-4, 0.0, 0.0])
     out = dhp.schedule(paper_dhp, cycle, 1e7, control_period=0.01)
     assert isinstance(out, dhp.Schedule)
     assert out.plan["status"].to_list() == ["feasible"] * 5 + ["standby"] * 5
-    best = paper_dhp.best(1e-4, 1e7)
-    assert out.plan["power_in"][0] == pytest.approx(best.power_in, rel=1e-12)
-    assert out.commutations == 1
+    # The relief valve settles a little above its cracking pressure for the flow; with
+    # no penalty the plan is the greedy scorer's without hysteresis, energy for energy.
+    greedy = dhp.score(paper_dhp, cycle, 1e7, switch_margin=0.0)
+    assert out.energy_in == pytest.approx(greedy.energy_in, rel=1e-12)
+    assert out.commutations == greedy.commutations == 1
     assert out.plan.schema["status"] == pl.Enum(dhp.pump.STATUS.categories)
 
 

@@ -56,9 +56,11 @@ def schedule(
     point. A dynamic programme over instants × combinations picks the sequence with the
     least ``∫P_in dt + commutation_penalty · commutations`` (J): with no penalty the
     pointwise best (:meth:`dhp.DigitalPump.best_many`), with a larger penalty never more
-    commutations — sweep it for the energy–commutations front. The pump pressure is the
-    cycle's where it gives pressures, else the constant `load_pressure` (Pa), taken as
-    given (no relief valve settles it, unlike :func:`dhp.score`). The work runs in the
+    commutations — sweep it for the energy–commutations front. The load is
+    :func:`dhp.score`'s (the load-sensing load on the cycle's pressures, or the relief
+    valve cracking at `load_pressure`, Pa, for a flow-only cycle), every candidate at
+    the pressure it settles to for the demand, so the plan's energies compare with the
+    scorer's. The work runs in the
     compiled core with the GIL released: one hour at 100 Hz in well under a second for
     three units.
 

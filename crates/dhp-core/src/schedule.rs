@@ -49,6 +49,8 @@ use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
 use crate::error::{require_all_non_negative, require_non_negative, require_positive};
 use crate::error::{require_same_len, CoreError, Result};
+use crate::load::Load;
+use crate::plant::CircuitParams;
 use crate::point::OperatingPoint;
 use crate::pump::DigitalPump;
 use rayon::prelude::*;
@@ -182,9 +184,11 @@ pub fn schedule(
 
 /// The optimal schedule of `pump` over `cycle`'s control instants at `control_period`
 /// (those of [`crate::score`]: [`Cycle::holds`], each expanded into its instants), the
-/// demand at each instant against the cycle's pressure, or against the constant
-/// `load_pressure` (Pa) for a flow-only cycle. The pump pressure is taken as given (no
-/// relief valve or load-sensing margin settles it, unlike the scorer's).
+/// demand at each instant against the scorer's load ([`Load::for_cycle`] with the
+/// paper's circuit: the load-sensing load on the cycle's pressures, or the relief valve
+/// cracking at `load_pressure`, Pa, for a flow-only cycle), at the pressure that load
+/// settles to when the demand is delivered — the pressure every candidate that serves
+/// the demand sees, so the plan's energies are the scorer's.
 pub fn schedule_cycle(
     pump: &DigitalPump,
     cycle: &Cycle,
@@ -194,31 +198,8 @@ pub fn schedule_cycle(
     cost: &impl SwitchingCost,
 ) -> Result<Plan> {
     require_positive("control_period", control_period)?;
-    let constant = match (cycle.max_pressure(), load_pressure) {
-        (Some(_), Some(_)) => {
-            return Err(CoreError::invalid(
-                "load_pressure",
-                "the cycle gives its own pressures; leave load_pressure out (or give a \
-                 flow-only cycle)",
-            ))
-        }
-        (None, None) => {
-            return Err(CoreError::invalid(
-                "load_pressure",
-                "a flow-only cycle needs the pump pressure (Pa), or give a cycle with \
-                 pressures",
-            ))
-        }
-        (Some(highest), None) => {
-            pump.limits().check_pressure("cycle pressures", highest)?;
-            0.0
-        }
-        (None, Some(p)) => {
-            require_non_negative("load_pressure", p)?;
-            pump.limits().check_pressure("load_pressure", p)?;
-            p
-        }
-    };
+    let load = Load::for_cycle(&CircuitParams::paper(1e7), cycle, load_pressure, None, None)?;
+    load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     let n = cycle.instant_count(control_period);
     let (mut time, mut q, mut p, mut dt) = (
@@ -228,7 +209,7 @@ pub fn schedule_cycle(
         Vec::with_capacity(n),
     );
     for hold in cycle.holds(control_period) {
-        let pressure = hold.pressure.unwrap_or(constant);
+        let pressure = load.at(hold.q, hold.pressure).steady_pressure(hold.q);
         for k in hold.first..hold.next {
             let t = cycle.instant(k, control_period);
             let until = if k + 1 < hold.next {
@@ -973,8 +954,11 @@ mod tests {
         assert!((plan.dt[12] - 0.005).abs() < 1e-12);
         assert!((plan.dt.iter().sum::<f64>() - 0.125).abs() < 1e-12);
         assert_eq!(plan.points.combination[6], 0);
-        assert_eq!(plan.points.get(2), pump.best(6.0 * LPM, 1e7).unwrap());
-        assert_eq!(plan.points.get(11), pump.best(20.0 * LPM, 1e7).unwrap());
+        // At the pressure the scorer's relief valve settles to for the demand.
+        let relief = Load::relief(1e7).unwrap();
+        let at = |q: f64| pump.best(q, relief.steady_pressure(q)).unwrap();
+        assert_eq!(plan.points.get(2), at(6.0 * LPM));
+        assert_eq!(plan.points.get(11), at(20.0 * LPM));
         // In and out of standby: two commutations.
         assert_eq!(plan.commutations, 2);
     }
