@@ -15,6 +15,7 @@ __all__ = [
     "cycle_core",
     "load_pressure_or_none",
     "optional_real",
+    "policy_or_none",
     "pump_core",
     "real",
 ]
@@ -50,6 +51,19 @@ def load_pressure_or_none(value: object) -> float | None:
             "load_pressure out"
         )
     return optional_real(value, "load_pressure")
+
+
+def policy_or_none(policy: object) -> Any:
+    """A :class:`dhp.Policy`, or None for the greedy default."""
+    from dhp._dhp import Policy
+
+    if policy is not None and not isinstance(policy, Policy):
+        raise InputError(
+            f"policy: expected a dhp.Policy (Policy.greedy(), Policy.min_dwell(s), "
+            f"Policy.cost_aware(horizon, switch_energy), Schedule.policy()), got "
+            f"{type(policy).__name__}"
+        )
+    return policy
 
 
 def pump_core(pump: object, name: str = "pump") -> Any:

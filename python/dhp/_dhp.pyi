@@ -17,6 +17,7 @@ __all__ = [
     "InputError",
     "MapError",
     "OperatingPoint",
+    "Policy",
     "SimulationError",
     "SimulationOptions",
     "VariableDisplacementPump",
@@ -307,6 +308,20 @@ class Circuit:
     def on_off_delay_off(self) -> float: ...
 
 @final
+class Policy:
+    """How the digital controller weighs a change of combination."""
+    @staticmethod
+    def greedy() -> Policy: ...
+    @staticmethod
+    def min_dwell(dwell: float) -> Policy: ...
+    @staticmethod
+    def cost_aware(horizon: float, switch_energy: float) -> Policy: ...
+    @staticmethod
+    def follow(times: list[float], masks: list[int]) -> Policy: ...
+    @property
+    def kind(self) -> str: ...
+
+@final
 class SimulationOptions:
     """How a simulation runs; every setting checked by the core when made."""
     def __new__(
@@ -320,7 +335,10 @@ class SimulationOptions:
         atol_scale: float = 1.0,
         fixed_step: float | None = None,
         max_step: float = 0.05,
+        policy: Policy | None = None,
     ) -> SimulationOptions: ...
+    @property
+    def policy(self) -> Policy: ...
     @property
     def control_period(self) -> float: ...
     @property
@@ -356,6 +374,7 @@ def score(
     circuit: Circuit | None = None,
     margin: float | None = None,
     relief_pressure: float | None = None,
+    policy: Policy | None = None,
 ) -> dict[str, Any]: ...
 def schedule(
     pump: DigitalPump,

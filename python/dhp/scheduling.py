@@ -11,6 +11,7 @@ import polars as pl
 
 from dhp import _dhp
 from dhp._checks import cycle_core, load_pressure_or_none, real
+from dhp._dhp import Policy
 from dhp._points import points_frame
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump
@@ -37,6 +38,14 @@ class Schedule:
     commutations: int
     commutation_penalty: float
     cost: float
+
+    def policy(self) -> Policy:
+        """The plan as a controller policy (:meth:`dhp.Policy.follow`): run it in
+        :func:`dhp.simulate` to see what the optimum does under full dynamics, or in
+        :func:`dhp.score` (which then repeats the plan's decisions)."""
+        return Policy.follow(
+            self.plan["t"].to_list(), [int(m) for m in self.plan["combination"].to_list()]
+        )
 
 
 def schedule(

@@ -11,10 +11,11 @@ from dhp._checks import (
     cycle_core,
     load_pressure_or_none,
     optional_real,
+    policy_or_none,
     pump_core,
     real,
 )
-from dhp._dhp import Circuit
+from dhp._dhp import Circuit, Policy
 from dhp._extrapolation import warn_if_extrapolated
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
@@ -33,12 +34,14 @@ def score(
     circuit: Circuit | None = None,
     margin: float | None = None,
     relief_pressure: float | None = None,
+    policy: Policy | None = None,
 ) -> Summary:
     """Score `pump` over `cycle` against its load, quasi-statically.
 
     The load is :func:`dhp.simulate`'s: the relief valve cracking at `load_pressure`
     (Pa) for a flow-only cycle, the load-sensing load (`margin`, `relief_pressure`) for
-    a cycle with pressures.
+    a cycle with pressures. `policy` is the digital controller's (:class:`dhp.Policy`,
+    as in :func:`dhp.simulate`).
 
     At every control instant ``start + k·period`` the controller of :func:`dhp.simulate`
     decides for the demand (with its switching margin, and its handling of demands no
@@ -57,6 +60,7 @@ def score(
         circuit_or_default(circuit),
         optional_real(margin, "margin"),
         optional_real(relief_pressure, "relief_pressure"),
+        policy_or_none(policy),
     )
     summary = Summary._from_core(raw)
     warn_if_extrapolated(summary.extrapolated_time, summary.duration, "dhp.score")

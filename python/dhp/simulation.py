@@ -28,10 +28,11 @@ from dhp._checks import (
     cycle_core,
     load_pressure_or_none,
     optional_real,
+    policy_or_none,
     pump_core,
     real,
 )
-from dhp._dhp import Circuit, SimulationOptions
+from dhp._dhp import Circuit, Policy, SimulationOptions
 from dhp._extrapolation import warn_if_extrapolated
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
@@ -93,6 +94,7 @@ def simulate(
     circuit: Circuit | None = None,
     margin: float | None = None,
     relief_pressure: float | None = None,
+    policy: Policy | None = None,
 ) -> SimulationResult:
     """Simulate `pump` over `cycle` against its load.
 
@@ -128,6 +130,10 @@ def simulate(
             :data:`dhp.cycles.LS_MARGIN`, 1.5 MPa, the margin
             :func:`dhp.cycles.from_actuators` adds; where the cycle's pressure is lower,
             the whole pressure).
+        policy: how the digital controller weighs a change of combination
+            (:class:`dhp.Policy`; default greedy with `switch_margin`):
+            ``Policy.min_dwell(s)``, ``Policy.cost_aware(horizon, switch_energy)``, or a
+            plan to follow (:meth:`dhp.Schedule.policy`). The VDP ignores it.
         relief_pressure: the safety valve's cracking pressure under load sensing, Pa
             (default 10 % above the cycle's highest pressure, at least 1 MPa; below the
             highest pressure it is refused).
@@ -150,6 +156,7 @@ def simulate(
         atol_scale=real(atol_scale, "atol_scale"),
         fixed_step=optional_real(fixed_step, "fixed_step"),
         max_step=real(max_step, "max_step"),
+        policy=policy_or_none(policy),
     )
     load = load_pressure_or_none(load_pressure)
     margin, relief_pressure = (

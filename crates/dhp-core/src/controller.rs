@@ -13,11 +13,17 @@
 //!   excess raises the load's pressure), or, if none does, every unit at the highest
 //!   speed.
 //!
+//! How the digital pump weighs a change of combination is its [`Policy`]: the margin
+//! above (`Greedy`, the default), a least dwell time, the energy a commutation costs
+//! against the saving over a horizon, or a precomputed plan (`crate::schedule`) to
+//! follow. One controller serves them all, so the plant and the scorer run the same
+//! policy.
+//!
 //! The variable pump sets the displacement that delivers the demand (ε = 1 above its
 //! maximum).
 
 use crate::batch::{map_parallel, PointColumns};
-use crate::error::{require_finite, CoreError, Result};
+use crate::error::{require_finite, require_non_negative, CoreError, Result};
 use crate::load::LoadAt;
 use crate::point::{OperatingPoint, Status};
 use crate::pump::{DigitalPump, VariableDisplacementPump};
@@ -38,8 +44,84 @@ impl Decision {
     }
 }
 
+/// How the digital controller weighs a change of combination when the demand is served.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum Policy {
+    /// The best point, unless it saves no more than `switch_margin` of the current
+    /// combination's shaft power (hysteresis against hunting).
+    #[default]
+    Greedy,
+    /// As `Greedy`, but a combination is kept for at least `dwell` s after the switch
+    /// to it while it can serve the demand.
+    MinDwell { dwell: f64 },
+    /// Switch only when the shaft power saved, held over `horizon` s, exceeds
+    /// `switch_energy` J (what a commutation costs: valve throttling, compressing the
+    /// outlet volume); while the current combination can serve, it stays otherwise.
+    CostAware { horizon: f64, switch_energy: f64 },
+    /// Follow a plan: from `times[k]` on, the combination `masks[k]` at the speed that
+    /// serves the demand with it; where it cannot (or the plan says 0 while there is a
+    /// demand), the greedy decision.
+    Follow { times: Vec<f64>, masks: Vec<u32> },
+}
+
+impl Policy {
+    /// Checks the policy's settings against `pump`, naming the offending one.
+    pub fn validate(&self, pump: &DigitalPump) -> Result<()> {
+        match self {
+            Policy::Greedy => Ok(()),
+            Policy::MinDwell { dwell } => require_non_negative("dwell", *dwell).map(|_| ()),
+            Policy::CostAware {
+                horizon,
+                switch_energy,
+            } => {
+                crate::error::require_positive("horizon", *horizon)?;
+                require_non_negative("switch_energy", *switch_energy).map(|_| ())
+            }
+            Policy::Follow { times, masks } => {
+                if times.len() != masks.len() || times.is_empty() {
+                    return Err(CoreError::invalid(
+                        "plan",
+                        format!(
+                            "one combination per time and at least one: {} times, {} \
+                             combinations",
+                            times.len(),
+                            masks.len()
+                        ),
+                    ));
+                }
+                for (k, w) in times.windows(2).enumerate() {
+                    if w[1] <= w[0] || !w[0].is_finite() || !w[1].is_finite() {
+                        return Err(CoreError::invalid(
+                            format!("plan.times[{}]", k + 1),
+                            format!(
+                                "times must be finite and increase, got {} after {}",
+                                w[1], w[0]
+                            ),
+                        ));
+                    }
+                }
+                let all = pump.all_units();
+                if let Some(k) = masks.iter().position(|&m| m & !all != 0) {
+                    return Err(CoreError::invalid(
+                        format!("plan.masks[{k}]"),
+                        format!(
+                            "combination {:#b} names a unit the pump does not have ({} units)",
+                            masks[k],
+                            all.count_ones()
+                        ),
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
 /// What the plant and the scorer ask of a controller.
 pub trait Controller {
+    /// The time of the decisions that follow, s (the control instant); policies with a
+    /// memory of time read it. Call once per instant, before deciding.
+    fn at_time(&mut self, _t: f64) {}
     /// Decides for demand `q` (m³/s) at measured pressure `p` (Pa); negative or
     /// non-finite readings are taken as 0. The decision becomes the current state.
     fn decide(&mut self, q: f64, p: f64) -> Decision;
@@ -97,7 +179,11 @@ fn reading(v: f64) -> f64 {
 pub struct DigitalController<'a> {
     pump: &'a DigitalPump,
     margin: f64,
+    policy: Policy,
     current: Option<u32>,
+    /// The time of the decision at hand, and when the current combination was chosen.
+    now: f64,
+    since: f64,
 }
 
 impl<'a> DigitalController<'a> {
@@ -105,8 +191,18 @@ impl<'a> DigitalController<'a> {
         Ok(DigitalController {
             pump,
             margin: check_margin(switch_margin)?,
+            policy: Policy::Greedy,
             current: None,
+            now: 0.0,
+            since: f64::NEG_INFINITY,
         })
+    }
+
+    /// The controller under `policy` (checked against the pump).
+    pub fn with_policy(mut self, policy: Policy) -> Result<Self> {
+        policy.validate(self.pump)?;
+        self.policy = policy;
+        Ok(self)
     }
 
     pub fn pump(&self) -> &DigitalPump {
@@ -147,15 +243,41 @@ impl<'a> DigitalController<'a> {
         p: f64,
         current: Option<u32>,
     ) -> OperatingPoint {
+        if let Policy::Follow { times, masks } = &self.policy {
+            // The plan's combination from the latest of its times at or before now.
+            let k = times.partition_point(|&t| t <= self.now + 1e-9).max(1) - 1;
+            let planned = masks[k];
+            if planned == best.combination {
+                return best;
+            }
+            return match planned {
+                0 => best,
+                m => self.pump.serve_with(m, q, p).unwrap_or(best),
+            };
+        }
         let Some(mask) = current.filter(|&m| m != 0 && m != best.combination) else {
             return best;
         };
-        if self.margin == 0.0 {
+        let Some(stay) = self.pump.serve_with(mask, q, p) else {
             return best;
-        }
-        match self.pump.serve_with(mask, q, p) {
-            Some(stay) if best.power_in >= stay.power_in * (1.0 - self.margin) => stay,
-            _ => best,
+        };
+        let keep = match &self.policy {
+            Policy::Greedy | Policy::Follow { .. } => {
+                self.margin > 0.0 && best.power_in >= stay.power_in * (1.0 - self.margin)
+            }
+            Policy::MinDwell { dwell } => {
+                self.now - self.since < *dwell
+                    || (self.margin > 0.0 && best.power_in >= stay.power_in * (1.0 - self.margin))
+            }
+            Policy::CostAware {
+                horizon,
+                switch_energy,
+            } => (stay.power_in - best.power_in) * horizon <= *switch_energy,
+        };
+        if keep {
+            stay
+        } else {
+            best
         }
     }
 
@@ -200,8 +322,14 @@ impl<'a> DigitalController<'a> {
 }
 
 impl Controller for DigitalController<'_> {
+    fn at_time(&mut self, t: f64) {
+        self.now = t;
+    }
     fn decide(&mut self, q: f64, p: f64) -> Decision {
         let d = self.decision(q, p, self.current);
+        if self.current != Some(d.point.combination) {
+            self.since = self.now;
+        }
         self.current = Some(d.point.combination);
         d
     }
@@ -329,5 +457,178 @@ mod tests {
         );
         assert!(check_margin(1.0).is_err() && check_margin(f64::NAN).is_err());
         assert!(DigitalController::new(&pump, -0.1).is_err());
+    }
+
+    /// Gear-like units with leakage: 4, 5.5, 8 cm³/rev at 500–1700 rpm, so combinations
+    /// differ in power and a demand ramp makes the greedy policy switch.
+    fn three() -> DigitalPump {
+        let units = [4.0, 5.5, 8.0]
+            .iter()
+            .map(|&d| crate::fixtures::gear_unit(d))
+            .collect();
+        DigitalPump::new(units, DigitalPumpConfig::default()).unwrap()
+    }
+
+    /// Runs `c` over a demand ramp at one decision per 10 ms; the masks chosen.
+    fn run(c: &mut DigitalController<'_>, demands: &[f64]) -> Vec<u32> {
+        demands
+            .iter()
+            .enumerate()
+            .map(|(k, &q)| {
+                c.at_time(0.01 * k as f64);
+                c.decide(q, 1e7).point.combination
+            })
+            .collect()
+    }
+
+    fn switches(masks: &[u32]) -> usize {
+        masks.windows(2).filter(|w| w[0] != w[1]).count()
+    }
+
+    #[test]
+    fn policies_weigh_a_switch_as_they_say() {
+        let pump = three();
+        let lpm = 1.0 / 60_000.0;
+        // A slow triangle of demand: 4 → 26 → 4 L/min over 4 s.
+        let demands: Vec<f64> = (0..400)
+            .map(|k| {
+                let x = k as f64 / 200.0;
+                lpm * (4.0 + 22.0 * if x < 1.0 { x } else { 2.0 - x })
+            })
+            .collect();
+        let greedy0 = run(&mut DigitalController::new(&pump, 0.0).unwrap(), &demands);
+        assert!(switches(&greedy0) >= 4, "{}", switches(&greedy0));
+        // No cost: cost-aware is greedy without a margin.
+        let free = Policy::CostAware {
+            horizon: 1.0,
+            switch_energy: 0.0,
+        };
+        let mut c = DigitalController::new(&pump, 0.0)
+            .unwrap()
+            .with_policy(free)
+            .unwrap();
+        assert_eq!(run(&mut c, &demands), greedy0);
+        // A large cost: a combination is left only when it cannot serve.
+        let dear = Policy::CostAware {
+            horizon: 1.0,
+            switch_energy: 1e9,
+        };
+        let mut c = DigitalController::new(&pump, 0.0)
+            .unwrap()
+            .with_policy(dear)
+            .unwrap();
+        let stubborn = run(&mut c, &demands);
+        for (k, w) in stubborn.windows(2).enumerate() {
+            if w[0] != w[1] {
+                assert!(
+                    pump.serve_with(w[0], demands[k + 1], 1e7).is_none(),
+                    "step {k}"
+                );
+            }
+        }
+        assert!(switches(&stubborn) < switches(&greedy0));
+        // A dwell longer than the run: the same, the first choice kept while it serves.
+        let mut c = DigitalController::new(&pump, 0.0)
+            .unwrap()
+            .with_policy(Policy::MinDwell { dwell: 10.0 })
+            .unwrap();
+        assert_eq!(run(&mut c, &demands), stubborn);
+        // A zero dwell is greedy.
+        let mut c = DigitalController::new(&pump, 0.0)
+            .unwrap()
+            .with_policy(Policy::MinDwell { dwell: 0.0 })
+            .unwrap();
+        assert_eq!(run(&mut c, &demands), greedy0);
+        // Between: no combination is left within 0.5 s of the switch to it while it serves.
+        let mut c = DigitalController::new(&pump, 0.0)
+            .unwrap()
+            .with_policy(Policy::MinDwell { dwell: 0.5 })
+            .unwrap();
+        let dwelt = run(&mut c, &demands);
+        let mut since = 0;
+        for k in 1..dwelt.len() {
+            if dwelt[k] != dwelt[k - 1] {
+                let forced = pump.serve_with(dwelt[k - 1], demands[k], 1e7).is_none();
+                assert!(
+                    forced || k - since >= 50,
+                    "switch at {k} after {}",
+                    k - since
+                );
+                since = k;
+            }
+        }
+    }
+
+    #[test]
+    fn a_plan_is_followed_where_it_can_serve() {
+        let pump = three();
+        let lpm = 1.0 / 60_000.0;
+        let demands = vec![5.0 * lpm; 30];
+        // The plan: 4 cm³ alone, then 5.5 alone, then both (all serve 5 L/min within
+        // 500–1700 rpm).
+        let plan = Policy::Follow {
+            times: vec![0.0, 0.1, 0.2],
+            masks: vec![0b001, 0b010, 0b011],
+        };
+        let mut c = DigitalController::new(&pump, 0.01)
+            .unwrap()
+            .with_policy(plan)
+            .unwrap();
+        let masks = run(&mut c, &demands);
+        assert!(masks[..10].iter().all(|&m| m == 0b001), "{masks:?}");
+        assert!(masks[10..20].iter().all(|&m| m == 0b010), "{masks:?}");
+        assert!(masks[20..].iter().all(|&m| m == 0b011), "{masks:?}");
+        // At a demand the planned combination cannot serve, the greedy decision.
+        let plan = Policy::Follow {
+            times: vec![0.0],
+            masks: vec![0b001],
+        };
+        let mut c = DigitalController::new(&pump, 0.01)
+            .unwrap()
+            .with_policy(plan)
+            .unwrap();
+        c.at_time(0.0);
+        let d = c.decide(25.0 * lpm, 1e7);
+        assert_eq!(d.point, pump.best(25.0 * lpm, 1e7).unwrap());
+    }
+
+    #[test]
+    fn bad_policies_are_named() {
+        let pump = three();
+        let bad = |p: Policy| {
+            DigitalController::new(&pump, 0.0)
+                .unwrap()
+                .with_policy(p)
+                .err()
+                .unwrap()
+                .to_string()
+        };
+        assert!(bad(Policy::MinDwell { dwell: -1.0 }).starts_with("dwell:"));
+        assert!(bad(Policy::MinDwell { dwell: f64::NAN }).starts_with("dwell:"));
+        let e = bad(Policy::CostAware {
+            horizon: 0.0,
+            switch_energy: 1.0,
+        });
+        assert!(e.starts_with("horizon:"), "{e}");
+        let e = bad(Policy::CostAware {
+            horizon: 1.0,
+            switch_energy: -1.0,
+        });
+        assert!(e.starts_with("switch_energy:"), "{e}");
+        let e = bad(Policy::Follow {
+            times: vec![0.0, 0.0],
+            masks: vec![1, 2],
+        });
+        assert!(e.starts_with("plan.times[1]:"), "{e}");
+        let e = bad(Policy::Follow {
+            times: vec![0.0],
+            masks: vec![0b1000],
+        });
+        assert!(e.starts_with("plan.masks[0]:"), "{e}");
+        let e = bad(Policy::Follow {
+            times: vec![0.0],
+            masks: vec![],
+        });
+        assert!(e.starts_with("plan:"), "{e}");
     }
 }

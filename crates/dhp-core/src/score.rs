@@ -3,7 +3,9 @@
 //! to for the flow the pump then delivers. No valve dynamics, no stored energy: the
 //! plant ([`crate::plant`]) adds those. It returns the plant's [`Summary`] type.
 
-use crate::controller::{check_margin, settle, Controller, DigitalController, VariableController};
+use crate::controller::{
+    check_margin, settle, Controller, DigitalController, Policy, VariableController,
+};
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
 use crate::error::{require_positive, Result};
@@ -19,6 +21,8 @@ pub struct ScoreOptions {
     pub control_period: f64,
     /// The digital controller's switching margin (see [`crate::controller`]).
     pub switch_margin: f64,
+    /// The digital controller's policy (default `Greedy` with the margin).
+    pub policy: Policy,
 }
 
 impl Default for ScoreOptions {
@@ -26,6 +30,7 @@ impl Default for ScoreOptions {
         ScoreOptions {
             control_period: 0.01,
             switch_margin: 0.01,
+            policy: Policy::Greedy,
         }
     }
 }
@@ -48,7 +53,8 @@ pub fn score_digital(
     opts.validate()?;
     load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
-    let mut controller = DigitalController::new(pump, opts.switch_margin)?;
+    let mut controller =
+        DigitalController::new(pump, opts.switch_margin)?.with_policy(opts.policy.clone())?;
     Ok(score_with(
         &mut controller,
         cycle,
@@ -91,6 +97,7 @@ pub(crate) fn score_with(
     for hold in cycle.holds(period) {
         let (t, q) = (hold.t, hold.q);
         let at = load.at(q, hold.pressure);
+        controller.at_time(t);
         let (point, p) = settle(controller, &at, q);
         let dt = hold.until - t;
         let s = &mut acc.summary;

@@ -133,7 +133,7 @@ impl PySimulationOptions {
     #[new]
     #[pyo3(signature = (*, control_period=0.01, output_period=0.01, motor_tau=None,
                         switch_margin=0.01, rtol=1e-4, atol_scale=1.0, fixed_step=None,
-                        max_step=0.05))]
+                        max_step=0.05, policy=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         control_period: f64,
@@ -144,12 +144,14 @@ impl PySimulationOptions {
         atol_scale: f64,
         fixed_step: Option<f64>,
         max_step: f64,
+        policy: Option<PyRef<'_, crate::policy::PyPolicy>>,
     ) -> PyResult<Self> {
         let inner = SimulationOptions {
             control_period,
             output_period,
             motor_tau,
             switch_margin,
+            policy: policy.map_or(dhp_core::controller::Policy::Greedy, |p| p.inner.clone()),
             integrator: Settings {
                 rtol,
                 atol_scale,
@@ -176,6 +178,12 @@ impl PySimulationOptions {
     #[getter]
     fn switch_margin(&self) -> f64 {
         self.inner.switch_margin
+    }
+    #[getter]
+    fn policy(&self) -> crate::policy::PyPolicy {
+        crate::policy::PyPolicy {
+            inner: self.inner.policy.clone(),
+        }
     }
     #[getter]
     fn rtol(&self) -> f64 {

@@ -8,6 +8,7 @@ mod cycle;
 mod errors;
 mod maps;
 mod plant;
+mod policy;
 mod pool;
 mod pumps;
 mod schedule;
@@ -40,6 +41,7 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<cycle::PyCycle>()?;
     m.add_class::<circuit::PyCircuit>()?;
     m.add_class::<cycle::PySimulationOptions>()?;
+    m.add_class::<policy::PyPolicy>()?;
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(plant::score, m)?)?;
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;

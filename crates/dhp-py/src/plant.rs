@@ -4,7 +4,9 @@
 use crate::circuit::PyCircuit;
 use crate::cycle::{summary_dict, PyCycle, PySimulationOptions};
 use crate::errors::{guarded, input_error, DhpErr};
+use crate::policy::PyPolicy;
 use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
+use dhp_core::controller::Policy;
 use dhp_core::cycle::Cycle;
 use dhp_core::load::Load;
 use dhp_core::plant::{simulate_digital, simulate_variable, CircuitParams, SimulationOutput};
@@ -110,7 +112,7 @@ pub fn simulate<'py>(
 /// the plant's controller at every control instant, no dynamics.
 #[pyfunction]
 #[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, switch_margin=0.01,
-                    circuit=None, margin=None, relief_pressure=None))]
+                    circuit=None, margin=None, relief_pressure=None, policy=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn score<'py>(
     py: Python<'py>,
@@ -122,6 +124,7 @@ pub fn score<'py>(
     circuit: Option<PyRef<'py, PyCircuit>>,
     margin: Option<f64>,
     relief_pressure: Option<f64>,
+    policy: Option<PyRef<'py, PyPolicy>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let cycle = &cycle.inner;
@@ -135,6 +138,7 @@ pub fn score<'py>(
         let opts = ScoreOptions {
             control_period,
             switch_margin,
+            policy: policy.map_or(Policy::Greedy, |p| p.inner.clone()),
         };
         let summary = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();

@@ -108,6 +108,7 @@ pub fn sweep<'py>(
         let opts = ScoreOptions {
             control_period,
             switch_margin,
+            ..Default::default()
         };
         let scores = crate::pool::detach(py, || {
             core_sweep(&family, &designs, &config, cycle, &loads, &opts)

@@ -36,7 +36,8 @@ pub fn simulate_digital(
     let (params, load) = circuit_for(load, params)?;
     let n = pump.units().len();
     let mut circuit = DigitalCircuit::new(pump.units().to_vec(), params, opts.motor_tau);
-    let mut controller = DigitalController::new(pump, opts.switch_margin)?;
+    let mut controller =
+        DigitalController::new(pump, opts.switch_margin)?.with_policy(opts.policy.clone())?;
     let (t0, t_end) = (cycle.start(), cycle.end());
 
     // Start settled: the first decision in force, the relief valve passing what the pump
@@ -44,6 +45,7 @@ pub fn simulate_digital(
     let q0 = cycle.demand(t0);
     let at = load.at(q0, cycle.pressure(t0));
     circuit.metering = at.metering();
+    controller.at_time(t0);
     let (first, p0) = settle(&mut controller, &at, q0);
     let first = Decision { point: first };
     let mut y = settled_state(&mut circuit, first.point.combination, first.point.speed, p0);
@@ -121,6 +123,7 @@ pub fn simulate_digital(
                 circuit.metering = metering;
                 nudged = true;
             }
+            controller.at_time(t);
             let decision = controller.decide(demand, y[0]);
             let (mask, speed) = (decision.point.combination, decision.point.speed);
             let commuted = mask != circuit.active;

@@ -3,7 +3,7 @@
 //! caller (Python, a Rust program, an FMU) gets the same errors.
 
 use super::integrator::Settings;
-use crate::controller::check_margin;
+use crate::controller::{check_margin, Policy};
 use crate::cycle::Cycle;
 use crate::error::{require_finite, require_positive, CoreError, Result};
 
@@ -23,6 +23,8 @@ pub struct SimulationOptions {
     pub motor_tau: Option<f64>,
     /// The digital controller's switching margin (see [`crate::controller`]), default 0.01.
     pub switch_margin: f64,
+    /// The digital controller's policy (default `Greedy` with the margin).
+    pub policy: Policy,
     pub integrator: Settings,
 }
 
@@ -33,6 +35,7 @@ impl Default for SimulationOptions {
             output_period: 0.01,
             motor_tau: None,
             switch_margin: 0.01,
+            policy: Policy::Greedy,
             integrator: Settings::default(),
         }
     }
