@@ -72,6 +72,9 @@ SAME_DEFAULT = (
 #: Uses a synonym rule would flag that mean something else: (qualname, parameter) -> why.
 ALLOWED = {
     ("dhp._unit.PeakEfficiency.__init__", "pressure"): "a field: the pressure rise at the peak",
+    ("dhp.export.lookup.ControllerTable.__init__", "pressure"): (
+        "a field: the table's pressure axis, beside its flow axis"
+    ),
     ("dhp.cycles.Cycle.__init__", "pressures"): (
         "a cycle's pump pressure over time, sampled beside its flows; not constant loads"
     ),

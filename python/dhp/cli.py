@@ -10,6 +10,10 @@
     dhp maps [FILE ...] [--out DIR] [--displacement CC_REV] [--separator SEP]
              [--decimal {.,,}] [--skip-rows N] [--encoding NAME] [--column HEADER=NAME ...]
     dhp point Q P [--units NAME_OR_FILE ...] [--vdp NAME_OR_FILE] [--speed-range LO HI]
+    dhp export table [--units NAME_OR_FILE ...] [--speed-range LO HI] [--out DIR]
+              [--format {csv,parquet,c,st} ...] [--prefix NAME] [--flow-points N]
+              [--pressure-points N] [--flow-resolution Q] [--max-flow Q]
+              [--pressures LO HI] [--switch-margin M]
 
 Quantities on the command line take an optional unit suffix: flows ``6`` or ``6lpm``
 (L/min, the default), ``1e-4m3s``; pressures ``10`` or ``10mpa`` (MPa, the default),
@@ -503,6 +507,37 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export_table(args: argparse.Namespace) -> int:
+    """``dhp export table``: the digital pump's controller as a lookup table."""
+    from dhp import DigitalPump, export
+
+    out = check_output_folder(args.out)
+    export.c_header.check_prefix(args.prefix)
+    units = [_fixed_unit(s) for s in args.units]
+    lo, hi = (u.rpm(v) for v in args.speed_range)
+    pump = DigitalPump(units, (lo, hi))
+    table = export.table(
+        pump,
+        flow_range=None if args.max_flow is None else (0.0, args.max_flow),
+        pressure_range=None if args.pressures is None else tuple(args.pressures),
+        flow_points=args.flow_points,
+        pressure_points=args.pressure_points,
+        flow_resolution=args.flow_resolution,
+        switch_margin=args.switch_margin,
+    )
+    written = export.write(table, out, args.format, prefix=args.prefix)
+    n_p, n_q = table.shape
+    print(
+        f"{n_q} flows × {n_p} pressures ({u.to_lpm(table.flow[-1]):.4g} L/min, "
+        f"{u.to_mpa(table.pressure[0]):.4g}–{u.to_mpa(table.pressure[-1]):.4g} MPa); "
+        f"speed error {u.to_rpm(table.speed_error):.3g} rpm, delivered-flow error "
+        f"{u.to_lpm(table.flow_error):.3g} L/min at the cell centres; "
+        f"{table.straddling} of {(n_q - 1) * (n_p - 1)} cells straddle a change of combination"
+    )
+    print(f"wrote {', '.join(str(p) for p in written)}")
+    return 0
+
+
 def _designs_from(config: Mapping[str, Any], source: str) -> list[tuple[float, ...]]:
     """The designs a sweep configuration's ``[designs]`` table names (see
     :func:`dhp._config.designs`)."""
@@ -813,6 +848,59 @@ def build_parser() -> argparse.ArgumentParser:
         "--vdp", default=None, help="evaluate this variable unit at 1050 rpm instead"
     )
     point.set_defaults(run=cmd_point)
+
+    export = sub.add_parser("export", help="results out of Python: the controller as a table")
+    what = export.add_subparsers(dest="export_what", required=True)
+    tbl = what.add_parser(
+        "table",
+        help="the digital pump's controller as a lookup table (CSV, Parquet, C, ST)",
+        description="The best combination and speed over a (flow, pressure) grid, finer "
+        "where the choice changes, with the switching margin's bands (dhp.export).",
+    )
+    _add_pump_options(tbl)
+    tbl.add_argument("--out", default="dhp-table", help="output folder (default ./dhp-table)")
+    tbl.add_argument(
+        "--format",
+        nargs="+",
+        choices=["csv", "parquet", "c", "st"],
+        default=["csv"],
+        help="csv, parquet (each with a .json sidecar), c (a header), st (IEC 61131-3 "
+        "Structured Text); several at once allowed (default csv)",
+    )
+    tbl.add_argument(
+        "--prefix", default="dhp_table", help="file names and C/ST identifiers (default dhp_table)"
+    )
+    tbl.add_argument(
+        "--flow-points", type=int, default=61, help="uniform flow nodes before refinement"
+    )
+    tbl.add_argument("--pressure-points", type=int, default=26, help="pressure nodes")
+    tbl.add_argument(
+        "--flow-resolution",
+        type=lambda t: _quantity(t, _FLOW, "flow"),
+        default=u.lpm(0.02),
+        help="node spacing around a change of combination (default 0.02 L/min)",
+    )
+    tbl.add_argument(
+        "--max-flow",
+        type=lambda t: _quantity(t, _FLOW, "flow"),
+        default=None,
+        help="top of the flow axis (default 5 %% above the pump's most)",
+    )
+    tbl.add_argument(
+        "--pressures",
+        nargs=2,
+        type=lambda t: _quantity(t, _PRESSURE, "pressure"),
+        default=None,
+        metavar=("LO", "HI"),
+        help="pressure axis (default 0 to the highest the maps cover), MPa unless suffixed",
+    )
+    tbl.add_argument(
+        "--switch-margin",
+        type=float,
+        default=0.01,
+        help="the controller's switching margin, share of shaft power (default 0.01)",
+    )
+    tbl.set_defaults(run=cmd_export_table)
     return parser
 
 
