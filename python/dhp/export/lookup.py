@@ -37,6 +37,7 @@ so step 2 is the only place where zero demand is special.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
