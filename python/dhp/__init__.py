@@ -73,6 +73,7 @@ SUBMODULES = (
     "study",
     "summary",
     "sweep",
+    "switching",
     "synth",
     "units",
 )

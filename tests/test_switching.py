@@ -1,0 +1,49 @@
+"""A commutation's cost measured in the plant (issue 16): ``dhp.switching``."""
+
+from __future__ import annotations
+
+import pytest
+
+import dhp
+from dhp import units as u
+from dhp.switching import switching_cost
+
+Q = u.lpm(5.0)  # served alone by the 4 and the 5.5 cm³/rev units and by both
+
+
+def test_staying_costs_nothing(paper_dhp):
+    c = switching_cost(paper_dhp, 0b011, 0b011, Q, 10e6)
+    assert abs(c.energy) < 1e-6 and abs(c.shortfall) < 1e-12
+
+
+def test_a_switch_is_measured_to_its_steady_state(paper_dhp):
+    # 4 + 5.5 cm³/rev at 526 rpm down to 4 cm³/rev at 1 250 rpm: the speed steps up at
+    # once while the 5.5's valve still connects it for its dead time: a flow peak
+    # (more volume to the load than steady running, a negative shortfall) and a loss.
+    c = switching_cost(paper_dhp, 0b011, 0b001, Q, 10e6)
+    assert c.energy > 10.0 and c.shortfall < 0.0
+    assert c.balance_error < 1e-5
+    # The other way the 5.5 connects only after its dead time, at the lower speed: a
+    # flow dip, the load short of volume.
+    assert switching_cost(paper_dhp, 0b001, 0b011, Q, 10e6).shortfall > 0.0
+    # Settled: a longer wait after the switch changes nothing that matters.
+    longer = switching_cost(paper_dhp, 0b011, 0b001, Q, 10e6, settle=3.0)
+    assert longer.energy == pytest.approx(c.energy, rel=1e-3)
+    assert longer.shortfall == pytest.approx(c.shortfall, rel=1e-3)
+    # A higher pressure costs more (every throttling loss scales with it).
+    assert switching_cost(paper_dhp, 0b011, 0b001, Q, 20e6).energy > c.energy
+
+
+def test_bad_arguments_are_named(paper_dhp, paper_vdp):
+    with pytest.raises(dhp.InputError, match="from_combination: combination 0b1 cannot"):
+        switching_cost(paper_dhp, 0b001, 0b011, u.lpm(9.0), 10e6)
+    with pytest.raises(dhp.InputError, match=r"^pump:"):
+        switching_cost(paper_vdp, 1, 1, Q, 10e6)  # type: ignore[arg-type]
+    with pytest.raises(dhp.InputError, match=r"^p: a pump pressure above"):
+        switching_cost(paper_dhp, 1, 2, Q, 1e6)
+    with pytest.raises(dhp.InputError, match=r"^q:"):
+        switching_cost(paper_dhp, 1, 2, 0.0, 10e6)
+    with pytest.raises(dhp.InputError, match=r"^to_combination: a combination bit mask"):
+        switching_cost(paper_dhp, 1, True, Q, 10e6)  # type: ignore[arg-type]
+    with pytest.raises(dhp.InputError, match=r"^settle:"):
+        switching_cost(paper_dhp, 1, 2, Q, 10e6, settle=0.0)
