@@ -47,3 +47,24 @@ def test_bad_arguments_are_named(paper_dhp, paper_vdp):
         switching_cost(paper_dhp, 1, True, Q, 10e6)  # type: ignore[arg-type]
     with pytest.raises(dhp.InputError, match=r"^settle:"):
         switching_cost(paper_dhp, 1, 2, Q, 10e6, settle=0.0)
+
+
+def test_a_table_of_costs_holds_against_fresh_runs_between_its_nodes(paper_dhp):
+    from dhp.switching import switching_costs
+
+    table = switching_costs(
+        paper_dhp, [8e6, 16e6], [u.lpm(4.5), u.lpm(6.0)], combinations=[0b001, 0b010, 0b011]
+    )
+    assert table.frame.height == 6 * 4  # every ordered pair serves every node here
+    # Off the nodes, bilinear interpolation against fresh plant runs: within 5 % or
+    # 0.5 J (the costs are smooth in p and q: 3 % worst on this 2 × 2 grid).
+    for a, b in ((1, 2), (2, 1), (1, 3), (3, 1), (2, 3), (3, 2)):
+        for q, p in ((u.lpm(5.0), 12e6), (u.lpm(5.5), 10e6)):
+            fresh = switching_cost(paper_dhp, a, b, q, p).energy
+            assert table.cost(a, b, q, p) == pytest.approx(fresh, rel=0.05, abs=0.5), (a, b)
+    with pytest.raises(dhp.InputError, match="outside the measured grid"):
+        table.cost(1, 2, u.lpm(5.0), 20e6)
+    with pytest.raises(dhp.InputError, match="was not measured"):
+        table.cost(1, 4, u.lpm(5.0), 12e6)
+    with pytest.raises(dhp.InputError, match=r"^pressures: at least two"):
+        switching_costs(paper_dhp, [8e6], [u.lpm(5.0), u.lpm(6.0)])
