@@ -75,6 +75,10 @@ ALLOWED = {
     ("dhp.export.lookup.ControllerTable.__init__", "pressure"): (
         "a field: the table's pressure axis, beside its flow axis"
     ),
+    ("dhp.switching.switching_costs", "pressures"): "a grid of pump pressures p, not loads",
+    ("dhp.switching.SwitchingCostTable.__init__", "pressures"): (
+        "the grid's pump pressures p, not loads"
+    ),
     ("dhp.cycles.Cycle.__init__", "pressures"): (
         "a cycle's pump pressure over time, sampled beside its flows; not constant loads"
     ),

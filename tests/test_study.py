@@ -25,6 +25,7 @@ FIGURES = {
     "fig10_dhp_speed",
     "fig11_vdp_flow_efficiency",
     "energy",
+    "switching_front",
 }
 
 
@@ -292,3 +293,25 @@ def test_a_cycle_with_pressures_writes_its_report(sensing, tmp_path):
 def test_a_cycle_with_pressures_takes_no_load_pressures():
     with pytest.raises(dhp.InputError, match=r"load_pressures.*own pressures"):
         study.run([10e6], cycle=cycles.random(2.0, seed=1), quasi_static=True)
+
+
+def test_the_study_compares_the_switching_policies_with_the_optimum(tmp_path):
+    result = study.run(quasi_static=True, with_sensitivity=False)
+    table = result.policies
+    assert set(table["load"]) == {"10 MPa", "20 MPa"}
+    for load in ("10 MPa", "20 MPa"):
+        rows = table.filter(pl.col("load") == load)
+        online = rows.filter(pl.col("kind") == "online")
+        optimal = rows.filter(pl.col("kind") == "optimal").sort("commutations")
+        assert online.height == 3 and optimal.height == 5
+        # The optimum without a penalty uses no more energy than any policy (the paper
+        # cycle's demands are all served, so the scorer and the schedule price alike),
+        # and a penalty never buys more commutations.
+        free = optimal.filter(pl.col("policy").str.starts_with("optimal, 0 J"))
+        assert free["energy_in_kj"][0] <= online["energy_in_kj"].min() * (1 + 1e-9)
+        by_penalty = rows.filter(pl.col("kind") == "optimal")["commutations"].to_list()
+        assert by_penalty == sorted(by_penalty, reverse=True)
+        assert rows["plant_energy_in_kj"].null_count() == rows.height  # quasi-static
+    study.write(result, tmp_path)
+    assert pl.read_csv(tmp_path / "policies.csv").height == table.height
+    assert (tmp_path / "switching_front.png").exists()

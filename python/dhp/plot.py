@@ -45,6 +45,7 @@ __all__ = [
     "flow_speed",
     "pareto_front",
     "simulation",
+    "switching_front",
     "unit_map",
 ]
 
@@ -414,4 +415,51 @@ def design_map(
         ylabel="second unit [cm³/rev]",
         title=f"{value} over the design space",
     )
+    return fig
+
+
+def switching_front(table: pl.DataFrame, *, ax: Sequence[Axes] | Axes | None = None) -> Figure:
+    """Shaft energy against commutations of the digital pump's switching policies (a
+    study's ``policies`` table), one panel per load (or the Axes of `ax`, one per load):
+    the optimum's front over its penalties as a line, each policy a point, quasi-static
+    filled and in the plant open."""
+    loads = list(dict.fromkeys(table["load"].to_list()))
+    fig, axes = _axes_row(max(len(loads), 1), ax, width=5.2, height=4.0)
+    markers = {"online": "o", "optimal": "s"}
+    for a, load in zip(axes, loads, strict=False):
+        rows = table.filter(pl.col("load") == load)
+        front = rows.filter(pl.col("kind") == "optimal").sort("commutations")
+        a.plot(
+            front["commutations"].to_numpy(),
+            front["energy_in_kj"].to_numpy(),
+            "-",
+            color="0.5",
+            lw=1,
+            label="optimum (quasi-static)",
+        )
+        for k, r in enumerate(rows.filter(pl.col("kind") == "online").iter_rows(named=True)):
+            colour = f"C{k}"
+            a.plot(r["commutations"], r["energy_in_kj"], "o", color=colour, label=r["policy"])
+            if r["plant_energy_in_kj"] is not None:
+                a.plot(
+                    r["plant_commutations"], r["plant_energy_in_kj"], "o", mfc="none", color=colour
+                )
+        plans = rows.filter(
+            (pl.col("kind") == "optimal") & pl.col("plant_energy_in_kj").is_not_null()
+        )
+        a.plot(
+            plans["plant_commutations"].to_numpy(),
+            plans["plant_energy_in_kj"].to_numpy(),
+            markers["optimal"],
+            mfc="none",
+            color="0.3",
+            label="optimal plans in the plant",
+        )
+        a.set(
+            xlabel="commutations over the cycle",
+            ylabel="shaft energy [kJ]",
+            title=f"{load}: filled quasi-static, open plant",
+        )
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
     return fig

@@ -21,6 +21,7 @@ from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.scoring import score
 from dhp.simulation import SimulationResult, simulate
 from dhp.study.claims import PAPER, claims
+from dhp.study.policies import policies
 from dhp.study.pumps import DHP, DHP_FIXED, VDP, study_pumps
 from dhp.study.sensitivity import sensitivity
 from dhp.units import lpm, rpm, to_lpm, to_mpa, to_rpm
@@ -53,6 +54,7 @@ class StudyResult:
     quasi_static: bool
     elapsed: float = 0.0
     setup: dict[str, str] = field(default_factory=dict)
+    policies: pl.DataFrame = field(default_factory=pl.DataFrame)
 
 
 #: A study load: a relief valve cracking at this pressure (Pa), or None for the
@@ -164,6 +166,7 @@ def run(
     *,
     quasi_static: bool = False,
     with_sensitivity: bool = True,
+    with_policies: bool = True,
     progress: Callable[[str], None] | None = None,
 ) -> StudyResult:
     """Run the study; see :mod:`dhp.study`. Pressures in Pa, speeds in rad/s.
@@ -174,8 +177,9 @@ def run(
     `load_pressures`.
 
     Returns a :class:`StudyResult`: the table (one row per pump and load), the paper's
-    claims checked, the sensitivity table (skipped with ``with_sensitivity=False``) and
-    the paper's figure set. The same inputs give the same numbers.
+    claims checked, the sensitivity table (skipped with ``with_sensitivity=False``), the
+    DHP's switching policies and optimum (:mod:`dhp.study.policies`; skipped with
+    ``with_policies=False``) and the paper's figure set. The same inputs give the same numbers.
     """
     from dhp import plot
 
@@ -225,6 +229,12 @@ def run(
             row, result = _row(name, pumps[name], cycle, load, quasi_static)
             rows.append(row)
             runs[(name, load)] = result
+        switching = pl.DataFrame()
+        if with_policies:
+            _say(progress, "switching policies and the optimum (DHP)")
+            dhp_pump = pumps[DHP]
+            assert isinstance(dhp_pump, DigitalPump)
+            switching = policies(dhp_pump, cycle, loads, quasi_static=quasi_static)
         if with_sensitivity:
             _say(progress, "sensitivity to the choices the paper leaves open")
             varied = sensitivity(pumps, cycle, loads, quasi_static=quasi_static)
@@ -256,6 +266,8 @@ def run(
         "fig8_vdp_maps": plot.unit_map(vdp_unit),
         "energy": plot.energy_bars(table),
     }
+    if switching.height:
+        figures["switching_front"] = plot.switching_front(switching)
     if not quasi_static:
         dhp_runs = [r for p in loads if (r := runs[(DHP, p)]) is not None]
         vdp_runs = [r for p in loads if (r := runs[(VDP, p)]) is not None]
@@ -297,6 +309,7 @@ def run(
         quasi_static,
         time.perf_counter() - started,
         setup,
+        switching,
     )
 
 

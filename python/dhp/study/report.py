@@ -145,6 +145,14 @@ def _html(result: StudyResult, images: dict[str, str]) -> str:
     )
     lines = "".join(f"<li>{esc(line)}</li>" for line in explanation(result))
     cycle_doc = esc(_cycle_note(result))
+    switching = (
+        "<h2>Switching policies (DHP)</h2><p>Shaft energy and commutations of each "
+        "policy, and of the optimal plan at several penalties per commutation "
+        "(<code>dhp.schedule</code>), quasi-statically and in the plant.</p>"
+        f"{_html_table(result.policies)}"
+        if result.policies.height
+        else ""
+    )
     sensitivity = (
         f"<h2>Sensitivity to what the paper leaves open</h2>"
         f"<p>Mean η_g (pump outlets) of the DHP and the VDP under each variant.</p>"
@@ -167,6 +175,7 @@ computed in {result.elapsed:.1f} s.</p>
 <h2>The paper's claims, checked</h2>{_html_table(result.claims)}
 <h2>Where this agrees with the paper, and where not</h2><ul>{lines}</ul>
 {sensitivity}
+{switching}
 <h2>Figures</h2>{figures}
 </body></html>
 """
@@ -220,12 +229,17 @@ def _write_into(result: StudyResult, folder: Path) -> list[str]:
     if result.sensitivity.height:
         result.sensitivity.write_csv(folder / "sensitivity.csv")
         names.append("sensitivity.csv")
+    if result.policies.height:
+        result.policies.write_csv(folder / "policies.csv")
+        names.append("policies.csv")
     md = "# dhp study results\n\n" + _markdown(result.table) + "\n\n" + METRICS + "\n\n"
     md += "## The paper's claims, checked\n\n" + _markdown(result.claims) + "\n\n"
     md += "\n".join(f"- {line}" for line in explanation(result)) + "\n"
     if result.sensitivity.height:
         md += "\n## Sensitivity (mean η_g)\n\n" + _markdown(sensitivity_means(result.sensitivity))
         md += "\n"
+    if result.policies.height:
+        md += "\n## Switching policies (DHP)\n\n" + _markdown(result.policies) + "\n"
     (folder / "results.md").write_text(md)
     names.append("results.md")
     images: dict[str, str] = {}

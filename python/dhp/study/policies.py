@@ -1,0 +1,75 @@
+"""The digital pump's switching policies in the study: shaft energy and commutations of
+each policy and of the optimum (:func:`dhp.schedule` at several penalties per
+commutation) on the study's cycle at each load, quasi-statically and, unless the study
+is quasi-static, in the plant."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import polars as pl
+
+from dhp._dhp import Policy
+from dhp.cycles import Cycle
+from dhp.pump import DigitalPump
+from dhp.scheduling import schedule
+from dhp.scoring import score
+from dhp.simulation import simulate
+
+__all__ = ["PENALTIES", "POLICIES", "policies"]
+
+#: The online policies compared: the default and two that weigh a switch.
+POLICIES: tuple[tuple[str, Policy | None], ...] = (
+    ("greedy, 1 % margin", None),
+    ("min_dwell 0.5 s", Policy.min_dwell(0.5)),
+    ("cost_aware 0.5 s, 50 J", Policy.cost_aware(0.5, 50.0)),
+)
+#: Penalties per commutation (J) of the optimum's energy–commutations front; the plant
+#: follows the plans of those in :data:`FOLLOWED`.
+PENALTIES = (0.0, 5.0, 20.0, 50.0, 200.0)
+FOLLOWED = (5.0, 50.0)
+
+
+def policies(
+    pump: DigitalPump,
+    cycle: Cycle,
+    load_pressures: Sequence[float | None],
+    *,
+    quasi_static: bool = False,
+) -> pl.DataFrame:
+    """One row per policy (or optimum at a penalty) and load: ``energy_in_kj`` and
+    ``commutations`` quasi-statically, ``plant_energy_in_kj`` and
+    ``plant_commutations`` in the plant (null when quasi-static, or for a plan the plant
+    does not follow)."""
+    rows = []
+    for load in load_pressures:
+        label = "load sensing" if load is None else f"{load / 1e6:g} MPa"
+        for name, policy in POLICIES:
+            quasi = score(pump, cycle, load, policy=policy)
+            plant = None if quasi_static else simulate(pump, cycle, load, policy=policy).summary
+            rows.append(_row(name, "online", label, quasi.energy_in, quasi.commutations, plant))
+        for penalty in PENALTIES:
+            plan = schedule(pump, cycle, load, commutation_penalty=penalty)
+            plant = None
+            if not quasi_static and penalty in FOLLOWED:
+                plant = simulate(pump, cycle, load, policy=plan.policy()).summary
+            name = f"optimal, {penalty:g} J per commutation"
+            rows.append(_row(name, "optimal", label, plan.energy_in, plan.commutations, plant))
+    return pl.DataFrame(rows, infer_schema_length=None)
+
+
+def _row(
+    name: str, kind: str, load: str, energy: float, commutations: int, plant: object
+) -> dict[str, object]:
+    from dhp.summary import Summary
+
+    assert plant is None or isinstance(plant, Summary)
+    return {
+        "policy": name,
+        "kind": kind,
+        "load": load,
+        "energy_in_kj": energy / 1e3,
+        "commutations": commutations,
+        "plant_energy_in_kj": None if plant is None else plant.energy_in / 1e3,
+        "plant_commutations": None if plant is None else plant.commutations,
+    }
