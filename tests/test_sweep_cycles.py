@@ -144,3 +144,23 @@ def test_a_sweep_folder_knows_a_cycles_pressures(tmp_path, machine):
             sweep.run(designs, changed, out=tmp_path)
         again = sweep.run(designs, machine, out=tmp_path)  # resumes: same rows
     assert again.height == 1 and again["load_mpa"].null_count() == 1
+
+
+def test_a_sweep_scores_under_a_chosen_policy(machine, tmp_path):
+    import pickle
+
+    dwell = dhp.Policy.min_dwell(0.5)
+    assert pickle.loads(pickle.dumps(dwell)).kind == "min_dwell"  # for Dask workers
+    designs = [PAPER_CC]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
+        greedy = sweep.run(designs, machine)
+        held = sweep.run(designs, machine, policy=dwell, out=tmp_path)
+        pump = dhp.DigitalPump([catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")])
+        s = dhp.score(pump, machine, policy=dwell)
+        assert held["energy_in_kj"][0] == pytest.approx(s.energy_in / 1e3, rel=1e-9)
+        assert held["commutations"][0] == s.commutations < greedy["commutations"][0]
+        with pytest.raises(dhp.InputError, match="different sweep"):
+            sweep.run(designs, machine, out=tmp_path)  # the folder holds the dwell run
+        with pytest.raises(dhp.InputError, match=r"^policy: a plan is one design.s"):
+            sweep.run(designs, machine, policy=dhp.Policy.follow([0.0], [1]))

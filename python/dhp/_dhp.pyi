@@ -395,6 +395,7 @@ def sweep(
     load_pressures: list[float],
     control_period: float = 0.01,
     switch_margin: float = 0.01,
+    policy: Policy | None = None,
 ) -> dict[str, np.ndarray]: ...
 def fit_grid(
     axes: list[list[float]], coords: list[_F64], values: _F64, smoothing: float = ...

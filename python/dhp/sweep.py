@@ -58,7 +58,8 @@ import numpy as np
 import polars as pl
 
 from dhp import _dhp, catalog
-from dhp._checks import cycle_core
+from dhp._checks import cycle_core, policy_or_none
+from dhp._dhp import Policy
 from dhp._extrapolation import ExtrapolationWarning
 from dhp._unit import FixedUnit
 from dhp.cycles import Cycle, paper
@@ -195,8 +196,11 @@ def _fingerprint(
     family: Sequence[FixedUnit],
     speed_range: tuple[float, float],
     chunk_size: int,
+    policy: Policy | None = None,
 ) -> str:
     h = hashlib.sha256()
+    if policy is not None:  # the greedy default leaves older digests as they were
+        h.update(repr(policy).encode())
     h.update(np.asarray([d for design in designs for d in (*design, -1.0)]).tobytes())
     for c in cycles:
         h.update(c.times.tobytes() + c.flows.tobytes() + c.interpolation.encode())
@@ -221,6 +225,7 @@ def _score_chunk(
     load_pressures: Sequence[float],
     speed_range: tuple[float, float],
     first_id: int,
+    policy: Policy | None = None,
 ) -> pl.DataFrame:
     frames = []
     lo, hi = speed_range
@@ -234,6 +239,7 @@ def _score_chunk(
             rpm(1000.0),
             cycle_core(cycle),
             [float(p) for p in loads if p is not None],
+            policy=policy,
         )
         n, m = len(designs), len(loads)
         ids = np.repeat(np.arange(first_id, first_id + n), m)
@@ -285,8 +291,13 @@ def run(
     chunk_size: int = 20_000,
     executor: Any = None,
     progress: Callable[[int, int], None] | None = None,
+    policy: Policy | None = None,
 ) -> pl.DataFrame:
     """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `load_pressures` (Pa).
+
+    `policy` is the digital controller's (:class:`dhp.Policy`: greedy by default,
+    ``min_dwell`` or ``cost_aware``; a plan belongs to one design and is refused), so a
+    design that only looks good with a policy's help shows it.
 
     A cycle with pressures is scored once, on its own pressures (``load_mpa`` null);
     `load_pressures` apply to the flow-only cycles. With `out` (a folder), each chunk of
@@ -303,6 +314,7 @@ def run(
     cycles = _cycles(cycles)
     members = _family(family)
     load_pressures = _loads(load_pressures)
+    policy = policy_or_none(policy)
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise _dhp.InputError(f"chunk_size: must be >= 1, got {chunk_size}")
     chunks = [designs[i : i + chunk_size] for i in range(0, len(designs), chunk_size)]
@@ -311,7 +323,7 @@ def run(
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
         fingerprint = _fingerprint(
-            designs, cycles, load_pressures, members, speed_range, chunk_size
+            designs, cycles, load_pressures, members, speed_range, chunk_size, policy
         )
         manifest = folder / "sweep.json"
         previous = None
@@ -338,7 +350,7 @@ def run(
             )
         for stale in folder.glob("*.tmp"):
             stale.unlink()
-        schema = _score_chunk(members, [], cycles, load_pressures, speed_range, 0).schema
+        schema = _score_chunk(members, [], cycles, load_pressures, speed_range, 0, policy).schema
         for path in sorted(folder.glob("chunk-*.parquet")):
             name = _CHUNK_NAME.fullmatch(path.name)
             if name is None:
@@ -381,7 +393,13 @@ def run(
             finished(
                 index,
                 _score_chunk(
-                    members, chunks[index], cycles, load_pressures, speed_range, index * chunk_size
+                    members,
+                    chunks[index],
+                    cycles,
+                    load_pressures,
+                    speed_range,
+                    index * chunk_size,
+                    policy,
                 ),
             )
     else:
@@ -398,6 +416,7 @@ def run(
                     shared[2],
                     speed_range,
                     i * chunk_size,
+                    policy,
                     pure=False,
                 ): i
                 for i in todo
@@ -405,7 +424,7 @@ def run(
             for future in as_completed(futures):
                 finished(futures[future], future.result())
     if not done:
-        return _score_chunk(members, [], cycles, load_pressures, speed_range, 0)
+        return _score_chunk(members, [], cycles, load_pressures, speed_range, 0, policy)
     frame = pl.concat([done[i] for i in sorted(done)]).sort(
         ["design_id", "cycle", "load_mpa"], nulls_last=True
     )

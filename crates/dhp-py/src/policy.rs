@@ -4,6 +4,7 @@ use crate::errors::DhpErr;
 use dhp_core::controller::Policy;
 use dhp_core::error::{require_finite, require_non_negative, require_positive};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 /// How the digital controller weighs a change of combination (compiled core).
 #[pyclass(name = "Policy", module = "dhp._dhp", frozen)]
@@ -60,6 +61,24 @@ impl PyPolicy {
             Policy::CostAware { .. } => "cost_aware",
             Policy::Follow { .. } => "follow",
         }
+    }
+    /// Pickles as the constructor call that makes it (workers of a Dask sweep).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let class = py.get_type::<PyPolicy>();
+        let (name, args): (&str, Bound<'py, PyTuple>) = match &self.inner {
+            Policy::Greedy => ("greedy", PyTuple::empty(py)),
+            Policy::MinDwell { dwell } => ("min_dwell", (*dwell,).into_pyobject(py)?),
+            Policy::CostAware {
+                horizon,
+                switch_energy,
+            } => ("cost_aware", (*horizon, *switch_energy).into_pyobject(py)?),
+            Policy::Follow { times, masks } => {
+                ("follow", (times.clone(), masks.clone()).into_pyobject(py)?)
+            }
+        };
+        (class.getattr(name)?, args)
+            .into_pyobject(py)
+            .map(|t| t.into_any())
     }
     fn __repr__(&self) -> String {
         match &self.inner {

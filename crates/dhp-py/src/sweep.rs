@@ -54,7 +54,7 @@ fn columns<'py>(py: Python<'py>, scores: &[DesignScore]) -> PyResult<Bound<'py, 
 /// load pressure over the cycle; columns in design-major order. GIL released, all cores.
 #[pyfunction]
 #[pyo3(signature = (family, designs, speed_min, speed_max, standby_speed, cycle, load_pressures,
-                    control_period=0.01, switch_margin=0.01))]
+                    control_period=0.01, switch_margin=0.01, policy=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -67,6 +67,7 @@ pub fn sweep<'py>(
     load_pressures: Vec<f64>,
     control_period: f64,
     switch_margin: f64,
+    policy: Option<PyRef<'py, crate::policy::PyPolicy>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let family = family_of(&family)?;
@@ -105,10 +106,19 @@ pub fn sweep<'py>(
             standby_speed,
             ..Default::default()
         };
+        let policy = policy.map_or(dhp_core::controller::Policy::Greedy, |p| p.inner.clone());
+        if matches!(policy, dhp_core::controller::Policy::Follow { .. }) {
+            return Err(DhpErr(dhp_core::CoreError::invalid(
+                "policy",
+                "a plan is one design's; a sweep scores each design under an online \
+                 policy (greedy, min_dwell or cost_aware)",
+            ))
+            .into());
+        }
         let opts = ScoreOptions {
             control_period,
             switch_margin,
-            ..Default::default()
+            policy,
         };
         let scores = crate::pool::detach(py, || {
             core_sweep(&family, &designs, &config, cycle, &loads, &opts)
