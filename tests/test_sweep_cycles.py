@@ -164,3 +164,20 @@ def test_a_sweep_scores_under_a_chosen_policy(machine, tmp_path):
             sweep.run(designs, machine, out=tmp_path)  # the folder holds the dwell run
         with pytest.raises(dhp.InputError, match=r"^policy: a plan is one design.s"):
             sweep.run(designs, machine, policy=dhp.Policy.follow([0.0], [1]))
+
+
+def test_each_design_shows_its_gap_to_its_own_optimum():
+    designs = sweep.grid([4, 5.5, 8], 3, max_total_cc=24)
+    paper = cycles.paper()
+    f = sweep.run(designs, paper, load_pressures=[10e6], optimum_penalty=50.0)
+    assert {"optimal_energy_kj", "optimal_commutations", "switching_gap_kj"} <= set(f.columns)
+    # The paper cycle's demands are all served: the optimum is the least cost there is,
+    # so no policy lies below it.
+    covered = f.filter(pl.col("covers_cycle"))
+    assert covered.height > 0 and (covered["switching_gap_kj"] >= -1e-9).all()
+    one = f.row(0, named=True)
+    own = one["energy_in_kj"] + 50.0 * one["commutations"] / 1e3
+    optimal = one["optimal_energy_kj"] + 50.0 * one["optimal_commutations"] / 1e3
+    assert one["switching_gap_kj"] == pytest.approx(own - optimal, abs=1e-9)
+    with pytest.raises(dhp.InputError, match=r"^optimum_penalty"):
+        sweep.run(designs[:1], paper, optimum_penalty=-1.0)

@@ -58,7 +58,7 @@ import numpy as np
 import polars as pl
 
 from dhp import _dhp, catalog
-from dhp._checks import cycle_core, policy_or_none
+from dhp._checks import cycle_core, optional_real, policy_or_none
 from dhp._dhp import Policy
 from dhp._extrapolation import ExtrapolationWarning
 from dhp._unit import FixedUnit
@@ -197,10 +197,14 @@ def _fingerprint(
     speed_range: tuple[float, float],
     chunk_size: int,
     policy: Policy | None = None,
+    optimum_penalty: float | None = None,
 ) -> str:
     h = hashlib.sha256()
-    if policy is not None:  # the greedy default leaves older digests as they were
+    # The defaults leave older digests as they were.
+    if policy is not None:
         h.update(repr(policy).encode())
+    if optimum_penalty is not None:
+        h.update(f"optimum {optimum_penalty!r}".encode())
     h.update(np.asarray([d for design in designs for d in (*design, -1.0)]).tobytes())
     for c in cycles:
         h.update(c.times.tobytes() + c.flows.tobytes() + c.interpolation.encode())
@@ -226,6 +230,7 @@ def _score_chunk(
     speed_range: tuple[float, float],
     first_id: int,
     policy: Policy | None = None,
+    optimum_penalty: float | None = None,
 ) -> pl.DataFrame:
     frames = []
     lo, hi = speed_range
@@ -240,6 +245,7 @@ def _score_chunk(
             cycle_core(cycle),
             [float(p) for p in loads if p is not None],
             policy=policy,
+            optimum_penalty=optimum_penalty,
         )
         n, m = len(designs), len(loads)
         ids = np.repeat(np.arange(first_id, first_id + n), m)
@@ -273,11 +279,27 @@ def _score_chunk(
                     "flow_min_lpm": raw["flow_min"] / M3S_PER_LPM,
                     "flow_max_lpm": raw["flow_max"] / M3S_PER_LPM,
                     "flow_resolution_lpm": raw["flow_resolution"] / M3S_PER_LPM,
+                    **_optimum_columns(raw, optimum_penalty),
                 },
                 schema_overrides={"displacements_cc": pl.List(pl.Float64), "cycle": pl.String},
             )
         )
     return pl.concat(frames)
+
+
+def _optimum_columns(
+    raw: dict[str, np.ndarray], optimum_penalty: float | None
+) -> dict[str, np.ndarray]:
+    """Each design's own optimum (at the penalty per commutation) and its gap to it: the
+    cost energy + penalty · commutations above the optimum's, kJ."""
+    if optimum_penalty is None:
+        return {}
+    own = raw["energy_in"] + optimum_penalty * raw["commutations"]
+    return {
+        "optimal_energy_kj": raw["optimal_energy_in"] / 1e3,
+        "optimal_commutations": raw["optimal_commutations"].astype(np.int32),
+        "switching_gap_kj": (own - raw["optimal_cost"]) / 1e3,
+    }
 
 
 def run(
@@ -292,12 +314,18 @@ def run(
     executor: Any = None,
     progress: Callable[[int, int], None] | None = None,
     policy: Policy | None = None,
+    optimum_penalty: float | None = None,
 ) -> pl.DataFrame:
     """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `load_pressures` (Pa).
 
     `policy` is the digital controller's (:class:`dhp.Policy`: greedy by default,
     ``min_dwell`` or ``cost_aware``; a plan belongs to one design and is refused), so a
-    design that only looks good with a policy's help shows it.
+    design that only looks good with a policy's help shows it. With `optimum_penalty`
+    (J per commutation) each design's own optimal schedule (:func:`dhp.schedule`) is
+    found too: ``optimal_energy_kj``, ``optimal_commutations`` and
+    ``switching_gap_kj``, how much the policy's energy + penalty · commutations lies
+    above the optimum's (a design that only looks good with perfect switching shows a
+    large gap).
 
     A cycle with pressures is scored once, on its own pressures (``load_mpa`` null);
     `load_pressures` apply to the flow-only cycles. With `out` (a folder), each chunk of
@@ -315,6 +343,7 @@ def run(
     members = _family(family)
     load_pressures = _loads(load_pressures)
     policy = policy_or_none(policy)
+    optimum_penalty = optional_real(optimum_penalty, "optimum_penalty")
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise _dhp.InputError(f"chunk_size: must be >= 1, got {chunk_size}")
     chunks = [designs[i : i + chunk_size] for i in range(0, len(designs), chunk_size)]
@@ -323,7 +352,14 @@ def run(
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
         fingerprint = _fingerprint(
-            designs, cycles, load_pressures, members, speed_range, chunk_size, policy
+            designs,
+            cycles,
+            load_pressures,
+            members,
+            speed_range,
+            chunk_size,
+            policy,
+            optimum_penalty,
         )
         manifest = folder / "sweep.json"
         previous = None
@@ -350,7 +386,9 @@ def run(
             )
         for stale in folder.glob("*.tmp"):
             stale.unlink()
-        schema = _score_chunk(members, [], cycles, load_pressures, speed_range, 0, policy).schema
+        schema = _score_chunk(
+            members, [], cycles, load_pressures, speed_range, 0, policy, optimum_penalty
+        ).schema
         for path in sorted(folder.glob("chunk-*.parquet")):
             name = _CHUNK_NAME.fullmatch(path.name)
             if name is None:
@@ -400,6 +438,7 @@ def run(
                     speed_range,
                     index * chunk_size,
                     policy,
+                    optimum_penalty,
                 ),
             )
     else:
@@ -417,6 +456,7 @@ def run(
                     speed_range,
                     i * chunk_size,
                     policy,
+                    optimum_penalty,
                     pure=False,
                 ): i
                 for i in todo
@@ -424,7 +464,9 @@ def run(
             for future in as_completed(futures):
                 finished(futures[future], future.result())
     if not done:
-        return _score_chunk(members, [], cycles, load_pressures, speed_range, 0, policy)
+        return _score_chunk(
+            members, [], cycles, load_pressures, speed_range, 0, policy, optimum_penalty
+        )
     frame = pl.concat([done[i] for i in sorted(done)]).sort(
         ["design_id", "cycle", "load_mpa"], nulls_last=True
     )

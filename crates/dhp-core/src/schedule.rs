@@ -199,6 +199,19 @@ pub fn schedule_cycle(
 ) -> Result<Plan> {
     require_positive("control_period", control_period)?;
     let load = Load::for_cycle(&CircuitParams::paper(1e7), cycle, load_pressure, None, None)?;
+    schedule_load(pump, cycle, &load, control_period, opts, cost)
+}
+
+/// [`schedule_cycle`] against a given `load` (the one a sweep or a scorer uses).
+pub fn schedule_load(
+    pump: &DigitalPump,
+    cycle: &Cycle,
+    load: &Load,
+    control_period: f64,
+    opts: &ScheduleOptions,
+    cost: &impl SwitchingCost,
+) -> Result<Plan> {
+    require_positive("control_period", control_period)?;
     load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     let n = cycle.instant_count(control_period);

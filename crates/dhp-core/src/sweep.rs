@@ -12,6 +12,7 @@ use crate::error::{CoreError, Result};
 use crate::family::Family;
 use crate::load::Load;
 use crate::pump::{DigitalPump, DigitalPumpConfig};
+use crate::schedule::{schedule_load, NoSwitchingCost, ScheduleOptions};
 use crate::score::{score_digital, ScoreOptions};
 use crate::summary::Summary;
 use rayon::prelude::*;
@@ -26,6 +27,10 @@ pub struct DesignScore {
     /// Largest gap between the flows the combinations deliver at the lowest speed
     /// (from zero up to the greatest): the paper's figure 3a resolution, m³/s.
     pub flow_resolution: f64,
+    /// The design's own optimum over the cycle ([`crate::schedule`]) at the sweep's
+    /// penalty per commutation, when asked for: its shaft energy (J), commutations and
+    /// cost (energy + penalty · commutations, J).
+    pub optimum: Option<(f64, usize, f64)>,
 }
 
 /// Scores `pump` against `load` over `cycle`, with the design's flow figures.
@@ -34,8 +39,27 @@ pub fn score_design(
     cycle: &Cycle,
     load: &Load,
     opts: &ScoreOptions,
+    optimum_penalty: Option<f64>,
 ) -> Result<DesignScore> {
     let summary = score_digital(pump, cycle, load, opts)?;
+    let optimum = match optimum_penalty {
+        None => None,
+        Some(penalty) => {
+            let settings = ScheduleOptions {
+                commutation_penalty: penalty,
+                prune: true,
+            };
+            let plan = schedule_load(
+                pump,
+                cycle,
+                load,
+                opts.control_period,
+                &settings,
+                &NoSwitchingCost,
+            )?;
+            Some((plan.energy_in, plan.commutations, plan.cost))
+        }
+    };
     // The design's flow figures at the pressure it must reach (the relief setting, or
     // the cycle's highest pressure).
     let p = load.design_pressure(cycle);
@@ -55,13 +79,15 @@ pub fn score_design(
         flow_min,
         flow_max,
         flow_resolution,
+        optimum,
     })
 }
 
 /// Scores every design (lists of displacements, m³/rad; units from `family`) at every
-/// load, in parallel. Result `k * loads.len() + j` is design k at load j. A design that
-/// cannot be built (no units, too many, a non-positive displacement) is an error naming
-/// it.
+/// load, in parallel; with `optimum_penalty` (J per commutation) also each design's own
+/// optimal schedule, so a design's gap to its best possible switching shows. Result
+/// `k * loads.len() + j` is design k at load j. A design that cannot be built (no units,
+/// too many, a non-positive displacement) is an error naming it.
 pub fn sweep(
     family: &Family,
     designs: &[Vec<f64>],
@@ -69,8 +95,12 @@ pub fn sweep(
     cycle: &Cycle,
     loads: &[Load],
     opts: &ScoreOptions,
+    optimum_penalty: Option<f64>,
 ) -> Result<Vec<DesignScore>> {
     opts.validate()?;
+    if let Some(penalty) = optimum_penalty {
+        crate::error::require_non_negative("optimum_penalty", penalty)?;
+    }
     config.validate()?;
     let per_design: Vec<Result<Vec<DesignScore>>> = designs
         .par_iter()
@@ -85,7 +115,7 @@ pub fn sweep(
             let pump = DigitalPump::new(units, config.clone()).map_err(named)?;
             loads
                 .iter()
-                .map(|load| score_design(&pump, cycle, load, opts))
+                .map(|load| score_design(&pump, cycle, load, opts, optimum_penalty))
                 .collect()
         })
         .collect();
@@ -120,9 +150,14 @@ mod tests {
             &cycle,
             &[Load::relief(10e6).unwrap()],
             &ScoreOptions::default(),
+            Some(0.0),
         )
         .unwrap();
         let s = &scores[0];
+        // Ideal units: the greedy scorer is optimal already (no gap at zero penalty).
+        let (energy, _, cost) = s.optimum.unwrap();
+        assert!((energy - s.summary.energy_in).abs() < 1e-9 * energy);
+        assert_eq!(energy, cost);
         assert!((s.summary.mean_eta_g - 1.0).abs() < 1e-12);
         assert!((s.summary.useful_efficiency() - 1.0).abs() < 1e-12);
         // Flows at 500 rpm: 0, 2, 4, 6 L/min -> resolution 2 L/min.
@@ -134,6 +169,7 @@ mod tests {
             &cycle,
             &[Load::relief(10e6).unwrap()],
             &ScoreOptions::default(),
+            None,
         )
         .unwrap_err();
         assert!(bad.to_string().contains("designs[1]"), "{bad}");

@@ -54,7 +54,8 @@ fn columns<'py>(py: Python<'py>, scores: &[DesignScore]) -> PyResult<Bound<'py, 
 /// load pressure over the cycle; columns in design-major order. GIL released, all cores.
 #[pyfunction]
 #[pyo3(signature = (family, designs, speed_min, speed_max, standby_speed, cycle, load_pressures,
-                    control_period=0.01, switch_margin=0.01, policy=None))]
+                    control_period=0.01, switch_margin=0.01, policy=None,
+                    optimum_penalty=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -68,6 +69,7 @@ pub fn sweep<'py>(
     control_period: f64,
     switch_margin: f64,
     policy: Option<PyRef<'py, crate::policy::PyPolicy>>,
+    optimum_penalty: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let family = family_of(&family)?;
@@ -121,10 +123,31 @@ pub fn sweep<'py>(
             policy,
         };
         let scores = crate::pool::detach(py, || {
-            core_sweep(&family, &designs, &config, cycle, &loads, &opts)
+            core_sweep(
+                &family,
+                &designs,
+                &config,
+                cycle,
+                &loads,
+                &opts,
+                optimum_penalty,
+            )
         })
         .map_err(DhpErr)?;
-        columns(py, &scores)
+        let d = columns(py, &scores)?;
+        if optimum_penalty.is_some() {
+            // Asked for: the columns exist even for no designs (a chunk's schema).
+            let part = |f: fn(&(f64, usize, f64)) -> f64| {
+                let values = scores
+                    .iter()
+                    .map(|s| s.optimum.as_ref().map_or(f64::NAN, f));
+                PyArray1::from_vec(py, values.collect())
+            };
+            d.set_item("optimal_energy_in", part(|o| o.0))?;
+            d.set_item("optimal_commutations", part(|o| o.1 as f64))?;
+            d.set_item("optimal_cost", part(|o| o.2))?;
+        }
+        Ok(d)
     })
 }
 
