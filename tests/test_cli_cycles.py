@@ -106,3 +106,32 @@ def test_study_scales_a_machines_cycle_to_the_pumps(machine_csv, tmp_path, capsy
     capsys.readouterr()
     assert main([*args, "--cycle-scale", "0", "--out", str(tmp_path / "bad")]) == 2
     assert capsys.readouterr().err.startswith("dhp study: --cycle-scale: a factor > 0")
+
+
+def test_sweep_configs_choose_the_policy_and_the_optimum(tmp_path, capsys):
+    config = _config(
+        tmp_path,
+        '[control]\npolicy = "min_dwell"\ndwell_s = 0.5\noptimum_penalty_j = 50\n'
+        "[loads]\npressures_mpa = [10]\n",
+    )
+    assert main(["sweep", str(config), "--out", str(tmp_path / "out"), "-q"]) == 0
+    assert "switching_gap_kj" in capsys.readouterr().out
+    chunk = next((tmp_path / "out").glob("chunk-*.parquet"))
+    assert (pl.read_parquet(chunk)["switching_gap_kj"] >= -1e-9).all()
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ('[control]\npolicy = "cost_aware"\nhorizon_s = 1\n', "needs 'switch_energy_j'"),
+        ('[control]\npolicy = "greedy"\ndwell_s = 1\n', "does not read 'dwell_s'"),
+        ('[control]\npolicy = "min_dwel"\n', "did you mean 'min_dwell'"),
+        ('[control]\npolicy = "min_dwell"\ndwell_s = -1\n', "[control] dwell: must be >= 0"),
+        ("[control]\noptimum_penalty_j = -5\n", "'optimum_penalty_j' must be >= 0"),
+    ],
+)
+def test_bad_control_sections_are_named(tmp_path, capsys, body, message):
+    config = _config(tmp_path, body)
+    assert main(["sweep", str(config), "--out", str(tmp_path / "out"), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dhp sweep: ") and message in err and err.count("[control]") == 1, err

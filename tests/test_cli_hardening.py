@@ -289,7 +289,15 @@ def test_the_example_names_every_section_and_key_of_the_schema():
 
 
 def test_the_schema_is_explicit_and_has_one_place_for_arrays_of_tables():
-    assert set(_config.SCHEMA) == {"designs", "cycle", "cycles", "sizing", "loads", "pump"}
+    assert set(_config.SCHEMA) == {
+        "designs",
+        "cycle",
+        "cycles",
+        "sizing",
+        "control",
+        "loads",
+        "pump",
+    }
     assert [n for n, s in _config.SCHEMA.items() if s.many] == ["cycles"]
     every = {k for s in _config.SCHEMA.values() for k in s.keys}
     assert set(_config.DIALECT) <= set(_config.SCHEMA["cycle"].keys)

@@ -258,6 +258,19 @@ SCHEMA: dict[str, Section] = {
         },
         "designs scaled to the cycles",
     ),
+    "control": Section(
+        {
+            "policy": _key("string", '"greedy" (default), "min_dwell" or "cost_aware"'),
+            "switch_margin": _key("number", "greedy's margin, a share of power (0.01)"),
+            "dwell_s": _key("number", "min_dwell: least time on a combination, s"),
+            "horizon_s": _key("number", "cost_aware: the horizon of the saving, s"),
+            "switch_energy_j": _key("number", "cost_aware: a commutation's cost, J"),
+            "optimum_penalty_j": _key(
+                "number", "also each design's optimal schedule at this cost per commutation, J"
+            ),
+        },
+        "the digital controller's switching policy",
+    ),
     "loads": Section(
         {"pressures_mpa": _key("numbers", "load pressures, MPa (default [10, 20])")},
         "the load pressures",
@@ -505,11 +518,60 @@ class SweepConfig:
     speed_range: tuple[float, float]
     family: list[str]
     flow_percentile: float | None = None
+    policy: Any = None
+    switch_margin: float = 0.01
+    optimum_penalty: float | None = None
 
     @property
     def cycle(self) -> CycleSpec:
         """The first (with ``[cycle]``, the only) cycle."""
         return self.cycles[0]
+
+
+#: The keys of ``[control]`` each policy reads (``policy`` and the optimum always).
+POLICY_KEYS = {
+    "greedy": ("switch_margin",),
+    "min_dwell": ("dwell_s", "switch_margin"),
+    "cost_aware": ("horizon_s", "switch_energy_j"),
+}
+
+
+def _control(table: Mapping[str, Any], source: str) -> tuple[Any, float, float | None]:
+    """The policy (a :class:`dhp.Policy`, None for greedy), the switching margin and the
+    optimum's penalty a ``[control]`` table names."""
+    from dhp._dhp import Policy
+
+    def get(key: str, default: Any) -> Any:
+        return _value(table, "control", key, source, default)
+
+    name = get("policy", "greedy")
+    where = f"{source}: [control] policy '{name}'"
+    if name not in POLICY_KEYS:
+        near = _nearest(str(name), list(POLICY_KEYS))
+        hint = f"; did you mean '{near}'?" if near else ""
+        raise InputError(f"{where} is not one of {', '.join(POLICY_KEYS)}{hint}")
+    for key in table:
+        if key not in ("policy", "optimum_penalty_j") and key not in POLICY_KEYS[name]:
+            raise InputError(
+                f"{where} does not read '{key}' (it reads {', '.join(POLICY_KEYS[name])})"
+            )
+    penalty = get("optimum_penalty_j", None)
+    needs = {"min_dwell": ("dwell_s",), "cost_aware": ("horizon_s", "switch_energy_j")}
+    for key in needs.get(name, ()):
+        if key not in table:
+            raise InputError(f"{where} needs '{key}' ({SCHEMA['control'].keys[key].doc})")
+    try:
+        if name == "min_dwell":
+            policy = Policy.min_dwell(get("dwell_s", None))
+        elif name == "cost_aware":
+            policy = Policy.cost_aware(get("horizon_s", None), get("switch_energy_j", None))
+        else:
+            policy = None
+    except InputError as exc:
+        raise InputError(f"{source}: [control] {exc}") from None
+    if penalty is not None and not (math.isfinite(penalty) and penalty >= 0):
+        raise InputError(f"{source}: [control] 'optimum_penalty_j' must be >= 0, got {penalty:g}")
+    return policy, get("switch_margin", 0.01), penalty
 
 
 def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepConfig:
@@ -535,9 +597,13 @@ def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepCon
         raise InputError(
             f"{source}: [sizing] 'flow_percentile' must be in (0, 100], got {percentile:g}"
         )
+    policy, margin, penalty = _control(_one(found, "control"), source)
     return SweepConfig(
         source=source,
         designs=chosen,
+        policy=policy,
+        switch_margin=margin,
+        optimum_penalty=penalty,
         cycles=_cycles(found, source, base),
         load_pressures=[p * 1e6 for p in loads],
         speed_range=(rpm(lo), rpm(hi)),

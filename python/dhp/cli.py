@@ -642,7 +642,16 @@ def _sweep(
     def score(some: Sequence[tuple[float, ...]]) -> object:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the run itself warns, once
-            return sweep.run(some, cycles, load_pressures, family=family, speed_range=(lo, hi))
+            return sweep.run(
+                some,
+                cycles,
+                load_pressures,
+                family=family,
+                speed_range=(lo, hi),
+                policy=config.policy,
+                optimum_penalty=config.optimum_penalty,
+                switch_margin=config.switch_margin,
+            )
 
     if not args.quiet:
         seconds, timed = estimate_seconds(designs, score)
@@ -671,6 +680,9 @@ def _sweep(
         progress=None if args.quiet else progress,
         executor=args.dask,
         chunk_size=args.chunk_size,
+        policy=config.policy,
+        optimum_penalty=config.optimum_penalty,
+        switch_margin=config.switch_margin,
     )
     progress.close()
     table = frame
@@ -709,6 +721,7 @@ def _sweep(
                 "energy_in_kj",
                 "flow_resolution_lpm",
                 "commutations",
+                *[c for c in ("switching_gap_kj",) if c in ranked.columns],
             ).head(10)
         )
     if args.verify:

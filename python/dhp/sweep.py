@@ -58,7 +58,7 @@ import numpy as np
 import polars as pl
 
 from dhp import _dhp, catalog
-from dhp._checks import cycle_core, optional_real, policy_or_none
+from dhp._checks import cycle_core, optional_real, policy_or_none, real
 from dhp._dhp import Policy
 from dhp._extrapolation import ExtrapolationWarning
 from dhp._unit import FixedUnit
@@ -198,11 +198,14 @@ def _fingerprint(
     chunk_size: int,
     policy: Policy | None = None,
     optimum_penalty: float | None = None,
+    switch_margin: float = 0.01,
 ) -> str:
     h = hashlib.sha256()
     # The defaults leave older digests as they were.
     if policy is not None:
         h.update(repr(policy).encode())
+    if switch_margin != 0.01:
+        h.update(f"margin {switch_margin!r}".encode())
     if optimum_penalty is not None:
         h.update(f"optimum {optimum_penalty!r}".encode())
     h.update(np.asarray([d for design in designs for d in (*design, -1.0)]).tobytes())
@@ -231,6 +234,7 @@ def _score_chunk(
     first_id: int,
     policy: Policy | None = None,
     optimum_penalty: float | None = None,
+    switch_margin: float = 0.01,
 ) -> pl.DataFrame:
     frames = []
     lo, hi = speed_range
@@ -244,6 +248,7 @@ def _score_chunk(
             rpm(1000.0),
             cycle_core(cycle),
             [float(p) for p in loads if p is not None],
+            switch_margin=switch_margin,
             policy=policy,
             optimum_penalty=optimum_penalty,
         )
@@ -315,10 +320,12 @@ def run(
     progress: Callable[[int, int], None] | None = None,
     policy: Policy | None = None,
     optimum_penalty: float | None = None,
+    switch_margin: float = 0.01,
 ) -> pl.DataFrame:
     """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `load_pressures` (Pa).
 
-    `policy` is the digital controller's (:class:`dhp.Policy`: greedy by default,
+    `policy` is the digital controller's (:class:`dhp.Policy`: greedy by default, with
+    `switch_margin`,
     ``min_dwell`` or ``cost_aware``; a plan belongs to one design and is refused), so a
     design that only looks good with a policy's help shows it. With `optimum_penalty`
     (J per commutation) each design's own optimal schedule (:func:`dhp.schedule`) is
@@ -344,6 +351,7 @@ def run(
     load_pressures = _loads(load_pressures)
     policy = policy_or_none(policy)
     optimum_penalty = optional_real(optimum_penalty, "optimum_penalty")
+    switch_margin = real(switch_margin, "switch_margin")
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise _dhp.InputError(f"chunk_size: must be >= 1, got {chunk_size}")
     chunks = [designs[i : i + chunk_size] for i in range(0, len(designs), chunk_size)]
@@ -360,6 +368,7 @@ def run(
             chunk_size,
             policy,
             optimum_penalty,
+            switch_margin,
         )
         manifest = folder / "sweep.json"
         previous = None
@@ -387,7 +396,15 @@ def run(
         for stale in folder.glob("*.tmp"):
             stale.unlink()
         schema = _score_chunk(
-            members, [], cycles, load_pressures, speed_range, 0, policy, optimum_penalty
+            members,
+            [],
+            cycles,
+            load_pressures,
+            speed_range,
+            0,
+            policy,
+            optimum_penalty,
+            switch_margin,
         ).schema
         for path in sorted(folder.glob("chunk-*.parquet")):
             name = _CHUNK_NAME.fullmatch(path.name)
@@ -439,6 +456,7 @@ def run(
                     index * chunk_size,
                     policy,
                     optimum_penalty,
+                    switch_margin,
                 ),
             )
     else:
@@ -457,6 +475,7 @@ def run(
                     i * chunk_size,
                     policy,
                     optimum_penalty,
+                    switch_margin,
                     pure=False,
                 ): i
                 for i in todo
@@ -465,7 +484,15 @@ def run(
                 finished(futures[future], future.result())
     if not done:
         return _score_chunk(
-            members, [], cycles, load_pressures, speed_range, 0, policy, optimum_penalty
+            members,
+            [],
+            cycles,
+            load_pressures,
+            speed_range,
+            0,
+            policy,
+            optimum_penalty,
+            switch_margin,
         )
     frame = pl.concat([done[i] for i in sorted(done)]).sort(
         ["design_id", "cycle", "load_mpa"], nulls_last=True
