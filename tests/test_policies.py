@@ -83,3 +83,19 @@ def test_policies_are_named_objects(paper_dhp):
         dhp.score(paper_dhp, flow, 10e6, policy=Policy.follow([0.0], [0b1000]))
     with pytest.raises(dhp.InputError, match=r"^plan.times\[1\]"):
         dhp.simulate(paper_dhp, flow, 10e6, policy=Policy.follow([0.0, 0.0], [1, 2]))
+
+
+def test_a_speed_that_follows_the_valves_cuts_what_switching_costs(paper_dhp, machine):
+    # The paper's controller steps the speed at the decision while the on/off valves
+    # take 30 ms to connect a unit and 67 ms to vent one: a flow dip or peak at every
+    # commutation. Holding the speed the connected units need until each valve has moved
+    # serves the demand better (less shortfall, smaller flow error) with less energy.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
+        stepped = dhp.simulate(paper_dhp, machine).summary
+        followed = dhp.simulate(paper_dhp, machine, speed_follows_valves=True).summary
+    assert abs(followed.energy_balance_error) < 1e-4
+    assert followed.energy_in < 0.99 * stepped.energy_in  # 2.5 % here
+    assert followed.shortfall < stepped.shortfall
+    assert followed.flow_error_rms < stepped.flow_error_rms
+    assert dhp.SimulationOptions(speed_follows_valves=True).speed_follows_valves

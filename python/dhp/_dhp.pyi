@@ -336,7 +336,10 @@ class SimulationOptions:
         fixed_step: float | None = None,
         max_step: float = 0.05,
         policy: Policy | None = None,
+        speed_follows_valves: bool = False,
     ) -> SimulationOptions: ...
+    @property
+    def speed_follows_valves(self) -> bool: ...
     @property
     def policy(self) -> Policy: ...
     @property

@@ -95,6 +95,7 @@ def simulate(
     margin: float | None = None,
     relief_pressure: float | None = None,
     policy: Policy | None = None,
+    speed_follows_valves: bool = False,
 ) -> SimulationResult:
     """Simulate `pump` over `cycle` against its load.
 
@@ -134,6 +135,10 @@ def simulate(
             (:class:`dhp.Policy`; default greedy with `switch_margin`):
             ``Policy.min_dwell(s)``, ``Policy.cost_aware(horizon, switch_energy)``, or a
             plan to follow (:meth:`dhp.Schedule.policy`). The VDP ignores it.
+        speed_follows_valves: during a commutation keep the digital pump's speed at what
+            the units actually connected need for the demand until each on/off valve
+            has moved (default False: the speed steps to the new combination's at the
+            decision while the valves lag by their dead times, the paper's controller).
         relief_pressure: the safety valve's cracking pressure under load sensing, Pa
             (default 10 % above the cycle's highest pressure, at least 1 MPa; below the
             highest pressure it is refused).
@@ -157,6 +162,7 @@ def simulate(
         fixed_step=optional_real(fixed_step, "fixed_step"),
         max_step=real(max_step, "max_step"),
         policy=policy_or_none(policy),
+        speed_follows_valves=bool(speed_follows_valves),
     )
     load = load_pressure_or_none(load_pressure)
     margin, relief_pressure = (

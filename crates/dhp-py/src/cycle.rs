@@ -133,7 +133,7 @@ impl PySimulationOptions {
     #[new]
     #[pyo3(signature = (*, control_period=0.01, output_period=0.01, motor_tau=None,
                         switch_margin=0.01, rtol=1e-4, atol_scale=1.0, fixed_step=None,
-                        max_step=0.05, policy=None))]
+                        max_step=0.05, policy=None, speed_follows_valves=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         control_period: f64,
@@ -145,6 +145,7 @@ impl PySimulationOptions {
         fixed_step: Option<f64>,
         max_step: f64,
         policy: Option<PyRef<'_, crate::policy::PyPolicy>>,
+        speed_follows_valves: bool,
     ) -> PyResult<Self> {
         let inner = SimulationOptions {
             control_period,
@@ -152,6 +153,7 @@ impl PySimulationOptions {
             motor_tau,
             switch_margin,
             policy: policy.map_or(dhp_core::controller::Policy::Greedy, |p| p.inner.clone()),
+            speed_follows_valves,
             integrator: Settings {
                 rtol,
                 atol_scale,
@@ -184,6 +186,10 @@ impl PySimulationOptions {
         crate::policy::PyPolicy {
             inner: self.inner.policy.clone(),
         }
+    }
+    #[getter]
+    fn speed_follows_valves(&self) -> bool {
+        self.inner.speed_follows_valves
     }
     #[getter]
     fn rtol(&self) -> f64 {

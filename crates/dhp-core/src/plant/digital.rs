@@ -114,6 +114,17 @@ pub fn simulate_digital(
                 true
             }
         });
+        // With the speed following the valves, a valve that has just moved changes the
+        // units that deliver: the speed for them, now rather than at the next instant.
+        let mut speed_now = None;
+        if changed && opts.speed_follows_valves {
+            let connected = connected_units(&circuit);
+            if connected != 0 {
+                speed_now = pump
+                    .serve_with(connected, cycle.demand(t), y[0])
+                    .map(|pt| pt.speed);
+            }
+        }
         if next_control <= t + 1e-12 {
             next_instant += 1;
             let demand = cycle.demand(t);
@@ -136,6 +147,17 @@ pub fn simulate_digital(
                 schedule_valves(&circuit, mask, t, &mut pending);
                 circuit.active = mask;
             }
+            let mut speed = speed;
+            let connected = connected_units(&circuit);
+            if opts.speed_follows_valves && connected != mask && connected != 0 {
+                // Valves in transit: serve the demand with the units that deliver now.
+                if let Some(pt) = pump.serve_with(connected, demand, y[0]) {
+                    speed = pt.speed;
+                }
+            }
+            speed_now = Some(speed);
+        }
+        if let Some(speed) = speed_now {
             if speed != circuit.speed_command {
                 circuit.speed_command = speed;
                 if opts.motor_tau.is_none() {
@@ -167,6 +189,16 @@ pub fn simulate_digital(
             integrator.jacobians,
         ),
     ))
+}
+
+/// The units whose on/off valve is commanded to connect them now (its dead time past).
+fn connected_units(circuit: &DigitalCircuit) -> u32 {
+    circuit
+        .spool_ref
+        .iter()
+        .enumerate()
+        .filter(|(_, &r)| r >= 0.5)
+        .fold(0, |mask, (i, _)| mask | (1 << i))
 }
 
 /// Queues the spool moves of a change of combination to `mask` commanded at `t`: each

@@ -25,6 +25,11 @@ pub struct SimulationOptions {
     pub switch_margin: f64,
     /// The digital controller's policy (default `Greedy` with the margin).
     pub policy: Policy,
+    /// The digital pump's speed during a commutation: `false` (default, the paper's
+    /// controller) steps it to the new combination's speed at the decision while the
+    /// on/off valves lag by their dead times; `true` keeps it at the speed the units
+    /// actually connected need for the demand until each valve has moved.
+    pub speed_follows_valves: bool,
     pub integrator: Settings,
 }
 
@@ -36,6 +41,7 @@ impl Default for SimulationOptions {
             motor_tau: None,
             switch_margin: 0.01,
             policy: Policy::Greedy,
+            speed_follows_valves: false,
             integrator: Settings::default(),
         }
     }
