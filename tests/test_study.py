@@ -303,7 +303,7 @@ def test_the_study_compares_the_switching_policies_with_the_optimum(tmp_path):
         rows = table.filter(pl.col("load") == load)
         online = rows.filter(pl.col("kind") == "online")
         optimal = rows.filter(pl.col("kind") == "optimal").sort("commutations")
-        assert online.height == 3 and optimal.height == 5
+        assert online.height == 4 and optimal.height == 5
         # The optimum without a penalty uses no more energy than any policy (the paper
         # cycle's demands are all served, so the scorer and the schedule price alike),
         # and a penalty never buys more commutations.

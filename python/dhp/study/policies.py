@@ -18,11 +18,13 @@ from dhp.simulation import simulate
 
 __all__ = ["PENALTIES", "POLICIES", "policies"]
 
-#: The online policies compared: the default and two that weigh a switch.
-POLICIES: tuple[tuple[str, Policy | None], ...] = (
-    ("greedy, 1 % margin", None),
-    ("min_dwell 0.5 s", Policy.min_dwell(0.5)),
-    ("cost_aware 0.5 s, 50 J", Policy.cost_aware(0.5, 50.0)),
+#: The online policies compared: the default, two that weigh a switch, and the default
+#: with the speed following the valves (a plant option; the scorer has no valves).
+POLICIES: tuple[tuple[str, Policy | None, bool], ...] = (
+    ("greedy, 1 % margin", None, False),
+    ("min_dwell 0.5 s", Policy.min_dwell(0.5), False),
+    ("cost_aware 0.5 s, 50 J", Policy.cost_aware(0.5, 50.0), False),
+    ("greedy, speed follows the valves", None, True),
 )
 #: Penalties per commutation (J) of the optimum's energy–commutations front; the plant
 #: follows the plans of those in :data:`FOLLOWED`.
@@ -44,9 +46,15 @@ def policies(
     rows = []
     for load in load_pressures:
         label = "load sensing" if load is None else f"{load / 1e6:g} MPa"
-        for name, policy in POLICIES:
+        for name, policy, follows in POLICIES:
             quasi = score(pump, cycle, load, policy=policy)
-            plant = None if quasi_static else simulate(pump, cycle, load, policy=policy).summary
+            plant = (
+                None
+                if quasi_static
+                else simulate(
+                    pump, cycle, load, policy=policy, speed_follows_valves=follows
+                ).summary
+            )
             rows.append(_row(name, "online", label, quasi.energy_in, quasi.commutations, plant))
         for penalty in PENALTIES:
             plan = schedule(pump, cycle, load, commutation_penalty=penalty)
