@@ -189,31 +189,35 @@ def _loads(load_pressures: Sequence[float]) -> list[float]:
     return loads
 
 
-def _fingerprint(
-    designs: Sequence[Design],
-    cycles: Sequence[Cycle],
-    load_pressures: Sequence[float],
-    family: Sequence[FixedUnit],
-    speed_range: tuple[float, float],
-    chunk_size: int,
-    policy: Policy | None = None,
-    optimum_penalty: float | None = None,
-    switch_margin: float = 0.01,
-) -> str:
+@dataclass(frozen=True)
+class _Scoring:
+    """What every chunk of a sweep is scored with (pickles for Dask workers)."""
+
+    family: Sequence[FixedUnit]
+    cycles: Sequence[Cycle]
+    load_pressures: Sequence[float]
+    speed_range: tuple[float, float]
+    policy: Policy | None = None
+    optimum_penalty: float | None = None
+    switch_margin: float = 0.01
+
+
+def _fingerprint(designs: Sequence[Design], scoring: _Scoring, chunk_size: int) -> str:
+    s = scoring
     h = hashlib.sha256()
     # The defaults leave older digests as they were.
-    if policy is not None:
-        h.update(repr(policy).encode())
-    if switch_margin != 0.01:
-        h.update(f"margin {switch_margin!r}".encode())
-    if optimum_penalty is not None:
-        h.update(f"optimum {optimum_penalty!r}".encode())
+    if s.policy is not None:
+        h.update(repr(s.policy).encode())
+    if s.switch_margin != 0.01:
+        h.update(f"margin {s.switch_margin!r}".encode())
+    if s.optimum_penalty is not None:
+        h.update(f"optimum {s.optimum_penalty!r}".encode())
     h.update(np.asarray([d for design in designs for d in (*design, -1.0)]).tobytes())
-    for c in cycles:
+    for c in s.cycles:
         h.update(c.times.tobytes() + c.flows.tobytes() + c.interpolation.encode())
         h.update(b"no pressures" if c.pressures is None else c.pressures.tobytes())
-    h.update(np.asarray([*load_pressures, *speed_range, chunk_size]).tobytes())
-    for unit in family:
+    h.update(np.asarray([*s.load_pressures, *s.speed_range, chunk_size]).tobytes())
+    for unit in s.family:
         h.update(np.asarray([unit.displacement]).tobytes())
         h.update(unit.leakage_table.tobytes() + unit.torque_loss_table.tobytes())
     return h.hexdigest()[:16]
@@ -225,32 +229,23 @@ def _cycle_loads(cycle: Cycle, load_pressures: Sequence[float]) -> list[float | 
     return [None] if cycle.has_pressures else list(load_pressures)
 
 
-def _score_chunk(
-    family: Sequence[FixedUnit],
-    designs: Sequence[Design],
-    cycles: Sequence[Cycle],
-    load_pressures: Sequence[float],
-    speed_range: tuple[float, float],
-    first_id: int,
-    policy: Policy | None = None,
-    optimum_penalty: float | None = None,
-    switch_margin: float = 0.01,
-) -> pl.DataFrame:
+def _score_chunk(scoring: _Scoring, designs: Sequence[Design], first_id: int) -> pl.DataFrame:
+    s = scoring
     frames = []
-    lo, hi = speed_range
-    for cycle in cycles:
-        loads = _cycle_loads(cycle, load_pressures)
+    lo, hi = s.speed_range
+    for cycle in s.cycles:
+        loads = _cycle_loads(cycle, s.load_pressures)
         raw = _dhp.sweep(
-            [u._core for u in family],
+            [u._core for u in s.family],
             [list(d) for d in designs],
             lo,
             hi,
             rpm(1000.0),
             cycle_core(cycle),
             [float(p) for p in loads if p is not None],
-            switch_margin=switch_margin,
-            policy=policy,
-            optimum_penalty=optimum_penalty,
+            switch_margin=s.switch_margin,
+            policy=s.policy,
+            optimum_penalty=s.optimum_penalty,
         )
         n, m = len(designs), len(loads)
         ids = np.repeat(np.arange(first_id, first_id + n), m)
@@ -284,7 +279,7 @@ def _score_chunk(
                     "flow_min_lpm": raw["flow_min"] / M3S_PER_LPM,
                     "flow_max_lpm": raw["flow_max"] / M3S_PER_LPM,
                     "flow_resolution_lpm": raw["flow_resolution"] / M3S_PER_LPM,
-                    **_optimum_columns(raw, optimum_penalty),
+                    **_optimum_columns(raw, s.optimum_penalty),
                 },
                 schema_overrides={"displacements_cc": pl.List(pl.Float64), "cycle": pl.String},
             )
@@ -352,6 +347,9 @@ def run(
     policy = policy_or_none(policy)
     optimum_penalty = optional_real(optimum_penalty, "optimum_penalty")
     switch_margin = real(switch_margin, "switch_margin")
+    scoring = _Scoring(
+        members, cycles, load_pressures, speed_range, policy, optimum_penalty, switch_margin
+    )
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise _dhp.InputError(f"chunk_size: must be >= 1, got {chunk_size}")
     chunks = [designs[i : i + chunk_size] for i in range(0, len(designs), chunk_size)]
@@ -359,17 +357,7 @@ def run(
     done: dict[int, pl.DataFrame] = {}
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
-        fingerprint = _fingerprint(
-            designs,
-            cycles,
-            load_pressures,
-            members,
-            speed_range,
-            chunk_size,
-            policy,
-            optimum_penalty,
-            switch_margin,
-        )
+        fingerprint = _fingerprint(designs, scoring, chunk_size)
         manifest = folder / "sweep.json"
         previous = None
         if manifest.exists():
@@ -395,17 +383,7 @@ def run(
             )
         for stale in folder.glob("*.tmp"):
             stale.unlink()
-        schema = _score_chunk(
-            members,
-            [],
-            cycles,
-            load_pressures,
-            speed_range,
-            0,
-            policy,
-            optimum_penalty,
-            switch_margin,
-        ).schema
+        schema = _score_chunk(scoring, [], 0).schema
         for path in sorted(folder.glob("chunk-*.parquet")):
             name = _CHUNK_NAME.fullmatch(path.name)
             if name is None:
@@ -447,53 +425,21 @@ def run(
         for index in todo:
             finished(
                 index,
-                _score_chunk(
-                    members,
-                    chunks[index],
-                    cycles,
-                    load_pressures,
-                    speed_range,
-                    index * chunk_size,
-                    policy,
-                    optimum_penalty,
-                    switch_margin,
-                ),
+                _score_chunk(scoring, chunks[index], index * chunk_size),
             )
     else:
         with _dask_client(executor) as client:
             from distributed import as_completed
 
-            shared = client.scatter([members, cycles, list(load_pressures)], broadcast=True)
+            shared = client.scatter(scoring, broadcast=True)
             futures = {
-                client.submit(
-                    _score_chunk,
-                    shared[0],
-                    chunks[i],
-                    shared[1],
-                    shared[2],
-                    speed_range,
-                    i * chunk_size,
-                    policy,
-                    optimum_penalty,
-                    switch_margin,
-                    pure=False,
-                ): i
+                client.submit(_score_chunk, shared, chunks[i], i * chunk_size, pure=False): i
                 for i in todo
             }
             for future in as_completed(futures):
                 finished(futures[future], future.result())
     if not done:
-        return _score_chunk(
-            members,
-            [],
-            cycles,
-            load_pressures,
-            speed_range,
-            0,
-            policy,
-            optimum_penalty,
-            switch_margin,
-        )
+        return _score_chunk(scoring, [], 0)
     frame = pl.concat([done[i] for i in sorted(done)]).sort(
         ["design_id", "cycle", "load_mpa"], nulls_last=True
     )

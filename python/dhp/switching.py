@@ -138,18 +138,15 @@ def _measure(
     run = run or _runner(pump, q, p, settle, circuit)
     duration = BEFORE + settle
     switched, t, active = run(a, b)
-    for name, mask, when in (
-        ("from_combination", a, t < BEFORE),
-        ("to_combination", b, t > BEFORE + 0.05),
-    ):
-        if not (active[when] == mask).all():
-            raise InputError(
-                f"{name}: combination {mask:#b} cannot serve {q:g} m³/s at {p:g} Pa "
-                "within the speed range (the controller ran another)"
-            )
     steady_a, _, active_a = run(a, a)
     steady_b, _, active_b = run(b, b)
-    for name, mask, ran in (("from_combination", a, active_a), ("to_combination", b, active_b)):
+    # Each combination must be what ran: before and after the switch, and when steady.
+    for name, mask, ran in (
+        ("from_combination", a, active[t < BEFORE]),
+        ("to_combination", b, active[t > BEFORE + 0.05]),
+        ("from_combination", a, active_a),
+        ("to_combination", b, active_b),
+    ):
         if not (ran == mask).all():
             raise InputError(
                 f"{name}: combination {mask:#b} cannot serve {q:g} m³/s at {p:g} Pa "

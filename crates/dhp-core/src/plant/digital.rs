@@ -118,12 +118,7 @@ pub fn simulate_digital(
         // units that deliver: the speed for them, now rather than at the next instant.
         let mut speed_now = None;
         if changed && opts.speed_follows_valves {
-            let connected = connected_units(&circuit);
-            if connected != 0 {
-                speed_now = pump
-                    .serve_with(connected, cycle.demand(t), y[0])
-                    .map(|pt| pt.speed);
-            }
+            speed_now = speed_for_connected(pump, &circuit, cycle.demand(t), y[0]);
         }
         if next_control <= t + 1e-12 {
             next_instant += 1;
@@ -147,15 +142,14 @@ pub fn simulate_digital(
                 schedule_valves(&circuit, mask, t, &mut pending);
                 circuit.active = mask;
             }
-            let mut speed = speed;
-            let connected = connected_units(&circuit);
-            if opts.speed_follows_valves && connected != mask && connected != 0 {
-                // Valves in transit: serve the demand with the units that deliver now.
-                if let Some(pt) = pump.serve_with(connected, demand, y[0]) {
-                    speed = pt.speed;
-                }
-            }
-            speed_now = Some(speed);
+            // Valves in transit: serve the demand with the units that deliver now.
+            let in_transit = opts.speed_follows_valves && connected_units(&circuit) != mask;
+            speed_now = Some(
+                in_transit
+                    .then(|| speed_for_connected(pump, &circuit, demand, y[0]))
+                    .flatten()
+                    .unwrap_or(speed),
+            );
         }
         if let Some(speed) = speed_now {
             if speed != circuit.speed_command {
@@ -199,6 +193,20 @@ fn connected_units(circuit: &DigitalCircuit) -> u32 {
         .enumerate()
         .filter(|(_, &r)| r >= 0.5)
         .fold(0, |mask, (i, _)| mask | (1 << i))
+}
+
+/// The speed at which the units connected now serve demand `q` at pressure `p`, if
+/// they can.
+fn speed_for_connected(
+    pump: &DigitalPump,
+    circuit: &DigitalCircuit,
+    q: f64,
+    p: f64,
+) -> Option<f64> {
+    match connected_units(circuit) {
+        0 => None,
+        connected => pump.serve_with(connected, q, p).map(|pt| pt.speed),
+    }
 }
 
 /// Queues the spool moves of a change of combination to `mask` commanded at `t`: each
