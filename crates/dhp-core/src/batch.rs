@@ -222,6 +222,23 @@ impl PointColumns {
         self.status.is_empty()
     }
 
+    /// Replaces row `k` with `point`.
+    pub fn set(&mut self, k: usize, point: &OperatingPoint) {
+        self.status[k] = point.status as u8;
+        self.combination[k] = point.combination;
+        self.speed[k] = point.speed;
+        self.displacement_fraction[k] = point.displacement_fraction;
+        self.flow[k] = point.flow;
+        self.eta_v[k] = point.eta_v;
+        self.eta_m[k] = point.eta_m;
+        self.eta_g[k] = point.eta_g;
+        self.torque[k] = point.torque;
+        self.power_in[k] = point.power_in;
+        self.power_electrical[k] = point.power_electrical;
+        self.power_out[k] = point.power_out;
+        self.extrapolated[k] = point.extrapolated;
+    }
+
     /// Row `k` as a point.
     pub fn get(&self, k: usize) -> OperatingPoint {
         OperatingPoint {

@@ -22,7 +22,9 @@
 //! The variable pump sets the displacement that delivers the demand (ε = 1 above its
 //! maximum).
 
-use crate::batch::{map_parallel, PointColumns};
+use std::sync::{Arc, Mutex};
+
+use crate::batch::{fill_parallel, map_parallel, PointColumns, CHUNK};
 use crate::error::{require_finite, require_non_negative, CoreError, Result};
 use crate::load::LoadAt;
 use crate::point::{OperatingPoint, Status};
@@ -174,12 +176,30 @@ fn reading(v: f64) -> f64 {
     }
 }
 
+/// The digital controller's memory: the combination it runs and when it chose it.
+#[derive(Debug, Clone, Copy)]
+struct Memory {
+    current: Option<u32>,
+    since: f64,
+}
+
+impl Default for Memory {
+    fn default() -> Self {
+        Memory {
+            current: None,
+            since: f64::NEG_INFINITY,
+        }
+    }
+}
+
 /// The digital pump's controller (see the module docs).
 #[derive(Debug, Clone)]
 pub struct DigitalController<'a> {
     pump: &'a DigitalPump,
     margin: f64,
-    policy: Policy,
+    /// Shared, so a copy of the controller per batch task costs nothing (a plan holds
+    /// one entry per instant).
+    policy: Arc<Policy>,
     current: Option<u32>,
     /// The time of the decision at hand, and when the current combination was chosen.
     now: f64,
@@ -191,7 +211,7 @@ impl<'a> DigitalController<'a> {
         Ok(DigitalController {
             pump,
             margin: check_margin(switch_margin)?,
-            policy: Policy::Greedy,
+            policy: Arc::new(Policy::Greedy),
             current: None,
             now: 0.0,
             since: f64::NEG_INFINITY,
@@ -201,7 +221,7 @@ impl<'a> DigitalController<'a> {
     /// The controller under `policy` (checked against the pump).
     pub fn with_policy(mut self, policy: Policy) -> Result<Self> {
         policy.validate(self.pump)?;
-        self.policy = policy;
+        self.policy = Arc::new(policy);
         Ok(self)
     }
 
@@ -212,8 +232,18 @@ impl<'a> DigitalController<'a> {
     /// The decision for `q` at `p` with the current combination `current` (no state).
     pub fn decision(&self, q: f64, p: f64, current: Option<u32>) -> Decision {
         let (q, p) = (reading(q), reading(p));
-        let pump = self.pump;
-        let best = pump.best_unchecked(q, p);
+        self.decision_from(self.pump.best_near(q, p, current), q, p, current)
+    }
+
+    /// The decision given the engine's `best` point for `q` at `p` (finite, >= 0).
+    #[inline]
+    fn decision_from(
+        &self,
+        best: OperatingPoint,
+        q: f64,
+        p: f64,
+        current: Option<u32>,
+    ) -> Decision {
         let point = match best.status {
             Status::Feasible => self.keep_or_switch(best, q, p, current),
             Status::Standby => best,
@@ -230,8 +260,13 @@ impl<'a> DigitalController<'a> {
     /// and the plant run there, batched on all cores; the demands are checked as
     /// `best_many` checks them.
     pub fn commanded_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
-        map_parallel(q, p, self.pump.limits(), |q, p| {
-            self.decision(q, p, None).point
+        crate::error::require_same_len(("q", q.len()), ("p", p.len()))?;
+        self.pump.prepare_for_batch(q.len());
+        fill_parallel(q, p, self.pump.limits(), |_, q, p, rows| {
+            // The engine's batch kernel for the best points (checked demands).
+            self.pump.best_each(q, p, |k, best| {
+                rows.push(&self.decision_from(best, q[k], p[k], None).point);
+            })
         })
     }
 
@@ -239,21 +274,86 @@ impl<'a> DigitalController<'a> {
     /// the controller keeping its memory from one to the next (the current combination,
     /// how long it has held it, a plan's time): what the plant and `score` run, where
     /// [`Self::commanded_many`] answers each demand alone. Demands checked as
-    /// `best_many` checks them; serial (each decision depends on the one before).
-    pub fn commanded_sequence(mut self, q: &[f64], p: &[f64], period: f64) -> Result<PointColumns> {
+    /// `best_many` checks them. The controller starts with no memory.
+    ///
+    /// Each decision depends on the one before, yet the memory is short: two runs of
+    /// the controller that once agree on the combination (and, for a least dwell, on
+    /// when it was chosen) decide alike from there on. So every task of the batch runs
+    /// the controller from no memory, in parallel; then, in order, each task's first
+    /// instants are decided again from the memory the task before it really ended
+    /// with, until the two runs agree. The result is that of one serial pass, decision
+    /// for decision.
+    pub fn commanded_sequence(self, q: &[f64], p: &[f64], period: f64) -> Result<PointColumns> {
         crate::error::require_positive("control_period", period)?;
+        let time = |k: usize| k as f64 * period;
+        let mut fresh = self;
+        fresh.current = None;
+        fresh.since = f64::NEG_INFINITY;
+        let tasks = q.len().div_ceil(CHUNK);
+        // The memory each task's run from no memory ended with.
+        let ended: Vec<Mutex<Memory>> = (0..tasks).map(|_| Mutex::default()).collect();
         crate::error::require_same_len(("q", q.len()), ("p", p.len()))?;
-        crate::error::require_all_non_negative("q", q)?;
-        crate::error::require_all_non_negative("p", p)?;
-        for (i, (&q, &p)) in q.iter().zip(p).enumerate() {
-            self.pump.limits().check(Some(i), q, p)?;
+        fresh.pump.prepare_for_batch(q.len());
+        let mut columns = fill_parallel(q, p, fresh.pump.limits(), |start, q, p, rows| {
+            let mut run = fresh.clone();
+            if fresh.pump.has_shortlist() {
+                // The engine's batch kernel for the best points.
+                fresh.pump.best_each(q, p, |k, best| {
+                    run.at_time(time(start + k));
+                    rows.push(&run.decide_from(best, q[k], p[k]).point);
+                });
+            } else {
+                // One by one, each search guided by the running combination.
+                for k in 0..q.len() {
+                    run.at_time(time(start + k));
+                    rows.push(&run.decide(q[k], p[k]).point);
+                }
+            }
+            *ended[start / CHUNK].lock().expect("not poisoned") = run.memory();
+        })?;
+        let dwell_matters = matches!(*fresh.policy, Policy::MinDwell { .. });
+        let mut memory = Memory::default();
+        for (task, ended) in ended.into_iter().enumerate() {
+            let ended = ended.into_inner().expect("not poisoned");
+            if task == 0 {
+                memory = ended;
+                continue;
+            }
+            let mut run = fresh.clone();
+            run.restore(memory);
+            // The run from no memory's combination and switch time at each instant.
+            let start = task * CHUNK;
+            let mut guessed_since = time(start);
+            let mut agreed = false;
+            for k in start..(start + CHUNK).min(q.len()) {
+                let guessed = columns.combination[k];
+                if k > start && guessed != columns.combination[k - 1] {
+                    guessed_since = time(k);
+                }
+                run.at_time(time(k));
+                let point = run.decide(q[k], p[k]).point;
+                columns.set(k, &point);
+                if point.combination == guessed && (!dwell_matters || run.since == guessed_since) {
+                    agreed = true;
+                    break;
+                }
+            }
+            memory = if agreed { ended } else { run.memory() };
         }
-        let mut points = Vec::with_capacity(q.len());
-        for k in 0..q.len() {
-            self.at_time(k as f64 * period);
-            points.push(self.decide(q[k], p[k]).point);
+        Ok(columns)
+    }
+
+    /// What the controller remembers between decisions.
+    fn memory(&self) -> Memory {
+        Memory {
+            current: self.current,
+            since: self.since,
         }
-        Ok(points.into_iter().collect())
+    }
+
+    fn restore(&mut self, memory: Memory) {
+        self.current = memory.current;
+        self.since = memory.since;
     }
 
     /// The best point, or the current combination's if switching saves no more than the
@@ -265,7 +365,7 @@ impl<'a> DigitalController<'a> {
         p: f64,
         current: Option<u32>,
     ) -> OperatingPoint {
-        if let Policy::Follow { times, masks } = &self.policy {
+        if let Policy::Follow { times, masks } = &*self.policy {
             // The plan's combination from the latest of its times at or before now.
             let k = times.partition_point(|&t| t <= self.now + 1e-9).max(1) - 1;
             let planned = masks[k];
@@ -283,7 +383,7 @@ impl<'a> DigitalController<'a> {
         let Some(stay) = self.pump.serve_with(mask, q, p) else {
             return best;
         };
-        let keep = match &self.policy {
+        let keep = match &*self.policy {
             Policy::Greedy | Policy::Follow { .. } => {
                 self.margin > 0.0
                     && best.power_electrical >= stay.power_electrical * (1.0 - self.margin)
@@ -349,22 +449,7 @@ impl<'a> DigitalController<'a> {
     /// The least-power combination delivering at least `q` at the lowest speed.
     fn least_excess(&self, q: f64, p: f64, status: Status) -> OperatingPoint {
         let slow = self.pump.speed_span().0;
-        let mut chosen: Option<OperatingPoint> = None;
-        for c in &self.pump.table().combinations {
-            let point = self.pump.evaluate_unchecked(c, slow, p);
-            let better = match &chosen {
-                None => true,
-                Some(b) => {
-                    point.power_electrical < b.power_electrical
-                        || (point.power_electrical == b.power_electrical
-                            && point.active_units() < b.active_units())
-                }
-            };
-            if point.flow >= q && better {
-                chosen = Some(point);
-            }
-        }
-        match chosen {
+        match self.pump.least_power_delivering(q, slow, p) {
             Some(mut point) => {
                 point.status = status;
                 point
@@ -379,15 +464,25 @@ impl Controller for DigitalController<'_> {
         self.now = t;
     }
     fn decide(&mut self, q: f64, p: f64) -> Decision {
-        let d = self.decision(q, p, self.current);
+        let (q, p) = (reading(q), reading(p));
+        // The running combination is the natural guess at the winner.
+        self.decide_from(self.pump.best_near(q, p, self.current), q, p)
+    }
+    fn combination(&self) -> u32 {
+        self.current.unwrap_or(0)
+    }
+}
+
+impl DigitalController<'_> {
+    /// [`Controller::decide`] given the engine's `best` point for `q` at `p`.
+    #[inline]
+    fn decide_from(&mut self, best: OperatingPoint, q: f64, p: f64) -> Decision {
+        let d = self.decision_from(best, q, p, self.current);
         if self.current != Some(d.point.combination) {
             self.since = self.now;
         }
         self.current = Some(d.point.combination);
         d
-    }
-    fn combination(&self) -> u32 {
-        self.current.unwrap_or(0)
     }
 }
 
@@ -470,6 +565,78 @@ mod sequence_tests {
         let bad = DigitalController::new(&pump, 0.0).unwrap();
         let e = bad.commanded_sequence(&q, &p[..3], 0.01).unwrap_err();
         assert!(e.to_string().starts_with("p: length"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod batched_sequence_tests {
+    use super::*;
+    use crate::pump::DigitalPumpConfig;
+    use crate::synthetic::{random_cycle, RandomCycleSpec};
+
+    /// The sequence decided one instant after the other, as the plant decides it.
+    fn serial(mut controller: DigitalController<'_>, q: &[f64], p: &[f64]) -> PointColumns {
+        (0..q.len())
+            .map(|k| {
+                controller.at_time(k as f64 * 0.01);
+                controller.decide(q[k], p[k]).point
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_batched_sequence_is_one_serial_pass() {
+        let units = [4.0, 5.5, 8.0].map(crate::fixtures::gear_unit).to_vec();
+        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+        // 200 s at 100 Hz: five batch tasks, flow and pressure moving several times a
+        // second, pauses of standby.
+        let spec = RandomCycleSpec {
+            duration: 200.0,
+            ..RandomCycleSpec::default()
+        };
+        let cycle = random_cycle(&spec, 7).unwrap();
+        let n = cycle.instant_count(0.01);
+        assert!(n > 4 * CHUNK, "{n}");
+        let t: Vec<f64> = (0..n).map(|k| cycle.instant(k, 0.01)).collect();
+        let q: Vec<f64> = t.iter().map(|&t| cycle.demand(t)).collect();
+        let p: Vec<f64> = t.iter().map(|&t| cycle.pressure(t).unwrap()).collect();
+        let plan = Policy::Follow {
+            times: (0..400).map(|k| k as f64 * 0.5).collect(),
+            masks: (0..400).map(|k| [0b011, 0b100, 0, 0b111][k % 4]).collect(),
+        };
+        let policies = [
+            (0.01, Policy::Greedy),
+            (0.05, Policy::Greedy),
+            (0.0, Policy::MinDwell { dwell: 0.3 }),
+            // Held longer than a task: the runs from no memory never agree with it.
+            (0.0, Policy::MinDwell { dwell: 1e9 }),
+            (
+                0.0,
+                Policy::CostAware {
+                    horizon: 1.0,
+                    switch_energy: 20.0,
+                },
+            ),
+            (0.01, plan),
+        ];
+        let shortlisted = pump.clone();
+        assert!(shortlisted.prepare_shortlist()); // the batch kernel's path
+        for ((margin, policy), pump) in policies
+            .iter()
+            .cloned()
+            .flat_map(|case| [(case.clone(), &pump), (case, &shortlisted)])
+        {
+            let controller = DigitalController::new(pump, margin)
+                .unwrap()
+                .with_policy(policy.clone())
+                .unwrap();
+            let batched = controller.clone().commanded_sequence(&q, &p, 0.01).unwrap();
+            let one_by_one = serial(controller, &q, &p);
+            let switches = batched.combination.windows(2).filter(|w| w[0] != w[1]);
+            assert!(switches.count() > 20, "{policy:?}");
+            // Equal decision for decision: combination, speed and every power.
+            assert!(batched == one_by_one, "{policy:?}");
+        }
     }
 }
 

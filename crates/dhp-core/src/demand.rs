@@ -66,7 +66,11 @@ impl Limits {
                 format!("{p:e} Pa is beyond any hydraulic pressure (at most {MAX_PRESSURE:e} Pa)"),
             ));
         }
-        self.check_pressure(&at("p"), p)
+        if p > self.pressure {
+            // Named only on failure: the check runs once per demand of every batch.
+            return self.check_pressure(&at("p"), p);
+        }
+        Ok(())
     }
 
     /// Fails for a pressure `p` named `name` beyond the data's margin.

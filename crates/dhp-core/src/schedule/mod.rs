@@ -543,7 +543,7 @@ fn point_of(
     if q == 0.0 {
         return pump.standby();
     }
-    pump.serving_point(mask, q, p)
+    pump.serve_with(mask, q, p)
         .unwrap_or_else(|| fallback.decision(q, p, None).point)
 }
 

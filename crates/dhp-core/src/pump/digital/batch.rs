@@ -4,7 +4,7 @@
 use super::super::shortlist::{Shortlist, INLINE};
 use super::search::Best;
 use super::{DigitalPump, SpeedMode};
-use crate::batch::{ColumnsMut, PointColumns};
+use crate::batch::PointColumns;
 use crate::error::Result;
 use crate::point::{OperatingPoint, Status};
 use std::sync::OnceLock;
@@ -20,6 +20,8 @@ const SHORTLIST_BATCH_MIN: usize = 50_000;
 /// same rows of the same combinations' tables, which for N >= 7 no longer fit the caches
 /// (N = 12: 29 MB). Same points, about twice as fast at N = 12.
 const SORTED_SEARCH_MIN_COMBINATIONS: usize = 127;
+/// Demands per parallel task in that order (each guided by the one before it).
+const SORTED_SEARCH_RUN: usize = 1024;
 /// Largest batch answered in that order (it holds each point once more: 4 M × 128 B).
 const SORTED_SEARCH_MAX_BATCH: usize = 4 << 20;
 
@@ -28,17 +30,23 @@ const BLOCK: usize = 256;
 const BLOCK_PAIRS: usize = 8 * BLOCK;
 
 impl DigitalPump {
-    /// Best points for a task's demands (checked) into `rows`.
+    /// The best point of each of a task's demands (checked: finite, >= 0, within the
+    /// limits), given in order to `each(k, point)`.
     ///
     /// With a shortlist on a uniform speed axis, a block of demands is answered in three
     /// passes: look up every demand's candidates, solve all (demand, candidate) pairs in
     /// one branch-free loop (the pairs are independent, so the CPU overlaps them), then
     /// pick each demand's winner. Demands the shortlist does not cover take the one-by-one
     /// path. Results are those of [`Self::best_unchecked`], bit for bit.
-    fn best_rows(&self, q: &[f64], p: &[f64], rows: &mut ColumnsMut<'_>) {
+    pub(crate) fn best_each(
+        &self,
+        q: &[f64],
+        p: &[f64],
+        mut each: impl FnMut(usize, OperatingPoint),
+    ) {
         let (Some(Some(shortlist)), Some(u)) = (self.shortlist.get(), self.uniform_speed()) else {
             for k in 0..q.len() {
-                rows.push(&self.best_unchecked(q[k], p[k]));
+                each(k, self.best_unchecked(q[k], p[k]));
             }
             return;
         };
@@ -110,10 +118,10 @@ impl DigitalPump {
                     if best.found() {
                         self.best_point(&best, p[k], located[k])
                     } else {
-                        self.full_search(q[k], p[k], located[k])
+                        self.full_search(q[k], p[k], located[k], None)
                     }
                 };
-                rows.push(&point);
+                each(block + k, point);
             }
         }
     }
@@ -132,6 +140,21 @@ impl DigitalPump {
             .is_some()
     }
 
+    /// Builds the shortlist if a batch of `n` demands is worth it (it is kept for every
+    /// later call).
+    pub(crate) fn prepare_for_batch(&self, n: usize) {
+        let worth =
+            SHORTLIST_BATCH_MIN.max(SHORTLIST_BATCH_PER_COMBINATION * self.combination_count());
+        if n >= worth {
+            self.prepare_shortlist();
+        }
+    }
+
+    /// Whether the shortlist is built (and in use).
+    pub(crate) fn has_shortlist(&self) -> bool {
+        matches!(self.shortlist.get(), Some(Some(_)))
+    }
+
     /// A copy that has not built its shortlist (for benchmarks of the build).
     pub fn clone_without_shortlist(&self) -> Self {
         DigitalPump {
@@ -145,20 +168,15 @@ impl DigitalPump {
     /// only their lengths first, so a mismatched call does not build the shortlist.
     pub fn best_many(&self, q: &[f64], p: &[f64]) -> Result<PointColumns> {
         crate::error::require_same_len(("q", q.len()), ("p", p.len()))?;
-        let worth =
-            SHORTLIST_BATCH_MIN.max(SHORTLIST_BATCH_PER_COMBINATION * self.combination_count());
-        if q.len() >= worth {
-            self.prepare_shortlist();
-        }
-        let shortlisted = matches!(self.shortlist.get(), Some(Some(_)));
-        if !shortlisted
+        self.prepare_for_batch(q.len());
+        if !self.has_shortlist()
             && self.combination_count() >= SORTED_SEARCH_MIN_COMBINATIONS
             && q.len() <= SORTED_SEARCH_MAX_BATCH
         {
             return self.best_many_sorted(q, p);
         }
         crate::batch::fill_parallel(q, p, &self.limits, |_, q, p, rows| {
-            self.best_rows(q, p, rows)
+            self.best_each(q, p, |_, point| rows.push(&point))
         })
     }
 
@@ -181,15 +199,21 @@ impl DigitalPump {
             })
             .collect();
         order.par_sort_unstable();
+        // Each search guided by the previous demand's winner: in this order a neighbour.
         let points: Vec<OperatingPoint> = order
-            .par_iter()
-            .map(|&(_, _, k)| {
-                let (q, p) = (q[k as usize], p[k as usize]);
-                if self.limits.admits(q, p) {
-                    self.best_unchecked(q, p)
-                } else {
-                    OperatingPoint::unserved(Status::Standby)
-                }
+            .par_chunks(SORTED_SEARCH_RUN)
+            .flat_map_iter(|run| {
+                let mut near = None;
+                run.iter().map(move |&(_, _, k)| {
+                    let (q, p) = (q[k as usize], p[k as usize]);
+                    if self.limits.admits(q, p) {
+                        let point = self.best_near(q, p, near);
+                        near = Some(point.combination).filter(|&m| m != 0);
+                        point
+                    } else {
+                        OperatingPoint::unserved(Status::Standby)
+                    }
+                })
             })
             .collect();
         let mut at = vec![0u32; q.len()];

@@ -43,6 +43,8 @@ pub struct DigitalPump {
     /// The electric drive: with one, the search minimises electrical power and respects
     /// its torque limit; without, an ideal speed source (shaft power).
     drive: Option<Drive>,
+    /// The standby point (every demand of 0 answers it: a fifth of a machine's cycle).
+    standby: OnceLock<OperatingPoint>,
 }
 
 impl DigitalPump {
@@ -87,6 +89,7 @@ impl DigitalPump {
             shortlist: OnceLock::new(),
             limits,
             drive: None,
+            standby: OnceLock::new(),
         })
     }
 
@@ -95,6 +98,7 @@ impl DigitalPump {
         DigitalPump {
             drive,
             shortlist: OnceLock::new(),
+            standby: OnceLock::new(),
             ..self
         }
     }
@@ -197,18 +201,15 @@ impl DigitalPump {
         Ok(out)
     }
 
-    /// The point at which combination `mask` serves `q` at `p` (the speed solved as the
-    /// search solves it), or `None` if it cannot within the speed range. `q` and `p`
-    /// must be finite and >= 0, `mask` a combination of this pump.
+    /// The point at which combination `mask` serves `q` (> 0) at `p`: the speed, power
+    /// and losses from the search's own solve ([`Self::serving`]'s numbers), so a
+    /// combination held by the controller and the engine's best compare like for like.
+    /// `None` if it cannot serve the demand within the speed range and the drive's
+    /// torque limit (or `mask` is 0 or not this pump's). `q` and `p` must be finite and
+    /// >= 0.
     pub fn serve_with(&self, mask: u32, q: f64, p: f64) -> Option<OperatingPoint> {
-        let c = self.combination(mask)?;
-        if q == 0.0 || mask == 0 {
-            return None;
-        }
-        let ly = self.table.pressure.locate(p);
-        let (omega, delivered, lx) = self.speed_for(c, q, ly)?;
-        let point = self.point(c, omega, delivered, p, lx, ly);
-        self.within_torque_limit(&point).then_some(point)
+        let c = self.combination(mask).filter(|_| mask != 0 && q > 0.0)?;
+        self.solved_for(c, q, p)
     }
 
     /// Whether the drive (if any) can give the point's shaft torque at its speed.
@@ -268,6 +269,40 @@ impl DigitalPump {
         point
     }
 
+    /// The combination of least input power delivering at least `q` at speed `omega`
+    /// against `p` (ties to fewer units), with its point: what evaluating every
+    /// combination there and comparing would choose, but only the winner's point is
+    /// built (the controller's fallback below the minimum flow).
+    pub(crate) fn least_power_delivering(
+        &self,
+        q: f64,
+        omega: f64,
+        p: f64,
+    ) -> Option<OperatingPoint> {
+        let (lx, ly) = (
+            self.table.speed.locate(omega),
+            self.table.pressure.locate(p),
+        );
+        let mut chosen: Option<(&Combination, f64)> = None;
+        for c in &self.table.combinations {
+            let flow = omega * c.displacement - self.bilinear(self.table.leakage(c), lx, ly);
+            if flow < q {
+                continue;
+            }
+            // The point's own arithmetic (`OperatingPoint::evaluate`), so the choice is
+            // the one full evaluations would make.
+            let torque = p * c.displacement + self.bilinear(self.table.torque_loss(c), lx, ly);
+            let power = torque * omega + self.drive_terms(omega, torque).0;
+            let better = chosen.is_none_or(|(b, least)| {
+                power < least || (power == least && c.units() < b.units())
+            });
+            if better {
+                chosen = Some((c, power));
+            }
+        }
+        chosen.map(|(c, _)| self.evaluate_unchecked(c, omega, p))
+    }
+
     /// [`Self::evaluate`] of combination `mask` at every pair `(omega[i], p[i])`, as
     /// columns (for plots and tables: a combination's curve over speed or pressure).
     ///
@@ -293,6 +328,10 @@ impl DigitalPump {
 
     /// All units vented at the standby speed.
     pub fn standby(&self) -> OperatingPoint {
+        *self.standby.get_or_init(|| self.standby_point())
+    }
+
+    fn standby_point(&self) -> OperatingPoint {
         let omega = self.config.standby_speed;
         let lx = self.table.speed.locate(omega);
         let ly = self.table.pressure.locate(0.0);

@@ -12,6 +12,10 @@ use crate::point::{OperatingPoint, Status};
 /// then the lower speed).
 pub(super) const TIE: f64 = 1e-12;
 
+/// Bands of more combinations than this take a guess at the winner first
+/// ([`DigitalPump::best_near`]); on fewer the extra solve costs more than it prunes.
+const NEAR_MIN_BAND: usize = 16;
+
 /// The best candidate so far.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Best {
@@ -48,6 +52,16 @@ impl DigitalPump {
     /// Lower power wins; within a relative 1e-12, fewer units, then the lower speed.
     #[inline]
     pub fn best_unchecked(&self, q: f64, p: f64) -> OperatingPoint {
+        self.best_near(q, p, None)
+    }
+
+    /// [`Self::best_unchecked`] with a guess at the winner: the combination `near` (a
+    /// mask: the one running, the previous demand's best) is solved first and its power
+    /// bounds the search from the start, so far fewer combinations need solving on
+    /// pumps of many units. The answer is the same whatever the guess: a combination is
+    /// passed over only when its lower bound exceeds a power some candidate reaches.
+    #[inline]
+    pub fn best_near(&self, q: f64, p: f64, near: Option<u32>) -> OperatingPoint {
         if q == 0.0 {
             return self.standby();
         }
@@ -63,17 +77,35 @@ impl DigitalPump {
                 Lookup::Search => {}
             }
         }
-        self.full_search(q, p, ly)
+        let near = near
+            .and_then(|mask| self.combination(mask))
+            .filter(|c| c.mask != 0);
+        self.full_search(q, p, ly, near)
     }
 
-    /// The search over every combination that can deliver `q` (`q` > 0).
-    pub(super) fn full_search(&self, q: f64, p: f64, ly: Located) -> OperatingPoint {
+    /// The search over every combination that can deliver `q` (`q` > 0); `near`, if
+    /// given, solved first to bound the rest.
+    pub(super) fn full_search(
+        &self,
+        q: f64,
+        p: f64,
+        ly: Located,
+        near: Option<&Combination>,
+    ) -> OperatingPoint {
         let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
         let combos = &self.table.combinations;
         let (start, end) = self.band(q, ly);
         let prune = end - start > 1;
         let uniform = self.uniform_speed();
         let mut best = Best::NONE;
+        // A power a candidate of the band reaches (the guess's): nothing whose lower
+        // bound lies above it can win. Worth its solve only on wide bands.
+        let ceiling = match near {
+            Some(c) if end - start > NEAR_MIN_BAND && (start..end).contains(&c.slot) => {
+                self.solve(c, q, p, ly).map_or(f64::INFINITY, |s| s.2)
+            }
+            _ => f64::INFINITY,
+        };
         match uniform {
             Some(u) if !prune => {
                 // Lockstep: every combination's solve is independent of the others, so
@@ -107,14 +139,16 @@ impl DigitalPump {
                         // below have smaller displacements, so search on.
                         continue;
                     }
-                    if prune && best.power.is_finite() {
+                    let limit = best.power.min(ceiling);
+                    if prune && limit.is_finite() {
                         let bound = self.block_bound(b, b_start, b_end, q, p, ly);
-                        if bound > best.power * (1.0 + TIE) {
+                        if bound > limit * (1.0 + TIE) {
                             continue;
                         }
                     }
                     for c in combos[b_start..b_end].iter().rev() {
-                        if prune && best.power.is_finite() {
+                        let limit = best.power.min(ceiling);
+                        if prune && limit.is_finite() {
                             // Speed is at least ω_lb = (q + L_min(p))/D; the loss torque
                             // at or above it at least its floor: power >= (p·D + floor)·ω_lb.
                             let (lmin, _, _) = self.table.bounds(c);
@@ -129,7 +163,7 @@ impl DigitalPump {
                             if let Some(d) = &self.drive {
                                 bound += d.loss_floor(omega_lb, torque_lb);
                             }
-                            if bound > best.power * (1.0 + TIE) {
+                            if bound > limit * (1.0 + TIE) {
                                 continue;
                             }
                         }
@@ -344,11 +378,8 @@ impl DigitalPump {
         }
     }
 
-    /// The point of combination `mask` serving `q` (> 0) at `p` as
-    /// [`Self::serving`] solves it (the same speed and power), or `None` if it
-    /// does not serve the demand.
-    pub fn serving_point(&self, mask: u32, q: f64, p: f64) -> Option<OperatingPoint> {
-        let c = self.combination(mask).filter(|_| mask != 0 && q > 0.0)?;
+    /// Combination `c`'s point serving `q` (> 0) at `p` from [`Self::solve`].
+    pub(super) fn solved_for(&self, c: &Combination, q: f64, p: f64) -> Option<OperatingPoint> {
         let ly = self.table.pressure.locate(p);
         let (omega, delivered, power, torque_loss) = self.solve(c, q, p, ly)?;
         let best = Best {

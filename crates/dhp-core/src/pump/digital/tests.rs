@@ -631,3 +631,69 @@ fn batches_in_sorted_order_answer_as_one_by_one() {
         assert!(e.to_string().starts_with("q[12345]"), "{e}");
     }
 }
+
+#[test]
+fn the_least_power_delivering_is_the_best_of_every_evaluated_point() {
+    // Brute force: every combination's full point at the speed, the least electrical
+    // power among those delivering the demand (ties to fewer units) — bit for bit.
+    let units = || PAPER.iter().map(|&d| lossy_unit(d)).collect::<Vec<_>>();
+    let plain = DigitalPump::new(units(), DigitalPumpConfig::default()).unwrap();
+    for pump in [plain, driven(units())] {
+        let slow = pump.speed_span().0;
+        let q_max = pump.flow_range(0.0).unwrap().1;
+        let mut found = 0;
+        for (q, p) in demands(3000, q_max) {
+            let q = 0.2 * q; // around the lowest speed's flows
+            let mut best: Option<OperatingPoint> = None;
+            for c in &pump.table().combinations {
+                let point = pump.evaluate_unchecked(c, slow, p);
+                let better = best.is_none_or(|b| {
+                    point.power_electrical < b.power_electrical
+                        || (point.power_electrical == b.power_electrical
+                            && point.active_units() < b.active_units())
+                });
+                if point.flow >= q && better {
+                    best = Some(point);
+                }
+            }
+            let fast = pump.least_power_delivering(q, slow, p);
+            assert_eq!(fast, best, "q = {q:e}, p = {p:e}");
+            found += usize::from(best.is_some());
+        }
+        assert!(found > 1000 && found < 3000, "{found}");
+    }
+}
+
+#[test]
+fn a_guess_at_the_winner_changes_nothing_but_the_work() {
+    // Every guess — the winner, a neighbour, a poor one, one that cannot serve — gives
+    // the point of the unguided search, bit for bit (N = 10 and 12, with and without a
+    // drive).
+    let driven12 = geometric(12).with_drive(Some(crate::fixtures::induction_drive()));
+    for pump in [geometric(10), geometric(12), driven12] {
+        let q_max = pump.flow_range(0.0).unwrap().1;
+        let all = pump.all_units();
+        let mut guided = 0;
+        for (k, (q, p)) in demands(300, q_max).into_iter().enumerate() {
+            let plain = pump.best_unchecked(q, p);
+            let winner = plain.combination;
+            let guesses = [
+                winner,
+                winner ^ 1,
+                winner.rotate_left(1) & all,
+                all,
+                1,
+                (k as u32 * 2_654_435_761) & all,
+            ];
+            for near in guesses {
+                assert_eq!(
+                    pump.best_near(q, p, Some(near)),
+                    plain,
+                    "q {q:e}, p {p:e}, {near:#b}"
+                );
+            }
+            guided += usize::from(plain.status.is_served());
+        }
+        assert!(guided > 90, "{guided}");
+    }
+}
