@@ -9,9 +9,12 @@ from the catalog's 8 cm³/rev gear map (``dhp.maps.scaled``). For each N:
   decision in nanoseconds;
 - ``dhp.simulate`` on the paper's cycle scaled to the pump (its flows × the pump's
   largest flow / the paper pump's), against a relief valve at 10 MPa: real-time factor,
-  integrator steps and the cost per step in microseconds.
+  integrator steps and the cost per step in microseconds. With ``--unscaled`` the
+  paper's cycle as it is (as issue 19's table was measured: the small designs then run
+  above their maximum, the large ones on their smallest combinations).
 
     python benches/scaling.py [--units 1 3 4 6 8 10 12] [--points 200000] [--repeat 3]
+                              [--no-plant | --no-search] [--unscaled]
 """
 
 from __future__ import annotations
@@ -44,6 +47,8 @@ def main() -> None:
     parser.add_argument("--points", type=int, default=200_000)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--no-plant", action="store_true")
+    parser.add_argument("--no-search", action="store_true")
+    parser.add_argument("--unscaled", action="store_true")
     args = parser.parse_args()
     print(machine())
     paper = dhp.DigitalPump([catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")])
@@ -59,21 +64,27 @@ def main() -> None:
         q_max = pump_of(n).flow_range(0.0)[1]
         q = rng.uniform(0.0, q_max, args.points)
         p = u.mpa(rng.uniform(0.0, 25.0, args.points))
-        fresh = pump_of(n)
-        start = time.perf_counter()
-        fresh.best_many(q, p)
-        first = time.perf_counter() - start
-        repeated, _ = median_time(lambda fresh=fresh, q=q, p=p: fresh.best_many(q, p), args.repeat)
-        row = (
-            f"| {n} | {2**n - 1} | {args.points / first / 1e6:.2f} M/s | "
-            f"{args.points / repeated / 1e6:.2f} M/s | {1e9 * repeated / args.points:.0f} |"
-        )
+        row = f"| {n} | {2**n - 1} |"
+        if args.no_search:
+            row += " | | |"
+        else:
+            fresh = pump_of(n)
+            start = time.perf_counter()
+            fresh.best_many(q, p)
+            first = time.perf_counter() - start
+            repeated, _ = median_time(
+                lambda fresh=fresh, q=q, p=p: fresh.best_many(q, p), args.repeat
+            )
+            row += (
+                f" {args.points / first / 1e6:.2f} M/s | "
+                f"{args.points / repeated / 1e6:.2f} M/s | {1e9 * repeated / args.points:.0f} |"
+            )
         if args.no_plant:
             print(row + " | | |")
             continue
         pump = pump_of(n)
         scale = 0.95 * pump.flow_range(u.mpa(10))[1] / paper_max
-        cycle = base_cycle.scaled(scale)
+        cycle = base_cycle if args.unscaled else base_cycle.scaled(scale)
         median, run = median_time(
             lambda pump=pump, cycle=cycle: dhp.simulate(pump, cycle, u.mpa(10)), args.repeat
         )

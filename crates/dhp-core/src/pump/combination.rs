@@ -69,9 +69,10 @@ pub struct CombinationTable {
     leakage_max: Vec<f64>,
     /// Per slot and pressure node, the least loss torque over all speeds.
     torque_loss_min: Vec<f64>,
-    /// Per slot, at (speed node i, pressure node j): the least loss torque at speed nodes
-    /// i and above. Whatever speed at or above node i a combination turns out to need,
-    /// its loss torque is at least this.
+    /// At (speed node i, pressure node j), per slot (index (i·np + j)·slots + slot): the
+    /// least loss torque at speed nodes i and above. Whatever speed at or above node i a
+    /// combination turns out to need, its loss torque is at least this. Slots innermost:
+    /// the search bounds neighbouring slots at one node, so they share cache lines.
     torque_loss_floor: Vec<f64>,
     /// Per block of [`BOUND_BLOCK`] slots (in displacement order) and pressure node, the
     /// least `leakage_min` and the least `torque_loss_min` of its slots (index b·np + j):
@@ -235,7 +236,7 @@ impl CombinationTable {
                 let mut floor = f64::INFINITY;
                 for s in (0..ns).rev() {
                     floor = floor.min(torque_loss[s * np + j]);
-                    table.torque_loss_floor[c.slot * block + s * np + j] = floor;
+                    table.torque_loss_floor[(s * np + j) * slots + c.slot] = floor;
                 }
             }
         }
@@ -257,9 +258,8 @@ impl CombinationTable {
         let mut fb = vec![f64::INFINITY; blocks * block];
         for c in &table.combinations {
             let b = c.slot / BOUND_BLOCK;
-            let floor = &table.torque_loss_floor[c.slot * block..(c.slot + 1) * block];
-            for (acc, &v) in fb[b * block..(b + 1) * block].iter_mut().zip(floor) {
-                *acc = acc.min(v);
+            for (k, acc) in fb[b * block..(b + 1) * block].iter_mut().enumerate() {
+                *acc = acc.min(table.torque_loss_floor[k * slots + c.slot]);
             }
         }
         (table.block_leakage_min, table.block_torque_min) = (lb, tb);
@@ -406,11 +406,12 @@ impl CombinationTable {
         )
     }
 
-    /// The loss-torque floor block of a combination (see the field).
+    /// A combination's loss-torque floor at speed node `i` and pressure node `j` (see
+    /// the field).
     #[inline(always)]
-    pub fn torque_loss_floor(&self, c: &Combination) -> &[f64] {
-        let block = self.speed.len() * self.pressure.len();
-        &self.torque_loss_floor[c.slot * block..(c.slot + 1) * block]
+    pub fn torque_loss_floor(&self, c: &Combination, i: usize, j: usize) -> f64 {
+        let slots = self.combinations.len() + 1;
+        self.torque_loss_floor[(i * self.pressure.len() + j) * slots + c.slot]
     }
 
     /// The combination with mask `mask` (0: all vented).

@@ -154,10 +154,9 @@ impl DigitalPump {
                             let (lmin, _, _) = self.table.bounds(c);
                             let at_p = |v: &[f64]| v[lo] * (1.0 - w) + v[hi] * w;
                             let omega_lb = (q + at_p(lmin)) * c.inverse_displacement;
-                            let np = self.table.pressure.len();
-                            let floor = self.table.torque_loss_floor(c);
                             let i = self.table.speed.locate(omega_lb).lower;
-                            let t_floor = floor[i * np + lo] * (1.0 - w) + floor[i * np + hi] * w;
+                            let floor = |j| self.table.torque_loss_floor(c, i, j);
+                            let t_floor = floor(lo) * (1.0 - w) + floor(hi) * w;
                             let torque_lb = p * c.displacement + t_floor;
                             let mut bound = torque_lb * omega_lb;
                             if let Some(d) = &self.drive {
