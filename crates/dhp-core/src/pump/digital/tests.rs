@@ -683,7 +683,7 @@ fn a_guess_at_the_winner_changes_nothing_but_the_work() {
                 winner.rotate_left(1) & all,
                 all,
                 1,
-                (k as u32 * 2_654_435_761) & all,
+                (k as u32).wrapping_mul(2_654_435_761) & all,
             ];
             for near in guesses {
                 assert_eq!(
