@@ -92,7 +92,6 @@ impl DigitalPump {
         ly: Located,
         near: Option<&Combination>,
     ) -> OperatingPoint {
-        let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
         let combos = &self.table.combinations;
         let (start, end) = self.band(q, ly);
         let prune = end - start > 1;
@@ -146,25 +145,19 @@ impl DigitalPump {
                             continue;
                         }
                     }
-                    for c in combos[b_start..b_end].iter().rev() {
+                    // Every member's own bound first: they do not depend on the best
+                    // so far, so the CPU overlaps them instead of waiting on each test.
+                    let members = &combos[b_start..b_end];
+                    let mut bounds = [0.0; BOUND_BLOCK];
+                    if prune {
+                        for (bound, c) in bounds.iter_mut().zip(members) {
+                            *bound = self.member_bound(c, q, p, ly);
+                        }
+                    }
+                    for (k, c) in members.iter().enumerate().rev() {
                         let limit = best.power.min(ceiling);
-                        if prune && limit.is_finite() {
-                            // Speed is at least ω_lb = (q + L_min(p))/D; the loss torque
-                            // at or above it at least its floor: power >= (p·D + floor)·ω_lb.
-                            let (lmin, _, _) = self.table.bounds(c);
-                            let at_p = |v: &[f64]| v[lo] * (1.0 - w) + v[hi] * w;
-                            let omega_lb = (q + at_p(lmin)) * c.inverse_displacement;
-                            let i = self.table.speed.locate(omega_lb).lower;
-                            let floor = |j| self.table.torque_loss_floor(c, i, j);
-                            let t_floor = floor(lo) * (1.0 - w) + floor(hi) * w;
-                            let torque_lb = p * c.displacement + t_floor;
-                            let mut bound = torque_lb * omega_lb;
-                            if let Some(d) = &self.drive {
-                                bound += d.loss_floor(omega_lb, torque_lb);
-                            }
-                            if bound > limit * (1.0 + TIE) {
-                                continue;
-                            }
+                        if prune && limit.is_finite() && bounds[k] > limit * (1.0 + TIE) {
+                            continue;
                         }
                         let solved = match uniform {
                             Some(u) => self.fast_power(c, q, p, ly, u),
@@ -179,6 +172,26 @@ impl DigitalPump {
             return OperatingPoint::unserved(self.classify_unserved(q, ly));
         }
         self.best_point(&best, p, ly)
+    }
+
+    /// A lower bound of combination `c`'s input power serving `q` at `p`: its speed is at
+    /// least ω_lb = (q + L_min(p))/D, its loss torque at or above that speed at least its
+    /// floor, so power >= (p·D + floor)·ω_lb (plus, with a drive, its least loss there).
+    #[inline(always)]
+    fn member_bound(&self, c: &Combination, q: f64, p: f64, ly: Located) -> f64 {
+        let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
+        let (lmin, _, _) = self.table.bounds(c);
+        let at_p = |v: &[f64]| v[lo] * (1.0 - w) + v[hi] * w;
+        let omega_lb = (q + at_p(lmin)) * c.inverse_displacement;
+        let i = self.table.speed.locate(omega_lb).lower;
+        let floor = |j| self.table.torque_loss_floor(c, i, j);
+        let t_floor = floor(lo) * (1.0 - w) + floor(hi) * w;
+        let torque_lb = p * c.displacement + t_floor;
+        let mut bound = torque_lb * omega_lb;
+        if let Some(d) = &self.drive {
+            bound += d.loss_floor(omega_lb, torque_lb);
+        }
+        bound
     }
 
     /// Whether every combination of block `b` from slot `b_start` up needs a speed below
