@@ -36,6 +36,9 @@ pub struct DigitalPump {
     table: CombinationTable,
     /// Per pressure node, the greatest leakage of any combination (pruning bound).
     leakage_max: Vec<f64>,
+    /// Per pressure node, the most flow any combination delivers at the highest speed
+    /// ([`most_flow`]).
+    most_flow: Vec<f64>,
     /// Built on the first large batch (continuous speed only); `None` inside: not worth it.
     shortlist: OnceLock<Option<Shortlist>>,
     /// The pressures it answers for (a margin past its maps' data).
@@ -80,12 +83,14 @@ impl DigitalPump {
                     .fold(0.0, f64::max)
             })
             .collect();
+        let most_flow = most_flow(&table, config.speed_span(&mode).1);
         Ok(DigitalPump {
             units,
             config,
             mode,
             table,
             leakage_max,
+            most_flow,
             shortlist: OnceLock::new(),
             limits,
             drive: None,
@@ -375,6 +380,25 @@ impl DigitalPump {
             .fold(0.0, f64::max);
         Ok((if least.is_finite() { least } else { 0.0 }, most))
     }
+}
+
+/// Per pressure node, the most flow any combination delivers at the highest speed of
+/// `span`. Between two nodes no combination delivers more than the greater
+/// (interpolation in pressure is a convex combination), so a demand above it is above
+/// the maximum without evaluating every combination.
+fn most_flow(table: &CombinationTable, fastest: f64) -> Vec<f64> {
+    let np = table.pressure.len();
+    let lx = table.speed.locate(fastest);
+    (0..np)
+        .map(|j| {
+            let flow = |c: &Combination| {
+                let at = |i: usize| table.leakage(c)[i * np + j];
+                fastest * c.displacement
+                    - (at(lx.lower) * (1.0 - lx.weight) + at(lx.upper) * lx.weight)
+            };
+            table.combinations.iter().map(flow).fold(0.0, f64::max)
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -442,8 +442,15 @@ impl DigitalPump {
         self.classify_flow(q, ly)
     }
 
-    /// Why no combination delivers `q`: too little, too much, or a gap in coverage.
+    /// Why no combination delivers `q`: too much (more than any delivers at the top
+    /// speed, whatever the least), too little, or a gap in coverage.
     fn classify_flow(&self, q: f64, ly: Located) -> Status {
+        // Clearly above every combination's flow at the top speed (the margin covers
+        // the rounding of interpolation): no need to evaluate them.
+        let most_bound = self.most_flow[ly.lower].max(self.most_flow[ly.upper]);
+        if q > most_bound * (1.0 + 1e-9) + 1e-15 {
+            return Status::AboveMaximum;
+        }
         let flows_at = |omega: f64| {
             let lx = self.table.speed.locate(omega);
             self.table
@@ -452,14 +459,15 @@ impl DigitalPump {
                 .map(move |c| omega * c.displacement - self.bilinear(self.table.leakage(c), lx, ly))
         };
         let (slowest, fastest) = self.speed_span();
+        let most = flows_at(fastest).fold(0.0, f64::max);
+        if q > most {
+            return Status::AboveMaximum;
+        }
         let least = flows_at(slowest)
             .filter(|&f| f > 0.0)
             .fold(f64::INFINITY, f64::min);
-        let most = flows_at(fastest).fold(0.0, f64::max);
         if q < least {
             Status::BelowMinimum
-        } else if q > most {
-            Status::AboveMaximum
         } else {
             Status::Unreachable
         }

@@ -697,3 +697,58 @@ fn a_guess_at_the_winner_changes_nothing_but_the_work() {
         assert!(guided > 90, "{guided}");
     }
 }
+
+#[test]
+fn unserved_demands_are_classified_as_every_combination_says() {
+    // Above the maximum is decided from per-node maxima when it clearly is; the status
+    // must be the one evaluating every combination at both ends of the speed range gives
+    // (above the most any delivers first: at high pressure the small combinations
+    // deliver nothing at the lowest speed, and a large demand is still too large).
+    for pump in [
+        geometric(10),
+        DigitalPump::new(
+            PAPER.iter().map(|&d| lossy_unit(d)).collect(),
+            DigitalPumpConfig::default(),
+        )
+        .unwrap(),
+    ] {
+        let (slow, fast) = pump.speed_span();
+        let q_max = pump.flow_range(0.0).unwrap().1;
+        let mut seen = [0usize; 3];
+        for (q, p) in demands(4000, q_max) {
+            let status = pump.best_unchecked(q, p).status;
+            if status.is_served() || q == 0.0 {
+                continue;
+            }
+            let flows = |w: f64| {
+                pump.table()
+                    .combinations
+                    .iter()
+                    .map(|c| pump.evaluate_unchecked(c, w, p).flow)
+                    .collect::<Vec<_>>()
+            };
+            let least = flows(slow)
+                .into_iter()
+                .filter(|&f| f > 0.0)
+                .fold(f64::INFINITY, f64::min);
+            let most = flows(fast).into_iter().fold(0.0, f64::max);
+            let expected = if q > most {
+                Status::AboveMaximum
+            } else if q < least {
+                Status::BelowMinimum
+            } else {
+                Status::Unreachable
+            };
+            assert_eq!(status, expected, "q {q:e}, p {p:e}");
+            seen[[
+                Status::BelowMinimum,
+                Status::AboveMaximum,
+                Status::Unreachable,
+            ]
+            .iter()
+            .position(|&s| s == status)
+            .unwrap()] += 1;
+        }
+        assert!(seen[1] > 50, "{seen:?}");
+    }
+}
