@@ -380,6 +380,14 @@ impl<'a> DigitalController<'a> {
         let Some(mask) = current.filter(|&m| m != 0 && m != best.combination) else {
             return best;
         };
+        let may_keep = match &*self.policy {
+            Policy::Greedy | Policy::Follow { .. } => self.margin > 0.0,
+            Policy::MinDwell { dwell } => self.now - self.since < *dwell || self.margin > 0.0,
+            Policy::CostAware { .. } => true,
+        };
+        if !may_keep {
+            return best; // nothing could keep the current combination: no need to solve it
+        }
         let Some(stay) = self.pump.serve_with(mask, q, p) else {
             return best;
         };
