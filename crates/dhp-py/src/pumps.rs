@@ -162,6 +162,23 @@ impl PyOperatingPoint {
     }
 }
 
+/// A digital pump's batch, run without the GIL, as [`columns`] with each row's number
+/// of active units (`n_active`).
+fn digital_columns<'py>(
+    py: Python<'py>,
+    batch: impl FnOnce() -> dhp_core::error::Result<PointColumns> + Send,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (points, counts) = crate::pool::detach(py, || {
+        let points = batch()?;
+        let counts = dhp_core::batch::unit_counts(&points.combination);
+        Ok((points, counts))
+    })
+    .map_err(DhpErr)?;
+    let out = columns(py, points, false)?;
+    out.set_item("n_active", PyArray1::from_vec(py, counts))?;
+    Ok(out)
+}
+
 /// Columns of many operating points, as numpy arrays keyed by field name (moved, not
 /// copied).
 pub(crate) fn columns<'py>(
@@ -341,15 +358,7 @@ impl PyDigitalPump {
         guarded(|| {
             let (omega, p) = (slice(&omega), slice(&p));
             let pump = &self.inner;
-            let (points, counts) = crate::pool::detach(py, || {
-                let points = pump.evaluate_many(mask, &omega, &p)?;
-                let counts = dhp_core::batch::unit_counts(&points.combination);
-                Ok((points, counts))
-            })
-            .map_err(DhpErr)?;
-            let out = columns(py, points, false)?;
-            out.set_item("n_active", PyArray1::from_vec(py, counts))?;
-            Ok(out)
+            digital_columns(py, || pump.evaluate_many(mask, &omega, &p))
         })
     }
 
@@ -375,15 +384,7 @@ impl PyDigitalPump {
         guarded(|| {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
-            let (points, counts) = crate::pool::detach(py, || {
-                let points = pump.best_many(&q, &p)?;
-                let counts = dhp_core::batch::unit_counts(&points.combination);
-                Ok((points, counts))
-            })
-            .map_err(DhpErr)?;
-            let out = columns(py, points, false)?;
-            out.set_item("n_active", PyArray1::from_vec(py, counts))?;
-            Ok(out)
+            digital_columns(py, || pump.best_many(&q, &p))
         })
     }
     /// The controller's commands along a sequence of demands, one per control instant
@@ -402,17 +403,11 @@ impl PyDigitalPump {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
             let policy = policy.map_or(dhp_core::controller::Policy::Greedy, |p| p.inner.clone());
-            let (points, counts) = crate::pool::detach(py, || {
+            digital_columns(py, || {
                 let controller =
                     DigitalController::new(pump, switch_margin)?.with_policy(policy)?;
-                let points = controller.commanded_sequence(&q, &p, control_period)?;
-                let counts = dhp_core::batch::unit_counts(&points.combination);
-                Ok((points, counts))
+                controller.commanded_sequence(&q, &p, control_period)
             })
-            .map_err(DhpErr)?;
-            let out = columns(py, points, false)?;
-            out.set_item("n_active", PyArray1::from_vec(py, counts))?;
-            Ok(out)
         })
     }
     /// The controller's command for every pair `(q[i], p[i])` (`best_many` where the
@@ -426,16 +421,10 @@ impl PyDigitalPump {
         guarded(|| {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
-            let (points, counts) = crate::pool::detach(py, || {
+            digital_columns(py, || {
                 let controller = DigitalController::new(pump, 0.0)?;
-                let points = controller.commanded_many(&q, &p)?;
-                let counts = dhp_core::batch::unit_counts(&points.combination);
-                Ok((points, counts))
+                controller.commanded_many(&q, &p)
             })
-            .map_err(DhpErr)?;
-            let out = columns(py, points, false)?;
-            out.set_item("n_active", PyArray1::from_vec(py, counts))?;
-            Ok(out)
         })
     }
 }

@@ -382,8 +382,8 @@ impl DigitalPump {
     }
 }
 
-/// Per pressure node, the most flow any combination delivers at the highest speed of
-/// `span`. Between two nodes no combination delivers more than the greater
+/// Per pressure node, the most flow any combination delivers at the highest speed,
+/// `fastest`. Between two nodes no combination delivers more than the greater
 /// (interpolation in pressure is a convex combination), so a demand above it is above
 /// the maximum without evaluating every combination.
 fn most_flow(table: &CombinationTable, fastest: f64) -> Vec<f64> {

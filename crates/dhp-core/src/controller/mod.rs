@@ -200,10 +200,10 @@ pub struct DigitalController<'a> {
     /// Shared, so a copy of the controller per batch task costs nothing (a plan holds
     /// one entry per instant).
     policy: Arc<Policy>,
-    current: Option<u32>,
-    /// The time of the decision at hand, and when the current combination was chosen.
+    /// The combination it runs and when it chose it.
+    memory: Memory,
+    /// The time of the decision at hand.
     now: f64,
-    since: f64,
 }
 
 impl<'a> DigitalController<'a> {
@@ -212,9 +212,8 @@ impl<'a> DigitalController<'a> {
             pump,
             margin: check_margin(switch_margin)?,
             policy: Arc::new(Policy::Greedy),
-            current: None,
+            memory: Memory::default(),
             now: 0.0,
-            since: f64::NEG_INFINITY,
         })
     }
 
@@ -287,8 +286,7 @@ impl<'a> DigitalController<'a> {
         crate::error::require_positive("control_period", period)?;
         let time = |k: usize| k as f64 * period;
         let mut fresh = self;
-        fresh.current = None;
-        fresh.since = f64::NEG_INFINITY;
+        fresh.memory = Memory::default();
         let tasks = q.len().div_ceil(CHUNK);
         // The memory each task's run from no memory ended with.
         let ended: Vec<Mutex<Memory>> = (0..tasks).map(|_| Mutex::default()).collect();
@@ -309,7 +307,7 @@ impl<'a> DigitalController<'a> {
                     rows.push(&run.decide(q[k], p[k]).point);
                 }
             }
-            *ended[start / CHUNK].lock().expect("not poisoned") = run.memory();
+            *ended[start / CHUNK].lock().expect("not poisoned") = run.memory;
         })?;
         let dwell_matters = matches!(*fresh.policy, Policy::MinDwell { .. });
         let mut memory = Memory::default();
@@ -320,7 +318,7 @@ impl<'a> DigitalController<'a> {
                 continue;
             }
             let mut run = fresh.clone();
-            run.restore(memory);
+            run.memory = memory;
             // The run from no memory's combination and switch time at each instant.
             let start = task * CHUNK;
             let mut guessed_since = time(start);
@@ -333,27 +331,16 @@ impl<'a> DigitalController<'a> {
                 run.at_time(time(k));
                 let point = run.decide(q[k], p[k]).point;
                 columns.set(k, &point);
-                if point.combination == guessed && (!dwell_matters || run.since == guessed_since) {
+                if point.combination == guessed
+                    && (!dwell_matters || run.memory.since == guessed_since)
+                {
                     agreed = true;
                     break;
                 }
             }
-            memory = if agreed { ended } else { run.memory() };
+            memory = if agreed { ended } else { run.memory };
         }
         Ok(columns)
-    }
-
-    /// What the controller remembers between decisions.
-    fn memory(&self) -> Memory {
-        Memory {
-            current: self.current,
-            since: self.since,
-        }
-    }
-
-    fn restore(&mut self, memory: Memory) {
-        self.current = memory.current;
-        self.since = memory.since;
     }
 
     /// The best point, or the current combination's if switching saves no more than the
@@ -382,7 +369,9 @@ impl<'a> DigitalController<'a> {
         };
         let may_keep = match &*self.policy {
             Policy::Greedy | Policy::Follow { .. } => self.margin > 0.0,
-            Policy::MinDwell { dwell } => self.now - self.since < *dwell || self.margin > 0.0,
+            Policy::MinDwell { dwell } => {
+                self.now - self.memory.since < *dwell || self.margin > 0.0
+            }
             Policy::CostAware { .. } => true,
         };
         if !may_keep {
@@ -397,7 +386,7 @@ impl<'a> DigitalController<'a> {
                     && best.power_electrical >= stay.power_electrical * (1.0 - self.margin)
             }
             Policy::MinDwell { dwell } => {
-                self.now - self.since < *dwell
+                self.now - self.memory.since < *dwell
                     || (self.margin > 0.0
                         && best.power_electrical >= stay.power_electrical * (1.0 - self.margin))
             }
@@ -474,10 +463,10 @@ impl Controller for DigitalController<'_> {
     fn decide(&mut self, q: f64, p: f64) -> Decision {
         let (q, p) = (reading(q), reading(p));
         // The running combination is the natural guess at the winner.
-        self.decide_from(self.pump.best_near(q, p, self.current), q, p)
+        self.decide_from(self.pump.best_near(q, p, self.memory.current), q, p)
     }
     fn combination(&self) -> u32 {
-        self.current.unwrap_or(0)
+        self.memory.current.unwrap_or(0)
     }
 }
 
@@ -485,11 +474,11 @@ impl DigitalController<'_> {
     /// [`Controller::decide`] given the engine's `best` point for `q` at `p`.
     #[inline]
     fn decide_from(&mut self, best: OperatingPoint, q: f64, p: f64) -> Decision {
-        let d = self.decision_from(best, q, p, self.current);
-        if self.current != Some(d.point.combination) {
-            self.since = self.now;
+        let d = self.decision_from(best, q, p, self.memory.current);
+        if self.memory.current != Some(d.point.combination) {
+            self.memory.since = self.now;
         }
-        self.current = Some(d.point.combination);
+        self.memory.current = Some(d.point.combination);
         d
     }
 }
@@ -535,370 +524,4 @@ impl Controller for VariableController<'_> {
 }
 
 #[cfg(test)]
-mod sequence_tests {
-    use super::*;
-    use crate::pump::DigitalPumpConfig;
-
-    #[test]
-    fn a_sequence_keeps_the_controllers_memory() {
-        let units = [4.0, 5.5, 8.0].map(crate::fixtures::gear_unit).to_vec();
-        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
-        // Demands hovering at a boundary: greedy without margin switches back and forth,
-        // min_dwell holds its combination for the dwell.
-        let lpm = 1.0 / 60_000.0;
-        let q: Vec<f64> = (0..200)
-            .map(|k| (3.6 + 0.3 * ((k % 7) as f64 / 6.0)) * lpm)
-            .collect();
-        let p = vec![8e6; q.len()];
-        let count = |c: &PointColumns| c.combination.windows(2).filter(|w| w[0] != w[1]).count();
-        let free = DigitalController::new(&pump, 0.0).unwrap();
-        let alone = free.commanded_many(&q, &p).unwrap();
-        let greedy = free.clone().commanded_sequence(&q, &p, 0.01).unwrap();
-        assert_eq!(greedy.combination, alone.combination); // no margin: no memory effect
-        let dwell = DigitalController::new(&pump, 0.0)
-            .unwrap()
-            .with_policy(Policy::MinDwell { dwell: 0.5 })
-            .unwrap()
-            .commanded_sequence(&q, &p, 0.01)
-            .unwrap();
-        assert!(count(&greedy) > 20, "{}", count(&greedy));
-        // A combination that cannot serve the demand is left whatever the dwell, so
-        // min_dwell still switches a few times: far fewer than greedy.
-        assert!(
-            4 * count(&dwell) < count(&greedy),
-            "{} vs {}",
-            count(&dwell),
-            count(&greedy)
-        );
-        let bad = DigitalController::new(&pump, 0.0).unwrap();
-        let e = bad.commanded_sequence(&q, &p[..3], 0.01).unwrap_err();
-        assert!(e.to_string().starts_with("p: length"), "{e}");
-    }
-}
-
-#[cfg(test)]
-mod batched_sequence_tests {
-    use super::*;
-    use crate::pump::DigitalPumpConfig;
-    use crate::synthetic::{random_cycle, RandomCycleSpec};
-
-    /// The sequence decided one instant after the other, as the plant decides it.
-    fn serial(mut controller: DigitalController<'_>, q: &[f64], p: &[f64]) -> PointColumns {
-        (0..q.len())
-            .map(|k| {
-                controller.at_time(k as f64 * 0.01);
-                controller.decide(q[k], p[k]).point
-            })
-            .collect()
-    }
-
-    #[test]
-    fn the_batched_sequence_is_one_serial_pass() {
-        let units = [4.0, 5.5, 8.0].map(crate::fixtures::gear_unit).to_vec();
-        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
-        // 200 s at 100 Hz: five batch tasks, flow and pressure moving several times a
-        // second, pauses of standby.
-        let spec = RandomCycleSpec {
-            duration: 200.0,
-            ..RandomCycleSpec::default()
-        };
-        let cycle = random_cycle(&spec, 7).unwrap();
-        let n = cycle.instant_count(0.01);
-        assert!(n > 4 * CHUNK, "{n}");
-        let t: Vec<f64> = (0..n).map(|k| cycle.instant(k, 0.01)).collect();
-        let q: Vec<f64> = t.iter().map(|&t| cycle.demand(t)).collect();
-        let p: Vec<f64> = t.iter().map(|&t| cycle.pressure(t).unwrap()).collect();
-        let plan = Policy::Follow {
-            times: (0..400).map(|k| k as f64 * 0.5).collect(),
-            masks: (0..400).map(|k| [0b011, 0b100, 0, 0b111][k % 4]).collect(),
-        };
-        let policies = [
-            (0.01, Policy::Greedy),
-            (0.05, Policy::Greedy),
-            (0.0, Policy::MinDwell { dwell: 0.3 }),
-            // Held longer than a task: the runs from no memory never agree with it.
-            (0.0, Policy::MinDwell { dwell: 1e9 }),
-            (
-                0.0,
-                Policy::CostAware {
-                    horizon: 1.0,
-                    switch_energy: 20.0,
-                },
-            ),
-            (0.01, plan),
-        ];
-        let shortlisted = pump.clone();
-        assert!(shortlisted.prepare_shortlist()); // the batch kernel's path
-        for ((margin, policy), pump) in policies
-            .iter()
-            .cloned()
-            .flat_map(|case| [(case.clone(), &pump), (case, &shortlisted)])
-        {
-            let controller = DigitalController::new(pump, margin)
-                .unwrap()
-                .with_policy(policy.clone())
-                .unwrap();
-            let batched = controller.clone().commanded_sequence(&q, &p, 0.01).unwrap();
-            let one_by_one = serial(controller, &q, &p);
-            let switches = batched.combination.windows(2).filter(|w| w[0] != w[1]);
-            assert!(switches.count() > 20, "{policy:?}");
-            // Equal decision for decision: combination, speed and every power.
-            assert!(batched == one_by_one, "{policy:?}");
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::pump::DigitalPumpConfig;
-    use crate::unit::FixedUnit;
-
-    fn rpm(v: f64) -> f64 {
-        v * std::f64::consts::PI / 30.0
-    }
-
-    /// Ideal 1 and 10 cm³/rev units over 1000–1200 rpm: a gap between the bands.
-    fn gapped() -> DigitalPump {
-        let cc = 1e-6 / (2.0 * std::f64::consts::PI);
-        let units = vec![
-            FixedUnit::ideal(cc).unwrap(),
-            FixedUnit::ideal(10.0 * cc).unwrap(),
-        ];
-        let config = DigitalPumpConfig {
-            speed_min: rpm(1000.0),
-            speed_max: rpm(1200.0),
-            ..Default::default()
-        };
-        DigitalPump::new(units, config).unwrap()
-    }
-
-    #[test]
-    fn every_status_has_its_command() {
-        let pump = gapped();
-        let c = DigitalController::new(&pump, 0.01).unwrap();
-        let lpm = 1.0 / 60_000.0;
-        // Feasible: the engine's point.
-        let d = c.decision(0.6 * lpm / 0.55, 1e7, None);
-        assert_eq!(d.status(), Status::Feasible);
-        assert_eq!(d.point.combination, 0b01);
-        // Standby: all vented at the standby speed.
-        let d = c.decision(0.0, 1e7, Some(0b10));
-        assert_eq!((d.status(), d.point.combination), (Status::Standby, 0));
-        // Below the least flow (1 L/min at 1000 rpm): the small unit at 1000 rpm.
-        let d = c.decision(0.5 * lpm, 1e7, None);
-        assert_eq!(d.status(), Status::BelowMinimum);
-        assert_eq!(d.point.combination, 0b01);
-        assert!((d.point.speed - rpm(1000.0)).abs() < 1e-12);
-        assert!((d.point.flow - lpm).abs() < 1e-15);
-        // In the gap (1.2–10 L/min): the large unit at 1000 rpm, 10 L/min.
-        let d = c.decision(5.0 * lpm, 1e7, None);
-        assert_eq!(d.status(), Status::Unreachable);
-        assert_eq!(d.point.combination, 0b10);
-        assert!((d.point.flow - 10.0 * lpm).abs() < 1e-12);
-        // Above the most (13.2 L/min at 1200 rpm): everything at 1200 rpm.
-        let d = c.decision(20.0 * lpm, 1e7, None);
-        assert_eq!(d.status(), Status::AboveMaximum);
-        assert_eq!(d.point.combination, 0b11);
-        assert!((d.point.speed - rpm(1200.0)).abs() < 1e-12);
-    }
-
-    #[test]
-    fn the_margin_keeps_a_near_tie() {
-        // Two equal ideal units: either serves alone; a third, double, also can.
-        let cc = 1e-6 / (2.0 * std::f64::consts::PI);
-        let units = [4.0, 4.0]
-            .map(|d| FixedUnit::ideal(d * cc).unwrap())
-            .to_vec();
-        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
-        let mut c = DigitalController::new(&pump, 0.05).unwrap();
-        let q = 3.0 / 60_000.0;
-        let first = c.decide(q, 1e7).point.combination;
-        assert!(first == 0b01 || first == 0b10, "{first:#b}");
-        // With the other unit running, an equally good one is no reason to switch.
-        let other = first ^ 0b11;
-        let kept = c.decision(q, 1e7, Some(other));
-        assert_eq!(kept.point.combination, other);
-        // Without a margin the engine's choice stands.
-        let greedy = DigitalController::new(&pump, 0.0).unwrap();
-        assert_eq!(
-            greedy.decision(q, 1e7, Some(other)).point.combination,
-            first
-        );
-        assert!(check_margin(1.0).is_err() && check_margin(f64::NAN).is_err());
-        assert!(DigitalController::new(&pump, -0.1).is_err());
-    }
-
-    /// Gear-like units with leakage: 4, 5.5, 8 cm³/rev at 500–1700 rpm, so combinations
-    /// differ in power and a demand ramp makes the greedy policy switch.
-    fn three() -> DigitalPump {
-        let units = [4.0, 5.5, 8.0]
-            .iter()
-            .map(|&d| crate::fixtures::gear_unit(d))
-            .collect();
-        DigitalPump::new(units, DigitalPumpConfig::default()).unwrap()
-    }
-
-    /// Runs `c` over a demand ramp at one decision per 10 ms; the masks chosen.
-    fn run(c: &mut DigitalController<'_>, demands: &[f64]) -> Vec<u32> {
-        demands
-            .iter()
-            .enumerate()
-            .map(|(k, &q)| {
-                c.at_time(0.01 * k as f64);
-                c.decide(q, 1e7).point.combination
-            })
-            .collect()
-    }
-
-    fn switches(masks: &[u32]) -> usize {
-        masks.windows(2).filter(|w| w[0] != w[1]).count()
-    }
-
-    #[test]
-    fn policies_weigh_a_switch_as_they_say() {
-        let pump = three();
-        let lpm = 1.0 / 60_000.0;
-        // A slow triangle of demand: 4 → 26 → 4 L/min over 4 s.
-        let demands: Vec<f64> = (0..400)
-            .map(|k| {
-                let x = k as f64 / 200.0;
-                lpm * (4.0 + 22.0 * if x < 1.0 { x } else { 2.0 - x })
-            })
-            .collect();
-        let greedy0 = run(&mut DigitalController::new(&pump, 0.0).unwrap(), &demands);
-        assert!(switches(&greedy0) >= 4, "{}", switches(&greedy0));
-        // No cost: cost-aware is greedy without a margin.
-        let free = Policy::CostAware {
-            horizon: 1.0,
-            switch_energy: 0.0,
-        };
-        let mut c = DigitalController::new(&pump, 0.0)
-            .unwrap()
-            .with_policy(free)
-            .unwrap();
-        assert_eq!(run(&mut c, &demands), greedy0);
-        // A large cost: a combination is left only when it cannot serve.
-        let dear = Policy::CostAware {
-            horizon: 1.0,
-            switch_energy: 1e9,
-        };
-        let mut c = DigitalController::new(&pump, 0.0)
-            .unwrap()
-            .with_policy(dear)
-            .unwrap();
-        let stubborn = run(&mut c, &demands);
-        for (k, w) in stubborn.windows(2).enumerate() {
-            if w[0] != w[1] {
-                assert!(
-                    pump.serve_with(w[0], demands[k + 1], 1e7).is_none(),
-                    "step {k}"
-                );
-            }
-        }
-        assert!(switches(&stubborn) < switches(&greedy0));
-        // A dwell longer than the run: the same, the first choice kept while it serves.
-        let mut c = DigitalController::new(&pump, 0.0)
-            .unwrap()
-            .with_policy(Policy::MinDwell { dwell: 10.0 })
-            .unwrap();
-        assert_eq!(run(&mut c, &demands), stubborn);
-        // A zero dwell is greedy.
-        let mut c = DigitalController::new(&pump, 0.0)
-            .unwrap()
-            .with_policy(Policy::MinDwell { dwell: 0.0 })
-            .unwrap();
-        assert_eq!(run(&mut c, &demands), greedy0);
-        // Between: no combination is left within 0.5 s of the switch to it while it serves.
-        let mut c = DigitalController::new(&pump, 0.0)
-            .unwrap()
-            .with_policy(Policy::MinDwell { dwell: 0.5 })
-            .unwrap();
-        let dwelt = run(&mut c, &demands);
-        let mut since = 0;
-        for k in 1..dwelt.len() {
-            if dwelt[k] != dwelt[k - 1] {
-                let forced = pump.serve_with(dwelt[k - 1], demands[k], 1e7).is_none();
-                assert!(
-                    forced || k - since >= 50,
-                    "switch at {k} after {}",
-                    k - since
-                );
-                since = k;
-            }
-        }
-    }
-
-    #[test]
-    fn a_plan_is_followed_where_it_can_serve() {
-        let pump = three();
-        let lpm = 1.0 / 60_000.0;
-        let demands = vec![5.0 * lpm; 30];
-        // The plan: 4 cm³ alone, then 5.5 alone, then both (all serve 5 L/min within
-        // 500–1700 rpm).
-        let plan = Policy::Follow {
-            times: vec![0.0, 0.1, 0.2],
-            masks: vec![0b001, 0b010, 0b011],
-        };
-        let mut c = DigitalController::new(&pump, 0.01)
-            .unwrap()
-            .with_policy(plan)
-            .unwrap();
-        let masks = run(&mut c, &demands);
-        assert!(masks[..10].iter().all(|&m| m == 0b001), "{masks:?}");
-        assert!(masks[10..20].iter().all(|&m| m == 0b010), "{masks:?}");
-        assert!(masks[20..].iter().all(|&m| m == 0b011), "{masks:?}");
-        // At a demand the planned combination cannot serve, the greedy decision.
-        let plan = Policy::Follow {
-            times: vec![0.0],
-            masks: vec![0b001],
-        };
-        let mut c = DigitalController::new(&pump, 0.01)
-            .unwrap()
-            .with_policy(plan)
-            .unwrap();
-        c.at_time(0.0);
-        let d = c.decide(25.0 * lpm, 1e7);
-        assert_eq!(d.point, pump.best(25.0 * lpm, 1e7).unwrap());
-    }
-
-    #[test]
-    fn bad_policies_are_named() {
-        let pump = three();
-        let bad = |p: Policy| {
-            DigitalController::new(&pump, 0.0)
-                .unwrap()
-                .with_policy(p)
-                .err()
-                .unwrap()
-                .to_string()
-        };
-        assert!(bad(Policy::MinDwell { dwell: -1.0 }).starts_with("dwell:"));
-        assert!(bad(Policy::MinDwell { dwell: f64::NAN }).starts_with("dwell:"));
-        let e = bad(Policy::CostAware {
-            horizon: 0.0,
-            switch_energy: 1.0,
-        });
-        assert!(e.starts_with("horizon:"), "{e}");
-        let e = bad(Policy::CostAware {
-            horizon: 1.0,
-            switch_energy: -1.0,
-        });
-        assert!(e.starts_with("switch_energy:"), "{e}");
-        let e = bad(Policy::Follow {
-            times: vec![0.0, 0.0],
-            masks: vec![1, 2],
-        });
-        assert!(e.starts_with("plan.times[1]:"), "{e}");
-        let e = bad(Policy::Follow {
-            times: vec![0.0],
-            masks: vec![0b1000],
-        });
-        assert!(e.starts_with("plan.masks[0]:"), "{e}");
-        let e = bad(Policy::Follow {
-            times: vec![0.0],
-            masks: vec![],
-        });
-        assert!(e.starts_with("plan:"), "{e}");
-    }
-}
+mod tests;
