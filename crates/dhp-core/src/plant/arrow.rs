@@ -26,12 +26,18 @@ const PIVOT_TOLERANCE: f64 = 1e-12;
 pub struct ArrowLu<const S: usize, const B: usize> {
     /// Per block: `B_k⁻¹`, `B_k⁻¹·C_k` and `R_k`.
     inverses: Vec<[[f64; B]; B]>,
+    /// Per block: whether it is the identity with no coupling (a unit held out of the
+    /// integration: zero rows and columns in J), so its factors are skipped.
+    trivial: Vec<bool>,
     eliminated: Vec<[[f64; S]; B]>,
     coupling: Vec<[[f64; B]; S]>,
     /// The Schur complement's inverse.
     schur: [[f64; S]; S],
     /// Whether the block factors hold; when not, `dense` does.
     arrow: bool,
+    /// Whether the Jacobian last analysed is an arrow (None: not analysed, so each
+    /// factorisation checks).
+    fits_analysed: Option<bool>,
     dense: DenseLu,
 }
 
@@ -39,10 +45,12 @@ impl<const S: usize, const B: usize> Default for ArrowLu<S, B> {
     fn default() -> Self {
         ArrowLu {
             inverses: Vec::new(),
+            trivial: Vec::new(),
             eliminated: Vec::new(),
             coupling: Vec::new(),
             schur: [[0.0; S]; S],
             arrow: false,
+            fits_analysed: None,
             dense: DenseLu::default(),
         }
     }
@@ -58,16 +66,22 @@ impl<const S: usize, const B: usize> ArrowLu<S, B> {
     /// Whether every entry of `jacobian` outside the arrow is exactly zero.
     pub fn fits(jacobian: &DMatrix<f64>) -> bool {
         let n = jacobian.nrows();
-        let block = |i: usize| (i - S) / B;
         Self::blocks(n).is_some()
             && jacobian.ncols() == n
-            && (S..n).all(|j| (S..n).all(|i| block(i) == block(j) || jacobian[(i, j)] == 0.0))
+            && (S..n).all(|j| {
+                // Column j's unit rows outside its own block (column-major storage).
+                let own = S + (j - S) / B * B;
+                let column = &jacobian.as_slice()[j * n + S..(j + 1) * n];
+                let (before, rest) = column.split_at(own - S);
+                before.iter().chain(&rest[B..]).all(|&v| v == 0.0)
+            })
     }
 
     /// The block factors of `I − scale·J`; false when a pivot is negligible.
     fn factor_blocks(&mut self, jacobian: &DMatrix<f64>, scale: f64, blocks: usize) -> bool {
         let entry = |i: usize, j: usize| f64::from(u8::from(i == j)) - scale * jacobian[(i, j)];
         self.inverses.resize(blocks, [[0.0; B]; B]);
+        self.trivial.resize(blocks, false);
         self.eliminated.resize(blocks, [[0.0; S]; B]);
         self.coupling.resize(blocks, [[0.0; B]; S]);
         let mut schur: [[f64; S]; S] =
@@ -78,6 +92,12 @@ impl<const S: usize, const B: usize> ArrowLu<S, B> {
                 std::array::from_fn(|i| std::array::from_fn(|j| entry(o + i, o + j)));
             self.eliminated[k] = std::array::from_fn(|i| std::array::from_fn(|j| entry(o + i, j)));
             self.coupling[k] = std::array::from_fn(|i| std::array::from_fn(|j| entry(i, o + j)));
+            self.trivial[k] = block == identity::<B>()
+                && self.eliminated[k].iter().flatten().all(|&v| v == 0.0)
+                && self.coupling[k].iter().flatten().all(|&v| v == 0.0);
+            if self.trivial[k] {
+                continue;
+            }
             let mut inverse = identity::<B>();
             if !gauss_jordan(&mut block, &mut inverse, &mut self.eliminated[k]) {
                 return false;
@@ -103,9 +123,15 @@ impl<const S: usize, const B: usize> ArrowLu<S, B> {
 }
 
 impl<const S: usize, const B: usize> LinearSolver for ArrowLu<S, B> {
+    fn analyse(&mut self, jacobian: &DMatrix<f64>) {
+        // Checking every entry outside the arrow costs more than factorising it.
+        self.fits_analysed = Some(Self::fits(jacobian));
+    }
+
     fn factor(&mut self, jacobian: &DMatrix<f64>, scale: f64) -> bool {
+        let fits = self.fits_analysed.unwrap_or_else(|| Self::fits(jacobian));
         self.arrow = match Self::blocks(jacobian.nrows()) {
-            Some(blocks) if Self::fits(jacobian) => self.factor_blocks(jacobian, scale, blocks),
+            Some(blocks) if fits => self.factor_blocks(jacobian, scale, blocks),
             _ => false,
         };
         self.arrow || self.dense.factor(jacobian, scale)
@@ -122,6 +148,9 @@ impl<const S: usize, const B: usize> LinearSolver for ArrowLu<S, B> {
         let (shared, units) = x.split_at_mut(S);
         let mut reduced: [f64; S] = std::array::from_fn(|i| shared[i]);
         for (k, unit) in units.chunks_exact_mut(B).enumerate() {
+            if self.trivial[k] {
+                continue;
+            }
             let y: [f64; B] = std::array::from_fn(|i| dot(&self.inverses[k][i], unit));
             unit.copy_from_slice(&y);
             for (value, row) in reduced.iter_mut().zip(&self.coupling[k]) {
@@ -132,6 +161,9 @@ impl<const S: usize, const B: usize> LinearSolver for ArrowLu<S, B> {
             *value = dot(row, &reduced);
         }
         for (k, unit) in units.chunks_exact_mut(B).enumerate() {
+            if self.trivial[k] {
+                continue;
+            }
             for (value, row) in unit.iter_mut().zip(&self.eliminated[k]) {
                 *value -= dot(row, shared);
             }
@@ -255,12 +287,44 @@ mod tests {
         }
     }
 
+    /// Units held out of the integration have zero rows and columns in J: their blocks
+    /// are skipped, the solve leaves their entries as they are and matches the dense LU,
+    /// and a block that comes back is factorised again.
+    #[test]
+    fn held_blocks_are_skipped_and_solve_like_the_dense_lu() {
+        let full = arrow_jacobian(4, 5, 6, 11);
+        let mut jac = full.clone();
+        for k in [0, 2, 3, 5] {
+            let o = 4 + 5 * k;
+            jac.rows_mut(o, 5).fill(0.0);
+            jac.columns_mut(o, 5).fill(0.0);
+        }
+        assert!(ArrowLu::<4, 5>::fits(&jac));
+        let mut solver = ArrowLu::<4, 5>::default();
+        assert!(solver.factor(&jac, 1e-3));
+        assert_eq!(solver.trivial, [true, false, true, true, false, true]);
+        let mut x: Vec<f64> = (0..jac.nrows()).map(|i| i as f64 - 7.5).collect();
+        let before = x.clone();
+        assert!(solver.solve(&mut x));
+        for k in [0, 2, 3, 5] {
+            assert_eq!(x[4 + 5 * k..9 + 5 * k], before[4 + 5 * k..9 + 5 * k]);
+        }
+        assert_solves_like_dense::<ArrowLu<4, 5>>(&jac, 1e-3);
+        assert!(solver.factor(&full, 1e-3));
+        assert!(solver.trivial.iter().all(|&t| !t));
+        assert_solves_like_dense::<ArrowLu<4, 5>>(&full, 1e-3);
+    }
+
     #[test]
     fn entries_outside_the_arrow_go_to_the_dense_lu() {
         let mut jac = arrow_jacobian(4, 5, 3, 7);
         jac[(5, 10)] = 1e2; // unit 0's row, unit 1's column
         assert!(!ArrowLu::<4, 5>::fits(&jac));
         assert_solves_like_dense::<ArrowLu<4, 5>>(&jac, 1e-3);
+        // The same when the check is made once, as the integrator does.
+        let mut analysed = ArrowLu::<4, 5>::default();
+        analysed.analyse(&jac);
+        assert!(analysed.factor(&jac, 1e-3) && !analysed.arrow);
         // A size that is no whole number of blocks.
         let odd = arrow_jacobian(4, 5, 3, 7).resize(18, 18, 0.0);
         assert!(!ArrowLu::<4, 5>::fits(&odd));

@@ -75,6 +75,9 @@ pub struct DigitalPlant<'a> {
     relief: ReliefSetting,
     speed_follows_valves: bool,
     ideal_speed: bool,
+    /// Whether resting vented units are held out of the integration (off only to test
+    /// that holding them changes nothing).
+    hold_resting: bool,
 }
 
 impl<'a> DigitalPlant<'a> {
@@ -138,7 +141,7 @@ impl<'a> DigitalPlant<'a> {
         let measures = circuit.measures(&y);
         let next_measures = measures.clone();
         rec.sample_start(&measures, (y[0], y[3], circuit.active, 1.0), q0);
-        Ok(DigitalPlant {
+        let mut plant = DigitalPlant {
             pump,
             load,
             circuit,
@@ -160,7 +163,33 @@ impl<'a> DigitalPlant<'a> {
             relief,
             speed_follows_valves: opts.speed_follows_valves,
             ideal_speed: opts.motor_tau.is_none(),
-        })
+            hold_resting: true,
+        };
+        plant.hold_resting_units();
+        Ok(plant)
+    }
+
+    /// Holds out of the integration the units that rest vented now and lets back in
+    /// those that no longer do (a spool commanded to move, the speed no longer a held
+    /// source): see [`DigitalCircuit::resting_vented`]. A unit taken out is first put on
+    /// its quasi-steady outlet pressure, its stored energy's change booked against the
+    /// valves as at a speed step.
+    fn hold_resting_units(&mut self) {
+        let (circuit, y) = (&mut self.circuit, &mut self.y);
+        let resting = match self.hold_resting {
+            true => circuit.resting_vented(y, &self.f),
+            false => 0,
+        };
+        if resting == circuit.held {
+            return;
+        }
+        for i in (0..circuit.units.len()).filter(|&i| resting & !circuit.held & (1 << i) != 0) {
+            self.rec.energies.valve_loss -= circuit.settle_held(i, y);
+        }
+        circuit.held = resting;
+        self.integrator.stale_jacobian();
+        circuit.rhs(y, &mut self.f);
+        self.measures = circuit.measures(y);
     }
 
     /// Decides at the first `n` control instants only (those before a cycle's end).
@@ -327,6 +356,7 @@ impl<'a> DigitalPlant<'a> {
             circuit.rhs(y, &mut self.f);
             self.measures = circuit.measures(y);
         }
+        self.hold_resting_units();
         Ok(())
     }
 

@@ -41,6 +41,8 @@ pub struct DigitalCircuit {
     pub drive: Option<Drive>,
     /// The drive's speed loop and the shaft's inertia (None: the speed is a source).
     pub shaft: Option<Shaft>,
+    /// Units held out of the integration (bit i): see [`Self::resting_vented`].
+    pub held: u32,
 }
 
 impl DigitalCircuit {
@@ -57,6 +59,50 @@ impl DigitalCircuit {
             metering: Metering::default(),
             drive: None,
             shaft: None,
+            held: 0,
+        }
+    }
+
+    /// The units whose states do not move until an input changes (bit i), at state `y`
+    /// with derivatives `f`: vented (the spool commanded open and resting on its stop),
+    /// the check valve resting shut, below the system pressure, and the shaft speed a
+    /// source held between control instants. Such a unit's outlet follows its flow
+    /// through the open spool within ~10 ns, so its pressure is the quasi-steady value
+    /// set at the last speed step ([`Self::settle_outlets`]) and stays there; it passes
+    /// nothing into the system. Holding it keeps its five states, its flow-map calls and
+    /// its block of the iteration matrix out of every step: on a pump of many units
+    /// most are vented, and the plant's cost per step grows with the units that work.
+    pub fn resting_vented(&self, y: &[f64], f: &[f64]) -> u32 {
+        if self.motor_tau.is_some() || self.shaft.is_some() {
+            return 0;
+        }
+        let band = 1e-9;
+        (0..self.units.len())
+            .filter(|&i| {
+                let b = DIGITAL_OFFSET + UNIT_STATES * i;
+                self.spool_ref[i] == 0.0
+                    && y[b + 1] <= band
+                    && y[b + 3] <= band
+                    && y[b] <= y[0]
+                    && f[b + 1..b + UNIT_STATES].iter().all(|&d| d == 0.0)
+            })
+            .fold(0, |mask, i| mask | (1 << i))
+    }
+
+    /// Puts held unit `i`'s outlet on its quasi-steady pressure (what the integrator
+    /// left it within its tolerance of). Returns the stored energy's change, J.
+    pub fn settle_held(&self, i: usize, y: &mut [f64]) -> f64 {
+        let pr = &self.params;
+        let (beta, rho) = (pr.fluid.bulk_modulus, pr.fluid.density);
+        let b = DIGITAL_OFFSET + UNIT_STATES * i;
+        let (omega, spool, p) = (y[3], y[b + 1], y[b]);
+        let excess = |p: f64| self.unit_flow(i, omega, p) - pr.on_off.flow(spool, p, rho);
+        match slaved_root(excess, p, pr.unit_volume / beta) {
+            Some(settled) => {
+                y[b] = settled;
+                (settled * settled - p * p) * pr.unit_volume / (2.0 * beta)
+            }
+            None => 0.0,
         }
     }
 
@@ -116,10 +162,15 @@ impl DigitalCircuit {
         // Twice: the oil the outlets take moves p_s (by ~V_o/V_s of their change), and
         // the outlets then settle again against the moved p_s (leaving ~1e-3 Pa).
         let mut ps_new = ps;
-        for _ in 0..2 {
+        for pass in 0..2 {
             let mut taken = 0.0;
             for (i, &p) in before.iter().enumerate() {
                 let b = DIGITAL_OFFSET + UNIT_STATES * i;
+                if pass == 1 && self.held & (1 << i) != 0 {
+                    // Its check valve is shut: p_s does not move it.
+                    taken += vo / beta * (y[b] - p);
+                    continue;
+                }
                 let (spool, check) = (y[b + 1], y[b + 3]);
                 let excess = |p: f64| {
                     self.unit_flow(i, omega, p)
@@ -281,6 +332,11 @@ impl System for DigitalCircuit {
             let (pi, spool, spool_v, check, check_v) =
                 (y[b], y[b + 1], y[b + 2], y[b + 3], y[b + 4]);
             let q_check = pr.check.flow(check, pi - ps);
+            if self.held & (1 << i) != 0 {
+                into_system += q_check;
+                dy[b..b + UNIT_STATES].fill(0.0);
+                continue;
+            }
             let q_tank = pr.on_off.flow(spool, pi, rho);
             into_system += q_check;
             dy[b] = beta / pr.unit_volume * (self.unit_flow(i, omega, pi) - q_check - q_tank);
@@ -306,6 +362,9 @@ impl System for DigitalCircuit {
     }
 
     fn inert(&self, j: usize) -> bool {
+        if j >= DIGITAL_OFFSET {
+            return self.held & (1 << ((j - DIGITAL_OFFSET) / UNIT_STATES)) != 0;
+        }
         j == SPEED_LOOP && self.shaft.is_none()
     }
 

@@ -376,3 +376,70 @@ mod stepper_tests {
         assert!(err.to_string().starts_with("load_pressure"), "{err}");
     }
 }
+
+mod holding {
+    use super::super::*;
+    use crate::cycle::Interpolation;
+    use crate::fixtures::gear_unit;
+    use crate::pump::DigitalPumpConfig;
+
+    /// Units resting vented are held out of the integration (most of an eight-unit
+    /// pump's, on a staircase through its range) and that moves the run by less than the
+    /// integrator's own tolerance: the same decisions, energies within 2e-6 of the shaft
+    /// energy (measured 3e-7; the default run's own error against an rtol-1e-6 run is
+    /// ~1e-6 on the paper cycle), the pressure trace within rtol·p = 1 kPa (measured
+    /// 0.3 kPa, in transients). Let back in at each commutation, they deliver.
+    #[test]
+    fn holding_resting_units_changes_nothing_but_the_work() {
+        let units: Vec<_> = (0..8).map(|k| gear_unit(2.0 * 1.4f64.powi(k))).collect();
+        let pump = DigitalPump::new(units, DigitalPumpConfig::default()).unwrap();
+        let lpm = 1.0 / 60_000.0;
+        let levels = [3.0, 40.0, 8.0, 25.0, 60.0, 12.0, 0.0, 30.0];
+        let times: Vec<f64> = (0..=levels.len()).map(|k| 0.75 * k as f64).collect();
+        let mut flows: Vec<f64> = levels.iter().map(|q| q * lpm).collect();
+        flows.push(flows[flows.len() - 1]);
+        let cycle = Cycle::new(times, flows, Interpolation::Step).unwrap();
+        let load = Load::relief(10e6).unwrap();
+        let opts = SimulationOptions::default();
+        let run = |hold: bool| {
+            let mut plant = DigitalPlant::new(&pump, &load, None, &opts, 0.0, 6.0, &cycle).unwrap();
+            plant.hold_resting = hold;
+            plant.limit_instants(cycle.instant_count(opts.control_period));
+            let mut most_held = 0;
+            for k in 1..=60 {
+                plant.advance_to(0.1 * k as f64, &cycle).unwrap();
+                most_held = most_held.max(plant.circuit.held.count_ones());
+            }
+            (plant.finish(&cycle), most_held)
+        };
+        let ((held, most_held), (free, never)) = (run(true), run(false));
+        assert!(most_held >= 5, "{most_held} units held at most");
+        assert_eq!(never, 0);
+        let (a, b) = (&held.summary, &free.summary);
+        assert!(a.commutations >= 6 && a.commutations == b.commutations);
+        assert_eq!(held.trace.active, free.trace.active);
+        let scale = b.energy_in;
+        for (name, x, y) in [
+            ("energy_in", a.energy_in, b.energy_in),
+            ("energy_out", a.energy_out, b.energy_out),
+            ("valve loss", a.energy_valve_loss, b.energy_valve_loss),
+            ("pump loss", a.energy_pump_loss, b.energy_pump_loss),
+        ] {
+            assert!((x - y).abs() < 2e-6 * scale, "{name}: {x} vs {y}");
+        }
+        assert!(
+            a.energy_balance_error().abs() < 1e-5,
+            "{}",
+            a.energy_balance_error()
+        );
+        let worst = held
+            .trace
+            .pressure
+            .iter()
+            .zip(&free.trace.pressure)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e3, "pressure traces differ by {worst} Pa");
+        assert!(held.steps > 0 && held.steps.abs_diff(free.steps) <= free.steps / 100);
+    }
+}

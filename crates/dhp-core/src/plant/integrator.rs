@@ -191,6 +191,13 @@ impl<L: LinearSolver> Integrator<L> {
         }
     }
 
+    /// The system's equations changed form, not its inputs or state (states held out of
+    /// it or let back in): the Jacobian is stale, the step size and history stand.
+    pub fn stale_jacobian(&mut self) {
+        self.jacobian = None;
+        self.factored_for = None;
+    }
+
     fn jacobian<S: System>(&mut self, sys: &S, y: &[f64], f: &[f64]) -> DMatrix<f64> {
         let n = y.len();
         let mut jac = DMatrix::zeros(n, n);
@@ -209,6 +216,7 @@ impl<L: LinearSolver> Integrator<L> {
             yp[j] = y[j];
         }
         self.jacobians += 1;
+        self.lu.analyse(&jac);
         jac
     }
 

@@ -5,6 +5,10 @@ use nalgebra::{DMatrix, DVector, Dyn, LU};
 
 /// Factors of `I − scale·J`, refreshed when the Jacobian or the step changes.
 pub trait LinearSolver: Default {
+    /// A new Jacobian: what its factorisations share until the next one (its structure)
+    /// is worked out here once, not at every step size. [`Self::factor`] is then given
+    /// this Jacobian.
+    fn analyse(&mut self, _jacobian: &DMatrix<f64>) {}
     /// Factorises `I − scale·J`; false when it is singular.
     fn factor(&mut self, jacobian: &DMatrix<f64>, scale: f64) -> bool;
     /// Solves `(I − scale·J)·x = r` in place (`x` holds `r` on entry); false when the
