@@ -192,6 +192,13 @@ impl Default for Memory {
     }
 }
 
+/// How a policy treats the running combination ([`DigitalController::hold_rule`]).
+enum Hold {
+    Always,
+    Unless(f64),
+    Search,
+}
+
 /// The digital pump's controller (see the module docs).
 #[derive(Debug, Clone)]
 pub struct DigitalController<'a> {
@@ -231,7 +238,66 @@ impl<'a> DigitalController<'a> {
     /// The decision for `q` at `p` with the current combination `current` (no state).
     pub fn decision(&self, q: f64, p: f64, current: Option<u32>) -> Decision {
         let (q, p) = (reading(q), reading(p));
+        self.decision_for(q, p, current)
+    }
+
+    /// [`Self::decision_from`] on the engine's best point for `q` at `p` (read: finite
+    /// and not negative), to the bit, with less search where the policy holds `current`
+    /// unless another combination beats it by a threshold. The engine is then asked only for
+    /// a winner below that threshold ([`DigitalPump::best_below`]): on a demand the
+    /// running combination still serves well, as at most control instants, that prunes
+    /// nearly every combination of a pump of many units from the start.
+    fn decision_for(&self, q: f64, p: f64, current: Option<u32>) -> Decision {
+        let running = current.filter(|&m| m != 0);
+        if let Some(stay) = running.and_then(|m| self.pump.serve_with(m, q, p)) {
+            match self.hold_rule(&stay) {
+                Hold::Always => return Decision { point: stay },
+                Hold::Unless(threshold) => {
+                    return match self.pump.best_below(q, p, threshold) {
+                        Some(best) => self.decision_from(best, q, p, current),
+                        // The winner needs more than the threshold: the policy keeps
+                        // `current` (or `current` is the winner, the same point).
+                        None => Decision { point: stay },
+                    };
+                }
+                Hold::Search => {}
+            }
+        }
         self.decision_from(self.pump.best_near(q, p, current), q, p, current)
+    }
+
+    /// How the policy treats the running combination's point `stay` (it serves the
+    /// demand): kept whatever the best, kept unless the best needs less than a
+    /// threshold (W, with a margin against rounding in how the policy compares), or
+    /// neither (a plan; no margin): the search decides.
+    fn hold_rule(&self, stay: &OperatingPoint) -> Hold {
+        let greedy = || match self.margin > 0.0 {
+            true => Hold::Unless(stay.power_electrical * (1.0 - self.margin)),
+            false => Hold::Search,
+        };
+        let rule = match &*self.policy {
+            Policy::Greedy => greedy(),
+            Policy::MinDwell { dwell } if self.now - self.memory.since < *dwell => Hold::Always,
+            Policy::MinDwell { .. } => greedy(),
+            Policy::CostAware {
+                horizon,
+                switch_energy,
+            } => {
+                // Kept while (stay − best)·horizon <= switch_energy. The threshold form
+                // rounds differently; a threshold far from zero leaves that rounding
+                // well inside best_below's margin (1e-12 of it).
+                let threshold = stay.power_electrical - switch_energy / horizon;
+                match threshold > 1e-3 * stay.power_electrical {
+                    true => Hold::Unless(threshold),
+                    false => Hold::Search,
+                }
+            }
+            Policy::Follow { .. } => Hold::Search,
+        };
+        match rule {
+            Hold::Unless(t) if !(t.is_finite() && t > 0.0) => Hold::Search,
+            rule => rule,
+        }
     }
 
     /// The decision given the engine's `best` point for `q` at `p` (finite, >= 0).
@@ -462,8 +528,8 @@ impl Controller for DigitalController<'_> {
     }
     fn decide(&mut self, q: f64, p: f64) -> Decision {
         let (q, p) = (reading(q), reading(p));
-        // The running combination is the natural guess at the winner.
-        self.decide_from(self.pump.best_near(q, p, self.memory.current), q, p)
+        let d = self.decision_for(q, p, self.memory.current);
+        self.remember(d)
     }
     fn combination(&self) -> u32 {
         self.memory.current.unwrap_or(0)
@@ -475,6 +541,12 @@ impl DigitalController<'_> {
     #[inline]
     fn decide_from(&mut self, best: OperatingPoint, q: f64, p: f64) -> Decision {
         let d = self.decision_from(best, q, p, self.memory.current);
+        self.remember(d)
+    }
+
+    /// Takes decision `d` as the running one.
+    #[inline]
+    fn remember(&mut self, d: Decision) -> Decision {
         if self.memory.current != Some(d.point.combination) {
             self.memory.since = self.now;
         }

@@ -364,3 +364,81 @@ mod batched_sequence_tests {
         }
     }
 }
+
+mod held_decision_tests {
+    use super::*;
+    use crate::fixtures::{gear_unit, induction_drive};
+    use crate::pump::DigitalPumpConfig;
+    use crate::synthetic::{random_cycle, RandomCycleSpec};
+
+    /// Where the policy holds the running combination unless a combination beats it by
+    /// a threshold, the controller asks the engine only for a winner below that
+    /// threshold. Its decisions along a fast-varying sequence are those of the full
+    /// search followed by the policy, to the bit (combination, speed, every power), on
+    /// pumps of 3, 10 and 12 units, 8 with a drive, for every policy with a
+    /// threshold and for those without one.
+    #[test]
+    fn asking_for_a_winner_below_the_threshold_decides_as_the_full_search() {
+        let geometric = |n: i32| (0..n).map(|k| gear_unit(2.0 * 1.4f64.powi(k))).collect();
+        let paper = [4.0, 5.5, 8.0].map(gear_unit).to_vec();
+        let cases: [(Vec<FixedUnit>, bool, usize); 4] = [
+            (paper, false, 3000),
+            (geometric(10), false, 1500),
+            (geometric(8), true, 300),
+            (geometric(12), false, 600),
+        ];
+        let spec = RandomCycleSpec {
+            duration: 30.0,
+            ..RandomCycleSpec::default()
+        };
+        let cycle = random_cycle(&spec, 3).unwrap();
+        let policies = [
+            (0.01, Policy::Greedy),
+            (0.05, Policy::Greedy),
+            (0.0, Policy::Greedy), // no threshold: the full search
+            (0.02, Policy::MinDwell { dwell: 0.3 }),
+            (
+                0.0,
+                Policy::CostAware {
+                    horizon: 1.0,
+                    switch_energy: 20.0,
+                },
+            ),
+        ];
+        for (units, driven, instants) in cases {
+            let n = units.len();
+            let pump = DigitalPump::new(units, DigitalPumpConfig::default())
+                .unwrap()
+                .with_drive(driven.then(induction_drive));
+            let t: Vec<f64> = (0..instants).map(|k| cycle.instant(k, 0.01)).collect();
+            let q_max = t.iter().map(|&t| cycle.demand(t)).fold(0.0, f64::max);
+            let scale = 0.9 * pump.max_flow() / q_max;
+            for (margin, policy) in &policies {
+                let controller = DigitalController::new(&pump, *margin)
+                    .unwrap()
+                    .with_policy(policy.clone())
+                    .unwrap();
+                let (mut fast, mut reference) = (controller.clone(), controller);
+                let mut kept = 0;
+                for (k, &t) in t.iter().enumerate() {
+                    let (q, p) = (scale * cycle.demand(t), cycle.pressure(t).unwrap());
+                    fast.at_time(t);
+                    reference.at_time(t);
+                    let before = fast.memory.current;
+                    let a = fast.decide(q, p).point;
+                    let best = pump.best_near(q, p, reference.memory.current);
+                    let b = reference.decide_from(best, q, p).point;
+                    assert!(a == b, "N = {n}, {policy:?}, instant {k}: {a:?} vs {b:?}");
+                    kept += usize::from(
+                        before == Some(a.combination) && best.combination != a.combination,
+                    );
+                }
+                // The threshold decided something: instants where the controller held
+                // a combination that was not the best.
+                if *margin > 0.0 || matches!(policy, Policy::CostAware { .. }) {
+                    assert!(kept > instants / 50, "N = {n}, {policy:?}: {kept} held");
+                }
+            }
+        }
+    }
+}

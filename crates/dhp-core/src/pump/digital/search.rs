@@ -83,8 +83,28 @@ impl DigitalPump {
         self.full_search(q, p, ly, near)
     }
 
+    /// The engine's best point for `q` (> 0) at `p` (what [`Self::best_unchecked`]
+    /// answers, to the bit) if it needs at most `ceiling` W; `None` if it needs more
+    /// (at least `ceiling`·(1 − 1e-12)) or nothing serves the demand. What a controller
+    /// asks to learn whether any combination beats the running one by its margin: the
+    /// ceiling prunes from the start, so when none does, few are solved.
+    ///
+    /// The search runs with a ceiling of `ceiling`·(1 + 4e-12), above which it passes
+    /// over whatever cannot reach below it: with the winner below that, the answer is
+    /// the winner (the ceiling only prunes candidates that would lose); a best found
+    /// at or below `ceiling` is therefore the winner.
+    pub fn best_below(&self, q: f64, p: f64, ceiling: f64) -> Option<OperatingPoint> {
+        if !(q > 0.0 && ceiling > 0.0) {
+            return None;
+        }
+        let ly = self.table.pressure.locate(p);
+        let cap = ceiling * (1.0 + 4.0 * TIE);
+        let best = self.search(q, p, ly, None, cap);
+        (best.found() && best.power <= cap * (1.0 - TIE)).then(|| self.best_point(&best, p, ly))
+    }
+
     /// The search over every combination that can deliver `q` (`q` > 0); `near`, if
-    /// given, solved first to bound the rest.
+    /// given, solved first to bound the rest. An unserved demand is classified.
     pub(super) fn full_search(
         &self,
         q: f64,
@@ -92,6 +112,17 @@ impl DigitalPump {
         ly: Located,
         near: Option<&Combination>,
     ) -> OperatingPoint {
+        let best = self.search(q, p, ly, near, f64::INFINITY);
+        if !best.found() {
+            return OperatingPoint::unserved(self.classify_unserved(q, ly));
+        }
+        self.best_point(&best, p, ly)
+    }
+
+    /// [`Self::full_search`]'s search: the best of the combinations that can deliver
+    /// `q`, passing over any whose power cannot come below `cap` W (none found: none
+    /// serves, or none below the cap).
+    fn search(&self, q: f64, p: f64, ly: Located, near: Option<&Combination>, cap: f64) -> Best {
         let combos = &self.table.combinations;
         let (start, end) = self.band(q, ly);
         let prune = end - start > 1;
@@ -104,7 +135,8 @@ impl DigitalPump {
                 self.solve(c, q, p, ly).map_or(f64::INFINITY, |s| s.2)
             }
             _ => f64::INFINITY,
-        };
+        }
+        .min(cap);
         match uniform {
             Some(u) if !prune => {
                 // Lockstep: every combination's solve is independent of the others, so
@@ -168,10 +200,7 @@ impl DigitalPump {
                 }
             }
         }
-        if !best.found() {
-            return OperatingPoint::unserved(self.classify_unserved(q, ly));
-        }
-        self.best_point(&best, p, ly)
+        best
     }
 
     /// A lower bound of combination `c`'s input power serving `q` at `p`: its speed is at
