@@ -261,11 +261,45 @@ impl OnOffValve {
             * (2.0 / density).sqrt()
             * signed_sqrt(dp, DP_EPS)
     }
+
+    /// ∂[`Self::flow`]/∂dp at spool position `y` (positive).
+    #[inline]
+    pub fn flow_slope(&self, y: f64, dp: f64, density: f64) -> f64 {
+        let gain = self.flow(y, 1.0, density) / signed_sqrt(1.0, DP_EPS);
+        gain * signed_sqrt_slope(dp, DP_EPS)
+    }
+}
+
+/// d[`signed_sqrt`]/dx = (x²/2 + ε²)/(x² + ε²)^(5/4).
+#[inline]
+pub fn signed_sqrt_slope(x: f64, eps: f64) -> f64 {
+    let r = x * x + eps * eps;
+    (0.5 * x * x + eps * eps) / (r * r.sqrt().sqrt())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_slopes_are_the_laws_derivatives() {
+        let valve = OnOffValve::default();
+        for x in [-3e5_f64, -2e3, -10.0, 0.0, 300.0, 1e3, 4e4, 2e7] {
+            let h = 1e-6 * f64::max(x.abs(), 1e3);
+            let numeric = (signed_sqrt(x + h, DP_EPS) - signed_sqrt(x - h, DP_EPS)) / (2.0 * h);
+            let exact = signed_sqrt_slope(x, DP_EPS);
+            assert!(
+                (exact - numeric).abs() <= 1e-7 * exact.abs(),
+                "{x}: {exact} vs {numeric}"
+            );
+            for y in [0.0, 0.4] {
+                let numeric =
+                    (valve.flow(y, x + h, 870.0) - valve.flow(y, x - h, 870.0)) / (2.0 * h);
+                let exact = valve.flow_slope(y, x, 870.0);
+                assert!((exact - numeric).abs() <= 1e-7 * exact.abs(), "{x}, {y}");
+            }
+        }
+    }
 
     #[test]
     fn signed_sqrt_is_the_square_root_away_from_zero() {

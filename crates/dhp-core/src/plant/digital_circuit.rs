@@ -93,17 +93,34 @@ impl DigitalCircuit {
     /// left it within its tolerance of). Returns the stored energy's change, J.
     pub fn settle_held(&self, i: usize, y: &mut [f64]) -> f64 {
         let pr = &self.params;
-        let (beta, rho) = (pr.fluid.bulk_modulus, pr.fluid.density);
         let b = DIGITAL_OFFSET + UNIT_STATES * i;
-        let (omega, spool, p) = (y[3], y[b + 1], y[b]);
-        let excess = |p: f64| self.unit_flow(i, omega, p) - pr.on_off.flow(spool, p, rho);
-        match slaved_root(excess, p, pr.unit_volume / beta) {
-            Some(settled) => {
-                y[b] = settled;
-                (settled * settled - p * p) * pr.unit_volume / (2.0 * beta)
+        let p = y[b];
+        let settled = self.vented_pressure(i, y[3], p);
+        y[b] = settled;
+        (settled * settled - p * p) * pr.unit_volume / (2.0 * pr.fluid.bulk_modulus)
+    }
+
+    /// The outlet pressure at which vented unit `i` (its spool resting open, its check
+    /// valve shut) passes its whole flow at speed `omega` to tank, from `p`: Newton's
+    /// method on the valve's law with the leakage's slope left out (five orders of
+    /// magnitude below the valve's at a few hundred pascals), so one flow-map call per
+    /// iterate; it contracts by that ratio and stops at 1e-12 of the pressure.
+    fn vented_pressure(&self, i: usize, omega: f64, p: f64) -> f64 {
+        let pr = &self.params;
+        let rho = pr.fluid.density;
+        let mut p = p;
+        for _ in 0..8 {
+            let excess = self.unit_flow(i, omega, p) - pr.on_off.flow(0.0, p, rho);
+            let step = excess / pr.on_off.flow_slope(0.0, p, rho);
+            if !step.is_finite() {
+                break;
             }
-            None => 0.0,
+            p += step;
+            if step.abs() <= 1e-12 * p.abs().max(1.0) {
+                break;
+            }
         }
+        p
     }
 
     /// The pump's shaft torque at state `y`, N·m: each unit's Δp·D plus its loss torque
@@ -166,8 +183,11 @@ impl DigitalCircuit {
             let mut taken = 0.0;
             for (i, &p) in before.iter().enumerate() {
                 let b = DIGITAL_OFFSET + UNIT_STATES * i;
-                if pass == 1 && self.held & (1 << i) != 0 {
-                    // Its check valve is shut: p_s does not move it.
+                if self.held & (1 << i) != 0 {
+                    // Its check valve rests shut: p_s does not move it.
+                    if pass == 0 {
+                        y[b] = self.vented_pressure(i, omega, y[b]);
+                    }
                     taken += vo / beta * (y[b] - p);
                     continue;
                 }
@@ -329,14 +349,14 @@ impl System for DigitalCircuit {
         let (cw, cz) = (pr.check.natural_frequency, pr.check.damping_ratio);
         for i in 0..self.units.len() {
             let b = DIGITAL_OFFSET + UNIT_STATES * i;
-            let (pi, spool, spool_v, check, check_v) =
-                (y[b], y[b + 1], y[b + 2], y[b + 3], y[b + 4]);
-            let q_check = pr.check.flow(check, pi - ps);
             if self.held & (1 << i) != 0 {
-                into_system += q_check;
+                // Its check valve rests shut: it passes nothing into the system.
                 dy[b..b + UNIT_STATES].fill(0.0);
                 continue;
             }
+            let (pi, spool, spool_v, check, check_v) =
+                (y[b], y[b + 1], y[b + 2], y[b + 3], y[b + 4]);
+            let q_check = pr.check.flow(check, pi - ps);
             let q_tank = pr.on_off.flow(spool, pi, rho);
             into_system += q_check;
             dy[b] = beta / pr.unit_volume * (self.unit_flow(i, omega, pi) - q_check - q_tank);
@@ -449,6 +469,19 @@ mod tests {
             );
         }
         assert_eq!(y[b(2)], before[b(2)]);
+        // The vented unit held out of the integration settles to the same pressure
+        // through its own solve (the valve's law inverted by Newton's method).
+        let mut held = DigitalCircuit::new(circuit.units.clone(), circuit.params.clone(), None);
+        held.held = 0b010;
+        let mut y_held = before.clone();
+        held.settle_outlets(&mut y_held);
+        let settled = y[b(1)];
+        assert!(
+            (y_held[b(1)] - settled).abs() <= 1e-9 * settled,
+            "{} vs {settled}",
+            y_held[b(1)]
+        );
+        assert!((y_held[0] - y[0]).abs() <= 1e-9 * y[0]);
     }
 
     /// The integrator factorises the digital circuit block-wise only if its Jacobian is
