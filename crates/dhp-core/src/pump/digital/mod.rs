@@ -39,6 +39,10 @@ pub struct DigitalPump {
     /// Per pressure node, the most flow any combination delivers at the highest speed
     /// ([`most_flow`]).
     most_flow: Vec<f64>,
+    /// Per pressure node, the least leakage and the least loss torque of any
+    /// combination at any speed (bounds that end scans in displacement order early).
+    leakage_least: Vec<f64>,
+    torque_loss_least: Vec<f64>,
     /// Built on the first large batch (continuous speed only); `None` inside: not worth it.
     shortlist: OnceLock<Option<Shortlist>>,
     /// The pressures it answers for (a margin past its maps' data).
@@ -84,6 +88,22 @@ impl DigitalPump {
             })
             .collect();
         let most_flow = most_flow(&table, config.speed_span(&mode).1);
+        // Per pressure node, the least of a per-combination bound over all of them.
+        let node_least = |which: usize| -> Vec<f64> {
+            (0..np)
+                .map(|j| {
+                    table
+                        .combinations
+                        .iter()
+                        .map(|c| {
+                            let (lmin, _, tmin) = table.bounds(c);
+                            [lmin, tmin][which][j]
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .collect()
+        };
+        let (leakage_least, torque_loss_least) = (node_least(0), node_least(1));
         Ok(DigitalPump {
             units,
             config,
@@ -91,6 +111,8 @@ impl DigitalPump {
             table,
             leakage_max,
             most_flow,
+            leakage_least,
+            torque_loss_least,
             shortlist: OnceLock::new(),
             limits,
             drive: None,
@@ -289,7 +311,13 @@ impl DigitalPump {
             self.table.pressure.locate(p),
         );
         let mut chosen: Option<(&Combination, f64)> = None;
+        // No combination's loss torque lies below this here, so a larger displacement
+        // (they come in increasing order) needs at least (p·D + least)·ω.
+        let t_least = self.torque_loss_least[ly.lower].min(self.torque_loss_least[ly.upper]);
         for c in &self.table.combinations {
+            if chosen.is_some_and(|(_, least)| (p * c.displacement + t_least) * omega > least) {
+                break;
+            }
             let flow = omega * c.displacement - self.bilinear(self.table.leakage(c), lx, ly);
             if flow < q {
                 continue;

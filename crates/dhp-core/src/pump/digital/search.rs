@@ -480,21 +480,39 @@ impl DigitalPump {
         if q > most_bound * (1.0 + 1e-9) + 1e-15 {
             return Status::AboveMaximum;
         }
-        let flows_at = |omega: f64| {
-            let lx = self.table.speed.locate(omega);
-            self.table
-                .combinations
-                .iter()
-                .map(move |c| omega * c.displacement - self.bilinear(self.table.leakage(c), lx, ly))
+        let combos = &self.table.combinations;
+        let flow = |c: &Combination, omega: f64, lx: Located| {
+            omega * c.displacement - self.bilinear(self.table.leakage(c), lx, ly)
         };
         let (slowest, fastest) = self.speed_span();
-        let most = flows_at(fastest).fold(0.0, f64::max);
+        // Scans in displacement order, ended where no further combination can change
+        // the answer: its flow lies within the node bounds of any leakage.
+        let (l_least, l_most) = (
+            self.leakage_least[ly.lower].min(self.leakage_least[ly.upper]),
+            self.leakage_max[ly.lower].max(self.leakage_max[ly.upper]),
+        );
+        let lx = self.table.speed.locate(fastest);
+        let mut most = 0.0_f64;
+        for c in combos.iter().rev() {
+            if fastest * c.displacement - l_least < most {
+                break;
+            }
+            most = most.max(flow(c, fastest, lx));
+        }
         if q > most {
             return Status::AboveMaximum;
         }
-        let least = flows_at(slowest)
-            .filter(|&f| f > 0.0)
-            .fold(f64::INFINITY, f64::min);
+        let lx = self.table.speed.locate(slowest);
+        let mut least = f64::INFINITY;
+        for c in combos {
+            if slowest * c.displacement - l_most > least {
+                break;
+            }
+            let f = flow(c, slowest, lx);
+            if f > 0.0 {
+                least = least.min(f);
+            }
+        }
         if q < least {
             Status::BelowMinimum
         } else {

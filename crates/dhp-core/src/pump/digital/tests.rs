@@ -582,6 +582,44 @@ fn shortlist_agrees_with_the_full_search_with_a_drive() {
 }
 
 /// Geometric units 2 cm³/rev × 1.4^k, k < n (issue 19's designs).
+/// A gear-like unit of `cc` cm³/rev whose loss torque has the constant part `t0` N·m
+/// and whose leakage is `leaky` times the others'.
+fn frictional_unit(cc: f64, t0: f64, leaky: f64) -> FixedUnit {
+    use crate::grid::{Axis, Grid2};
+    let d = cc * 1e-6 / (2.0 * std::f64::consts::PI);
+    let speed = Axis::uniform("speed", 40.0, 210.0, 9).unwrap();
+    let pressure = Axis::uniform("pressure", 0.0, 25e6, 11).unwrap();
+    let (mut leak, mut torque) = (vec![], vec![]);
+    for &w in speed.nodes() {
+        for &p in pressure.nodes() {
+            leak.push(leaky * p * d * 1e-7);
+            torque.push(t0 + 1e-3 * w + p * 0.15 * d);
+        }
+    }
+    FixedUnit::new(
+        d,
+        Grid2::new("leakage", speed.clone(), pressure.clone(), leak).unwrap(),
+        Grid2::new("torque_loss", speed, pressure, torque).unwrap(),
+    )
+    .unwrap()
+}
+
+/// Five units whose friction does not follow their size; with `leaky` > 1 the 3 and 9
+/// cm³/rev ones leak `leaky` times as much as the others (so neither the least nor the
+/// most flow follows displacement either).
+fn uneven(leaky: f64) -> DigitalPump {
+    let units = [
+        (2.0, 2.0, 1.0),
+        (3.0, 0.1, leaky),
+        (4.5, 1.5, 1.0),
+        (7.0, 0.2, 1.0),
+        (9.0, 0.3, leaky),
+    ]
+    .map(|(cc, t0, leaks)| frictional_unit(cc, t0, leaks))
+    .to_vec();
+    DigitalPump::new(units, DigitalPumpConfig::default()).unwrap()
+}
+
 fn geometric(n: i32) -> DigitalPump {
     let units = (0..n)
         .map(|k| crate::fixtures::gear_unit(2.0 * 1.4f64.powi(k)))
@@ -635,14 +673,25 @@ fn batches_in_sorted_order_answer_as_one_by_one() {
 #[test]
 fn the_least_power_delivering_is_the_best_of_every_evaluated_point() {
     // Brute force: every combination's full point at the speed, the least electrical
-    // power among those delivering the demand (ties to fewer units) — bit for bit.
+    // power among those delivering the demand (ties to fewer units) — bit for bit, on
+    // the paper's three units, on ten, and on units whose friction does not follow
+    // their size (a larger combination often takes less power than the first that
+    // delivers, so the scan in displacement order must not end too early).
     let units = || PAPER.iter().map(|&d| lossy_unit(d)).collect::<Vec<_>>();
     let plain = DigitalPump::new(units(), DigitalPumpConfig::default()).unwrap();
-    for pump in [plain, driven(units())] {
+    let ten = || geometric(10);
+    let drive = crate::fixtures::induction_drive;
+    for (pump, count) in [
+        (plain, 3000),
+        (driven(units()), 3000),
+        (ten(), 400),
+        (ten().with_drive(Some(drive())), 400),
+        (uneven(1.0), 2000),
+    ] {
         let slow = pump.speed_span().0;
         let q_max = pump.flow_range(0.0).unwrap().1;
         let mut found = 0;
-        for (q, p) in demands(3000, q_max) {
+        for (q, p) in demands(count, q_max) {
             let q = 0.2 * q; // around the lowest speed's flows
             let mut best: Option<OperatingPoint> = None;
             for c in &pump.table().combinations {
@@ -660,7 +709,7 @@ fn the_least_power_delivering_is_the_best_of_every_evaluated_point() {
             assert_eq!(fast, best, "q = {q:e}, p = {p:e}");
             found += usize::from(best.is_some());
         }
-        assert!(found > 1000 && found < 3000, "{found}");
+        assert!(found > count / 3, "{found}");
     }
 }
 
@@ -695,6 +744,36 @@ fn a_guess_at_the_winner_changes_nothing_but_the_work() {
             guided += usize::from(plain.status.is_served());
         }
         assert!(guided > 90, "{guided}");
+    }
+}
+
+#[test]
+fn the_classification_finds_the_least_and_the_most_flow_exactly() {
+    // Just below the least flow any combination delivers at the lowest speed, a demand
+    // is below the minimum; just above the most at the highest, above the maximum; just
+    // inside either, served. On units whose leakage and friction do not follow their
+    // size, and on ten geometric ones (all delivering at the lowest speed, else a
+    // combination that delivers nothing there serves less at a higher speed).
+    for pump in [uneven(8.0), geometric(10)] {
+        let (slow, fast) = pump.speed_span();
+        for k in 0..=25 {
+            let p = k as f64 * 1e6;
+            let flows = |w: f64| {
+                pump.table()
+                    .combinations
+                    .iter()
+                    .map(|c| pump.evaluate_unchecked(c, w, p).flow)
+                    .collect::<Vec<_>>()
+            };
+            let positive = flows(slow).into_iter().filter(|&f| f > 0.0);
+            let least = positive.fold(f64::INFINITY, f64::min);
+            let most = flows(fast).into_iter().fold(0.0, f64::max);
+            let status = |q: f64| pump.best_unchecked(q, p).status;
+            assert_eq!(status(least * (1.0 - 1e-9)), Status::BelowMinimum, "{p:e}");
+            assert!(status(least * (1.0 + 1e-9)).is_served(), "{p:e}");
+            assert_eq!(status(most * (1.0 + 1e-9)), Status::AboveMaximum, "{p:e}");
+            assert!(status(most * (1.0 - 1e-9)).is_served(), "{p:e}");
+        }
     }
 }
 
