@@ -36,8 +36,9 @@ pub struct ArrowLu<const S: usize, const B: usize> {
     /// Whether the block factors hold; when not, `dense` does.
     arrow: bool,
     /// Whether the Jacobian last analysed is an arrow (None: not analysed, so each
-    /// factorisation checks).
+    /// factorisation checks), and which of its blocks have zero rows and columns.
     fits_analysed: Option<bool>,
+    zero_blocks: Vec<bool>,
     dense: DenseLu,
 }
 
@@ -51,6 +52,7 @@ impl<const S: usize, const B: usize> Default for ArrowLu<S, B> {
             schur: [[0.0; S]; S],
             arrow: false,
             fits_analysed: None,
+            zero_blocks: Vec::new(),
             dense: DenseLu::default(),
         }
     }
@@ -87,6 +89,11 @@ impl<const S: usize, const B: usize> ArrowLu<S, B> {
         let mut schur: [[f64; S]; S] =
             std::array::from_fn(|i| std::array::from_fn(|j| entry(i, j)));
         for k in 0..blocks {
+            if self.zero_blocks.get(k) == Some(&true) {
+                // I − scale·J is the identity there, whatever the scale.
+                self.trivial[k] = true;
+                continue;
+            }
             let o = S + k * B;
             let mut block: [[f64; B]; B] =
                 std::array::from_fn(|i| std::array::from_fn(|j| entry(o + i, o + j)));
@@ -126,6 +133,20 @@ impl<const S: usize, const B: usize> LinearSolver for ArrowLu<S, B> {
     fn analyse(&mut self, jacobian: &DMatrix<f64>) {
         // Checking every entry outside the arrow costs more than factorising it.
         self.fits_analysed = Some(Self::fits(jacobian));
+        let n = jacobian.nrows();
+        self.zero_blocks = match Self::blocks(n) {
+            Some(blocks) => (0..blocks)
+                .map(|k| {
+                    let o = S + k * B;
+                    let rows = (0..n).all(|j| (o..o + B).all(|i| jacobian[(i, j)] == 0.0));
+                    let columns = jacobian.as_slice()[o * n..(o + B) * n]
+                        .iter()
+                        .all(|&v| v == 0.0);
+                    rows && columns
+                })
+                .collect(),
+            None => Vec::new(),
+        };
     }
 
     fn factor(&mut self, jacobian: &DMatrix<f64>, scale: f64) -> bool {
@@ -303,6 +324,15 @@ mod tests {
         let mut solver = ArrowLu::<4, 5>::default();
         assert!(solver.factor(&jac, 1e-3));
         assert_eq!(solver.trivial, [true, false, true, true, false, true]);
+        // Found once per Jacobian, as the integrator analyses it, the same.
+        let mut analysed = ArrowLu::<4, 5>::default();
+        analysed.analyse(&jac);
+        assert_eq!(analysed.zero_blocks, solver.trivial);
+        assert!(analysed.factor(&jac, 1e-3));
+        let mut y: Vec<f64> = (0..jac.nrows()).map(|i| (i as f64).cos()).collect();
+        let mut z = y.clone();
+        assert!(solver.solve(&mut y) && analysed.solve(&mut z));
+        assert_eq!(y, z);
         let mut x: Vec<f64> = (0..jac.nrows()).map(|i| i as f64 - 7.5).collect();
         let before = x.clone();
         assert!(solver.solve(&mut x));

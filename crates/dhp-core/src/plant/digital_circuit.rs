@@ -7,6 +7,13 @@
 //! pressure, relief opening (m) and velocity, shaft speed, the drive's speed-loop integral
 //! (N·m; constant without drive dynamics), unit pressure, on/off spool (0 open … 1
 //! closed) and velocity, check-valve opening (0 … 1) and velocity.
+//!
+//! Units resting vented (spool open on its stop, check valve shut, the shaft speed a
+//! source held between control instants) are held out of the integration
+//! ([`DigitalCircuit::held`]): their five states stand still, they cost the
+//! right-hand side, the Jacobian and the iteration matrix nothing, and at a speed step
+//! their outlet is put on its new quasi-steady pressure. On a pump of many units most
+//! are vented, so the cost of a step follows the units that work.
 
 use super::circuit::{end_stop, load_measures, project_pair, CircuitParams, Measures};
 use super::integrator::System;
