@@ -486,24 +486,12 @@ impl<'a> DigitalController<'a> {
     /// lowest speed if none is within it even there.
     fn most_within_torque(&self, p: f64) -> OperatingPoint {
         let pump = self.pump;
-        let (slow, fast) = pump.speed_span();
-        let speeds = pump.table().speed.nodes().iter().copied();
-        let speeds: Vec<f64> = speeds.filter(|&w| w > slow && w < fast).collect();
-        let limit = |w: f64| pump.drive().map_or(f64::INFINITY, |d| d.torque_max(w));
-        let mut chosen: Option<OperatingPoint> = None;
-        for c in &pump.table().combinations {
-            for &w in [slow, fast].iter().chain(&speeds) {
-                let point = pump.evaluate_unchecked(c, w, p);
-                let more = chosen.as_ref().is_none_or(|b| point.flow > b.flow);
-                if point.torque <= limit(w) && more {
-                    chosen = Some(point);
-                }
-            }
-        }
+        let slow = pump.speed_span().0;
         let all = pump
             .table()
             .find(pump.all_units())
             .expect("the full combination");
+        let chosen = pump.most_within_torque(p);
         let mut point = chosen.unwrap_or_else(|| pump.evaluate_unchecked(all, slow, p));
         point.status = Status::TorqueLimited;
         point

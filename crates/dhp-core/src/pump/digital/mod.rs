@@ -296,6 +296,55 @@ impl DigitalPump {
         point
     }
 
+    /// The point of most flow against `p` within the drive's torque limit, over every
+    /// combination at the lowest and highest speed and the maps' speeds between (the
+    /// controller's command when no combination serves the demand within the limit):
+    /// the first such point a scan in displacement order meets, as evaluating them all
+    /// would choose, but found from the largest displacements down, where a scan ends as
+    /// soon as no smaller combination can deliver more even at the top speed. `None`
+    /// when no point is within the limit.
+    pub(crate) fn most_within_torque(&self, p: f64) -> Option<OperatingPoint> {
+        let (slow, fast) = self.speed_span();
+        let ly = self.table.pressure.locate(p);
+        let between = self.table.speed.nodes().iter().copied();
+        let speeds: Vec<(f64, crate::grid::Located, f64)> = [slow, fast]
+            .into_iter()
+            .chain(between.filter(|&w| w > slow && w < fast))
+            .map(|w| {
+                let limit = self
+                    .drive
+                    .as_ref()
+                    .map_or(f64::INFINITY, |d| d.torque_max(w));
+                (w, self.table.speed.locate(w), limit)
+            })
+            .collect();
+        // The point's own arithmetic (`evaluate_unchecked`), so values compare exactly.
+        let within = |c: &Combination, &(w, lx, limit): &(f64, crate::grid::Located, f64)| {
+            let flow = w * c.displacement - self.bilinear(self.table.leakage(c), lx, ly);
+            let torque = p * c.displacement + self.bilinear(self.table.torque_loss(c), lx, ly);
+            (torque <= limit).then_some(flow)
+        };
+        let l_least = self.leakage_least[ly.lower].min(self.leakage_least[ly.upper]);
+        let cannot_reach = |c: &Combination, flow: f64| fast * c.displacement - l_least < flow;
+        let combos = &self.table.combinations;
+        let mut most = f64::NEG_INFINITY;
+        for c in combos.iter().rev() {
+            if cannot_reach(c, most) {
+                break;
+            }
+            for s in &speeds {
+                most = within(c, s).map_or(most, |f| f.max(most));
+            }
+        }
+        combos
+            .iter()
+            .filter(|c| !cannot_reach(c, most))
+            .find_map(|c| {
+                let s = speeds.iter().find(|s| within(c, s) == Some(most))?;
+                Some(self.evaluate_unchecked(c, s.0, p))
+            })
+    }
+
     /// The combination of least input power delivering at least `q` at speed `omega`
     /// against `p` (ties to fewer units), with its point: what evaluating every
     /// combination there and comparing would choose, but only the winner's point is

@@ -831,3 +831,44 @@ fn unserved_demands_are_classified_as_every_combination_says() {
         assert!(seen[1] > 50, "{seen:?}");
     }
 }
+
+#[test]
+fn the_most_within_torque_is_the_first_best_of_a_full_scan() {
+    // Brute force, as the controller's torque-limited fallback scanned before: every
+    // combination (by displacement) at the lowest and highest speed and the map's
+    // speeds between, the first point of most flow within the drive's torque limit —
+    // bit for bit, on three and ten units with the induction drive.
+    let drive = || Some(crate::fixtures::induction_drive());
+    let paper = DigitalPump::new(
+        PAPER.iter().map(|&d| lossy_unit(d)).collect(),
+        DigitalPumpConfig::default(),
+    )
+    .unwrap()
+    .with_drive(drive());
+    for pump in [paper, geometric(10).with_drive(drive())] {
+        let (slow, fast) = pump.speed_span();
+        let nodes = pump.table().speed.nodes().iter().copied();
+        let between: Vec<f64> = nodes.filter(|&w| w > slow && w < fast).collect();
+        let limit = |w: f64| pump.drive().map_or(f64::INFINITY, |d| d.torque_max(w));
+        let mut limited = 0;
+        for k in 0..=60 {
+            let p = k as f64 * 0.5e6;
+            let mut expected: Option<OperatingPoint> = None;
+            for c in &pump.table().combinations {
+                for &w in [slow, fast].iter().chain(&between) {
+                    let point = pump.evaluate_unchecked(c, w, p);
+                    let more = expected.as_ref().is_none_or(|b| point.flow > b.flow);
+                    if point.torque <= limit(w) && more {
+                        expected = Some(point);
+                    }
+                }
+            }
+            let found = pump.most_within_torque(p);
+            assert_eq!(found, expected, "p = {p:e}");
+            let full = pump.table().find(pump.all_units()).unwrap();
+            limited +=
+                usize::from(found.is_some_and(|f| f.combination != full.mask || f.speed < fast));
+        }
+        assert!(limited >= 5, "{limited} pressures where the limit binds");
+    }
+}
