@@ -144,7 +144,7 @@ pub(super) fn load_measures(
 }
 
 /// Share of a spool's travel within which it counts as resting on its stop.
-const STOP_BAND: f64 = 1e-9;
+pub(super) const STOP_BAND: f64 = 1e-9;
 
 /// Keeps a (position, velocity) pair from pushing through an end stop.
 #[inline]

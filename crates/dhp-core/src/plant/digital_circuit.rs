@@ -15,7 +15,7 @@
 //! their outlet is put on its new quasi-steady pressure. On a pump of many units most
 //! are vented, so the cost of a step follows the units that work.
 
-use super::circuit::{end_stop, load_measures, project_pair, CircuitParams, Measures};
+use super::circuit::{end_stop, load_measures, project_pair, CircuitParams, Measures, STOP_BAND};
 use super::integrator::System;
 use super::shaft::{drive_power, Shaft};
 use crate::drive::Drive;
@@ -83,13 +83,14 @@ impl DigitalCircuit {
         if self.motor_tau.is_some() || self.shaft.is_some() {
             return 0;
         }
-        let band = 1e-9;
+        // Both valves travel 0 … 1: resting on the closed (spool: open) stop as
+        // `end_stop` counts it.
         (0..self.units.len())
             .filter(|&i| {
                 let b = DIGITAL_OFFSET + UNIT_STATES * i;
                 self.spool_ref[i] == 0.0
-                    && y[b + 1] <= band
-                    && y[b + 3] <= band
+                    && y[b + 1] <= STOP_BAND
+                    && y[b + 3] <= STOP_BAND
                     && y[b] <= y[0]
                     && f[b + 1..b + UNIT_STATES].iter().all(|&d| d == 0.0)
             })

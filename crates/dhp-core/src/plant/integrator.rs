@@ -183,8 +183,7 @@ impl<L: LinearSolver> Integrator<L> {
 
     /// Inputs changed: the Jacobian is stale and the next step starts small.
     pub fn reset(&mut self) {
-        self.jacobian = None;
-        self.factored_for = None;
+        self.stale_jacobian();
         self.history = None;
         if self.settings.fixed_step.is_none() {
             self.h = self.h.min(1e-4);
