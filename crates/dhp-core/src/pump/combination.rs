@@ -13,9 +13,6 @@ use crate::error::{CoreError, Result};
 use crate::grid::{Axis, Grid2, Located};
 use crate::unit::FixedUnit;
 
-/// Slots per block of the search's block bounds (see [`CombinationTable::block_bounds`]).
-pub const BOUND_BLOCK: usize = 32;
-
 /// Upper bound on stored table values: keeps N = 12 on differing grids from eating
 /// the machine.
 const MAX_TABLE_VALUES: usize = 100_000_000;
@@ -69,21 +66,6 @@ pub struct CombinationTable {
     leakage_max: Vec<f64>,
     /// Per slot and pressure node, the least loss torque over all speeds.
     torque_loss_min: Vec<f64>,
-    /// At (speed node i, pressure node j), per slot (index (i·np + j)·slots + slot): the
-    /// least loss torque at speed nodes i and above. Whatever speed at or above node i a
-    /// combination turns out to need, its loss torque is at least this. Slots innermost:
-    /// the search bounds neighbouring slots at one node, so they share cache lines.
-    torque_loss_floor: Vec<f64>,
-    /// Per block of [`BOUND_BLOCK`] slots (in displacement order) and pressure node, the
-    /// least `leakage_min` and the least `torque_loss_min` of its slots (index b·np + j):
-    /// one bound covers a whole block, so the search skips blocks, not slots.
-    block_leakage_min: Vec<f64>,
-    block_torque_min: Vec<f64>,
-    /// Per block and pressure node, the greatest `leakage_max` of its slots.
-    block_leakage_max: Vec<f64>,
-    /// Per block, speed node i and pressure node j (index (b·ns + i)·np + j): the least
-    /// `torque_loss_floor` of its slots.
-    block_torque_floor: Vec<f64>,
 }
 
 fn union_axis<'a>(axes: impl Iterator<Item = &'a Axis>) -> Axis {
@@ -196,11 +178,6 @@ impl CombinationTable {
             leakage_min: vec![0.0; slots * np],
             leakage_max: vec![0.0; slots * np],
             torque_loss_min: vec![0.0; slots * np],
-            torque_loss_floor: vec![0.0; slots * block],
-            block_leakage_min: Vec::new(),
-            block_torque_min: Vec::new(),
-            block_leakage_max: Vec::new(),
-            block_torque_floor: Vec::new(),
         };
         let all: Vec<Combination> = table.combinations.iter().copied().chain([vented]).collect();
         for c in all {
@@ -233,70 +210,10 @@ impl CombinationTable {
                 table.leakage_min[k] = lmin;
                 table.leakage_max[k] = lmax;
                 table.torque_loss_min[k] = tmin;
-                let mut floor = f64::INFINITY;
-                for s in (0..ns).rev() {
-                    floor = floor.min(torque_loss[s * np + j]);
-                    table.torque_loss_floor[(s * np + j) * slots + c.slot] = floor;
-                }
             }
         }
-        let blocks = count.div_ceil(BOUND_BLOCK);
-        let (mut lb, mut tb) = (
-            vec![f64::INFINITY; blocks * np],
-            vec![f64::INFINITY; blocks * np],
-        );
-        let mut lmax = vec![0.0f64; blocks * np];
-        for c in &table.combinations {
-            let b = c.slot / BOUND_BLOCK;
-            for j in 0..np {
-                lb[b * np + j] = lb[b * np + j].min(table.leakage_min[c.slot * np + j]);
-                tb[b * np + j] = tb[b * np + j].min(table.torque_loss_min[c.slot * np + j]);
-                lmax[b * np + j] = lmax[b * np + j].max(table.leakage_max[c.slot * np + j]);
-            }
-        }
-        table.block_leakage_max = lmax;
-        let mut fb = vec![f64::INFINITY; blocks * block];
-        for c in &table.combinations {
-            let b = c.slot / BOUND_BLOCK;
-            for (k, acc) in fb[b * block..(b + 1) * block].iter_mut().enumerate() {
-                *acc = acc.min(table.torque_loss_floor[k * slots + c.slot]);
-            }
-        }
-        (table.block_leakage_min, table.block_torque_min) = (lb, tb);
-        table.block_torque_floor = fb;
         table.covered = table.coverage(units, vent_pressure);
         Ok(table)
-    }
-
-    /// The greatest leakage of any slot of block `b` at any speed, at a pressure between
-    /// nodes `lo` and `hi`.
-    #[inline(always)]
-    pub fn block_leakage_max(&self, b: usize, lo: usize, hi: usize) -> f64 {
-        let np = self.pressure.len();
-        let l = &self.block_leakage_max;
-        l[b * np + lo].max(l[b * np + hi])
-    }
-
-    /// The least loss torque of any slot of block `b` at any speed at or above speed node
-    /// `i`, at a pressure between nodes `lo` and `hi`.
-    #[inline(always)]
-    pub fn block_floor(&self, b: usize, i: usize, lo: usize, hi: usize) -> f64 {
-        let (ns, np) = (self.speed.len(), self.pressure.len());
-        let f = &self.block_torque_floor[(b * ns + i) * np..(b * ns + i + 1) * np];
-        f[lo].min(f[hi])
-    }
-
-    /// The least leakage and the least loss torque of any slot of block `b` at any speed
-    /// and at a pressure between nodes `lo` and `hi` (interpolation is convex, so the
-    /// lesser node bounds it).
-    #[inline(always)]
-    pub fn block_bounds(&self, b: usize, lo: usize, hi: usize) -> (f64, f64) {
-        let np = self.pressure.len();
-        let (l, t) = (&self.block_leakage_min, &self.block_torque_min);
-        (
-            l[b * np + lo].min(l[b * np + hi]),
-            t[b * np + lo].min(t[b * np + hi]),
-        )
     }
 
     /// The `covered` flags (see the field).
@@ -404,14 +321,6 @@ impl CombinationTable {
             &self.leakage_max[r.clone()],
             &self.torque_loss_min[r],
         )
-    }
-
-    /// A combination's loss-torque floor at speed node `i` and pressure node `j` (see
-    /// the field).
-    #[inline(always)]
-    pub fn torque_loss_floor(&self, c: &Combination, i: usize, j: usize) -> f64 {
-        let slots = self.combinations.len() + 1;
-        self.torque_loss_floor[(i * self.pressure.len() + j) * slots + c.slot]
     }
 
     /// The combination with mask `mask` (0: all vented).

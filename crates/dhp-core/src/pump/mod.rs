@@ -2,6 +2,7 @@
 //! fixed speed ([`VariableDisplacementPump`]), each answering "which operating point
 //! serves this demand best?".
 
+mod blocks;
 mod combination;
 mod digital;
 mod shortlist;

@@ -14,6 +14,7 @@ mod tests;
 
 pub use config::{DigitalPumpConfig, SpeedMode};
 
+use super::blocks::SearchBlocks;
 use super::combination::{Combination, CombinationTable};
 use super::shortlist::Shortlist;
 use crate::batch::PointColumns;
@@ -34,6 +35,9 @@ pub struct DigitalPump {
     config: DigitalPumpConfig,
     mode: SpeedMode,
     table: CombinationTable,
+    /// The table's combinations in blocks for the search's bounds (boxed: the pump is
+    /// moved around by value).
+    blocks: Box<SearchBlocks>,
     /// Per pressure node, the greatest leakage of any combination (pruning bound).
     leakage_max: Vec<f64>,
     /// Per pressure node, the most flow any combination delivers at the highest speed
@@ -108,6 +112,7 @@ impl DigitalPump {
             units,
             config,
             mode,
+            blocks: Box::new(SearchBlocks::build(&table)),
             table,
             leakage_max,
             most_flow,

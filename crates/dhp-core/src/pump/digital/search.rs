@@ -2,7 +2,8 @@
 //! (branch-free for a handful, branch and bound for many), or the shortlisted ones, and
 //! why a demand no combination serves is unserved.
 
-use super::super::combination::{Combination, BOUND_BLOCK};
+use super::super::blocks::{lerp_floor, BLOCK};
+use super::super::combination::Combination;
 use super::super::shortlist::Lookup;
 use super::{DigitalPump, SpeedMode};
 use crate::grid::Located;
@@ -15,6 +16,13 @@ pub(super) const TIE: f64 = 1e-12;
 /// Bands of more combinations than this take a guess at the winner first
 /// ([`DigitalPump::best_near`]); on fewer the extra solve costs more than it prunes.
 const NEAR_MIN_BAND: usize = 16;
+
+std::thread_local! {
+    /// The search's queue of blocks (bound, members), kept per thread so a search
+    /// allocates nothing.
+    static BLOCK_QUEUE: std::cell::RefCell<Vec<(f64, u32, u32)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
 
 /// The best candidate so far.
 #[derive(Debug, Clone, Copy)]
@@ -154,68 +162,89 @@ impl DigitalPump {
                 }
             }
             _ => {
-                // Blocks of slots from the largest displacement down; a block whose
-                // bound cannot beat the best so far is skipped whole.
-                let blocks = start / BOUND_BLOCK..end.div_ceil(BOUND_BLOCK);
-                for b in blocks.rev() {
-                    let (b_start, b_end) = (
-                        (b * BOUND_BLOCK).max(start),
-                        ((b + 1) * BOUND_BLOCK).min(end),
-                    );
-                    if b_start >= b_end {
-                        continue; // an empty band
-                    }
-                    if self.block_too_slow(b, b_start, q, ly) {
-                        // Every slot's speed would fall below the range: and the blocks
-                        // below have smaller displacements, so search on.
-                        continue;
-                    }
-                    let limit = best.power.min(ceiling);
-                    if prune && limit.is_finite() {
-                        let bound = self.block_bound(b, b_start, b_end, q, p, ly);
-                        if bound > limit * (1.0 + TIE) {
+                // Every block's bound first, then the blocks from the least bound up:
+                // the best found early prunes the rest, which are passed over at once
+                // when the next bound exceeds it.
+                let (d_lo, d_hi) = self.band_displacements(q, ly);
+                let blocks = &self.blocks;
+                BLOCK_QUEUE.with_borrow_mut(|queue| {
+                    queue.clear();
+                    for g in &blocks.groups {
+                        let (m0, m1) = blocks.band_in(g, d_lo, d_hi);
+                        if m0 == m1 {
                             continue;
                         }
-                    }
-                    // Every member's own bound first: they do not depend on the best
-                    // so far, so the CPU overlaps them instead of waiting on each test.
-                    let members = &combos[b_start..b_end];
-                    let mut bounds = [0.0; BOUND_BLOCK];
-                    if prune {
-                        for (bound, c) in bounds.iter_mut().zip(members) {
-                            *bound = self.member_bound(c, q, p, ly);
+                        let first = g.blocks.0 as usize + (m0 - g.start as usize) / BLOCK;
+                        let last = g.blocks.0 as usize + (m1 - 1 - g.start as usize) / BLOCK;
+                        for b in first..=last {
+                            let block = blocks.blocks[b];
+                            let members =
+                                ((block.start as usize).max(m0), (block.end as usize).min(m1));
+                            if self.block_too_slow(b, members.0, q, ly) {
+                                continue;
+                            }
+                            let bound = if prune {
+                                self.block_bound(b, members, q, p, ly)
+                            } else {
+                                0.0
+                            };
+                            if bound <= ceiling * (1.0 + TIE) {
+                                queue.push((bound, members.0 as u32, members.1 as u32));
+                            }
                         }
                     }
-                    for (k, c) in members.iter().enumerate().rev() {
-                        let limit = best.power.min(ceiling);
-                        if prune && limit.is_finite() && bounds[k] > limit * (1.0 + TIE) {
-                            continue;
+                    queue.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+                    for &(bound, m0, m1) in queue.iter() {
+                        if bound > best.power.min(ceiling) * (1.0 + TIE) {
+                            break; // and every block after it
                         }
-                        let solved = match uniform {
-                            Some(u) => self.fast_power(c, q, p, ly, u),
-                            None => (f64::NAN, 0.0, 0.0),
-                        };
-                        self.take_solved(c, q, p, ly, solved, &mut best);
+                        // Every member's own bound first: they do not depend on the
+                        // best so far, so the CPU overlaps them instead of waiting on
+                        // each test.
+                        let (m0, m1) = (m0 as usize, m1 as usize);
+                        let members = &blocks.slots[m0..m1];
+                        let mut bounds = [0.0; BLOCK];
+                        if prune {
+                            for (k, bound) in bounds[..members.len()].iter_mut().enumerate() {
+                                *bound = self.member_bound(m0 + k, q, p, ly);
+                            }
+                        }
+                        for (k, &slot) in members.iter().enumerate().rev() {
+                            if bounds[k] > best.power.min(ceiling) * (1.0 + TIE) {
+                                continue;
+                            }
+                            let c = &combos[slot as usize];
+                            let solved = match uniform {
+                                Some(u) => self.fast_power(c, q, p, ly, u),
+                                None => (f64::NAN, 0.0, 0.0),
+                            };
+                            self.take_solved(c, q, p, ly, solved, &mut best);
+                        }
                     }
-                }
+                });
             }
         }
         best
     }
 
-    /// A lower bound of combination `c`'s input power serving `q` at `p`: its speed is at
+    /// A lower bound of the input power of member `m` of the blocks serving `q` at `p`: its speed is at
     /// least ω_lb = (q + L_min(p))/D, its loss torque at or above that speed at least its
-    /// floor, so power >= (p·D + floor)·ω_lb (plus, with a drive, its least loss there).
+    /// floor there, so power >= (p·D + floor)·ω_lb (plus, with a drive, its least loss
+    /// there). The floor is interpolated in speed too: between nodes i and i + 1 the
+    /// torque is at least the interpolation of the floors at i and i + 1 (floors only grow
+    /// with i), and beyond i + 1 at least floor(i + 1), which is no less. Where the torque
+    /// grows with speed that is the torque at ω_lb itself, so with leakage that does not
+    /// vary with speed the bound is the power.
     #[inline(always)]
-    fn member_bound(&self, c: &Combination, q: f64, p: f64, ly: Located) -> f64 {
+    pub(super) fn member_bound(&self, m: usize, q: f64, p: f64, ly: Located) -> f64 {
         let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
-        let (lmin, _, _) = self.table.bounds(c);
-        let at_p = |v: &[f64]| v[lo] * (1.0 - w) + v[hi] * w;
-        let omega_lb = (q + at_p(lmin)) * c.inverse_displacement;
-        let i = self.table.speed.locate(omega_lb).lower;
-        let floor = |j| self.table.torque_loss_floor(c, i, j);
-        let t_floor = floor(lo) * (1.0 - w) + floor(hi) * w;
-        let torque_lb = p * c.displacement + t_floor;
+        let blocks = &self.blocks;
+        let l_min = blocks.member_leakage(m, lo) * (1.0 - w) + blocks.member_leakage(m, hi) * w;
+        let omega_lb = (q + l_min) * blocks.inverse_displacement[m];
+        let lx = self.table.speed.locate(omega_lb);
+        let at = |i| blocks.member_floor(m, i, lo) * (1.0 - w) + blocks.member_floor(m, i, hi) * w;
+        let t_floor = lerp_floor(at(lx.lower), at(lx.upper), lx);
+        let torque_lb = p * blocks.displacement[m] + t_floor;
         let mut bound = torque_lb * omega_lb;
         if let Some(d) = &self.drive {
             bound += d.loss_floor(omega_lb, torque_lb);
@@ -223,64 +252,63 @@ impl DigitalPump {
         bound
     }
 
-    /// Whether every combination of block `b` from slot `b_start` up needs a speed below
-    /// the range to deliver `q` (continuous speed): its smallest root of ω·D − L(ω) = q
-    /// lies at or below (q + L_max)/D (the residual is >= 0 there), and that is below the
-    /// lowest speed even for the block's least displacement.
+    /// Whether every member of block `b` from member `m0` up needs a speed below the
+    /// range to deliver `q` (continuous speed): its smallest root of ω·D − L(ω) = q lies
+    /// at or below (q + L_max)/D (the residual is >= 0 there), and that is below the
+    /// lowest speed even for the least displacement among them.
     #[inline(always)]
-    fn block_too_slow(&self, b: usize, b_start: usize, q: f64, ly: Located) -> bool {
+    fn block_too_slow(&self, b: usize, m0: usize, q: f64, ly: Located) -> bool {
         if !matches!(self.mode, SpeedMode::Continuous) {
             return false;
         }
-        let l_max = self.table.block_leakage_max(b, ly.lower, ly.upper);
-        let c = &self.table.combinations[b_start];
-        (q + l_max) * c.inverse_displacement < self.config.speed_min * (1.0 - 1e-12)
+        let l_max = self.blocks.leakage_max(b, ly);
+        (q + l_max) * self.blocks.inverse_displacement[m0] < self.config.speed_min * (1.0 - 1e-12)
     }
 
-    /// A lower bound of the input power of every combination in slots `b_start..b_end`
-    /// of block `b` serving `q` at `p`: at the solved speed ω·D = q + L, so power =
-    /// p·(q + L) + T·ω with L and T at least the block's least (at any speed, at this
-    /// pressure) and ω at least (q + L_min)/D_max; with a drive, plus its least loss at or
-    /// above that speed and the torque p·D_min + T_min.
+    /// A lower bound of the input power of members `m0..m1` of block `b` serving `q` at
+    /// `p` (`SearchBlocks::bound`); with a drive, plus its least loss at or above their
+    /// least speed and torque.
     #[inline(always)]
-    fn block_bound(
+    pub(super) fn block_bound(
         &self,
         b: usize,
-        b_start: usize,
-        b_end: usize,
+        members: (usize, usize),
         q: f64,
         p: f64,
         ly: Located,
     ) -> f64 {
-        let combos = &self.table.combinations;
-        let (l_min, _) = self.table.block_bounds(b, ly.lower, ly.upper);
-        let omega_lb = (q + l_min) * combos[b_end - 1].inverse_displacement;
-        let i = self.table.speed.locate(omega_lb).lower;
-        let t_min = self.table.block_floor(b, i, ly.lower, ly.upper);
-        let mut bound = p * (q + l_min) + t_min * omega_lb;
-        if let Some(d) = &self.drive {
-            bound += d.loss_floor(omega_lb, p * combos[b_start].displacement + t_min);
+        let speed = &self.table.speed;
+        let bound = self
+            .blocks
+            .bound(b, members, q, p, ly, |omega| speed.locate(omega));
+        match &self.drive {
+            Some(d) => bound.shaft_power + d.loss_floor(bound.omega, bound.torque),
+            None => bound.shaft_power,
         }
-        bound
+    }
+
+    /// The least and greatest displacement of a combination that can deliver `q`
+    /// (`q` > 0) at the pressure located at `ly`: q/ω_max and (q + L_max)/ω_min (no
+    /// greatest with listed speeds: a larger one serves at the lowest, the excess over
+    /// the relief valve).
+    #[inline(always)]
+    pub(super) fn band_displacements(&self, q: f64, ly: Located) -> (f64, f64) {
+        let d_hi = match self.mode {
+            SpeedMode::Continuous => {
+                (q + self.leakage_max[ly.lower].max(self.leakage_max[ly.upper]))
+                    / self.config.speed_min
+            }
+            SpeedMode::Discrete(_) => f64::INFINITY,
+        };
+        (q / self.config.speed_max, d_hi)
     }
 
     /// The slots `start..end` of the combinations that can deliver `q` (`q` > 0) at the
     /// pressure located at `ly`: q/ω_max <= D <= (q + L_max)/ω_min (sorted by D).
     #[inline(always)]
     pub(super) fn band(&self, q: f64, ly: Located) -> (usize, usize) {
-        let (lo, hi) = (ly.lower, ly.upper);
         let combos = &self.table.combinations;
-        // A handful of combinations: evaluate them all (the kernel rejects the ones out of
-        // range); searching for the band would cost more than it saves.
-        let d_lo = q / self.config.speed_max;
-        // Continuous speed: a larger combination would need a speed below the range. Listed
-        // speeds: it serves at the lowest one, the excess over the relief valve.
-        let d_hi = match self.mode {
-            SpeedMode::Continuous => {
-                (q + self.leakage_max[lo].max(self.leakage_max[hi])) / self.config.speed_min
-            }
-            SpeedMode::Discrete(_) => f64::INFINITY,
-        };
+        let (d_lo, d_hi) = self.band_displacements(q, ly);
         let (start, end) = if combos.len() <= 16 {
             // Counting beats binary search on a handful: no unpredictable branches.
             let below = combos
@@ -437,7 +465,13 @@ impl DigitalPump {
     /// ([`Self::take_solved`]): the fast kernel, or the general path where it does not
     /// apply; `None` when `c` cannot serve `q`.
     #[inline(always)]
-    fn solve(&self, c: &Combination, q: f64, p: f64, ly: Located) -> Option<(f64, f64, f64, f64)> {
+    pub(super) fn solve(
+        &self,
+        c: &Combination,
+        q: f64,
+        p: f64,
+        ly: Located,
+    ) -> Option<(f64, f64, f64, f64)> {
         let (power, omega, t_loss) = match self.uniform_speed() {
             Some(u) => self.fast_power(c, q, p, ly, u),
             None => (f64::NAN, 0.0, 0.0),

@@ -4,6 +4,7 @@
 use super::*;
 use crate::grid::{Axis, Grid2};
 
+mod bounds;
 mod fallbacks;
 
 const PAPER: [f64; 3] = [6.36e-7, 8.75e-7, 1.27e-6];
