@@ -157,6 +157,28 @@ impl Axis {
         }
     }
 
+    /// The cell of `x` clamped into the axis, as (lower node, upper node, weight toward
+    /// the upper): weight 0 below the first node, 1 above the last (a single node: (0, 0,
+    /// 0)).
+    /// On a uniform axis by arithmetic alone, without branches: for loops that place
+    /// hundreds of values per call. A NaN gets the first cell and a NaN weight.
+    #[inline(always)]
+    pub fn cell(&self, x: f64) -> (usize, usize, f64) {
+        let n = self.nodes.len();
+        match self.uniform {
+            Some((x0, inv_step)) if n >= 2 => {
+                let last = (n - 1) as f64;
+                let t = ((x - x0) * inv_step).clamp(0.0, last);
+                let lower = t.min(last - 1.0).floor();
+                (lower as usize, lower as usize + 1, t - lower)
+            }
+            _ => {
+                let l = self.locate(x);
+                (l.lower, l.upper, l.weight)
+            }
+        }
+    }
+
     /// `1 / spacing` of a uniform axis.
     #[inline]
     pub fn inverse_step(&self) -> Option<f64> {
@@ -509,6 +531,30 @@ impl Grid3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cell_is_where_locate_puts_a_value_clamped_to_the_axis() {
+        let uniform = Axis::uniform("s", 10.0, 50.0, 5).unwrap();
+        let uneven = Axis::new("s", vec![10.0, 12.0, 20.0, 45.0, 50.0]).unwrap();
+        for axis in [&uniform, &uneven] {
+            for k in 0..=120 {
+                let x = 5.0 + 0.4 * k as f64;
+                let (lower, upper, weight) = axis.cell(x);
+                let l = axis.locate(x);
+                assert_eq!((lower, upper), (l.lower, l.upper), "x {x}");
+                assert!(
+                    (weight - l.weight).abs() < 1e-12,
+                    "x {x}: {weight} vs {}",
+                    l.weight
+                );
+                // The cell's interpolation lands on the clamped value.
+                let at = axis.nodes()[lower] * (1.0 - weight) + axis.nodes()[upper] * weight;
+                assert!((at - x.clamp(10.0, 50.0)).abs() < 1e-9, "x {x}: {at}");
+            }
+        }
+        let single = Axis::new("s", vec![3.0]).unwrap();
+        assert_eq!(single.cell(7.0), (0, 0, 0.0));
+    }
 
     fn plane(x: f64, y: f64) -> f64 {
         3.0 + 2.0 * x - 0.5 * y + 0.25 * x * y

@@ -15,16 +15,17 @@
 //! loss torque at each speed node and above), stored here in member order so a block's
 //! members share cache lines.
 //!
-//! On issue 19's twelve geometric units (the scaling benchmark's pump, random demands)
-//! this bounds ~14 blocks and ~210 members per decision and solves ~13, against ~26
-//! blocks of 32 mixed members, ~820 member bounds and ~240 solves before (the member
-//! bounds' floors were then not interpolated in speed; benches/RESULTS.md, stop 25).
+//! On issue 19's twelve geometric units (the scaling benchmark's pump, random demands,
+//! counted with an instrumented build) a decision bounds ~55 blocks, visits ~11 of them,
+//! bounds ~290 members and solves ~16, against ~26 blocks of 32 mixed members, ~820
+//! member bounds and ~240 solves before (when the member bounds' floors were not
+//! interpolated in speed); benches/RESULTS.md, stop 25.
 
 use super::combination::CombinationTable;
 use crate::grid::Located;
 
-/// Most members per block.
-pub const BLOCK: usize = 16;
+/// Most members per block (16 and 64 measured no better).
+pub const BLOCK: usize = 32;
 
 /// Tables of at most this many combinations are one group in displacement order: a unit
 /// count per group would only add blocks to bound.
@@ -89,17 +90,15 @@ impl Line {
     }
 }
 
-/// A loss-torque floor between speed nodes from the floors at the two nodes `lx` locates:
-/// at or below the torque at every speed from there up (floors only grow with the node,
-/// and interpolation between nondecreasing values is nondecreasing). At a clamped speed,
-/// the lower node's, the floor of every speed on the axis above it.
+/// A loss-torque floor at a speed in the cell (`Axis::cell`) whose nodes' floors are
+/// `lower` and `upper`, `weight` along it: at or below the torque at every speed from
+/// there up to the axis' end (between the nodes the torque is at least the interpolation
+/// of their floors, beyond them at least the upper floor, and floors only grow with the
+/// node). Below the axis, the first node's floor: every speed's. Above it no combination
+/// serves (the speed range lies within the maps' data), so any value bounds nothing.
 #[inline(always)]
-pub fn lerp_floor(lower: f64, upper: f64, lx: Located) -> f64 {
-    if lx.clamped {
-        lower
-    } else {
-        lower * (1.0 - lx.weight) + upper * lx.weight
-    }
+pub fn lerp_floor(lower: f64, upper: f64, weight: f64) -> f64 {
+    lower * (1.0 - weight) + upper * weight
 }
 
 /// One block: members `start..end` of [`SearchBlocks::slots`], one unit count (or one
@@ -140,13 +139,14 @@ pub struct SearchBlocks {
     /// Interpolated in pressure and speed ([`lerp_floor`]) it bounds the torque at every
     /// speed from there up.
     member_floor: Vec<f64>,
-    /// Per block and pressure node (index b·np + j): below every member's least
-    /// leakage over speeds.
+    /// Per pressure node and block (index j·B + b, B blocks): below every member's least
+    /// leakage over speeds. Blocks innermost, as for the members: a search bounds the
+    /// band's blocks at one pressure, so neighbours share cache lines.
     leakage: Vec<Line>,
-    /// Per block and pressure node: the greatest leakage of any member at any speed.
+    /// Per pressure node and block: the greatest leakage of any member at any speed.
     leakage_max: Vec<f64>,
-    /// Per block, speed node i and pressure node j (index (b·ns + i)·np + j): below
-    /// every member's loss-torque floor (its least at speed nodes i and above).
+    /// Per speed node i, pressure node j and block (index (i·np + j)·B + b): below every
+    /// member's loss-torque floor (its least at speed nodes i and above).
     torque_floor: Vec<Line>,
 }
 
@@ -221,26 +221,28 @@ impl SearchBlocks {
                 }
             }
         }
+        let nb = out.blocks.len();
+        out.leakage = vec![Line::default(); np * nb];
+        out.leakage_max = vec![0.0; np * nb];
+        out.torque_floor = vec![Line::default(); ns * np * nb];
         let mut points = Vec::with_capacity(BLOCK);
-        for block in &out.blocks {
+        for (b, block) in out.blocks.iter().enumerate() {
             let range = block.start as usize..block.end as usize;
             let d = &out.displacement[range.clone()];
-            let fit = |points: &mut Vec<(f64, f64)>, values: &[f64]| {
+            let mut fit = |values: &[f64]| {
                 points.clear();
                 points.extend(d.iter().copied().zip(values[range.clone()].iter().copied()));
-                Line::below(points)
+                Line::below(&points)
             };
             for j in 0..np {
-                out.leakage
-                    .push(fit(&mut points, &out.member_leakage[j * members..]));
+                out.leakage[j * nb + b] = fit(&out.member_leakage[j * members..]);
                 let most = out.slots[range.clone()]
                     .iter()
                     .map(|&slot| table.bounds(&combos[slot as usize]).1[j]);
-                out.leakage_max.push(most.fold(0.0, f64::max));
+                out.leakage_max[j * nb + b] = most.fold(0.0, f64::max);
             }
             for k in 0..ns * np {
-                out.torque_floor
-                    .push(fit(&mut points, &out.member_floor[k * members..]));
+                out.torque_floor[k * nb + b] = fit(&out.member_floor[k * members..]);
             }
         }
         out
@@ -272,12 +274,13 @@ impl SearchBlocks {
     /// nodes `lo` and `hi`.
     #[inline(always)]
     pub fn leakage_max(&self, b: usize, ly: Located) -> f64 {
-        let l = &self.leakage_max[b * self.np..(b + 1) * self.np];
-        l[ly.lower].max(l[ly.upper])
+        let nb = self.blocks.len();
+        let l = &self.leakage_max;
+        l[ly.lower * nb + b].max(l[ly.upper * nb + b])
     }
 
     /// Bounds of members `m0..m1` of block `b` serving `q` at `p` (located at `ly`),
-    /// `locate_speed` locating a speed on the table's axis.
+    /// `cell_of_speed` placing a speed on the table's axis (`Axis::cell`).
     ///
     /// A member of displacement D serves at a speed of at least (q + ℓ(D))/D and a
     /// torque of at least p·D + τ(D) (τ the floors' lines interpolated at a speed at or
@@ -293,7 +296,7 @@ impl SearchBlocks {
         q: f64,
         p: f64,
         ly: Located,
-        locate_speed: impl Fn(f64) -> Located,
+        cell_of_speed: impl Fn(f64) -> (usize, usize, f64),
     ) -> BlockBound {
         let (d0, d1) = (self.displacement[m0], self.displacement[m1 - 1]);
         let (inv0, inv1) = (
@@ -301,18 +304,19 @@ impl SearchBlocks {
             self.inverse_displacement[m1 - 1],
         );
         let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
-        let leak = &self.leakage[b * self.np..(b + 1) * self.np];
-        let leak = Line::lerp(leak[lo], leak[hi], w).non_negative_over(d0, d1);
+        let nb = self.blocks.len();
+        let leak = &self.leakage;
+        let leak = Line::lerp(leak[lo * nb + b], leak[hi * nb + b], w).non_negative_over(d0, d1);
         let omega = (q + leak.at(d0).min(leak.at(d1))) * inv1;
-        let lx = locate_speed(omega);
+        let (i, upper, wx) = cell_of_speed(omega);
         let at = |i: usize| {
-            let floor = &self.torque_floor[(b * self.ns + i) * self.np..][..self.np];
-            Line::lerp(floor[lo], floor[hi], w)
+            let floor = &self.torque_floor[i * self.np * nb..];
+            Line::lerp(floor[lo * nb + b], floor[hi * nb + b], w)
         };
-        let (lower, upper) = (at(lx.lower), at(lx.upper));
+        let (lower, upper) = (at(i), at(upper));
         let torque = Line {
-            a: lerp_floor(lower.a, upper.a, lx),
-            b: lerp_floor(lower.b, upper.b, lx),
+            a: lerp_floor(lower.a, upper.a, wx),
+            b: lerp_floor(lower.b, upper.b, wx),
         }
         .non_negative_over(d0, d1);
         // (a1·D + a0)·(c1·D + c0)/D = B·D + A + C/D.
@@ -401,10 +405,11 @@ mod tests {
                 for j in 0..blocks.np {
                     let least = blocks.member_leakage(m as usize, j);
                     assert_eq!(least, t.bounds(c).0[j]);
-                    assert!(blocks.leakage[b * blocks.np + j].at(d) <= least);
-                    assert!(blocks.leakage_max[b * blocks.np + j] >= t.bounds(c).1[j]);
+                    let nb = blocks.blocks.len();
+                    assert!(blocks.leakage[j * nb + b].at(d) <= least);
+                    assert!(blocks.leakage_max[j * nb + b] >= t.bounds(c).1[j]);
                     for i in 0..blocks.ns {
-                        let line = blocks.torque_floor[(b * blocks.ns + i) * blocks.np + j];
+                        let line = blocks.torque_floor[(i * blocks.np + j) * nb + b];
                         assert!(line.at(d) <= blocks.member_floor(m as usize, i, j));
                     }
                 }

@@ -241,9 +241,9 @@ impl DigitalPump {
         let blocks = &self.blocks;
         let l_min = blocks.member_leakage(m, lo) * (1.0 - w) + blocks.member_leakage(m, hi) * w;
         let omega_lb = (q + l_min) * blocks.inverse_displacement[m];
-        let lx = self.table.speed.locate(omega_lb);
+        let (i, upper, wx) = self.table.speed.cell(omega_lb);
         let at = |i| blocks.member_floor(m, i, lo) * (1.0 - w) + blocks.member_floor(m, i, hi) * w;
-        let t_floor = lerp_floor(at(lx.lower), at(lx.upper), lx);
+        let t_floor = lerp_floor(at(i), at(upper), wx);
         let torque_lb = p * blocks.displacement[m] + t_floor;
         let mut bound = torque_lb * omega_lb;
         if let Some(d) = &self.drive {
@@ -280,7 +280,7 @@ impl DigitalPump {
         let speed = &self.table.speed;
         let bound = self
             .blocks
-            .bound(b, members, q, p, ly, |omega| speed.locate(omega));
+            .bound(b, members, q, p, ly, |omega| speed.cell(omega));
         match &self.drive {
             Some(d) => bound.shaft_power + d.loss_floor(bound.omega, bound.torque),
             None => bound.shaft_power,
