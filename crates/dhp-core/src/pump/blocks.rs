@@ -130,7 +130,6 @@ pub struct SearchBlocks {
     pub displacement: Vec<f64>,
     pub inverse_displacement: Vec<f64>,
     np: usize,
-    ns: usize,
     /// Per pressure node j and member m (index j·M + m, M members): the member's least
     /// leakage over speeds.
     member_leakage: Vec<f64>,
@@ -180,7 +179,6 @@ impl SearchBlocks {
             displacement: Vec::with_capacity(combos.len()),
             inverse_displacement: Vec::with_capacity(combos.len()),
             np,
-            ns,
             member_leakage: vec![0.0; np * combos.len()],
             member_floor: vec![0.0; ns * np * combos.len()],
             leakage: Vec::new(),
@@ -408,7 +406,7 @@ mod tests {
                     let nb = blocks.blocks.len();
                     assert!(blocks.leakage[j * nb + b].at(d) <= least);
                     assert!(blocks.leakage_max[j * nb + b] >= t.bounds(c).1[j]);
-                    for i in 0..blocks.ns {
+                    for i in 0..t.speed.len() {
                         let line = blocks.torque_floor[(i * blocks.np + j) * nb + b];
                         assert!(line.at(d) <= blocks.member_floor(m as usize, i, j));
                     }
