@@ -18,6 +18,8 @@ use crate::grid::{Axis, Grid2};
 pub struct TorqueLimit {
     speeds: Vec<f64>,
     torques: Vec<f64>,
+    /// `most_above[k]`: the greatest of `torques[k..]` ([`Self::most_from`]).
+    most_above: Vec<f64>,
 }
 
 impl TorqueLimit {
@@ -47,7 +49,20 @@ impl TorqueLimit {
                 format!("must be finite and > 0 N·m, got {}", torques[i]),
             ));
         }
-        Ok(TorqueLimit { speeds, torques })
+        Ok(TorqueLimit::through(speeds, torques))
+    }
+
+    /// The limit through checked breakpoints.
+    fn through(speeds: Vec<f64>, torques: Vec<f64>) -> Self {
+        let mut most_above = torques.clone();
+        for k in (0..most_above.len().saturating_sub(1)).rev() {
+            most_above[k] = most_above[k].max(most_above[k + 1]);
+        }
+        TorqueLimit {
+            speeds,
+            torques,
+            most_above,
+        }
     }
 
     /// The same torque at every speed.
@@ -76,6 +91,16 @@ impl TorqueLimit {
         let i = s.partition_point(|&v| v <= omega) - 1;
         let w = (omega - s[i]) / (s[i + 1] - s[i]);
         self.torques[i] * (1.0 - w) + self.torques[i + 1] * w
+    }
+
+    /// The most torque at any speed from `omega` up: the limit there or at a breakpoint
+    /// above (constant beyond the last). A shaft torque above it needs a speed below
+    /// `omega`.
+    #[inline(always)]
+    pub fn most_from(&self, omega: f64) -> f64 {
+        let k = self.speeds.partition_point(|&s| s <= omega);
+        let above = self.most_above.get(k).copied().unwrap_or(0.0);
+        self.at(omega).max(above)
     }
 
     /// The least torque limit over speeds [a, b] (at an end or a breakpoint between).
@@ -108,7 +133,7 @@ impl TorqueLimit {
             .iter()
             .map(|&s| self.at(s).min(other.at(s)))
             .collect();
-        TorqueLimit { speeds, torques }
+        TorqueLimit::through(speeds, torques)
     }
 }
 
@@ -227,6 +252,14 @@ impl Drive {
         } else {
             omega * torque + self.loss_power(omega, torque)
         }
+    }
+
+    /// Whether no speed from `omega` up can give `torque` (past the limit there and at
+    /// every breakpoint above, with a relative margin of 1e-12 for the rounding of
+    /// bounds): a bound's way of saying "infeasible".
+    #[inline(always)]
+    pub fn beyond_limit_from(&self, omega: f64, torque: f64) -> bool {
+        torque > self.limit.most_from(omega) * (1.0 + 1e-12)
     }
 
     /// A lower bound of the loss at every speed >= `omega` and torque >= `torque`.
@@ -386,6 +419,26 @@ mod tests {
                 assert!(d.loss_power(w2, t2) >= floor - 1e-9, "({w2}, {t2})");
             }
         }
+    }
+
+    #[test]
+    fn the_most_torque_from_a_speed_up_is_the_greatest_limit_there_and_beyond() {
+        // A limit that dips and recovers: the most from a speed up is not the limit there.
+        let limit = TorqueLimit::new(
+            vec![50.0, 100.0, 150.0, 200.0],
+            vec![80.0, 40.0, 60.0, 30.0],
+        )
+        .unwrap();
+        for k in 0..=300 {
+            let omega = k as f64;
+            let sampled = (0..=4000)
+                .map(|j| limit.at(omega + 0.1 * j as f64))
+                .fold(0.0, f64::max);
+            assert!((limit.most_from(omega) - sampled).abs() < 1e-9, "ω {omega}");
+        }
+        let lowered = limit.lower_of(&TorqueLimit::constant(50.0).unwrap());
+        assert_eq!(lowered.most_from(120.0), 50.0);
+        assert_eq!(lowered.most_from(180.0), lowered.at(180.0));
     }
 
     #[test]

@@ -188,7 +188,7 @@ impl DigitalPump {
                             } else {
                                 0.0
                             };
-                            if bound <= ceiling * (1.0 + TIE) {
+                            if bound < f64::INFINITY && bound <= ceiling * (1.0 + TIE) {
                                 queue.push((bound, members.0 as u32, members.1 as u32));
                             }
                         }
@@ -210,8 +210,11 @@ impl DigitalPump {
                             }
                         }
                         for (k, &slot) in members.iter().enumerate().rev() {
-                            if bounds[k] > best.power.min(ceiling) * (1.0 + TIE) {
-                                continue;
+                            let bound = bounds[k];
+                            if bound == f64::INFINITY
+                                || bound > best.power.min(ceiling) * (1.0 + TIE)
+                            {
+                                continue; // infeasible, or cannot win
                             }
                             let c = &combos[slot as usize];
                             let solved = match uniform {
@@ -227,14 +230,14 @@ impl DigitalPump {
         best
     }
 
-    /// A lower bound of the input power of member `m` of the blocks serving `q` at `p`: its speed is at
-    /// least ω_lb = (q + L_min(p))/D, its loss torque at or above that speed at least its
-    /// floor there, so power >= (p·D + floor)·ω_lb (plus, with a drive, its least loss
-    /// there). The floor is interpolated in speed too: between nodes i and i + 1 the
-    /// torque is at least the interpolation of the floors at i and i + 1 (floors only grow
-    /// with i), and beyond i + 1 at least floor(i + 1), which is no less. Where the torque
-    /// grows with speed that is the torque at ω_lb itself, so with leakage that does not
-    /// vary with speed the bound is the power.
+    /// A lower bound of the input power of member `m` of the blocks serving `q` at `p`:
+    /// its speed is at least ω_lb = (q + L_min(p))/D, its loss torque at or above that
+    /// speed at least its floor there, so power >= (p·D + floor)·ω_lb (plus, with a
+    /// drive, its least loss there; infinite where that torque is past the limit at
+    /// every speed from ω_lb up, so it cannot serve within it). The floor is
+    /// interpolated in speed too (`lerp_floor`): where the torque grows with speed that
+    /// is the torque at ω_lb itself, so with leakage that does not vary with speed the
+    /// bound is the power.
     #[inline(always)]
     pub(super) fn member_bound(&self, m: usize, q: f64, p: f64, ly: Located) -> f64 {
         let (lo, hi, w) = (ly.lower, ly.upper, ly.weight);
@@ -247,6 +250,9 @@ impl DigitalPump {
         let torque_lb = p * blocks.displacement[m] + t_floor;
         let mut bound = torque_lb * omega_lb;
         if let Some(d) = &self.drive {
+            if d.beyond_limit_from(omega_lb, torque_lb) {
+                return f64::INFINITY;
+            }
             bound += d.loss_floor(omega_lb, torque_lb);
         }
         bound
@@ -267,7 +273,8 @@ impl DigitalPump {
 
     /// A lower bound of the input power of members `m0..m1` of block `b` serving `q` at
     /// `p` (`SearchBlocks::bound`); with a drive, plus its least loss at or above their
-    /// least speed and torque.
+    /// least speed and torque, or infinite where that torque is past the drive's limit
+    /// at every speed from theirs up (none of them serves within it).
     #[inline(always)]
     pub(super) fn block_bound(
         &self,
@@ -282,6 +289,7 @@ impl DigitalPump {
             .blocks
             .bound(b, members, q, p, ly, |omega| speed.cell(omega));
         match &self.drive {
+            Some(d) if d.beyond_limit_from(bound.omega, bound.torque) => f64::INFINITY,
             Some(d) => bound.shaft_power + d.loss_floor(bound.omega, bound.torque),
             None => bound.shaft_power,
         }
