@@ -150,6 +150,8 @@ pub struct Drive {
     /// `floor[i·nt + j]`: the least loss node at or above speed node i and torque node
     /// j, so no point at or above (ω, T) loses less (the search's pruning bound).
     floor: Vec<f64>,
+    /// Per speed node of the loss map, the most torque the limit gives from it up.
+    torque_ceiling: Vec<f64>,
 }
 
 impl Drive {
@@ -179,12 +181,19 @@ impl Drive {
             ));
         }
         let floor = suffix_minimum(loss.values(), loss.x().len(), loss.y().len());
+        let torque_ceiling = loss
+            .x()
+            .nodes()
+            .iter()
+            .map(|&w| limit.most_from(w))
+            .collect();
         Ok(Drive {
             loss,
             limit,
             inertia,
             regenerative,
             floor,
+            torque_ceiling,
         })
     }
 
@@ -254,19 +263,31 @@ impl Drive {
         }
     }
 
-    /// Whether no speed from `omega` up can give `torque` (past the limit there and at
-    /// every breakpoint above, with a relative margin of 1e-12 for the rounding of
-    /// bounds): a bound's way of saying "infeasible".
-    #[inline(always)]
-    pub fn beyond_limit_from(&self, omega: f64, torque: f64) -> bool {
-        torque > self.limit.most_from(omega) * (1.0 + 1e-12)
-    }
-
     /// A lower bound of the loss at every speed >= `omega` and torque >= `torque`.
     #[inline(always)]
     pub fn loss_floor(&self, omega: f64, torque: f64) -> f64 {
-        let i = self.loss.x().locate(omega).lower;
-        let j = self.loss.y().locate(torque).lower;
+        let (i, _, _) = self.loss.x().cell(omega);
+        let (j, _, _) = self.loss.y().cell(torque);
+        self.floor[i * self.loss.y().len() + j]
+    }
+
+    /// [`Self::loss_floor`] for a bound of a point the drive must hold: infinite where
+    /// no speed from `omega` up gives `torque` (past the most the limit gives from the
+    /// loss map's speed node at or below `omega` up, with a relative margin of 1e-12
+    /// for the rounding of bounds), so the bound says "cannot serve within the limit".
+    #[inline(always)]
+    pub fn loss_floor_within_limit(&self, omega: f64, torque: f64) -> f64 {
+        let speeds = self.loss.x();
+        let (i, _, _) = speeds.cell(omega);
+        let most = if omega >= speeds.min() {
+            self.torque_ceiling[i]
+        } else {
+            self.limit.most_from(omega)
+        };
+        if torque > most * (1.0 + 1e-12) {
+            return f64::INFINITY;
+        }
+        let (j, _, _) = self.loss.y().cell(torque);
         self.floor[i * self.loss.y().len() + j]
     }
 

@@ -169,8 +169,10 @@ impl Axis {
             Some((x0, inv_step)) if n >= 2 => {
                 let last = (n - 1) as f64;
                 let t = ((x - x0) * inv_step).clamp(0.0, last);
-                let lower = t.min(last - 1.0).floor();
-                (lower as usize, lower as usize + 1, t - lower)
+                // Truncation is the floor of t >= 0 (and through i32 one instruction each
+                // way, where f64::floor may be a library call).
+                let lower = t.min(last - 1.0) as i32;
+                (lower as usize, lower as usize + 1, t - f64::from(lower))
             }
             _ => {
                 let l = self.locate(x);

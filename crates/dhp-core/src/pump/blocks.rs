@@ -129,6 +129,9 @@ pub struct SearchBlocks {
     /// inverses (the bounds multiply).
     pub displacement: Vec<f64>,
     pub inverse_displacement: Vec<f64>,
+    /// Per slot s and group g (index s·G + g, G groups): how many of the group's
+    /// members have slots below s (s up to the number of combinations).
+    rank: Vec<u16>,
     np: usize,
     /// Per pressure node j and member m (index j·M + m, M members): the member's least
     /// leakage over speeds.
@@ -178,6 +181,7 @@ impl SearchBlocks {
             slots: Vec::with_capacity(combos.len()),
             displacement: Vec::with_capacity(combos.len()),
             inverse_displacement: Vec::with_capacity(combos.len()),
+            rank: Vec::new(),
             np,
             member_leakage: vec![0.0; np * combos.len()],
             member_floor: vec![0.0; ns * np * combos.len()],
@@ -207,6 +211,20 @@ impl SearchBlocks {
             });
         }
         let members = combos.len();
+        let groups = out.groups.len();
+        let mut group_of = vec![0usize; members];
+        for (g, group) in out.groups.iter().enumerate() {
+            for m in group.start..group.end {
+                group_of[out.slots[m as usize] as usize] = g;
+            }
+        }
+        out.rank = vec![0; (members + 1) * groups];
+        for slot in 0..members {
+            let (row, next) = out.rank.split_at_mut((slot + 1) * groups);
+            let row = &row[slot * groups..];
+            next[..groups].copy_from_slice(row);
+            next[group_of[slot]] += 1;
+        }
         for (m, &slot) in out.slots.iter().enumerate() {
             let c = &combos[slot as usize];
             let torque = table.torque_loss(c);
@@ -246,14 +264,16 @@ impl SearchBlocks {
         out
     }
 
-    /// The members `m0..m1` of group `g` whose displacements lie in [d_lo, d_hi] (the
-    /// same relative margins as the band of slots).
+    /// The members `m0..m1` of group `g` whose slots lie in `start..end` (a band of
+    /// slots, which are in displacement order): two reads of the ranks.
     #[inline(always)]
-    pub fn band_in(&self, g: &Group, d_lo: f64, d_hi: f64) -> (usize, usize) {
-        let d = &self.displacement[g.start as usize..g.end as usize];
-        let m0 = d.partition_point(|&x| x < d_lo * (1.0 - 1e-12));
-        let m1 = d.partition_point(|&x| x <= d_hi * (1.0 + 1e-12));
-        (g.start as usize + m0, g.start as usize + m1.max(m0))
+    pub fn band_in(&self, g: usize, (start, end): (usize, usize)) -> (usize, usize) {
+        let groups = self.groups.len();
+        let first = self.groups[g].start as usize;
+        (
+            first + self.rank[start * groups + g] as usize,
+            first + self.rank[end * groups + g] as usize,
+        )
     }
 
     /// Member `m`'s least leakage over speeds at pressure node `j`.

@@ -165,12 +165,11 @@ impl DigitalPump {
                 // Every block's bound first, then the blocks from the least bound up:
                 // the best found early prunes the rest, which are passed over at once
                 // when the next bound exceeds it.
-                let (d_lo, d_hi) = self.band_displacements(q, ly);
                 let blocks = &self.blocks;
                 BLOCK_QUEUE.with_borrow_mut(|queue| {
                     queue.clear();
-                    for g in &blocks.groups {
-                        let (m0, m1) = blocks.band_in(g, d_lo, d_hi);
+                    for (k, g) in blocks.groups.iter().enumerate() {
+                        let (m0, m1) = blocks.band_in(k, (start, end));
                         if m0 == m1 {
                             continue;
                         }
@@ -250,10 +249,7 @@ impl DigitalPump {
         let torque_lb = p * blocks.displacement[m] + t_floor;
         let mut bound = torque_lb * omega_lb;
         if let Some(d) = &self.drive {
-            if d.beyond_limit_from(omega_lb, torque_lb) {
-                return f64::INFINITY;
-            }
-            bound += d.loss_floor(omega_lb, torque_lb);
+            bound += d.loss_floor_within_limit(omega_lb, torque_lb);
         }
         bound
     }
@@ -289,8 +285,7 @@ impl DigitalPump {
             .blocks
             .bound(b, members, q, p, ly, |omega| speed.cell(omega));
         match &self.drive {
-            Some(d) if d.beyond_limit_from(bound.omega, bound.torque) => f64::INFINITY,
-            Some(d) => bound.shaft_power + d.loss_floor(bound.omega, bound.torque),
+            Some(d) => bound.shaft_power + d.loss_floor_within_limit(bound.omega, bound.torque),
             None => bound.shaft_power,
         }
     }

@@ -41,10 +41,10 @@ fn check_bounds(pump: &DigitalPump, demands: &[(f64, f64)]) -> usize {
             continue;
         }
         let ly = pump.table.pressure.locate(p);
-        let (d_lo, d_hi) = pump.band_displacements(q, ly);
+        let band = pump.band(q, ly);
         let blocks = &pump.blocks;
-        for g in &blocks.groups {
-            let (m0, m1) = blocks.band_in(g, d_lo, d_hi);
+        for (k, g) in blocks.groups.iter().enumerate() {
+            let (m0, m1) = blocks.band_in(k, band);
             for b in g.blocks.0 as usize..g.blocks.1 as usize {
                 let block = blocks.blocks[b];
                 let (s, e) = ((block.start as usize).max(m0), (block.end as usize).min(m1));
@@ -106,10 +106,10 @@ fn the_bounds_are_close_where_losses_follow_size() {
     let q_max = pump.flow_range(0.0).unwrap().1;
     for (q, p) in demands(40, q_max) {
         let ly = pump.table.pressure.locate(p);
-        let (d_lo, d_hi) = pump.band_displacements(q, ly);
+        let band = pump.band(q, ly);
         let blocks = &pump.blocks;
-        for g in &blocks.groups {
-            let (m0, m1) = blocks.band_in(g, d_lo, d_hi);
+        for k in 0..blocks.groups.len() {
+            let (m0, m1) = blocks.band_in(k, band);
             for m in m0..m1 {
                 let c = &pump.table.combinations[blocks.slots[m] as usize];
                 if let Some((omega, _, power, _)) = pump.solve(c, q, p, ly) {
