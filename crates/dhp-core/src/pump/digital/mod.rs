@@ -331,13 +331,25 @@ impl DigitalPump {
         };
         let l_least = self.leakage_least[ly.lower].min(self.leakage_least[ly.upper]);
         let cannot_reach = |c: &Combination, flow: f64| fast * c.displacement - l_least < flow;
+        // No combination's loss torque lies below this here: one whose p·D plus it is past
+        // a speed's limit is past it there (the margin covers interpolation's rounding),
+        // and past the greatest limit it is past every speed's, so it is passed over
+        // without evaluating (the largest displacements, often most of them).
+        let t_least = self.torque_loss_least[ly.lower].min(self.torque_loss_least[ly.upper]);
+        let past = |c: &Combination, limit: f64| {
+            p * c.displacement + t_least > limit * (1.0 + 1e-12) + 1e-12
+        };
+        let limit_most = speeds.iter().map(|s| s.2).fold(0.0, f64::max);
         let combos = &self.table.combinations;
         let mut most = f64::NEG_INFINITY;
         for c in combos.iter().rev() {
             if cannot_reach(c, most) {
                 break;
             }
-            for s in &speeds {
+            if past(c, limit_most) {
+                continue;
+            }
+            for s in speeds.iter().filter(|s| !past(c, s.2)) {
                 most = within(c, s).map_or(most, |f| f.max(most));
             }
         }
@@ -345,7 +357,9 @@ impl DigitalPump {
             .iter()
             .filter(|c| !cannot_reach(c, most))
             .find_map(|c| {
-                let s = speeds.iter().find(|s| within(c, s) == Some(most))?;
+                let s = speeds
+                    .iter()
+                    .find(|s| !past(c, s.2) && within(c, s) == Some(most))?;
                 Some(self.evaluate_unchecked(c, s.0, p))
             })
     }

@@ -295,7 +295,7 @@ impl DigitalPump {
     /// greatest with listed speeds: a larger one serves at the lowest, the excess over
     /// the relief valve).
     #[inline(always)]
-    pub(super) fn band_displacements(&self, q: f64, ly: Located) -> (f64, f64) {
+    fn band_displacements(&self, q: f64, ly: Located) -> (f64, f64) {
         let d_hi = match self.mode {
             SpeedMode::Continuous => {
                 (q + self.leakage_max[ly.lower].max(self.leakage_max[ly.upper]))
