@@ -161,6 +161,11 @@ impl DigitalPump {
                     }
                 }
             }
+            _ if self.blocks.blocks.len() == 1 => {
+                // One block (N <= 5): its bound would only repeat its members'.
+                let members = self.blocks.band_in(0, (start, end));
+                self.search_members(members, q, p, ly, ceiling, prune, &mut best);
+            }
             _ => {
                 // Every block's bound first, then the blocks from the least bound up:
                 // the best found early prunes the rest, which are passed over at once
@@ -197,36 +202,52 @@ impl DigitalPump {
                         if bound > best.power.min(ceiling) * (1.0 + TIE) {
                             break; // and every block after it
                         }
-                        // Every member's own bound first: they do not depend on the
-                        // best so far, so the CPU overlaps them instead of waiting on
-                        // each test.
-                        let (m0, m1) = (m0 as usize, m1 as usize);
-                        let members = &blocks.slots[m0..m1];
-                        let mut bounds = [0.0; BLOCK];
-                        if prune {
-                            for (k, bound) in bounds[..members.len()].iter_mut().enumerate() {
-                                *bound = self.member_bound(m0 + k, q, p, ly);
-                            }
-                        }
-                        for (k, &slot) in members.iter().enumerate().rev() {
-                            let bound = bounds[k];
-                            if bound == f64::INFINITY
-                                || bound > best.power.min(ceiling) * (1.0 + TIE)
-                            {
-                                continue; // infeasible, or cannot win
-                            }
-                            let c = &combos[slot as usize];
-                            let solved = match uniform {
-                                Some(u) => self.fast_power(c, q, p, ly, u),
-                                None => (f64::NAN, 0.0, 0.0),
-                            };
-                            self.take_solved(c, q, p, ly, solved, &mut best);
-                        }
+                        let members = (m0 as usize, m1 as usize);
+                        self.search_members(members, q, p, ly, ceiling, prune, &mut best);
                     }
                 });
             }
         }
         best
+    }
+
+    /// The members `m0..m1` of the blocks (at most [`BLOCK`]) into `best`: each one's
+    /// bound first (they do not depend on the best so far, so the CPU overlaps them
+    /// instead of waiting on each test), then a solve for each whose bound is finite and
+    /// could beat the best so far and `ceiling`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn search_members(
+        &self,
+        (m0, m1): (usize, usize),
+        q: f64,
+        p: f64,
+        ly: Located,
+        ceiling: f64,
+        prune: bool,
+        best: &mut Best,
+    ) {
+        let combos = &self.table.combinations;
+        let uniform = self.uniform_speed();
+        let members = &self.blocks.slots[m0..m1];
+        let mut bounds = [0.0; BLOCK];
+        if prune {
+            for (k, bound) in bounds[..members.len()].iter_mut().enumerate() {
+                *bound = self.member_bound(m0 + k, q, p, ly);
+            }
+        }
+        for (k, &slot) in members.iter().enumerate().rev() {
+            let bound = bounds[k];
+            if bound == f64::INFINITY || bound > best.power.min(ceiling) * (1.0 + TIE) {
+                continue; // infeasible, or cannot win
+            }
+            let c = &combos[slot as usize];
+            let solved = match uniform {
+                Some(u) => self.fast_power(c, q, p, ly, u),
+                None => (f64::NAN, 0.0, 0.0),
+            };
+            self.take_solved(c, q, p, ly, solved, best);
+        }
     }
 
     /// A lower bound of the input power of member `m` of the blocks serving `q` at `p`:
