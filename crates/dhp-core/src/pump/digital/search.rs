@@ -18,9 +18,9 @@ pub(super) const TIE: f64 = 1e-12;
 const NEAR_MIN_BAND: usize = 16;
 
 std::thread_local! {
-    /// The search's queue of blocks (bound, members), kept per thread so a search
-    /// allocates nothing.
-    static BLOCK_QUEUE: std::cell::RefCell<Vec<(f64, u32, u32)>> =
+    /// The search's queue of blocks (bound, block, members), kept per thread so a
+    /// search allocates nothing.
+    static BLOCK_QUEUE: std::cell::RefCell<Vec<(f64, u32, u32, u32)>> =
         const { std::cell::RefCell::new(Vec::new()) };
 }
 
@@ -52,12 +52,12 @@ impl Best {
 impl DigitalPump {
     /// `best` without input checks: `q` and `p` must be finite and >= 0.
     ///
-    /// Only combinations with q/ω_max <= D <= (q + L_max)/ω_min can deliver q. Few of
-    /// them (the paper's 7) are all evaluated branch-free; many (N = 8: 255) go through
-    /// branch and bound, largest displacement (lowest speed, usually the winner) first,
-    /// solving a combination only when its lower bound on shaft power,
-    /// (p·D + T_min(p))·(q + L_min(p))/D, can beat the best so far.
-    /// Lower power wins; within a relative 1e-12, fewer units, then the lower speed.
+    /// Only combinations with q/ω_max <= D <= (q + L_max)/ω_min can deliver q. A single
+    /// one is evaluated directly; more go through branch and bound over the blocks of
+    /// `pump/blocks.rs` (combinations of one unit count, near in displacement),
+    /// visited from the least block bound up, solving a combination only when its own
+    /// lower bound on input power, (p·D + floor)·(q + L_min(p))/D, can beat the best so
+    /// far. Lower power wins; within a relative 1e-12, fewer units, then the lower speed.
     #[inline]
     pub fn best_unchecked(&self, q: f64, p: f64) -> OperatingPoint {
         self.best_near(q, p, None)
@@ -164,7 +164,7 @@ impl DigitalPump {
             _ if self.blocks.blocks.len() == 1 => {
                 // One block (N <= 5): its bound would only repeat its members'.
                 let members = self.blocks.band_in(0, (start, end));
-                self.search_members(members, q, p, ly, ceiling, prune, &mut best);
+                self.search_members(0, members, q, p, ly, ceiling, prune, &mut best);
             }
             _ => {
                 // Every block's bound first, then the blocks from the least bound up:
@@ -193,17 +193,18 @@ impl DigitalPump {
                                 0.0
                             };
                             if bound < f64::INFINITY && bound <= ceiling * (1.0 + TIE) {
-                                queue.push((bound, members.0 as u32, members.1 as u32));
+                                let (m0, m1) = (members.0 as u32, members.1 as u32);
+                                queue.push((bound, b as u32, m0, m1));
                             }
                         }
                     }
                     queue.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-                    for &(bound, m0, m1) in queue.iter() {
+                    for &(bound, b, m0, m1) in queue.iter() {
                         if bound > best.power.min(ceiling) * (1.0 + TIE) {
                             break; // and every block after it
                         }
-                        let members = (m0 as usize, m1 as usize);
-                        self.search_members(members, q, p, ly, ceiling, prune, &mut best);
+                        let (b, members) = (b as usize, (m0 as usize, m1 as usize));
+                        self.search_members(b, members, q, p, ly, ceiling, prune, &mut best);
                     }
                 });
             }
@@ -211,14 +212,18 @@ impl DigitalPump {
         best
     }
 
-    /// The members `m0..m1` of the blocks (at most [`BLOCK`]) into `best`: each one's
+    /// The members `m0..m1` of block `b` (at most [`BLOCK`]) into `best`: each one's
     /// bound first (they do not depend on the best so far, so the CPU overlaps them
     /// instead of waiting on each test), then a solve for each whose bound is finite and
-    /// could beat the best so far and `ceiling`.
+    /// could beat the best so far and `ceiling`. With continuous speed a member that
+    /// would need a speed below the range even at the block's greatest leakage cannot
+    /// serve (as [`Self::block_too_slow`] for a whole block) and is not solved: the
+    /// largest combinations of a band, whose solve takes the general path to reject.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn search_members(
         &self,
+        b: usize,
         (m0, m1): (usize, usize),
         q: f64,
         p: f64,
@@ -229,11 +234,20 @@ impl DigitalPump {
     ) {
         let combos = &self.table.combinations;
         let uniform = self.uniform_speed();
-        let members = &self.blocks.slots[m0..m1];
+        let blocks = &self.blocks;
+        let members = &blocks.slots[m0..m1];
         let mut bounds = [0.0; BLOCK];
         if prune {
             for (k, bound) in bounds[..members.len()].iter_mut().enumerate() {
                 *bound = self.member_bound(m0 + k, q, p, ly);
+            }
+        }
+        if matches!(self.mode, SpeedMode::Continuous) {
+            let most = (q + blocks.leakage_max(b, ly)) / (self.config.speed_min * (1.0 - 1e-12));
+            for (bound, &inverse) in bounds.iter_mut().zip(&blocks.inverse_displacement[m0..m1]) {
+                if most * inverse < 1.0 {
+                    *bound = f64::INFINITY;
+                }
             }
         }
         for (k, &slot) in members.iter().enumerate().rev() {
