@@ -303,9 +303,10 @@ impl SearchBlocks {
     /// A member of displacement D serves at a speed of at least (q + ℓ(D))/D and a
     /// torque of at least p·D + τ(D) (τ the floors' lines interpolated at a speed at or
     /// below every member's least speed, as the member bound interpolates its floors),
-    /// so its shaft power is at least (p·D + τ(D))·(q + ℓ(D))/D = B·D + A + C/D, with
-    /// C >= 0 convex in D: its least over [D_min, D_max] is at an end, or where B·D² = C
-    /// inside, A + 2√(BC). No division: the bound runs for every block of the band.
+    /// so its shaft power is at least (p·D + τ(D))·(q + ℓ(D))/D = B·D + A + C/D. Its
+    /// least over [D_min, D_max] is at an end, or, when B and C are > 0 (convex, with a
+    /// minimum where B·D² = C) and that lies inside, A + 2√(BC). No division: the bound
+    /// runs for every block of the band.
     #[inline(always)]
     pub fn bound(
         &self,
