@@ -125,8 +125,8 @@ pub struct SearchBlocks {
     pub blocks: Vec<Block>,
     /// Combination slots, group by group, each group in displacement order.
     pub slots: Vec<u32>,
-    /// Their displacements (m³/rad), for the band's ends in each group, and their
-    /// inverses (the bounds multiply).
+    /// Their displacements (m³/rad), the ends of each block's span, and their inverses
+    /// (the bounds multiply).
     pub displacement: Vec<f64>,
     pub inverse_displacement: Vec<f64>,
     /// Per slot s and group g (index s·G + g, G groups): how many of the group's
