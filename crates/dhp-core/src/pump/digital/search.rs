@@ -184,7 +184,7 @@ impl DigitalPump {
                             let block = blocks.blocks[b];
                             let members =
                                 ((block.start as usize).max(m0), (block.end as usize).min(m1));
-                            if self.block_too_slow(b, members.0, q, ly) {
+                            if self.too_slow(b, members.0, q, ly) {
                                 continue;
                             }
                             let bound = if prune {
@@ -217,7 +217,7 @@ impl DigitalPump {
     /// instead of waiting on each test), then a solve for each whose bound is finite and
     /// could beat the best so far and `ceiling`. With continuous speed a member that
     /// would need a speed below the range even at the block's greatest leakage cannot
-    /// serve (as [`Self::block_too_slow`] for a whole block) and is not solved: the
+    /// serve ([`Self::too_slow`]) and is not solved: the
     /// largest combinations of a band, whose solve takes the general path to reject.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -242,12 +242,9 @@ impl DigitalPump {
                 *bound = self.member_bound(m0 + k, q, p, ly);
             }
         }
-        if matches!(self.mode, SpeedMode::Continuous) {
-            let most = (q + blocks.leakage_max(b, ly)) / (self.config.speed_min * (1.0 - 1e-12));
-            for (bound, &inverse) in bounds.iter_mut().zip(&blocks.inverse_displacement[m0..m1]) {
-                if most * inverse < 1.0 {
-                    *bound = f64::INFINITY;
-                }
+        for (k, bound) in bounds[..members.len()].iter_mut().enumerate() {
+            if self.too_slow(b, m0 + k, q, ly) {
+                *bound = f64::INFINITY;
             }
         }
         for (k, &slot) in members.iter().enumerate().rev() {
@@ -289,17 +286,17 @@ impl DigitalPump {
         bound
     }
 
-    /// Whether every member of block `b` from member `m0` up needs a speed below the
-    /// range to deliver `q` (continuous speed): its smallest root of ω·D − L(ω) = q lies
-    /// at or below (q + L_max)/D (the residual is >= 0 there), and that is below the
-    /// lowest speed even for the least displacement among them.
+    /// Whether member `m` of block `b` needs a speed below the range to deliver `q`
+    /// (continuous speed): its smallest root of ω·D − L(ω) = q lies at or below
+    /// (q + L_max)/D (the residual is >= 0 there, L_max the block's), and that is below
+    /// the lowest speed. For a block's least displacement, true of all its members.
     #[inline(always)]
-    fn block_too_slow(&self, b: usize, m0: usize, q: f64, ly: Located) -> bool {
+    fn too_slow(&self, b: usize, m: usize, q: f64, ly: Located) -> bool {
         if !matches!(self.mode, SpeedMode::Continuous) {
             return false;
         }
         let l_max = self.blocks.leakage_max(b, ly);
-        (q + l_max) * self.blocks.inverse_displacement[m0] < self.config.speed_min * (1.0 - 1e-12)
+        (q + l_max) * self.blocks.inverse_displacement[m] < self.config.speed_min * (1.0 - 1e-12)
     }
 
     /// A lower bound of the input power of members `m0..m1` of block `b` serving `q` at
