@@ -20,6 +20,7 @@ import polars as pl
 import pytest
 
 import dhp
+from dhp import _cli_sweep as sweep_cli
 from dhp import _config, cli, cycles, synth
 from dhp import units as u
 
@@ -587,7 +588,7 @@ def test_ctrl_c_during_the_estimate_and_mid_sweep_then_the_hint_resumes(
 ):
     config = _toml(tmp_path, "[designs]\nsizes_cc = [2, 4, 5.5, 8]\nn = [1, 2]\n")
     out = tmp_path / "results"
-    monkeypatch.setattr(cli, "estimate_seconds", _interrupt)
+    monkeypatch.setattr(sweep_cli, "estimate_seconds", _interrupt)
     assert cli.main(["sweep", str(config), "--out", str(out), "--chunk-size", "3"]) == 130
     _one_line(capsys.readouterr().err, "dhp sweep: interrupted; the finished chunks are kept")
     monkeypatch.undo()
@@ -599,7 +600,7 @@ def test_ctrl_c_during_the_estimate_and_mid_sweep_then_the_hint_resumes(
         if len(calls) == 2:
             raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli.Progress, "__call__", stop_after_two_chunks)
+    monkeypatch.setattr(sweep_cli.Progress, "__call__", stop_after_two_chunks)
     assert cli.main(["sweep", str(config), "--out", str(out), "--chunk-size", "3"]) == 130
     line = capsys.readouterr().err.splitlines()[-1]
     assert line.startswith("dhp sweep: interrupted; ")
@@ -627,7 +628,7 @@ def test_a_sweep_announces_designs_loads_and_an_estimate(tmp_path, capsys):
 
 
 def test_quiet_prints_nothing_on_stderr(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(cli, "PROGRESS_DELAY", 0.0)
+    monkeypatch.setattr(sweep_cli, "PROGRESS_DELAY", 0.0)
     config = _toml(tmp_path, SMALL)
     assert cli.main(["sweep", str(config), "--out", str(tmp_path / "o"), "--quiet"]) == 0
     captured = capsys.readouterr()
@@ -636,8 +637,8 @@ def test_quiet_prints_nothing_on_stderr(tmp_path, capsys, monkeypatch):
 
 
 def test_progress_lines_per_chunk_without_a_terminal(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(cli, "PROGRESS_DELAY", 0.0)
-    monkeypatch.setattr(cli, "PROGRESS_INTERVAL", 0.0)
+    monkeypatch.setattr(sweep_cli, "PROGRESS_DELAY", 0.0)
+    monkeypatch.setattr(sweep_cli, "PROGRESS_INTERVAL", 0.0)
     config = _toml(tmp_path, "[designs]\nsizes_cc = [2, 4, 8]\nn = 2\n")  # 6 designs
     assert cli.main(["sweep", str(config), "--out", str(tmp_path / "o"), "--chunk-size", "2"]) == 0
     lines = capsys.readouterr().err.splitlines()
@@ -666,7 +667,9 @@ class _Terminal(io.StringIO):
 @pytest.mark.parametrize("steps", [[1.0, 2.5, 5.0, 12.0, 30.0, 31.0, 31.5], [0.5, 1.0, 60.0]])
 def test_progress_without_a_terminal_is_periodic_and_quiet_at_first(steps):
     clock, stream = _Clock(), io.StringIO()
-    progress = cli.Progress("dhp sweep", "designs", stream, delay=3.0, interval=10.0, clock=clock)
+    progress = sweep_cli.Progress(
+        "dhp sweep", "designs", stream, delay=3.0, interval=10.0, clock=clock
+    )
     shown = []
     for k, t in enumerate(steps, 1):
         clock.now = 100.0 + t
@@ -685,7 +688,9 @@ def test_progress_without_a_terminal_is_periodic_and_quiet_at_first(steps):
 
 def test_progress_on_a_terminal_rewrites_one_line():
     clock, stream = _Clock(), _Terminal()
-    progress = cli.Progress("dhp sweep", "designs", stream, delay=1.0, interval=10.0, clock=clock)
+    progress = sweep_cli.Progress(
+        "dhp sweep", "designs", stream, delay=1.0, interval=10.0, clock=clock
+    )
     for k in range(1, 6):
         clock.now = 100.0 + k
         progress(k * 10, 50)
@@ -694,7 +699,7 @@ def test_progress_on_a_terminal_rewrites_one_line():
     assert text.count("\r") == 5 and text.endswith("\n") and text.count("\n") == 1
     assert "[" + "#" * 30 + "]" in text and "50/50 designs" in text
     # Time counts from start(): a late start delays the first line and sets the rate.
-    late = cli.Progress("dhp sweep", "designs", io.StringIO(), delay=1.0, clock=clock)
+    late = sweep_cli.Progress("dhp sweep", "designs", io.StringIO(), delay=1.0, clock=clock)
     clock.now += 100.0
     late.start()
     clock.now += 0.5
@@ -703,7 +708,7 @@ def test_progress_on_a_terminal_rewrites_one_line():
     clock.now += 1.5
     late(60, 120)
     assert "60/120 designs (50 %), 1,800/min, 2.0 s left" in late.stream.getvalue()
-    quiet = cli.Progress("dhp sweep", "designs", _Terminal(), delay=5.0, clock=clock)
+    quiet = sweep_cli.Progress("dhp sweep", "designs", _Terminal(), delay=5.0, clock=clock)
     quiet(1, 2)
     quiet.close()
     assert quiet.stream.getvalue() == ""
@@ -719,7 +724,7 @@ def test_the_estimate_times_a_sample_and_extrapolates(n):
         calls.append(len(some))
         clock.now += 0.002 * len(some)  # 2 ms a design
 
-    seconds, timed = cli.estimate_seconds(designs, score, clock=clock)
+    seconds, timed = sweep_cli.estimate_seconds(designs, score, clock=clock)
     assert timed == min(200, n)
     assert calls == ([] if n == 0 else [1, min(200, n)])  # a warm-up, then the sample
     assert seconds == pytest.approx(0.002 * n)
@@ -737,7 +742,7 @@ def test_the_estimate_times_a_sample_and_extrapolates(n):
     ],
 )
 def test_durations_read_as_people_say_them(seconds, text):
-    assert cli._duration(seconds) == text
+    assert sweep_cli._duration(seconds) == text
 
 
 # --- 5. --version --------------------------------------------------------------------------

@@ -1,0 +1,372 @@
+"""The ``dhp sweep`` command: a TOML configuration's designs scored over its cycles, with
+an estimate of the time first and progress while it runs, ranked, the best verified by
+simulation; an interrupted sweep says the command that resumes it. The rest of the
+command line (its parser, the shared argument readers, the exit statuses) is
+:mod:`dhp.cli`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
+
+import polars as pl
+
+from dhp import _config
+from dhp import units as u
+from dhp._dhp import InputError
+
+if TYPE_CHECKING:
+    from dhp import FixedUnit
+    from dhp.drives import Drive
+
+
+#: Progress starts after this many seconds, and without a terminal repeats at this interval.
+PROGRESS_DELAY = 3.0
+PROGRESS_INTERVAL = 15.0
+
+
+class Progress:
+    """Progress of a long run on a stream (stderr): on a terminal one line rewritten at
+    each update, otherwise a line every `interval` seconds; nothing for the first
+    `delay` seconds, so short runs stay quiet.
+
+    Call it with (done, of) as :func:`dhp.sweep.run` calls its `progress`; :meth:`close`
+    ends a rewritten line. `command` starts each line (``dhp sweep``), `what` names the
+    items counted (``designs``).
+    """
+
+    def __init__(
+        self,
+        command: str,
+        what: str,
+        stream: TextIO | None = None,
+        *,
+        delay: float | None = None,
+        interval: float | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.command = command
+        self.what = what
+        self.stream = sys.stderr if stream is None else stream
+        self.delay = PROGRESS_DELAY if delay is None else delay
+        self.interval = PROGRESS_INTERVAL if interval is None else interval
+        self.clock = clock
+        self.started = clock()
+        self.last: float | None = None
+        self.open = False
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+
+    def __call__(self, done: int, of: int) -> None:
+        """Report `done` of `of` items (shown only once the run has lasted `delay`)."""
+        now = self.clock()
+        elapsed = now - self.started
+        if elapsed < self.delay:
+            return
+        if not self.tty and self.last is not None and now - self.last < self.interval:
+            if done < of:
+                return
+        self.last = now
+        rate = done / elapsed if elapsed > 0 else 0.0
+        left = (of - done) / rate if rate > 0 else float("inf")
+        share = done / max(of, 1)
+        text = (
+            f"{done:,}/{of:,} {self.what} ({100 * share:.0f} %), {rate * 60:,.0f}/min, "
+            f"{_duration(left)} left"
+        )
+        if self.tty:
+            bar = "#" * int(30 * share)
+            print(f"\r{self.command} [{bar:<30}] {text}", end="", file=self.stream, flush=True)
+            self.open = True
+        else:
+            print(f"{self.command}: {text}", file=self.stream, flush=True)
+
+    def start(self) -> None:
+        """Count time (for the delay and the rate) from now."""
+        self.started = self.clock()
+        self.last = None
+
+    def close(self) -> None:
+        """End the rewritten line, if any."""
+        if self.open:
+            print(file=self.stream, flush=True)
+            self.open = False
+
+
+def _duration(seconds: float) -> str:
+    """``0.4 s``, ``12 s``, ``3.5 min``, ``2.1 h``."""
+    if seconds != seconds or seconds == float("inf"):
+        return "unknown time"
+    if seconds < 10:
+        return f"{seconds:.1f} s"
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+#: Designs per task and per Parquet chunk of ``dhp sweep`` (``--chunk-size``).
+CHUNK_SIZE = 20_000
+
+#: Designs timed to estimate a sweep's duration.
+SAMPLE_DESIGNS = 200
+
+
+def estimate_seconds(
+    designs: Sequence[tuple[float, ...]],
+    score: Callable[[Sequence[tuple[float, ...]]], object],
+    clock: Callable[[], float] = time.perf_counter,
+) -> tuple[float, int]:
+    """How long `score` (a sweep over some designs) will take over all `designs`:
+    scored once on one design to warm up, then timed on the first
+    min(:data:`SAMPLE_DESIGNS`, n) and extrapolated. Returns (seconds, designs timed)."""
+    k = min(SAMPLE_DESIGNS, len(designs))
+    if k == 0:
+        return 0.0, 0
+    score(designs[:1])
+    started = clock()
+    score(designs[:k])
+    return (clock() - started) / k * len(designs), k
+
+
+class _Interrupted(KeyboardInterrupt):
+    """Ctrl-C, with what the user can do about it (the message after ``interrupted``)."""
+
+
+def _resume_command(args: argparse.Namespace) -> str:
+    """The command that resumes an interrupted ``dhp sweep`` (the same inputs and chunk
+    size: the finished chunks are matched to them)."""
+    words = ["dhp", "sweep", str(args.config), "--out", str(args.out)]
+    if args.chunk_size != CHUNK_SIZE:
+        words += ["--chunk-size", str(args.chunk_size)]
+    if args.dask:
+        words += ["--dask", str(args.dask)]
+    if args.verify:
+        words += ["--verify", str(args.verify)]
+    if args.quiet:
+        words.append("--quiet")
+    return shlex.join(words)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``dhp sweep``: score the designs of a TOML configuration, optionally verify the best."""
+    from dhp.cli import _drive, _fixed_unit, check_output_folder  # the shared readers
+
+    config = _config.read_sweep(args.config)
+    out = check_output_folder(args.out)
+    if args.chunk_size < 1:
+        raise InputError(f"--chunk-size: at least 1 design per chunk, got {args.chunk_size}")
+    if args.verify < 0:
+        raise InputError(f"--verify: a number of designs >= 0, got {args.verify}")
+    family = []
+    for name in config.family:
+        try:
+            family.append(_fixed_unit(name))
+        except InputError as exc:
+            raise InputError(f"{config.source}: [pump] family: {exc}") from None
+    wired: list[Drive] = []
+    for name in config.drives:
+        try:
+            drive = _drive(name)
+            if config.drive_sizes is None:
+                wired.append(drive)
+            else:
+                from dhp.drives import scaled
+
+                wired += [scaled(drive, size) for size in config.drive_sizes]
+        except InputError as exc:
+            raise InputError(f"{config.source}: [drive] drives: {exc}") from None
+    cycles = [spec.load() for spec in config.cycles]
+    names = [c.name for c in cycles]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise InputError(
+            f"{config.source}: [[cycles]]: two cycles are named {', '.join(twice)}; the mix "
+            "tells cycles by name (rename a file)"
+        )
+    progress = Progress("dhp sweep", "designs")
+    try:
+        return _sweep(args, config, out, cycles, family, wired, progress)
+    except KeyboardInterrupt:
+        progress.close()
+        raise _Interrupted(
+            f"the finished chunks are kept in {out}; resume with: {_resume_command(args)}"
+        ) from None
+    finally:
+        progress.close()
+
+
+def _sweep(
+    args: argparse.Namespace,
+    config: _config.SweepConfig,
+    out: Path,
+    cycles: list[Any],
+    family: list[FixedUnit],
+    wired: list[Drive],
+    progress: Progress,
+) -> int:
+    """The work of ``dhp sweep`` once its inputs are read: size, announce, score, mix,
+    rank, verify."""
+    from dhp import DigitalPump, simulate, sweep
+
+    designs, load_pressures = config.designs, config.load_pressures
+    lo, hi = config.speed_range
+    if config.flow_percentile is not None:
+        designs = sweep.sized(
+            designs,
+            cycles,
+            config.flow_percentile,
+            load_pressures=load_pressures,
+            family=family,
+            speed_range=(lo, hi),
+        )
+    total = len(designs)
+    scores_per_design = sum(1 if c.has_pressures else len(load_pressures) for c in cycles)
+    loads_label = (
+        f"{len(load_pressures)} loads"
+        if any(not c.has_pressures for c in cycles)
+        else "their own pressures"
+    )
+    label = (
+        f"cycle '{cycles[0].name}'"
+        if len(cycles) == 1
+        else f"{len(cycles)} cycles ({', '.join(c.name for c in cycles)})"
+    )
+
+    def score(some: Sequence[tuple[float, ...]]) -> object:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the run itself warns, once
+            return sweep.run(
+                some,
+                cycles,
+                load_pressures,
+                family=family,
+                speed_range=(lo, hi),
+                policy=config.policy,
+                optimum_penalty=config.optimum_penalty,
+                switch_margin=config.switch_margin,
+                drives=wired or None,
+            )
+
+    if not args.quiet:
+        seconds, timed = estimate_seconds(designs, score)
+        where = "" if args.dask is None else " (timed here; a cluster shares the work)"
+        reused = f"; finished chunks in {out} are reused" if any(out.glob("chunk-*")) else ""
+        sized = (
+            ""
+            if config.flow_percentile is None
+            else f", sized to {config.flow_percentile:g} % of the cycles' flow"
+        )
+        print(
+            f"dhp sweep: {total:,} designs × {loads_label} on {label}{sized} "
+            f"({total * scores_per_design:,} "
+            f"scores): about {_duration(seconds)} (timed on {timed} designs){where}{reused}",
+            file=sys.stderr,
+            flush=True,
+        )
+    progress.start()
+    frame = sweep.run(
+        designs,
+        cycles,
+        load_pressures,
+        family=family,
+        speed_range=(lo, hi),
+        out=out,
+        progress=None if args.quiet else progress,
+        executor=args.dask,
+        chunk_size=args.chunk_size,
+        policy=config.policy,
+        optimum_penalty=config.optimum_penalty,
+        switch_margin=config.switch_margin,
+        drives=wired or None,
+    )
+    progress.close()
+    table = frame
+    if len(cycles) > 1:
+        # A machine's mix: the designs ranked on the weighted cycles together.
+        weights = {c.name: s.weight for c, s in zip(cycles, config.cycles, strict=True)}
+        table = sweep.mix(frame, weights)
+        table.with_columns(
+            pl.col("displacements_cc").list.eval(pl.element().cast(pl.String)).list.join(" + ")
+        ).write_csv(out / "mix.csv")
+    else:
+        table = frame.filter(pl.col("cycle") == cycles[0].name)
+    loads = table["load_mpa"].unique(maintain_order=True).to_list()
+    first_load = load_pressures[0] / 1e6 if load_pressures[0] / 1e6 in loads else loads[0]
+    first = table.filter(
+        pl.col("load_mpa").is_null() if first_load is None else pl.col("load_mpa") == first_load
+    )
+    # With drives, from the wire: the useful energy per electrical energy.
+    key = "useful_wire_efficiency" if wired else "useful_efficiency"
+    ranked = first.filter(pl.col("covers_cycle")).sort(key, descending=True)
+    mixed = "" if len(cycles) == 1 else f", ranked on their mix ({out / 'mix.csv'})"
+    print(f"{total} designs × {loads_label} on {label}; results in {out}{mixed}")
+    if ranked.height == 0:
+        print(
+            "No design serves every demand exactly (each has unserved time, 'unserved_s'); "
+            "the best by useful efficiency are shown anyway."
+        )
+        ranked = first.sort(key, descending=True)
+    with pl.Config(
+        tbl_rows=12, tbl_width_chars=160, tbl_hide_dataframe_shape=True, float_precision=3
+    ):
+        print(
+            ranked.select(
+                "displacements_cc",
+                *[c for c in ("drive", "useful_wire_efficiency") if c in ranked.columns],
+                "load_mpa",
+                "useful_efficiency",
+                "mean_eta_g",
+                "energy_in_kj",
+                "flow_resolution_lpm",
+                "commutations",
+                *[c for c in ("switching_gap_kj",) if c in ranked.columns],
+            ).head(10)
+        )
+    if args.verify:
+        rows = []
+        for r in ranked.head(args.verify).iter_rows(named=True):
+            units = [sweep.family_unit(family, u.cc_per_rev(x)) for x in r["displacements_cc"]]
+            # Verified on the first cycle (with its own pressures when it has them).
+            cycle = cycles[0]
+            load = None if cycle.has_pressures else load_pressures[0]
+            drive = next((d for d in wired if d.name == r.get("drive")), None)
+            result = simulate(DigitalPump(units, (lo, hi), drive=drive), cycle, load)
+            base = frame.filter(
+                (pl.col("design_id") == r["design_id"]) & (pl.col("cycle") == cycle.name)
+            )
+            if drive is not None:
+                base = base.filter(pl.col("drive") == drive.name)
+            base = base.filter(
+                pl.col("load_mpa").is_null() if load is None else pl.col("load_mpa") == load / 1e6
+            )
+            rows.append(
+                {
+                    "displacements_cc": " + ".join(f"{x:g}" for x in r["displacements_cc"]),
+                    "cycle": cycle.name,
+                    "quasi_static_useful": base["useful_efficiency"][0],
+                    "dynamic_useful": result.summary.useful_efficiency,
+                    "dynamic_mean_eta_g": result.summary.mean_eta_g,
+                    **(
+                        {}
+                        if drive is None
+                        else {
+                            "drive": drive.name,
+                            "quasi_static_useful_wire": base["useful_wire_efficiency"][0],
+                            "dynamic_useful_wire": result.summary.energy_useful
+                            / result.summary.energy_electrical,
+                        }
+                    ),
+                }
+            )
+        verified = pl.DataFrame(rows)
+        verified.write_csv(out / "verify.csv")
+        print(verified)
+    return 0
