@@ -136,7 +136,7 @@ def estimate_seconds(
     return (clock() - started) / k * len(designs), k
 
 
-class _Interrupted(KeyboardInterrupt):
+class Interrupted(KeyboardInterrupt):
     """Ctrl-C, with what the user can do about it (the message after ``interrupted``)."""
 
 
@@ -157,7 +157,7 @@ def _resume_command(args: argparse.Namespace) -> str:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """``dhp sweep``: score the designs of a TOML configuration, optionally verify the best."""
-    from dhp.cli import _drive, _fixed_unit, check_output_folder  # the shared readers
+    from dhp.cli import check_output_folder, read_drive, read_fixed_unit  # the shared readers
 
     config = _config.read_sweep(args.config)
     out = check_output_folder(args.out)
@@ -168,13 +168,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     family = []
     for name in config.family:
         try:
-            family.append(_fixed_unit(name))
+            family.append(read_fixed_unit(name))
         except InputError as exc:
             raise InputError(f"{config.source}: [pump] family: {exc}") from None
     wired: list[Drive] = []
     for name in config.drives:
         try:
-            drive = _drive(name)
+            drive = read_drive(name)
             if config.drive_sizes is None:
                 wired.append(drive)
             else:
@@ -196,7 +196,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         return _sweep(args, config, out, cycles, family, wired, progress)
     except KeyboardInterrupt:
         progress.close()
-        raise _Interrupted(
+        raise Interrupted(
             f"the finished chunks are kept in {out}; resume with: {_resume_command(args)}"
         ) from None
     finally:

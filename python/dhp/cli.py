@@ -51,7 +51,7 @@ import polars as pl
 
 from dhp import _config
 from dhp import units as u
-from dhp._cli_sweep import CHUNK_SIZE, _Interrupted, cmd_sweep
+from dhp._cli_sweep import CHUNK_SIZE, Interrupted, cmd_sweep
 from dhp._dhp import DhpError, InputError
 
 if TYPE_CHECKING:
@@ -198,7 +198,9 @@ def _dialect(args: argparse.Namespace, prefix: str = "") -> dict[str, Any]:
     return options
 
 
-def _fixed_unit(spec: str) -> FixedUnit:
+def read_fixed_unit(spec: str) -> FixedUnit:
+    """A fixed-displacement unit from the catalog by name, or read from a map file (as
+    every command reads ``--units``); a variable unit is refused, naming it."""
     from dhp import FixedUnit
 
     unit = _load_unit(spec)
@@ -207,7 +209,7 @@ def _fixed_unit(spec: str) -> FixedUnit:
     return unit
 
 
-def _drive(spec: str) -> Drive:
+def read_drive(spec: str) -> Drive:
     """A drive from the catalog by name, or read from a drive map file."""
     from dhp import drives
 
@@ -318,7 +320,7 @@ def cmd_point(args: argparse.Namespace) -> int:
             }
         )
     else:
-        units = [_fixed_unit(s) for s in args.units]
+        units = [read_fixed_unit(s) for s in args.units]
         lo, hi = (u.rpm(v) for v in args.speed_range)
         pump = DigitalPump(units, (lo, hi))
         points = pump.candidates(q, p) or [pump.best(q, p)]
@@ -365,7 +367,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     from dhp import cycles, study
 
     check_output_folder(args.out)
-    units = [_fixed_unit(s) for s in args.units]
+    units = [read_fixed_unit(s) for s in args.units]
     vdp = _variable_unit(args.vdp)
     options = _dialect(args, "cycle-")
     if options and not args.cycle:
@@ -389,8 +391,8 @@ def cmd_study(args: argparse.Namespace) -> int:
         speed_range=(u.rpm(args.speed_range[0]), u.rpm(args.speed_range[1])),
         quasi_static=args.quasi_static,
         with_drives=not args.no_drives,
-        drives=None if args.drives is None else [_drive(spec) for spec in args.drives],
-        vdp_motor=None if args.vdp_motor is None else _drive(args.vdp_motor),
+        drives=None if args.drives is None else [read_drive(spec) for spec in args.drives],
+        vdp_motor=None if args.vdp_motor is None else read_drive(args.vdp_motor),
         progress=None if args.quiet else study.main_progress,
     )
     written = study.write(result, args.out)
@@ -431,7 +433,7 @@ def cmd_export_table(args: argparse.Namespace) -> int:
 
     out = check_output_folder(args.out)
     export.c_header.check_prefix(args.prefix)
-    units = [_fixed_unit(s) for s in args.units]
+    units = [read_fixed_unit(s) for s in args.units]
     lo, hi = (u.rpm(v) for v in args.speed_range)
     pump = DigitalPump(units, (lo, hi))
     table = export.table(
@@ -460,7 +462,7 @@ def cmd_export_fmu(args: argparse.Namespace) -> int:
     """``dhp export fmu``: the pump as an FMI 3.0 co-simulation FMU."""
     from dhp import DigitalPump, VariableDisplacementPump, export
 
-    units = [_fixed_unit(s) for s in args.units]
+    units = [read_fixed_unit(s) for s in args.units]
     lo, hi = (u.rpm(v) for v in args.speed_range)
     pump = DigitalPump(units, (lo, hi))
     vdp = None if args.vdp is None else VariableDisplacementPump(_variable_unit(args.vdp))
@@ -795,7 +797,7 @@ def _run(argv: Sequence[str] | None) -> int:
     try:
         return int(args.run(args))
     except KeyboardInterrupt as exc:
-        detail = f"; {exc}" if isinstance(exc, _Interrupted) and str(exc) else ""
+        detail = f"; {exc}" if isinstance(exc, Interrupted) and str(exc) else ""
         print(f"{command}: interrupted{detail}", file=sys.stderr, flush=True)
         return 130
     except DhpError as exc:
