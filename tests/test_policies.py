@@ -68,8 +68,8 @@ def test_policies_are_named_objects(paper_dhp):
     assert Policy.min_dwell(0.2).kind == "min_dwell"
     assert Policy.cost_aware(1.0, 5.0).kind == "cost_aware"
     assert "follow" in repr(Policy.follow([0.0, 1.0], [1, 3]))
-    options = dhp.SimulationOptions(policy=Policy.min_dwell(0.2))
-    assert options.policy.kind == "min_dwell"
+    options = dhp.SimulationOptions(control=dhp.ControlSettings(policy=Policy.min_dwell(0.2)))
+    assert options.control.policy.kind == "min_dwell"
     flow = cycles.Cycle(np.array([0.0, 1.0]), np.array([1e-4, 1e-4]))
     with pytest.raises(dhp.InputError, match=r"policy: expected a dhp\.Policy"):
         dhp.score(paper_dhp, flow, 10e6, policy="greedy")  # type: ignore[arg-type]
@@ -98,4 +98,5 @@ def test_a_speed_that_follows_the_valves_cuts_what_switching_costs(paper_dhp, ma
     assert followed.energy_in < 0.99 * stepped.energy_in  # 2.5 % here
     assert followed.shortfall < stepped.shortfall
     assert followed.flow_error_rms < stepped.flow_error_rms
-    assert dhp.SimulationOptions(speed_follows_valves=True).speed_follows_valves
+    follows = dhp.ControlSettings(commutation="follows_valves")
+    assert dhp.SimulationOptions(control=follows).control.commutation == "follows_valves"

@@ -22,9 +22,11 @@ from typing import TYPE_CHECKING, Any
 
 from dhp._dhp import (
     Circuit,
+    ControlSettings,
     DhpError,
     InfeasibleError,
     InputError,
+    IntegratorSettings,
     MapError,
     Policy,
     SimulationError,
@@ -90,12 +92,14 @@ _LAZY = {
 
 __all__ = [
     "Circuit",
+    "ControlSettings",
     "DhpError",
     "DigitalPump",
     "ExtrapolationWarning",
     "FixedUnit",
     "InfeasibleError",
     "InputError",
+    "IntegratorSettings",
     "MapError",
     "OperatingPoint",
     "PeakEfficiency",

@@ -249,9 +249,8 @@ def _sweep(
                 load_pressures,
                 family=family,
                 speed_range=(lo, hi),
-                policy=config.policy,
+                control=config.control,
                 optimum_penalty=config.optimum_penalty,
-                switch_margin=config.switch_margin,
                 drives=wired or None,
             )
 
@@ -282,9 +281,8 @@ def _sweep(
         progress=None if args.quiet else progress,
         executor=args.dask,
         chunk_size=args.chunk_size,
-        policy=config.policy,
+        control=config.control,
         optimum_penalty=config.optimum_penalty,
-        switch_margin=config.switch_margin,
         drives=wired or None,
     )
     progress.close()

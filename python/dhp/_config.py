@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from dhp._dhp import DhpError, InputError
+from dhp._dhp import ControlSettings, DhpError, InputError, Policy
 from dhp.units import M3RAD_PER_CC_REV, rpm
 
 __all__ = [
@@ -261,7 +261,14 @@ SCHEMA: dict[str, Section] = {
     "control": Section(
         {
             "policy": _key("string", '"greedy" (default), "min_dwell" or "cost_aware"'),
-            "switch_margin": _key("number", "greedy's margin, a share of power (0.01)"),
+            "switch_margin": _key(
+                "number",
+                f"greedy's margin, a share of power ({ControlSettings().switch_margin:g})",
+            ),
+            "control_period_s": _key(
+                "number",
+                f"the controller's period, s ({ControlSettings().control_period:g})",
+            ),
             "dwell_s": _key("number", "min_dwell: least time on a combination, s"),
             "horizon_s": _key("number", "cost_aware: the horizon of the saving, s"),
             "switch_energy_j": _key("number", "cost_aware: a commutation's cost, J"),
@@ -533,8 +540,7 @@ class SweepConfig:
     speed_range: tuple[float, float]
     family: list[str]
     flow_percentile: float | None = None
-    policy: Any = None
-    switch_margin: float = 0.01
+    control: ControlSettings = field(default_factory=ControlSettings)
     drives: list[str] = field(default_factory=list)
     drive_sizes: list[float] | None = None
     optimum_penalty: float | None = None
@@ -545,7 +551,8 @@ class SweepConfig:
         return self.cycles[0]
 
 
-#: The keys of ``[control]`` each policy reads (``policy`` and the optimum always).
+#: The keys of ``[control]`` each policy reads (``policy``, the period and the optimum
+#: always).
 POLICY_KEYS = {
     "greedy": ("switch_margin",),
     "min_dwell": ("dwell_s", "switch_margin"),
@@ -553,10 +560,9 @@ POLICY_KEYS = {
 }
 
 
-def _control(table: Mapping[str, Any], source: str) -> tuple[Any, float, float | None]:
-    """The policy (a :class:`dhp.Policy`, None for greedy), the switching margin and the
-    optimum's penalty a ``[control]`` table names."""
-    from dhp._dhp import Policy
+def _control(table: Mapping[str, Any], source: str) -> tuple[ControlSettings, float | None]:
+    """The controller's settings (:class:`dhp.ControlSettings`) and the optimum's
+    penalty a ``[control]`` table names."""
 
     def get(key: str, default: Any) -> Any:
         return _value(table, "control", key, source, default)
@@ -568,7 +574,8 @@ def _control(table: Mapping[str, Any], source: str) -> tuple[Any, float, float |
         hint = f"; did you mean '{near}'?" if near else ""
         raise InputError(f"{where} is not one of {', '.join(POLICY_KEYS)}{hint}")
     for key in table:
-        if key not in ("policy", "optimum_penalty_j") and key not in POLICY_KEYS[name]:
+        always = ("policy", "optimum_penalty_j", "control_period_s")
+        if key not in always and key not in POLICY_KEYS[name]:
             raise InputError(
                 f"{where} does not read '{key}' (it reads {', '.join(POLICY_KEYS[name])})"
             )
@@ -584,11 +591,16 @@ def _control(table: Mapping[str, Any], source: str) -> tuple[Any, float, float |
             policy = Policy.cost_aware(get("horizon_s", None), get("switch_energy_j", None))
         else:
             policy = None
+        control = ControlSettings(
+            control_period=get("control_period_s", None),
+            switch_margin=get("switch_margin", None),
+            policy=policy,
+        )
     except InputError as exc:
         raise InputError(f"{source}: [control] {exc}") from None
     if penalty is not None and not (math.isfinite(penalty) and penalty >= 0):
         raise InputError(f"{source}: [control] 'optimum_penalty_j' must be >= 0, got {penalty:g}")
-    return policy, get("switch_margin", 0.01), penalty
+    return control, penalty
 
 
 def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepConfig:
@@ -614,7 +626,7 @@ def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepCon
         raise InputError(
             f"{source}: [sizing] 'flow_percentile' must be in (0, 100], got {percentile:g}"
         )
-    policy, margin, penalty = _control(_one(found, "control"), source)
+    control, penalty = _control(_one(found, "control"), source)
     drive = _one(found, "drive")
     drives = _value(drive, "drive", "drives", source, [])
     sizes = _value(drive, "drive", "rated_power_kw", source, None)
@@ -625,8 +637,7 @@ def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepCon
     return SweepConfig(
         source=source,
         designs=chosen,
-        policy=policy,
-        switch_margin=margin,
+        control=control,
         optimum_penalty=penalty,
         cycles=_cycles(found, source, base),
         load_pressures=[p * 1e6 for p in loads],

@@ -9,6 +9,7 @@ __all__ = [
     "DEFAULT_SMOOTHING",
     "LS_MARGIN",
     "Circuit",
+    "ControlSettings",
     "Cycle",
     "DhpError",
     "DigitalPump",
@@ -16,6 +17,7 @@ __all__ = [
     "FixedUnit",
     "InfeasibleError",
     "InputError",
+    "IntegratorSettings",
     "MapError",
     "OperatingPoint",
     "Policy",
@@ -255,9 +257,7 @@ class DigitalPump:
         self,
         q: _F64,
         p: _F64,
-        control_period: float = 0.01,
-        switch_margin: float = 0.01,
-        policy: Policy | None = None,
+        control: ControlSettings | None = None,
     ) -> dict[str, np.ndarray]: ...
 
 @final
@@ -385,45 +385,56 @@ class Policy:
     def follow(times: list[float], masks: list[int]) -> Policy: ...
     @property
     def kind(self) -> str: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
-class SimulationOptions:
-    """How a simulation runs; every setting checked by the core when made."""
+class ControlSettings:
+    """How the controller decides: its period, the digital controller's switching
+    margin and policy, and how a commutation moves the speed. A setting not given is
+    the core's default; every one is checked by the core when made."""
     def __new__(
         cls,
         *,
-        control_period: float = 0.01,
-        output_period: float = 0.01,
-        motor_tau: float | None = None,
-        switch_margin: float = 0.01,
-        rtol: float = 0.0001,
-        atol_scale: float = 1.0,
-        fixed_step: float | None = None,
-        max_step: float = 0.05,
+        control_period: float | None = None,
+        switch_margin: float | None = None,
         policy: Policy | None = None,
-        speed_follows_valves: bool = False,
-        drive_dynamics: bool = True,
-        pump_inertia: float = 0.002,
-        speed_bandwidth: float = 125.66370614359172,
-    ) -> SimulationOptions: ...
-    @property
-    def speed_follows_valves(self) -> bool: ...
-    @property
-    def drive_dynamics(self) -> bool: ...
-    @property
-    def pump_inertia(self) -> float: ...
-    @property
-    def speed_bandwidth(self) -> float: ...
-    @property
-    def policy(self) -> Policy: ...
+        commutation: str | None = None,
+    ) -> ControlSettings: ...
+    def replace(
+        self,
+        *,
+        control_period: float | None = None,
+        switch_margin: float | None = None,
+        policy: Policy | None = None,
+        commutation: str | None = None,
+    ) -> ControlSettings: ...
+    @staticmethod
+    def commutations() -> list[str]: ...
     @property
     def control_period(self) -> float: ...
     @property
-    def output_period(self) -> float: ...
-    @property
-    def motor_tau(self) -> float | None: ...
-    @property
     def switch_margin(self) -> float: ...
+    @property
+    def policy(self) -> Policy: ...
+    @property
+    def commutation(self) -> str: ...
+    @staticmethod
+    def _restore(
+        control_period: float, switch_margin: float, policy: Policy, commutation: str
+    ) -> ControlSettings: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class IntegratorSettings:
+    """The plant integrator's settings; a setting not given is the core's default."""
+    def __new__(
+        cls,
+        *,
+        rtol: float | None = None,
+        atol_scale: float | None = None,
+        fixed_step: float | None = None,
+        max_step: float | None = None,
+    ) -> IntegratorSettings: ...
     @property
     def rtol(self) -> float: ...
     @property
@@ -432,6 +443,41 @@ class SimulationOptions:
     def fixed_step(self) -> float | None: ...
     @property
     def max_step(self) -> float: ...
+    @staticmethod
+    def _restore(
+        rtol: float, atol_scale: float, fixed_step: float | None, max_step: float
+    ) -> IntegratorSettings: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class SimulationOptions:
+    """How a simulation runs; a setting not given is the core's default, every one
+    checked by the core when made."""
+    def __new__(
+        cls,
+        *,
+        control: ControlSettings | None = None,
+        integrator: IntegratorSettings | None = None,
+        output_period: float | None = None,
+        motor_tau: float | None = None,
+        drive_dynamics: bool | None = None,
+        pump_inertia: float | None = None,
+        speed_bandwidth: float | None = None,
+    ) -> SimulationOptions: ...
+    @property
+    def control(self) -> ControlSettings: ...
+    @property
+    def integrator(self) -> IntegratorSettings: ...
+    @property
+    def drive_dynamics(self) -> bool: ...
+    @property
+    def pump_inertia(self) -> float: ...
+    @property
+    def speed_bandwidth(self) -> float: ...
+    @property
+    def output_period(self) -> float: ...
+    @property
+    def motor_tau(self) -> float | None: ...
 
 def simulate(
     pump: DigitalPump | VariableDisplacementPump,
@@ -446,18 +492,16 @@ def score(
     pump: DigitalPump | VariableDisplacementPump,
     cycle: Cycle,
     load_pressure: float | None,
-    control_period: float = 0.01,
-    switch_margin: float = 0.01,
+    control: ControlSettings | None = None,
     circuit: Circuit | None = None,
     margin: float | None = None,
     relief_pressure: float | None = None,
-    policy: Policy | None = None,
 ) -> dict[str, Any]: ...
 def schedule(
     pump: DigitalPump,
     cycle: Cycle,
     load_pressure: float | None,
-    control_period: float = 0.01,
+    control: ControlSettings | None = None,
     commutation_penalty: float = 0.0,
     switching_costs: tuple[list[float], list[float], list[tuple[int, int]], list[list[float]]]
     | None = None,
@@ -472,9 +516,7 @@ def sweep(
     standby_speed: float,
     cycle: Cycle,
     load_pressures: list[float],
-    control_period: float = 0.01,
-    switch_margin: float = 0.01,
-    policy: Policy | None = None,
+    control: ControlSettings | None = None,
     optimum_penalty: float | None = None,
     drives: list[Drive] | None = None,
 ) -> dict[str, np.ndarray]: ...
@@ -499,17 +541,17 @@ def random_cycle(
     duration: float,
     seed: int,
     *,
-    output_period: float,
-    mean_flow: float,
-    flow_std: float,
-    max_flow: float,
-    mean_pressure: float,
-    pressure_std: float,
-    min_pressure: float,
-    max_pressure: float,
-    standby_pressure: float,
-    bandwidth: float,
-    correlation: float,
-    idle_share: float,
-    mean_idle: float,
+    output_period: float | None = None,
+    mean_flow: float | None = None,
+    flow_std: float | None = None,
+    max_flow: float | None = None,
+    mean_pressure: float | None = None,
+    pressure_std: float | None = None,
+    min_pressure: float | None = None,
+    max_pressure: float | None = None,
+    standby_pressure: float | None = None,
+    bandwidth: float | None = None,
+    correlation: float | None = None,
+    idle_share: float | None = None,
+    mean_idle: float | None = None,
 ) -> Cycle: ...

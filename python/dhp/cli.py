@@ -52,7 +52,7 @@ import polars as pl
 from dhp import _config
 from dhp import units as u
 from dhp._cli_sweep import CHUNK_SIZE, Interrupted, cmd_sweep
-from dhp._dhp import DhpError, InputError
+from dhp._dhp import ControlSettings, DhpError, InputError
 
 if TYPE_CHECKING:
     from dhp import FixedUnit, OperatingPoint, VariableUnit
@@ -443,7 +443,7 @@ def cmd_export_table(args: argparse.Namespace) -> int:
         flow_points=args.flow_points,
         pressure_points=args.pressure_points,
         flow_resolution=args.flow_resolution,
-        switch_margin=args.switch_margin,
+        control=ControlSettings(switch_margin=args.switch_margin),
     )
     written = export.write(table, out, args.format, prefix=args.prefix)
     n_p, n_q = table.shape
@@ -474,7 +474,7 @@ def cmd_export_fmu(args: argparse.Namespace) -> int:
         out,
         vdp=vdp,
         load_pressure=args.load_pressure,
-        switch_margin=args.switch_margin,
+        control=ControlSettings(switch_margin=args.switch_margin),
     )
     carried = "the digital pump" + ("" if vdp is None else " and the VDP (variable_pump)")
     print(f"wrote {written} ({written.stat().st_size / 1e6:.2f} MB): {carried}")
@@ -679,8 +679,9 @@ def build_parser() -> argparse.ArgumentParser:
     tbl.add_argument(
         "--switch-margin",
         type=float,
-        default=0.01,
-        help="the controller's switching margin, share of shaft power (default 0.01)",
+        default=None,
+        help="the controller's switching margin, share of shaft power (default "
+        f"{ControlSettings().switch_margin:g})",
     )
     tbl.set_defaults(run=cmd_export_table)
     fmu = what.add_parser(
@@ -706,8 +707,9 @@ def build_parser() -> argparse.ArgumentParser:
     fmu.add_argument(
         "--switch-margin",
         type=float,
-        default=0.01,
-        help="the switch_margin parameter's default, share of shaft power (default 0.01)",
+        default=None,
+        help="the switch_margin parameter's default, share of shaft power (default "
+        f"{ControlSettings().switch_margin:g})",
     )
     fmu.set_defaults(run=cmd_export_fmu)
     return parser

@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dhp import _dhp, _tables
 from dhp._arrays import flat_inputs, real_array
-from dhp._checks import real
+from dhp._checks import optional_real, real
 from dhp._dhp import InputError
 from dhp.units import M3S_PER_LPM
 
@@ -621,19 +621,19 @@ def random(
     duration: float,
     seed: int,
     *,
-    output_period: float = 0.01,
-    mean_flow: float = 14.0 * M3S_PER_LPM,
-    flow_std: float = 7.0 * M3S_PER_LPM,
-    max_flow: float = 32.0 * M3S_PER_LPM,
-    mean_pressure: float = 14e6,
-    pressure_std: float = 6e6,
-    min_pressure: float = 2e6,
-    max_pressure: float = 27e6,
+    output_period: float | None = None,
+    mean_flow: float | None = None,
+    flow_std: float | None = None,
+    max_flow: float | None = None,
+    mean_pressure: float | None = None,
+    pressure_std: float | None = None,
+    min_pressure: float | None = None,
+    max_pressure: float | None = None,
     standby_pressure: float | None = None,
-    bandwidth: float = 1.5,
-    correlation: float = 0.4,
-    idle_share: float = 0.2,
-    mean_idle: float = 1.5,
+    bandwidth: float | None = None,
+    correlation: float | None = None,
+    idle_share: float | None = None,
+    mean_idle: float | None = None,
 ) -> Cycle:
     """A synthetic, reproducible, fast-varying duty cycle with pressure: band-limited
     flow and pressure as a machine's load-sensing pump sees them, not a staircase.
@@ -685,24 +685,24 @@ def random(
     True
     """
     seed = _seed(seed)
-    min_p = real(min_pressure, "min_pressure")
+    settings = {
+        "output_period": output_period,
+        "mean_flow": mean_flow,
+        "flow_std": flow_std,
+        "max_flow": max_flow,
+        "mean_pressure": mean_pressure,
+        "pressure_std": pressure_std,
+        "min_pressure": min_pressure,
+        "max_pressure": max_pressure,
+        "standby_pressure": standby_pressure,
+        "bandwidth": bandwidth,
+        "correlation": correlation,
+        "idle_share": idle_share,
+        "mean_idle": mean_idle,
+    }
     core = _dhp.random_cycle(
         real(duration, "duration"),
         seed,
-        output_period=real(output_period, "output_period"),
-        mean_flow=real(mean_flow, "mean_flow"),
-        flow_std=real(flow_std, "flow_std"),
-        max_flow=real(max_flow, "max_flow"),
-        mean_pressure=real(mean_pressure, "mean_pressure"),
-        pressure_std=real(pressure_std, "pressure_std"),
-        min_pressure=min_p,
-        max_pressure=real(max_pressure, "max_pressure"),
-        standby_pressure=min_p
-        if standby_pressure is None
-        else real(standby_pressure, "standby_pressure"),
-        bandwidth=real(bandwidth, "bandwidth"),
-        correlation=real(correlation, "correlation"),
-        idle_share=real(idle_share, "idle_share"),
-        mean_idle=real(mean_idle, "mean_idle"),
+        **{name: optional_real(value, name) for name, value in settings.items()},
     )
     return Cycle._from_core(core, f"random(seed={seed})")

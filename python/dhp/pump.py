@@ -31,8 +31,9 @@ from numpy.typing import ArrayLike
 
 from dhp import _dhp
 from dhp._arrays import flat_inputs, real_array
-from dhp._checks import policy_or_none, real
+from dhp._checks import real
 from dhp._dhp import OperatingPoint
+from dhp._lib.settings import control_settings, reject_unknown
 from dhp._points import STATUS, points_frame
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.units import rpm
@@ -195,33 +196,32 @@ class DigitalPump:
         q: ArrayLike,
         p: ArrayLike,
         *,
-        policy: _dhp.Policy | None = None,
-        switch_margin: float = 0.01,
-        control_period: float = 0.01,
+        control: _dhp.ControlSettings | None = None,
+        **deprecated: Any,
     ) -> pl.DataFrame:
         """What the controller really runs along a sequence of demands: :meth:`best_many`'s
-        sequence-aware sibling. `q` and `p` are one demand per control instant
-        (`control_period` s apart); the controller keeps its memory from one to the next
-        (the current combination, held within `switch_margin` of the best's input power,
-        or as `policy` says: :class:`dhp.Policy` ``min_dwell``, ``cost_aware`` or a plan),
-        as in :func:`dhp.simulate` and :func:`dhp.score`. Columns as
+        sequence-aware sibling. `q` and `p` are one demand per control instant (the
+        control period of `control`, a :class:`dhp.ControlSettings`, apart); the
+        controller keeps its memory from one to the next (the current combination, held
+        within the switching margin of the best's input power, or as the policy says:
+        :class:`dhp.Policy` ``min_dwell``, ``cost_aware`` or a plan), as in
+        :func:`dhp.simulate` and :func:`dhp.score`. Columns as
         ``best_many(..., fallback=True)``'s (every instant a command, the status saying
-        why where the demand is not served exactly).
+        why where the demand is not served exactly). The keywords ``policy``,
+        ``switch_margin`` and ``control_period`` still work for this release, with a
+        :class:`DeprecationWarning`.
 
         >>> import numpy as np, dhp
         >>> pump = dhp.DigitalPump([dhp.FixedUnit.ideal(d) for d in (1e-6, 2e-6)])
         >>> q = np.array([1.0e-4, 1.6e-4, 1.0e-4, 1.6e-4])
-        >>> pump.schedule(q, 1e7, policy=dhp.Policy.min_dwell(1.0))["combination"].to_list()
+        >>> dwell = dhp.ControlSettings(policy=dhp.Policy.min_dwell(1.0))
+        >>> pump.schedule(q, 1e7, control=dwell)["combination"].to_list()
         [1, 1, 1, 1]
         """
+        control = control_settings(control, deprecated, "DigitalPump.schedule")
+        reject_unknown(deprecated, "schedule")
         (qa, pa), _, _ = flat_inputs(q, p, names=("q", "p"))
-        raw = self._core.commanded_sequence(
-            qa,
-            pa,
-            real(control_period, "control_period"),
-            real(switch_margin, "switch_margin"),
-            policy_or_none(policy),
-        )
+        raw = self._core.commanded_sequence(qa, pa, control)
         return points_frame(raw, variable=False, commanded=True)
 
     def combination_labels(self, masks: ArrayLike, *, names: bool = False) -> pl.Series:

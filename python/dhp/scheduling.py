@@ -6,12 +6,14 @@ the quasi-static bound every switching policy is measured against (issue 16).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import polars as pl
 
 from dhp import _dhp
 from dhp._checks import cycle_core, load_pressure_or_none, real
-from dhp._dhp import Policy
+from dhp._dhp import ControlSettings, Policy
+from dhp._lib.settings import control_settings, reject_unknown
 from dhp._points import points_frame
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump
@@ -54,13 +56,17 @@ def schedule(
     cycle: Cycle,
     load_pressure: float | None = None,
     *,
-    control_period: float = 0.01,
+    control: ControlSettings | None = None,
     commutation_penalty: float = 0.0,
     switching_costs: SwitchingCostTable | None = None,
+    **deprecated: Any,
 ) -> Schedule:
     """The optimal schedule of `pump` over `cycle`, quasi-statically.
 
-    At every control instant ``start + k·period`` (those of :func:`dhp.score`) each
+    At every control instant ``start + k·period`` (those of :func:`dhp.score`, the
+    period of `control`, a :class:`dhp.ControlSettings`: the plan replaces its policy
+    and margin; the keyword ``control_period`` still works for this release, with a
+    :class:`DeprecationWarning`) each
     combination that serves the demand is a candidate at its best point (the speed at
     which it delivers the demand, and that point's shaft power); a demand no combination
     serves has the controller's fallback as its one candidate, zero demand the standby
@@ -88,6 +94,8 @@ def schedule(
     >>> plan.plan["combination"].to_list(), plan.commutations
     ([1, 1, 1, 1, 1, 2, 2, 2, 2, 2], 1)
     """
+    control = control_settings(control, deprecated, "dhp.schedule")
+    reject_unknown(deprecated, "schedule")
     if not isinstance(pump, DigitalPump):
         raise _dhp.InputError(f"pump: expected a dhp.DigitalPump, got {type(pump).__name__}")
     costs = None
@@ -102,7 +110,7 @@ def schedule(
         pump._core,
         cycle_core(cycle),
         load_pressure_or_none(load_pressure),
-        real(control_period, "control_period"),
+        control,
         real(commutation_penalty, "commutation_penalty"),
         costs,
     )

@@ -5,18 +5,19 @@ wants, in the same :class:`dhp.Summary` the plant returns.
 
 from __future__ import annotations
 
+from typing import Any
+
 from dhp import _dhp
 from dhp._checks import (
     circuit_or_default,
     cycle_core,
     load_pressure_or_none,
     optional_real,
-    policy_or_none,
     pump_core,
-    real,
 )
-from dhp._dhp import Circuit, Policy
+from dhp._dhp import Circuit, ControlSettings
 from dhp._extrapolation import warn_if_extrapolated
+from dhp._lib.settings import control_settings, reject_unknown
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
@@ -29,19 +30,21 @@ def score(
     cycle: Cycle,
     load_pressure: float | None = None,
     *,
-    control_period: float = 0.01,
-    switch_margin: float = 0.01,
+    control: ControlSettings | None = None,
     circuit: Circuit | None = None,
     margin: float | None = None,
     relief_pressure: float | None = None,
-    policy: Policy | None = None,
+    **deprecated: Any,
 ) -> Summary:
     """Score `pump` over `cycle` against its load, quasi-statically.
 
     The load is :func:`dhp.simulate`'s: the relief valve cracking at `load_pressure`
     (Pa) for a flow-only cycle, the load-sensing load (`margin`, `relief_pressure`) for
-    a cycle with pressures. `policy` is the digital controller's (:class:`dhp.Policy`,
-    as in :func:`dhp.simulate`).
+    a cycle with pressures. `control` is the controller's settings
+    (:class:`dhp.ControlSettings`, as in :func:`dhp.simulate`; its ``commutation`` is
+    the plant's alone: no valve travels here). The keywords ``control_period``,
+    ``switch_margin`` and ``policy`` still work for this release, with a
+    :class:`DeprecationWarning`.
 
     At every control instant ``start + k·period`` the controller of :func:`dhp.simulate`
     decides for the demand (with its switching margin, and its handling of demands no
@@ -51,16 +54,16 @@ def score(
     dynamics (commutation transients, check-valve drops). `circuit` gives the relief
     valve (default: the paper's).
     """
+    control = control_settings(control, deprecated, "dhp.score")
+    reject_unknown(deprecated, "score")
     raw = _dhp.score(
         pump_core(pump),
         cycle_core(cycle),
         load_pressure_or_none(load_pressure),
-        real(control_period, "control_period"),
-        real(switch_margin, "switch_margin"),
+        control,
         circuit_or_default(circuit),
         optional_real(margin, "margin"),
         optional_real(relief_pressure, "relief_pressure"),
-        policy_or_none(policy),
     )
     summary = Summary._from_core(raw)
     warn_if_extrapolated(summary.extrapolated_time, summary.duration, "dhp.score")

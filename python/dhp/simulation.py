@@ -28,12 +28,11 @@ from dhp._checks import (
     cycle_core,
     load_pressure_or_none,
     optional_real,
-    policy_or_none,
     pump_core,
-    real,
 )
-from dhp._dhp import Circuit, Policy, SimulationOptions
+from dhp._dhp import Circuit, ControlSettings, IntegratorSettings, SimulationOptions
 from dhp._extrapolation import warn_if_extrapolated
+from dhp._lib.settings import control_settings, integrator_settings, reject_unknown
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
@@ -41,7 +40,15 @@ from dhp.summary import Summary
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["Circuit", "SimulationOptions", "SimulationResult", "Summary", "simulate"]
+__all__ = [
+    "Circuit",
+    "ControlSettings",
+    "IntegratorSettings",
+    "SimulationOptions",
+    "SimulationResult",
+    "Summary",
+    "simulate",
+]
 
 
 @dataclass(frozen=True)
@@ -83,22 +90,17 @@ def simulate(
     cycle: Cycle,
     load_pressure: float | None = None,
     *,
-    control_period: float = 0.01,
-    output_period: float = 0.01,
-    motor_tau: float | None = None,
-    switch_margin: float = 0.01,
-    rtol: float = 1e-4,
-    fixed_step: float | None = None,
-    max_step: float = 0.05,
-    atol_scale: float = 1.0,
+    control: ControlSettings | None = None,
+    integrator: IntegratorSettings | None = None,
     circuit: Circuit | None = None,
     margin: float | None = None,
     relief_pressure: float | None = None,
-    policy: Policy | None = None,
-    speed_follows_valves: bool = False,
+    output_period: float | None = None,
+    motor_tau: float | None = None,
     drive_dynamics: bool = True,
-    pump_inertia: float = 0.002,
-    speed_bandwidth: float = 125.66370614359172,
+    pump_inertia: float | None = None,
+    speed_bandwidth: float | None = None,
+    **deprecated: Any,
 ) -> SimulationResult:
     """Simulate `pump` over `cycle` against its load.
 
@@ -111,22 +113,12 @@ def simulate(
 
     Args:
         load_pressure: the relief valve's cracking pressure, Pa (flow-only cycles).
-        control_period: controller period, s (100 Hz by default).
-        output_period: sampling period of ``result.frame``, s.
-        motor_tau: first-order motor lag of the digital pump's drive, s (None: ideal).
-        switch_margin: the digital controller changes combination only to save more than
-            this share of shaft power (hysteresis against hunting), in [0, 1).
-        rtol: relative tolerance of the adaptive integrator, in (0, 0.1].
-        fixed_step: integrate with this fixed step (s) instead: BDF2, restarted by
-            backward Euler at every input change. Where Newton cannot take a step (a
-            commutation, the ideal motor's speed jumping), the step is split into
-            substeps up to the next grid point; 2e-5 s follows the paper's circuit to
-            1e-6 of the adaptive energies, 1e-3 s to about 1e-3.
-        max_step: largest integrator step, s.
-        atol_scale: multiplies the integrator's absolute tolerances (10 Pa for pressures,
-            1 nm for the relief spool's opening, 1e-6 for valve positions, ...). Below
-            ``rtol`` ≈ 1e-6 these bound the error, so a tighter run lowers both, e.g.
-            ``rtol=1e-8, atol_scale=1e-3``.
+        control: the controller's settings (:class:`dhp.ControlSettings`: its period,
+            the digital controller's switching margin and policy, and how a commutation
+            moves the speed; default the core's, the paper's controller at 100 Hz).
+        integrator: the integrator's settings (:class:`dhp.IntegratorSettings`: its
+            relative tolerance, absolute tolerance scale, largest step, or a fixed step;
+            default the core's).
         circuit: the test circuit's parameters (:class:`dhp.Circuit`; default: the
             paper's), its relief valve set to crack at `load_pressure` (or at
             `relief_pressure` under load sensing).
@@ -134,14 +126,12 @@ def simulate(
             :data:`dhp.cycles.LS_MARGIN`, 1.5 MPa, the margin
             :func:`dhp.cycles.from_actuators` adds; where the cycle's pressure is lower,
             the whole pressure).
-        policy: how the digital controller weighs a change of combination
-            (:class:`dhp.Policy`; default greedy with `switch_margin`):
-            ``Policy.min_dwell(s)``, ``Policy.cost_aware(horizon, switch_energy)``, or a
-            plan to follow (:meth:`dhp.Schedule.policy`). The VDP ignores it.
-        speed_follows_valves: during a commutation keep the digital pump's speed at what
-            the units actually connected need for the demand until each on/off valve
-            has moved (default False: the speed steps to the new combination's at the
-            decision while the valves lag by their dead times, the paper's controller).
+        relief_pressure: the safety valve's cracking pressure under load sensing, Pa
+            (default 10 % above the cycle's highest pressure, at least 1 MPa; below the
+            highest pressure it is refused).
+        output_period: sampling period of ``result.frame``, s (default the core's, that
+            of a 100 Hz controller).
+        motor_tau: first-order motor lag of the digital pump's drive, s (None: ideal).
         drive_dynamics: with a drive on the digital pump (``DigitalPump(..., drive=)``),
             simulate the shaft: J·dω/dt = T_motor − T_pump with the drive's and the
             pump's inertia, the drive's PI speed loop limited to its torque limit (with
@@ -149,11 +139,14 @@ def simulate(
             (default True). False keeps the ideal speed source and counts only the
             drive's losses. Without a drive it changes nothing.
         pump_inertia: inertia of the pump's rotating parts and coupling, kg·m², added to
-            the drive's rotor (default 0.002).
-        speed_bandwidth: the drive's speed loop bandwidth, rad/s (default 2π·20 Hz).
-        relief_pressure: the safety valve's cracking pressure under load sensing, Pa
-            (default 10 % above the cycle's highest pressure, at least 1 MPa; below the
-            highest pressure it is refused).
+            the drive's rotor (default the core's).
+        speed_bandwidth: the drive's speed loop bandwidth, rad/s (default the core's,
+            2π·20 Hz).
+
+    The keywords ``control_period``, ``switch_margin``, ``policy``,
+    ``speed_follows_valves`` (now in `control`) and ``rtol``, ``atol_scale``,
+    ``fixed_step``, ``max_step`` (now in `integrator`) still work for this release, with a
+    :class:`DeprecationWarning`.
 
     The frame's ``eta_v``, ``eta_m``, ``eta_g`` are the pump-outlet efficiencies (the
     paper's Eq. 1–3, each unit at its own outlet pressure), ``eta_system`` the
@@ -172,20 +165,17 @@ def simulate(
     a :class:`dhp.InputError` naming it.
     """
     core_pump, core_cycle = pump_core(pump), cycle_core(cycle)
+    control = control_settings(control, deprecated, "dhp.simulate")
+    integrator = integrator_settings(integrator, deprecated, "dhp.simulate")
+    reject_unknown(deprecated, "simulate")
     options = SimulationOptions(
-        control_period=real(control_period, "control_period"),
-        output_period=real(output_period, "output_period"),
+        control=control,
+        integrator=integrator,
+        output_period=optional_real(output_period, "output_period"),
         motor_tau=optional_real(motor_tau, "motor_tau"),
-        switch_margin=real(switch_margin, "switch_margin"),
-        rtol=real(rtol, "rtol"),
-        atol_scale=real(atol_scale, "atol_scale"),
-        fixed_step=optional_real(fixed_step, "fixed_step"),
-        max_step=real(max_step, "max_step"),
-        policy=policy_or_none(policy),
-        speed_follows_valves=bool(speed_follows_valves),
         drive_dynamics=bool(drive_dynamics),
-        pump_inertia=real(pump_inertia, "pump_inertia"),
-        speed_bandwidth=real(speed_bandwidth, "speed_bandwidth"),
+        pump_inertia=optional_real(pump_inertia, "pump_inertia"),
+        speed_bandwidth=optional_real(speed_bandwidth, "speed_bandwidth"),
     )
     load = load_pressure_or_none(load_pressure)
     margin, relief_pressure = (

@@ -50,7 +50,7 @@ import os
 import re
 import warnings
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -58,9 +58,10 @@ import numpy as np
 import polars as pl
 
 from dhp import _dhp, catalog
-from dhp._checks import cycle_core, optional_real, policy_or_none, real
-from dhp._dhp import Policy
+from dhp._checks import cycle_core, optional_real
+from dhp._dhp import ControlSettings
 from dhp._extrapolation import ExtrapolationWarning
+from dhp._lib.settings import control_settings, reject_unknown
 from dhp._mix import MIX as MIX  # the mix rows' cycle name, as before
 from dhp._mix import mix
 from dhp._unit import FixedUnit
@@ -200,9 +201,8 @@ class _Scoring:
     cycles: Sequence[Cycle]
     load_pressures: Sequence[float]
     speed_range: tuple[float, float]
-    policy: Policy | None = None
+    control: ControlSettings = field(default_factory=ControlSettings)
     optimum_penalty: float | None = None
-    switch_margin: float = 0.01
     drives: Sequence[Drive] = ()
 
 
@@ -210,10 +210,13 @@ def _fingerprint(designs: Sequence[Design], scoring: _Scoring, chunk_size: int) 
     s = scoring
     h = hashlib.sha256()
     # The defaults leave older digests as they were.
-    if s.policy is not None:
-        h.update(repr(s.policy).encode())
-    if s.switch_margin != 0.01:
-        h.update(f"margin {s.switch_margin!r}".encode())
+    default = ControlSettings()
+    if s.control.policy != default.policy:
+        h.update(repr(s.control.policy).encode())
+    if s.control.switch_margin != default.switch_margin:
+        h.update(f"margin {s.control.switch_margin!r}".encode())
+    if s.control.control_period != default.control_period:
+        h.update(f"period {s.control.control_period!r}".encode())
     if s.optimum_penalty is not None:
         h.update(f"optimum {s.optimum_penalty!r}".encode())
     for drive in s.drives:
@@ -250,8 +253,7 @@ def _score_chunk(scoring: _Scoring, designs: Sequence[Design], first_id: int) ->
             rpm(1000.0),
             cycle_core(cycle),
             [float(p) for p in loads if p is not None],
-            switch_margin=s.switch_margin,
-            policy=s.policy,
+            control=s.control,
             optimum_penalty=s.optimum_penalty,
             drives=[d._core for d in s.drives] or None,
         )
@@ -350,10 +352,10 @@ def run(
     chunk_size: int = 20_000,
     executor: Any = None,
     progress: Callable[[int, int], None] | None = None,
-    policy: Policy | None = None,
+    control: ControlSettings | None = None,
     optimum_penalty: float | None = None,
-    switch_margin: float = 0.01,
     drives: Sequence[Drive] | None = None,
+    **deprecated: Any,
 ) -> pl.DataFrame:
     """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `load_pressures` (Pa).
 
@@ -365,13 +367,14 @@ def run(
     per electrical energy), so a sweep chooses the motor size with the units (a
     drive too small for a design shows as ``unserved_s``: torque-limited time).
 
-    `policy` is the digital controller's (:class:`dhp.Policy`: greedy by default, with
-    `switch_margin`,
-    ``min_dwell`` or ``cost_aware``; a plan belongs to one design and is refused), so a
-    design that only looks good with a policy's help shows it. With `optimum_penalty`
-    (J per commutation) each design's own optimal schedule (:func:`dhp.schedule`) is
-    found too: ``optimal_energy_kj``, ``optimal_commutations`` and
-    ``switching_gap_kj``, how much the policy's energy + penalty · commutations lies
+    `control` is the controller's settings (:class:`dhp.ControlSettings`: its period,
+    switching margin and policy — greedy by default, ``min_dwell`` or ``cost_aware``; a
+    plan belongs to one design and is refused), so a design that only looks good with a
+    policy's help shows it; the keywords ``policy``, ``switch_margin`` and
+    ``control_period`` still work for this release, with a :class:`DeprecationWarning`.
+    With `optimum_penalty` (J per commutation) each design's own optimal schedule
+    (:func:`dhp.schedule`) is found too: ``optimal_energy_kj``, ``optimal_commutations``
+    and ``switching_gap_kj``, how much the policy's energy + penalty · commutations lies
     above the optimum's (a design that only looks good with perfect switching shows a
     large gap).
 
@@ -390,9 +393,9 @@ def run(
     cycles = _cycles(cycles)
     members = _family(family)
     load_pressures = _loads(load_pressures)
-    policy = policy_or_none(policy)
+    control = control_settings(control, deprecated, "dhp.sweep.run")
+    reject_unknown(deprecated, "run")
     optimum_penalty = optional_real(optimum_penalty, "optimum_penalty")
-    switch_margin = real(switch_margin, "switch_margin")
     given = [] if drives is None else list(drives)
     for i, drive in enumerate(given):
         if not isinstance(drive, Drive):
@@ -402,9 +405,8 @@ def run(
         cycles,
         load_pressures,
         speed_range,
-        policy,
+        control,
         optimum_penalty,
-        switch_margin,
         tuple(given),
     )
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:

@@ -24,7 +24,7 @@ import numpy as np
 import polars as pl
 
 from dhp._checks import real
-from dhp._dhp import Circuit, InputError, Policy
+from dhp._dhp import Circuit, ControlSettings, InputError, Policy
 from dhp._extrapolation import ExtrapolationWarning
 from dhp.cycles import LS_MARGIN, Cycle
 from dhp.pump import DigitalPump
@@ -117,7 +117,9 @@ def _runner(pump: DigitalPump, q: float, p: float, settle: float, circuit: Circu
             plan = Policy.follow([0.0, BEFORE], [a, b])
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ExtrapolationWarning)
-                result = simulate(pump, cycle, policy=plan, circuit=circuit)
+                result = simulate(
+                    pump, cycle, control=ControlSettings(policy=plan), circuit=circuit
+                )
             frame = result.frame
             done[(a, b)] = (result.summary, frame["t"].to_numpy(), frame["active"].to_numpy())
         return done[(a, b)]

@@ -3,63 +3,30 @@
 //! to for the flow the pump then delivers. No valve dynamics, no stored energy: the
 //! plant ([`crate::plant`]) adds those. It returns the plant's [`Summary`] type.
 
-use crate::controller::{
-    check_margin, settle, Controller, DigitalController, Policy, VariableController,
-};
+use crate::controller::{settle, ControlSettings, Controller, VariableController};
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
-use crate::error::{require_positive, Result};
+use crate::error::Result;
 use crate::load::Load;
 use crate::point::Status;
 use crate::pump::{DigitalPump, VariableDisplacementPump};
 use crate::summary::{Accumulator, Summary};
-
-/// How the scorer's controller runs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScoreOptions {
-    /// Controller period, s (default 0.01, as the plant's).
-    pub control_period: f64,
-    /// The digital controller's switching margin (see [`crate::controller`]).
-    pub switch_margin: f64,
-    /// The digital controller's policy (default `Greedy` with the margin).
-    pub policy: Policy,
-}
-
-impl Default for ScoreOptions {
-    fn default() -> Self {
-        ScoreOptions {
-            control_period: 0.01,
-            switch_margin: 0.01,
-            policy: Policy::Greedy,
-        }
-    }
-}
-
-impl ScoreOptions {
-    pub fn validate(&self) -> Result<()> {
-        require_positive("control_period", self.control_period)?;
-        check_margin(self.switch_margin)?;
-        Ok(())
-    }
-}
 
 /// Scores the digital pump over `cycle` against `load`.
 pub fn score_digital(
     pump: &DigitalPump,
     cycle: &Cycle,
     load: &Load,
-    opts: &ScoreOptions,
+    control: &ControlSettings,
 ) -> Result<Summary> {
-    opts.validate()?;
+    let mut controller = control.digital(pump)?;
     load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
-    let mut controller =
-        DigitalController::new(pump, opts.switch_margin)?.with_policy(opts.policy.clone())?;
     Ok(score_with(
         &mut controller,
         cycle,
         load,
-        opts.control_period,
+        control.control_period,
     ))
 }
 
@@ -68,9 +35,9 @@ pub fn score_variable(
     pump: &VariableDisplacementPump,
     cycle: &Cycle,
     load: &Load,
-    opts: &ScoreOptions,
+    control: &ControlSettings,
 ) -> Result<Summary> {
-    opts.validate()?;
+    control.validate()?;
     load.check(pump.limits(), cycle)?;
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     let mut controller = VariableController::new(pump);
@@ -78,7 +45,7 @@ pub fn score_variable(
         &mut controller,
         cycle,
         load,
-        opts.control_period,
+        control.control_period,
     ))
 }
 
@@ -164,7 +131,7 @@ mod tests {
         )
         .unwrap();
         let load = Load::relief(10e6).unwrap();
-        let s = score_digital(&pump, &cycle, &load, &ScoreOptions::default()).unwrap();
+        let s = score_digital(&pump, &cycle, &load, &ControlSettings::default()).unwrap();
         assert!((s.mean_eta_g - 1.0).abs() < 1e-12);
         assert!((s.useful_efficiency() - 1.0).abs() < 1e-12);
         assert!((s.duration - 20.0).abs() < 1e-12);
@@ -187,7 +154,7 @@ mod tests {
         .unwrap();
         let cycle = Cycle::new(vec![0.0, 10.0], vec![LPM, LPM], Interpolation::Step).unwrap();
         let load = Load::relief(10e6).unwrap();
-        let s = score_digital(&pump, &cycle, &load, &ScoreOptions::default()).unwrap();
+        let s = score_digital(&pump, &cycle, &load, &ControlSettings::default()).unwrap();
         assert!((s.unserved_time() - 10.0).abs() < 1e-12);
         assert!((s.time_by_status[Status::BelowMinimum as usize] - 10.0).abs() < 1e-12);
         // The excess raises the pressure: the relief valve passes 4 L/min.
@@ -212,7 +179,7 @@ mod tests {
         let flows = vec![3.0 * LPM, 3.0 * LPM];
         let step = Cycle::new(vec![0.0, 5.0], flows.clone(), Interpolation::Step).unwrap();
         let line = Cycle::new(vec![0.0, 5.0], flows, Interpolation::Linear).unwrap();
-        let opts = ScoreOptions::default();
+        let opts = ControlSettings::default();
         let a = score_digital(&pump, &step, &load, &opts).unwrap();
         let b = score_digital(&pump, &line, &load, &opts).unwrap();
         assert_eq!(a, b);
@@ -220,7 +187,7 @@ mod tests {
             &pump,
             &step,
             &load,
-            &ScoreOptions {
+            &ControlSettings {
                 control_period: 0.0,
                 ..opts
             }

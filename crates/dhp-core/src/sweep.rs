@@ -9,6 +9,7 @@
 //! design is scored on each of them (a motor size chosen with the units), the scorer
 //! then minimising electrical power.
 
+use crate::controller::ControlSettings;
 use crate::cycle::Cycle;
 use crate::drive::Drive;
 use crate::error::{CoreError, Result};
@@ -16,7 +17,7 @@ use crate::family::Family;
 use crate::load::Load;
 use crate::pump::{DigitalPump, DigitalPumpConfig};
 use crate::schedule::{schedule_load, NoSwitchingCost, ScheduleOptions};
-use crate::score::{score_digital, ScoreOptions};
+use crate::score::score_digital;
 use crate::summary::Summary;
 use rayon::prelude::*;
 
@@ -41,10 +42,10 @@ pub fn score_design(
     pump: &DigitalPump,
     cycle: &Cycle,
     load: &Load,
-    opts: &ScoreOptions,
+    control: &ControlSettings,
     optimum_penalty: Option<f64>,
 ) -> Result<DesignScore> {
-    let summary = score_digital(pump, cycle, load, opts)?;
+    let summary = score_digital(pump, cycle, load, control)?;
     let optimum = match optimum_penalty {
         None => None,
         Some(penalty) => {
@@ -56,7 +57,7 @@ pub fn score_design(
                 pump,
                 cycle,
                 load,
-                opts.control_period,
+                control.control_period,
                 &settings,
                 &NoSwitchingCost,
             )?;
@@ -101,10 +102,10 @@ pub fn sweep(
     config: &DigitalPumpConfig,
     cycle: &Cycle,
     loads: &[Load],
-    opts: &ScoreOptions,
+    control: &ControlSettings,
     optimum_penalty: Option<f64>,
 ) -> Result<Vec<DesignScore>> {
-    opts.validate()?;
+    control.validate()?;
     if let Some(penalty) = optimum_penalty {
         crate::error::require_non_negative("optimum_penalty", penalty)?;
     }
@@ -129,7 +130,13 @@ pub fn sweep(
             for drive in on {
                 let driven = pump.clone().with_drive(drive.cloned());
                 for load in loads {
-                    scores.push(score_design(&driven, cycle, load, opts, optimum_penalty)?);
+                    scores.push(score_design(
+                        &driven,
+                        cycle,
+                        load,
+                        control,
+                        optimum_penalty,
+                    )?);
                 }
             }
             Ok(scores)
@@ -166,7 +173,7 @@ mod tests {
             &DigitalPumpConfig::default(),
             &cycle,
             &[Load::relief(10e6).unwrap()],
-            &ScoreOptions::default(),
+            &ControlSettings::default(),
             Some(0.0),
         )
         .unwrap();
@@ -186,7 +193,7 @@ mod tests {
             &DigitalPumpConfig::default(),
             &cycle,
             &[Load::relief(10e6).unwrap()],
-            &ScoreOptions::default(),
+            &ControlSettings::default(),
             None,
         )
         .unwrap_err();
@@ -216,7 +223,7 @@ mod tests {
                 &DigitalPumpConfig::default(),
                 &cycle,
                 &loads,
-                &ScoreOptions::default(),
+                &ControlSettings::default(),
                 None,
             )
             .unwrap()
@@ -236,7 +243,8 @@ mod tests {
                     )
                     .unwrap()
                     .with_drive(Some(drives[i].clone()));
-                    let alone = score_digital(&pump, &cycle, &loads[j], &ScoreOptions::default());
+                    let alone =
+                        score_digital(&pump, &cycle, &loads[j], &ControlSettings::default());
                     assert_eq!(s, &alone.unwrap());
                     // The drive's losses add to the shaft energy, unless its torque
                     // limit made the pump deliver less (the half-size drive at 20 MPa).

@@ -2,6 +2,7 @@
 //! and inputs, and once initialised its [`Model`]. Every method returns what went wrong
 //! as a message; [`crate::fmi3`] logs it and turns it into `fmi3Error`.
 
+use dhp_core::controller::ControlSettings;
 use dhp_core::load::Load;
 use dhp_core::plant::{CircuitParams, Held, Reading, Settings, SimulationOptions};
 
@@ -231,9 +232,12 @@ impl Instance {
             Load::relief(self.load_pressure).map_err(core)?
         };
         let opts = SimulationOptions {
-            control_period: p.control_period,
+            control: ControlSettings {
+                control_period: p.control_period,
+                switch_margin: p.switch_margin,
+                ..ControlSettings::default()
+            },
             output_period: p.control_period,
-            switch_margin: p.switch_margin,
             integrator: Settings {
                 rtol: self.tolerance.unwrap_or(p.rtol),
                 atol_scale: p.atol_scale,

@@ -77,3 +77,23 @@ pub fn check_shape(name: &str, shape: &[usize], expected: &[usize]) -> PyResult<
         )))
     }
 }
+
+/// An optional number argument: `None` stays `None`; a real number (int, float, a
+/// numpy scalar) is its value; anything else (a string, a bool, a complex number) is an
+/// `InputError` naming `name`, as the Python layer's own check says it.
+pub fn optional_real(value: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
+    let Some(v) = value else { return Ok(None) };
+    if v.is_none() {
+        return Ok(None);
+    }
+    let py = v.py();
+    let kind = v.get_type().name()?.to_string();
+    let real = py.import("numbers")?.getattr("Real")?;
+    if kind == "bool" || kind == "bool_" || !v.is_instance(&real)? {
+        let shown: String = v.repr()?.to_string().chars().take(40).collect();
+        return Err(input_error(format!(
+            "{name}: expected a real number, got {kind} {shown}"
+        )));
+    }
+    Ok(Some(v.extract::<f64>()?))
+}

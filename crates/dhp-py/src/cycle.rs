@@ -1,12 +1,9 @@
-//! `Cycle`: the core's duty cycle (validated in Rust), and the pieces of a run's
-//! settings and results that cross the boundary with it (`SimulationOptions`, the
-//! summary as a dict).
+//! `Cycle`: the core's duty cycle (validated in Rust), and the summary of a run over it
+//! as a dict.
 
 use crate::arrays::slice;
 use crate::errors::{guarded, input_error, DhpErr};
 use dhp_core::cycle::{Cycle, Interpolation};
-use dhp_core::plant::options::{DEFAULT_PUMP_INERTIA, DEFAULT_SPEED_BANDWIDTH};
-use dhp_core::plant::{Settings, SimulationOptions};
 use dhp_core::summary::Summary;
 use dhp_core::Status;
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -119,117 +116,6 @@ impl PyCycle {
             py,
             (0..n).map(|k| self.inner.instant(k, period)).collect(),
         ))
-    }
-}
-
-/// How a simulation runs (checked in the core when made).
-#[pyclass(name = "SimulationOptions", module = "dhp._dhp", frozen)]
-#[derive(Clone)]
-pub struct PySimulationOptions {
-    pub inner: SimulationOptions,
-}
-
-#[pymethods]
-impl PySimulationOptions {
-    #[new]
-    #[pyo3(signature = (*, control_period=0.01, output_period=0.01, motor_tau=None,
-                        switch_margin=0.01, rtol=1e-4, atol_scale=1.0, fixed_step=None,
-                        max_step=0.05, policy=None, speed_follows_valves=false,
-                        drive_dynamics=true, pump_inertia=0.002,
-                        speed_bandwidth=125.66370614359172))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        control_period: f64,
-        output_period: f64,
-        motor_tau: Option<f64>,
-        switch_margin: f64,
-        rtol: f64,
-        atol_scale: f64,
-        fixed_step: Option<f64>,
-        max_step: f64,
-        policy: Option<PyRef<'_, crate::policy::PyPolicy>>,
-        speed_follows_valves: bool,
-        drive_dynamics: bool,
-        pump_inertia: f64,
-        speed_bandwidth: f64,
-    ) -> PyResult<Self> {
-        // The signature spells the core's defaults out (a text signature shows literals).
-        debug_assert_eq!(DEFAULT_PUMP_INERTIA, 0.002);
-        debug_assert_eq!(DEFAULT_SPEED_BANDWIDTH, 125.66370614359172);
-        let inner = SimulationOptions {
-            control_period,
-            output_period,
-            motor_tau,
-            switch_margin,
-            policy: policy.map_or(dhp_core::controller::Policy::Greedy, |p| p.inner.clone()),
-            speed_follows_valves,
-            drive_dynamics,
-            pump_inertia,
-            speed_bandwidth,
-            integrator: Settings {
-                rtol,
-                atol_scale,
-                fixed_step,
-                max_step,
-                ..Settings::default()
-            },
-        };
-        inner.validate().map_err(DhpErr)?;
-        Ok(PySimulationOptions { inner })
-    }
-    #[getter]
-    fn control_period(&self) -> f64 {
-        self.inner.control_period
-    }
-    #[getter]
-    fn output_period(&self) -> f64 {
-        self.inner.output_period
-    }
-    #[getter]
-    fn motor_tau(&self) -> Option<f64> {
-        self.inner.motor_tau
-    }
-    #[getter]
-    fn switch_margin(&self) -> f64 {
-        self.inner.switch_margin
-    }
-    #[getter]
-    fn policy(&self) -> crate::policy::PyPolicy {
-        crate::policy::PyPolicy {
-            inner: self.inner.policy.clone(),
-        }
-    }
-    #[getter]
-    fn speed_follows_valves(&self) -> bool {
-        self.inner.speed_follows_valves
-    }
-    #[getter]
-    fn drive_dynamics(&self) -> bool {
-        self.inner.drive_dynamics
-    }
-    #[getter]
-    fn pump_inertia(&self) -> f64 {
-        self.inner.pump_inertia
-    }
-    #[getter]
-    fn speed_bandwidth(&self) -> f64 {
-        self.inner.speed_bandwidth
-    }
-    #[getter]
-    fn rtol(&self) -> f64 {
-        self.inner.integrator.rtol
-    }
-    #[getter]
-    fn atol_scale(&self) -> f64 {
-        self.inner.integrator.atol_scale
-    }
-    #[getter]
-    fn fixed_step(&self) -> Option<f64> {
-        self.inner.integrator.fixed_step
-    }
-    #[getter]
-    fn max_step(&self) -> f64 {
-        self.inner.integrator.max_step
     }
 }
 

@@ -4,11 +4,13 @@
 mod actuators;
 mod arrays;
 mod circuit;
+mod control;
 mod cycle;
 mod drives;
 mod errors;
 mod fmu;
 mod maps;
+mod options;
 mod plant;
 mod policy;
 mod pool;
@@ -43,7 +45,9 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pumps::status_names, m)?)?;
     m.add_class::<cycle::PyCycle>()?;
     m.add_class::<circuit::PyCircuit>()?;
-    m.add_class::<cycle::PySimulationOptions>()?;
+    m.add_class::<control::PyControlSettings>()?;
+    m.add_class::<options::PyIntegratorSettings>()?;
+    m.add_class::<options::PySimulationOptions>()?;
     m.add_class::<policy::PyPolicy>()?;
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::fmu_binary, m)?)?;

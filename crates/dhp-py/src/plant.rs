@@ -2,15 +2,16 @@
 //! quasi-statically through the same controller.
 
 use crate::circuit::PyCircuit;
-use crate::cycle::{summary_dict, PyCycle, PySimulationOptions};
+use crate::control::PyControlSettings;
+use crate::cycle::{summary_dict, PyCycle};
 use crate::errors::{guarded, input_error, DhpErr};
-use crate::policy::PyPolicy;
+use crate::options::PySimulationOptions;
 use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
-use dhp_core::controller::Policy;
+use dhp_core::controller::ControlSettings;
 use dhp_core::cycle::Cycle;
 use dhp_core::load::Load;
 use dhp_core::plant::{simulate_digital, simulate_variable, CircuitParams, SimulationOutput};
-use dhp_core::score::{score_digital, score_variable, ScoreOptions};
+use dhp_core::score::{score_digital, score_variable};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -112,20 +113,18 @@ pub fn simulate<'py>(
 /// The quasi-static summary of `pump` over `cycle` against its load (as `simulate`):
 /// the plant's controller at every control instant, no dynamics.
 #[pyfunction]
-#[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, switch_margin=0.01,
-                    circuit=None, margin=None, relief_pressure=None, policy=None))]
+#[pyo3(signature = (pump, cycle, load_pressure, control=None, circuit=None, margin=None,
+                    relief_pressure=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn score<'py>(
     py: Python<'py>,
     pump: &Bound<'py, PyAny>,
     cycle: PyRef<'py, PyCycle>,
     load_pressure: Option<f64>,
-    control_period: f64,
-    switch_margin: f64,
+    control: Option<PyRef<'py, PyControlSettings>>,
     circuit: Option<PyRef<'py, PyCircuit>>,
     margin: Option<f64>,
     relief_pressure: Option<f64>,
-    policy: Option<PyRef<'py, PyPolicy>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let cycle = &cycle.inner;
@@ -136,11 +135,7 @@ pub fn score<'py>(
             relief_pressure,
         };
         let load = load_for(cycle, &params, args)?;
-        let opts = ScoreOptions {
-            control_period,
-            switch_margin,
-            policy: policy.map_or(Policy::Greedy, |p| p.inner.clone()),
-        };
+        let opts = control.map_or_else(ControlSettings::default, |c| c.inner.clone());
         let summary = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();
             crate::pool::detach(py, || score_digital(&core, cycle, &load, &opts))

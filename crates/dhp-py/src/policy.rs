@@ -80,7 +80,17 @@ impl PyPolicy {
             .into_pyobject(py)
             .map(|t| t.into_any())
     }
-    fn __repr__(&self) -> String {
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyPolicy>()
+            .is_ok_and(|o| o.get().inner == self.inner)
+    }
+    fn __hash__(&self) -> PyResult<isize> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "unhashable type: 'Policy'",
+        ))
+    }
+    pub fn __repr__(&self) -> String {
         match &self.inner {
             Policy::Greedy => "Policy.greedy()".into(),
             Policy::MinDwell { dwell } => format!("Policy.min_dwell({dwell})"),

@@ -5,7 +5,7 @@ use crate::drives::PyDrive;
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::units::{PyFixedUnit, PyVariableUnit};
 use dhp_core::batch::PointColumns;
-use dhp_core::controller::{DigitalController, VariableController};
+use dhp_core::controller::{ControlSettings, DigitalController, VariableController};
 use dhp_core::point::share;
 use dhp_core::pump::{DisplacementReference, SpeedMode};
 use dhp_core::{DigitalPump, DigitalPumpConfig, OperatingPoint, Status, VariableDisplacementPump};
@@ -388,25 +388,23 @@ impl PyDigitalPump {
         })
     }
     /// The controller's commands along a sequence of demands, one per control instant
-    /// (`control_period` apart), with its memory (margin, policy): a dict of numpy columns.
-    #[pyo3(signature = (q, p, control_period=0.01, switch_margin=0.01, policy=None))]
+    /// (`control`'s period apart), with its memory (margin, policy): a dict of numpy
+    /// columns.
+    #[pyo3(signature = (q, p, control=None))]
     fn commanded_sequence<'py>(
         &self,
         py: Python<'py>,
         q: PyReadonlyArray1<'py, f64>,
         p: PyReadonlyArray1<'py, f64>,
-        control_period: f64,
-        switch_margin: f64,
-        policy: Option<PyRef<'py, crate::policy::PyPolicy>>,
+        control: Option<PyRef<'py, crate::control::PyControlSettings>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         guarded(|| {
             let (q, p) = (slice(&q), slice(&p));
             let pump = &self.inner;
-            let policy = policy.map_or(dhp_core::controller::Policy::Greedy, |p| p.inner.clone());
+            let control = control.map_or_else(ControlSettings::default, |c| c.inner.clone());
             digital_columns(py, || {
-                let controller =
-                    DigitalController::new(pump, switch_margin)?.with_policy(policy)?;
-                controller.commanded_sequence(&q, &p, control_period)
+                let period = control.control_period;
+                control.digital(pump)?.commanded_sequence(&q, &p, period)
             })
         })
     }

@@ -1,22 +1,24 @@
 //! `schedule`: the optimal sequence of combinations over a known cycle (issue 16), the
 //! quasi-static bound every switching policy is measured against.
 
+use crate::control::PyControlSettings;
 use crate::cycle::PyCycle;
 use crate::errors::{guarded, DhpErr};
 use crate::pumps::{columns, PyDigitalPump};
+use dhp_core::controller::ControlSettings;
 use dhp_core::schedule::{schedule_cycle, MeasuredCosts, NoSwitchingCost, ScheduleOptions};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// The optimal plan of `pump` over `cycle`'s control instants: a dict with the point
+/// The optimal plan of `pump` over `cycle`'s control instants (`control`'s period): a dict with the point
 /// columns (as `best_many`'s, plus `n_active`), `time` and `dt` per instant, and the
 /// totals `energy_in`, `switching_energy`, `commutations`, `cost`. Each commutation
 /// costs the penalty `commutation_penalty` (J) plus, with `switching_costs` =
 /// (pressures, flows, pairs, energies), the energy measured in the plant for its pair
 /// (see dhp-core `MeasuredCosts`).
 #[pyfunction]
-#[pyo3(signature = (pump, cycle, load_pressure, control_period=0.01, commutation_penalty=0.0,
+#[pyo3(signature = (pump, cycle, load_pressure, control=None, commutation_penalty=0.0,
                     switching_costs=None))]
 #[allow(clippy::type_complexity)]
 pub fn schedule<'py>(
@@ -24,13 +26,18 @@ pub fn schedule<'py>(
     pump: PyRef<'py, PyDigitalPump>,
     cycle: PyRef<'py, PyCycle>,
     load_pressure: Option<f64>,
-    control_period: f64,
+    control: Option<PyRef<'py, PyControlSettings>>,
     commutation_penalty: f64,
     switching_costs: Option<(Vec<f64>, Vec<f64>, Vec<(u32, u32)>, Vec<Vec<f64>>)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let core = pump.inner.clone();
         let cycle = &cycle.inner;
+        // The plan's instants are the controller's (its period); its rule is the plan.
+        let control_period = control.map_or_else(
+            || ControlSettings::default().control_period,
+            |c| c.inner.control_period,
+        );
         let opts = ScheduleOptions {
             commutation_penalty,
             prune: true,

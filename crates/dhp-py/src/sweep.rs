@@ -1,12 +1,13 @@
 //! Design sweeps: many digital-pump designs scored over a duty cycle.
 
+use crate::control::PyControlSettings;
 use crate::cycle::PyCycle;
 use crate::errors::{guarded, DhpErr};
 use crate::units::PyFixedUnit;
+use dhp_core::controller::ControlSettings;
 use dhp_core::family::Family;
 use dhp_core::load::Load;
 use dhp_core::plant::CircuitParams;
-use dhp_core::score::ScoreOptions;
 use dhp_core::sweep::{sweep as core_sweep, DesignScore};
 use dhp_core::DigitalPumpConfig;
 use numpy::PyArray1;
@@ -56,8 +57,7 @@ fn columns<'py>(py: Python<'py>, scores: &[DesignScore]) -> PyResult<Bound<'py, 
 /// load pressure over the cycle; columns in design-major order. GIL released, all cores.
 #[pyfunction]
 #[pyo3(signature = (family, designs, speed_min, speed_max, standby_speed, cycle, load_pressures,
-                    control_period=0.01, switch_margin=0.01, policy=None,
-                    optimum_penalty=None, drives=None))]
+                    control=None, optimum_penalty=None, drives=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -68,9 +68,7 @@ pub fn sweep<'py>(
     standby_speed: f64,
     cycle: PyRef<'py, PyCycle>,
     load_pressures: Vec<f64>,
-    control_period: f64,
-    switch_margin: f64,
-    policy: Option<PyRef<'py, crate::policy::PyPolicy>>,
+    control: Option<PyRef<'py, PyControlSettings>>,
     optimum_penalty: Option<f64>,
     drives: Option<Vec<PyRef<'py, crate::drives::PyDrive>>>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -116,8 +114,8 @@ pub fn sweep<'py>(
             standby_speed,
             ..Default::default()
         };
-        let policy = policy.map_or(dhp_core::controller::Policy::Greedy, |p| p.inner.clone());
-        if matches!(policy, dhp_core::controller::Policy::Follow { .. }) {
+        let control = control.map_or_else(ControlSettings::default, |c| c.inner.clone());
+        if matches!(control.policy, dhp_core::controller::Policy::Follow { .. }) {
             return Err(DhpErr(dhp_core::CoreError::invalid(
                 "policy",
                 "a plan is one design's; a sweep scores each design under an online \
@@ -125,11 +123,6 @@ pub fn sweep<'py>(
             ))
             .into());
         }
-        let opts = ScoreOptions {
-            control_period,
-            switch_margin,
-            policy,
-        };
         let scores = crate::pool::detach(py, || {
             core_sweep(
                 &family,
@@ -138,7 +131,7 @@ pub fn sweep<'py>(
                 &config,
                 cycle,
                 &loads,
-                &opts,
+                &control,
                 optimum_penalty,
             )
         })

@@ -23,8 +23,10 @@ from __future__ import annotations
 import json
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from dhp._dhp import InputError
+from dhp._dhp import ControlSettings, InputError
+from dhp._lib.settings import control_settings, reject_unknown
 from dhp.export import c_header, files, structured_text
 from dhp.export.fmi import fmu
 from dhp.export.grid import DEFAULT_FLOW_RESOLUTION, MAX_NODES, build
@@ -106,13 +108,18 @@ def table(
     flow_points: int = 61,
     pressure_points: int = 26,
     flow_resolution: float = DEFAULT_FLOW_RESOLUTION,
-    switch_margin: float = 0.01,
+    control: ControlSettings | None = None,
     max_nodes: int = MAX_NODES,
+    **deprecated: Any,
 ) -> ControllerTable:
     """The controller table of `pump` (:func:`dhp.export.grid.build` takes the grid
-    settings: flows in m³/s, pressures in Pa), written into the folder `out` in
+    settings: flows in m³/s, pressures in Pa, and the controller's settings whose
+    switching margin the table's bands carry), written into the folder `out` in
     `formats` when `out` is given (:func:`write`). The formats are checked before the
-    table is built."""
+    table is built. The keyword ``switch_margin`` still works for this release, with a
+    :class:`DeprecationWarning`."""
+    control = control_settings(control, deprecated, "dhp.export.table")
+    reject_unknown(deprecated, "table")
     if out is not None:
         _formats(formats)
         c_header.check_prefix(prefix)
@@ -125,7 +132,7 @@ def table(
         flow_points=flow_points,
         pressure_points=pressure_points,
         flow_resolution=flow_resolution,
-        switch_margin=switch_margin,
+        control=control,
         max_nodes=max_nodes,
     )
     if out is not None:

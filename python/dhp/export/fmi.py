@@ -33,7 +33,8 @@ import numpy as np
 
 from dhp import _dhp
 from dhp._checks import real
-from dhp._dhp import InputError
+from dhp._dhp import ControlSettings, InputError, IntegratorSettings
+from dhp._lib.settings import control_settings, integrator_settings, reject_unknown
 from dhp.pump import DigitalPump, VariableDisplacementPump
 
 __all__ = ["MODEL_IDENTIFIER", "VARIABLES", "Variable", "fmu"]
@@ -283,14 +284,13 @@ def fmu(
     *,
     vdp: VariableDisplacementPump | None = None,
     load_pressure: float = 10e6,
-    switch_margin: float = 0.01,
-    control_period: float = 0.01,
-    rtol: float = 1e-4,
-    atol_scale: float = 1.0,
+    control: ControlSettings | None = None,
+    integrator: IntegratorSettings | None = None,
     load_sensing: bool = False,
     margin: float = _dhp.LS_MARGIN,
     relief_pressure: float = 25e6,
     model_name: str | None = None,
+    **deprecated: Any,
 ) -> Path:
     """Write `pump` as an FMI 3.0 co-simulation FMU to `path` (``.fmu`` added if
     missing); returns the file written.
@@ -300,13 +300,43 @@ def fmu(
     ``variable_pump`` parameter selects) or a variable pump alone. The keywords are the
     parameters' defaults (SI units; a user of the FMU may change each before
     initialisation): the relief setting `load_pressure` (the ``load_pressure`` input's
-    start), the controller's `switch_margin` and `control_period`, the integrator's
-    `rtol` and `atol_scale` (as :func:`dhp.simulate` takes them), and with
-    `load_sensing` the load-sensing `margin` and safety valve `relief_pressure`.
+    start), the controller's switching margin and period from `control` (a
+    :class:`dhp.ControlSettings`), the integrator's relative tolerance and absolute
+    tolerance scale from `integrator` (a :class:`dhp.IntegratorSettings`; as
+    :func:`dhp.simulate` takes both, their defaults the core's), and with
+    `load_sensing` the load-sensing `margin` and safety valve `relief_pressure`. The
+    FMU runs the greedy controller with the paper's stepped speed: another policy or
+    commutation in `control` is refused, as is a fixed step or another largest step in
+    `integrator`. The keywords ``switch_margin``, ``control_period``, ``rtol`` and
+    ``atol_scale`` still work for this release, with a :class:`DeprecationWarning`.
 
     Raises :class:`dhp.InputError` for a pump of another type, a bad setting, or a build
     of dhp that carries no FMU binary (only Linux x86-64 builds do).
     """
+    control = control_settings(control, deprecated, "dhp.export.fmu")
+    integrator = integrator_settings(integrator, deprecated, "dhp.export.fmu")
+    reject_unknown(deprecated, "fmu")
+    default_control, default_integrator = ControlSettings(), IntegratorSettings()
+    if control.policy != default_control.policy:
+        raise InputError(
+            f"control: the FMU runs the greedy controller; policy {control.policy!r} is not "
+            "exported"
+        )
+    if control.commutation != default_control.commutation:
+        raise InputError(
+            f"control: the FMU's commutations step the speed at the decision "
+            f"({default_control.commutation!r}); {control.commutation!r} is not exported"
+        )
+    if (integrator.fixed_step, integrator.max_step) != (
+        default_integrator.fixed_step,
+        default_integrator.max_step,
+    ):
+        raise InputError(
+            "integrator: the FMU takes the relative tolerance and the absolute tolerance "
+            "scale; a fixed step or another largest step is not exported"
+        )
+    control_period, switch_margin = control.control_period, control.switch_margin
+    rtol, atol_scale = integrator.rtol, integrator.atol_scale
     digital: DigitalPump | None
     variable: VariableDisplacementPump | None
     if isinstance(pump, VariableDisplacementPump):
@@ -323,16 +353,11 @@ def fmu(
         )
     for key, value in (
         ("load_pressure", load_pressure),
-        ("control_period", control_period),
-        ("rtol", rtol),
-        ("atol_scale", atol_scale),
         ("margin", margin),
         ("relief_pressure", relief_pressure),
     ):
         if real(value, key) <= 0:
             raise InputError(f"{key}: must be > 0, got {value}")
-    if not 0 <= real(switch_margin, "switch_margin") < 1:
-        raise InputError(f"switch_margin: a share of shaft power in [0, 1), got {switch_margin}")
     binary = _dhp.fmu_binary()
     if not binary:
         raise InputError("this build of dhp carries no FMU binary (Linux x86-64 builds do)")

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dhp._checks import real
-from dhp._dhp import InputError
+from dhp._dhp import ControlSettings, InputError
 from dhp.export.lookup import FEASIBLE, ControllerTable
 from dhp.pump import DigitalPump
 from dhp.units import lpm
@@ -221,7 +221,7 @@ def build(
     flow_points: int = 61,
     pressure_points: int = 26,
     flow_resolution: float = DEFAULT_FLOW_RESOLUTION,
-    switch_margin: float = 0.01,
+    control: ControlSettings | None = None,
     max_nodes: int = MAX_NODES,
 ) -> ControllerTable:
     """The controller table of `pump` (see the module docs for the grid).
@@ -233,8 +233,10 @@ def build(
         flow_points: uniform flow nodes before refinement (at least 3).
         pressure_points: pressure nodes (at least 2).
         flow_resolution: how close the nodes around a change of command are, m³/s.
-        switch_margin: the controller's switching margin (share of shaft power, as
-            :func:`dhp.simulate` takes it) whose bands the table carries.
+        control: the controller's settings (:class:`dhp.ControlSettings`, as
+            :func:`dhp.simulate` takes them; default the core's) whose switching margin's
+            bands the table carries. The table holds greedy decisions: another policy is
+            refused.
         max_nodes: refuse a grid of more nodes than this.
 
     Raises :class:`dhp.InputError` naming the setting: not a digital pump, a grid too
@@ -247,9 +249,16 @@ def build(
         )
     if pump.speeds is not None:
         raise InputError("pump: a stepped-speed pump is not supported by the table export yet")
-    margin = real(switch_margin, "switch_margin")
-    if not 0.0 <= margin < 1.0:
-        raise InputError(f"switch_margin: a share of shaft power in [0, 1), got {margin}")
+    if control is None:
+        control = ControlSettings()
+    elif not isinstance(control, ControlSettings):
+        raise InputError(f"control: expected a dhp.ControlSettings, got {type(control).__name__}")
+    if control.policy.kind != "greedy":
+        raise InputError(
+            f"control: a table holds the greedy controller's decisions (with its switching "
+            f"margin's bands); policy {control.policy!r} is not exported"
+        )
+    margin = control.switch_margin
     for name, n, least in (
         ("flow_points", flow_points, 3),
         ("pressure_points", pressure_points, 2),

@@ -14,7 +14,9 @@ import numpy as np
 import polars as pl
 
 from dhp import _dhp, catalog
+from dhp._dhp import ControlSettings
 from dhp._extrapolation import ExtrapolationWarning
+from dhp._lib.settings import control_settings
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.cycles import LS_MARGIN, Cycle, paper
 from dhp.drives import Drive
@@ -90,10 +92,10 @@ def _at_level(frame: pl.DataFrame, level: float) -> float:
     return float(frame["eta_g"].to_numpy()[settled].mean()) if settled.any() else float("nan")
 
 
-def _level_score(pump: Pump, level: float, load: float) -> float:
+def _level_score(pump: Pump, level: float, load: float, control: ControlSettings) -> float:
     """The controller's η_g holding one demand level (quasi-statically)."""
     steady = Cycle(np.array([0.0, 1.0]), np.array([level, level]), name="level")
-    return score(pump, steady, load).mean_eta_g
+    return score(pump, steady, load, control=control).mean_eta_g
 
 
 def _row(
@@ -102,6 +104,7 @@ def _row(
     cycle: Cycle,
     load: Load,
     quasi_static: bool,
+    control: ControlSettings,
 ) -> tuple[dict[str, object], SimulationResult | None]:
     positive = cycle.flows[cycle.flows > 0]
     low, high = float(positive.min()), float(positive.max())
@@ -116,15 +119,16 @@ def _row(
     levels = load is not None
     low_eta = high_eta = largest_eps = None
     if quasi_static:
-        s = score(pump, cycle, load)
+        s = score(pump, cycle, load, control=control)
         if levels:
             assert load is not None
-            low_eta, high_eta = _level_score(pump, low, load), _level_score(pump, high, load)
+            low_eta = _level_score(pump, low, load, control)
+            high_eta = _level_score(pump, high, load, control)
             if isinstance(pump, VariableDisplacementPump):
                 p = _dhp.relief_static_pressure(load, high)
                 largest_eps = pump.best(high, p).displacement_fraction
     else:
-        result = simulate(pump, cycle, load)
+        result = simulate(pump, cycle, load, control=control)
         s = result.summary
         if levels:
             low_eta, high_eta = _at_level(result.frame, low), _at_level(result.frame, high)
@@ -176,6 +180,7 @@ def run(
     with_drives: bool = True,
     drives: Sequence[Drive] | None = None,
     vdp_motor: Drive | None = None,
+    control: ControlSettings | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> StudyResult:
     """Run the study; see :mod:`dhp.study`. Pressures in Pa, speeds in rad/s.
@@ -193,10 +198,15 @@ def run(
     servo, with and without the shaft's dynamics, and the VDP on `vdp_motor`, default
     the 6-pole IE3 motor on the grid; skipped with ``with_drives=False``) and the
     paper's figure set. The same inputs give the same numbers.
+
+    `control` is the controller the table's and the wire-to-oil runs use (a
+    :class:`dhp.ControlSettings`; default the core's, the paper's controller); the setup
+    names it. The policies table compares its own set of controllers.
     """
     from dhp import plot
 
     started = time.perf_counter()
+    control = control_settings(control, {}, "dhp.study.run")
     cycle = cycle or paper()
     units = (
         list(units)
@@ -239,7 +249,7 @@ def run(
         for k, (name, load) in enumerate(jobs, 1):
             mode = " (quasi-static)" if quasi_static else ""
             _say(progress, f"[{k}/{len(jobs)}] {name} at {load_label(load)}{mode}")
-            row, result = _row(name, pumps[name], cycle, load, quasi_static)
+            row, result = _row(name, pumps[name], cycle, load, quasi_static, control)
             rows.append(row)
             runs[(name, load)] = result
         switching = pl.DataFrame()
@@ -262,6 +272,7 @@ def run(
                 drives=drives,
                 vdp_motor=vdp_motor,
                 quasi_static=quasi_static,
+                control=control,
             )
         if with_sensitivity:
             _say(progress, "sensitivity to the choices the paper leaves open")
@@ -324,6 +335,7 @@ def run(
             f"displacement reference {vdp_pump.reference}"
         ),
         "model": "quasi-static (controller only)" if quasi_static else "full plant dynamics",
+        "controller": _controller_setup(control),
     }
     return StudyResult(
         table,
@@ -339,6 +351,17 @@ def run(
         setup,
         switching,
         wire,
+    )
+
+
+def _controller_setup(control: ControlSettings) -> str:
+    """The controller the study ran, in words (the paper's when it is the default)."""
+    paper_like = control == ControlSettings()
+    name = "the paper's (the core's default)" if paper_like else "as given"
+    return (
+        f"{name}: {control.policy!r} with a {100 * control.switch_margin:g} % switching "
+        f"margin, every {1e3 * control.control_period:g} ms, commutations "
+        f"{control.commutation.replace('_', ' ')}"
     )
 
 

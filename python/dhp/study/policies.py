@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import polars as pl
 
-from dhp._dhp import Policy
+from dhp._dhp import ControlSettings, Policy
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump
 from dhp.scheduling import schedule
@@ -18,13 +18,15 @@ from dhp.simulation import simulate
 
 __all__ = ["PENALTIES", "POLICIES", "policies"]
 
-#: The online policies compared: the default, two that weigh a switch, and the default
-#: with the speed following the valves (a plant option; the scorer has no valves).
-POLICIES: tuple[tuple[str, Policy | None, bool], ...] = (
-    ("greedy, 1 % margin", None, False),
-    ("min_dwell 0.5 s", Policy.min_dwell(0.5), False),
-    ("cost_aware 0.5 s, 50 J", Policy.cost_aware(0.5, 50.0), False),
-    ("greedy, speed follows the valves", None, True),
+_DEFAULT = ControlSettings()
+#: The online controllers compared: the default, two policies that weigh a switch, and
+#: the default with the speed following the valves (a plant setting; the scorer has no
+#: valves).
+POLICIES: tuple[tuple[str, ControlSettings], ...] = (
+    (f"greedy, {100 * _DEFAULT.switch_margin:g} % margin", _DEFAULT),
+    ("min_dwell 0.5 s", _DEFAULT.replace(policy=Policy.min_dwell(0.5))),
+    ("cost_aware 0.5 s, 50 J", _DEFAULT.replace(policy=Policy.cost_aware(0.5, 50.0))),
+    ("greedy, speed follows the valves", _DEFAULT.replace(commutation="follows_valves")),
 )
 #: Penalties per commutation (J) of the optimum's energy–commutations front; the plant
 #: follows the plans of those in :data:`FOLLOWED`.
@@ -46,21 +48,16 @@ def policies(
     rows = []
     for load in load_pressures:
         label = "load sensing" if load is None else f"{load / 1e6:g} MPa"
-        for name, policy, follows in POLICIES:
-            quasi = score(pump, cycle, load, policy=policy)
-            plant = (
-                None
-                if quasi_static
-                else simulate(
-                    pump, cycle, load, policy=policy, speed_follows_valves=follows
-                ).summary
-            )
+        for name, control in POLICIES:
+            quasi = score(pump, cycle, load, control=control)
+            plant = None if quasi_static else simulate(pump, cycle, load, control=control).summary
             rows.append(_row(name, "online", label, quasi.energy_in, quasi.commutations, plant))
         for penalty in PENALTIES:
             plan = schedule(pump, cycle, load, commutation_penalty=penalty)
             plant = None
             if not quasi_static and penalty in FOLLOWED:
-                plant = simulate(pump, cycle, load, policy=plan.policy()).summary
+                followed = ControlSettings(policy=plan.policy())
+                plant = simulate(pump, cycle, load, control=followed).summary
             name = f"optimal, {penalty:g} J per commutation"
             rows.append(_row(name, "optimal", label, plan.energy_in, plan.commutations, plant))
     return pl.DataFrame(rows, infer_schema_length=None)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import polars as pl
 
-from dhp._dhp import Circuit
+from dhp._dhp import Circuit, ControlSettings
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.scoring import score
@@ -100,7 +100,11 @@ def sensitivity(
             {"circuit": Circuit(check_opening_range=0.5e6, unit_volume=1e-5)},
             {DHP},
         ),
-        ("no switching margin (greedy at every instant)", {"switch_margin": 0.0}, {DHP}),
+        (
+            "no switching margin (greedy at every instant)",
+            {"control": ControlSettings(switch_margin=0.0)},
+            {DHP},
+        ),
         (f"VDP displacement reference '{other.reference}'", {"pump": other}, {VDP}),
         (f"{STANDBY:g} s of standby before and after", {"cycle": with_standby(cycle)}, {DHP, VDP}),
     ]

@@ -30,6 +30,9 @@ use crate::load::LoadAt;
 use crate::point::{OperatingPoint, Status};
 use crate::pump::{DigitalPump, VariableDisplacementPump};
 
+mod settings;
+pub use settings::{Commutation, ControlSettings};
+
 /// A decision: how the engine classified the demand, and what the pump then does.
 ///
 /// `point` is the steady point of the command at the decision's pressure: for a served

@@ -17,7 +17,7 @@ use super::options::SimulationOptions;
 use super::reading::Reading;
 use super::recorder::{Probe, Recorder, SimulationOutput};
 use super::shaft::Shaft;
-use crate::controller::{settle, Controller, Decision, DigitalController};
+use crate::controller::{settle, Commutation, Controller, Decision, DigitalController};
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
 use crate::error::{CoreError, Result};
@@ -40,7 +40,7 @@ pub fn simulate_digital(
     check_cycle_flow(cycle.max_flow(), pump.max_flow())?;
     opts.validate_for(cycle)?;
     let mut plant = DigitalPlant::new(pump, load, params, opts, cycle.start(), cycle.end(), cycle)?;
-    plant.limit_instants(cycle.instant_count(opts.control_period));
+    plant.limit_instants(cycle.instant_count(opts.control.control_period));
     plant.advance_to(cycle.end(), cycle)?;
     Ok(plant.finish(cycle))
 }
@@ -110,8 +110,7 @@ impl<'a> DigitalPlant<'a> {
             let shaft = Shaft::new(drive, opts.pump_inertia, opts.speed_bandwidth)?;
             circuit.shaft = Some(shaft);
         }
-        let mut controller =
-            DigitalController::new(pump, opts.switch_margin)?.with_policy(opts.policy.clone())?;
+        let mut controller = opts.control.digital(pump)?;
         let mut relief = ReliefSetting::default();
         let mut load = load;
         relief.apply(inputs, pump.limits(), &mut circuit.params, &mut load)?;
@@ -154,14 +153,14 @@ impl<'a> DigitalPlant<'a> {
             f,
             t: t0,
             t0,
-            period: opts.control_period,
+            period: opts.control.control_period,
             next_instant: 1,
             instants: usize::MAX,
             measures,
             next_measures,
             events_due: false,
             relief,
-            speed_follows_valves: opts.speed_follows_valves,
+            speed_follows_valves: opts.control.commutation == Commutation::FollowsValves,
             ideal_speed: opts.motor_tau.is_none(),
             hold_resting: true,
         };

@@ -3,6 +3,7 @@
 
 mod runs {
     use super::super::*;
+    use crate::controller::ControlSettings;
     use crate::cycle::Interpolation;
     use crate::fixtures::gear_unit;
     use crate::pump::DigitalPumpConfig;
@@ -194,7 +195,10 @@ mod runs {
         let pump = DigitalPump::new(vec![gear_unit(4.0)], DigitalPumpConfig::default()).unwrap();
         let cycle = Cycle::new(vec![0.0, 1.0], vec![0.0, 0.0], Interpolation::Step).unwrap();
         let bad = SimulationOptions {
-            control_period: 0.0,
+            control: ControlSettings {
+                control_period: 0.0,
+                ..Default::default()
+            },
             ..Default::default()
         };
         assert!(simulate_digital(&pump, &cycle, &relief(10e6), None, &bad).is_err());
@@ -407,7 +411,7 @@ mod holding {
         let run = |hold: bool| {
             let mut plant = DigitalPlant::new(&pump, &load, None, &opts, 0.0, 6.0, &cycle).unwrap();
             plant.hold_resting = hold;
-            plant.limit_instants(cycle.instant_count(opts.control_period));
+            plant.limit_instants(cycle.instant_count(opts.control.control_period));
             let mut most_held = 0;
             for k in 1..=60 {
                 plant.advance_to(0.1 * k as f64, &cycle).unwrap();

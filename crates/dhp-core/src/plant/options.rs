@@ -1,9 +1,10 @@
-//! What to simulate and how finely: the controller's period and margin, the output
-//! sampling, the motor lag, and the integrator's settings — each checked here, so every
-//! caller (Python, a Rust program, an FMU) gets the same errors.
+//! What to simulate and how finely: the controller's settings ([`ControlSettings`]),
+//! the output sampling, the motor lag and the drive's dynamics, and the integrator's
+//! settings — each checked here, so every caller (Python, a Rust program, an FMU) gets
+//! the same errors.
 
 use super::integrator::Settings;
-use crate::controller::{check_margin, Policy};
+use crate::controller::ControlSettings;
 use crate::cycle::Cycle;
 use crate::error::{require_finite, require_positive, CoreError, Result};
 
@@ -21,21 +22,12 @@ pub const DEFAULT_SPEED_BANDWIDTH: f64 = 2.0 * std::f64::consts::PI * 20.0;
 /// What to simulate and how finely.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOptions {
-    /// Controller period, s (default 0.01: a 100 Hz controller).
-    pub control_period: f64,
+    /// The controller's settings (period, margin, policy, speed during a commutation).
+    pub control: ControlSettings,
     /// Output sampling period, s (default 0.01).
     pub output_period: f64,
     /// First-order motor time constant, s; `None`: the speed follows its command at once.
     pub motor_tau: Option<f64>,
-    /// The digital controller's switching margin (see [`crate::controller`]), default 0.01.
-    pub switch_margin: f64,
-    /// The digital controller's policy (default `Greedy` with the margin).
-    pub policy: Policy,
-    /// The digital pump's speed during a commutation: `false` (default, the paper's
-    /// controller) steps it to the new combination's speed at the decision while the
-    /// on/off valves lag by their dead times; `true` keeps it at the speed the units
-    /// actually connected need for the demand until each valve has moved.
-    pub speed_follows_valves: bool,
     /// With a drive on the digital pump: `true` (default) simulates the shaft (inertia,
     /// the drive's speed loop and torque limit, [`super::shaft`]); `false` keeps the
     /// ideal speed source and counts only the drive's losses.
@@ -51,12 +43,9 @@ pub struct SimulationOptions {
 impl Default for SimulationOptions {
     fn default() -> Self {
         SimulationOptions {
-            control_period: 0.01,
+            control: ControlSettings::default(),
             output_period: 0.01,
             motor_tau: None,
-            switch_margin: 0.01,
-            policy: Policy::Greedy,
-            speed_follows_valves: false,
             drive_dynamics: true,
             pump_inertia: DEFAULT_PUMP_INERTIA,
             speed_bandwidth: DEFAULT_SPEED_BANDWIDTH,
@@ -68,9 +57,8 @@ impl Default for SimulationOptions {
 impl SimulationOptions {
     /// Checks every setting, naming the offending one and its valid range.
     pub fn validate(&self) -> Result<()> {
-        require_positive("control_period", self.control_period)?;
+        self.control.validate()?;
         require_positive("output_period", self.output_period)?;
-        check_margin(self.switch_margin)?;
         if let Some(tau) = self.motor_tau {
             require_positive("motor_tau", tau)?;
         }
@@ -82,26 +70,7 @@ impl SimulationOptions {
             ));
         }
         require_positive("speed_bandwidth", self.speed_bandwidth)?;
-        let s = &self.integrator;
-        require_positive("rtol", s.rtol)?;
-        if s.rtol > MAX_RTOL {
-            return Err(CoreError::invalid(
-                "rtol",
-                format!(
-                    "{} is too loose to resolve the valves: use at most {MAX_RTOL}",
-                    s.rtol
-                ),
-            ));
-        }
-        require_positive("atol_scale", s.atol_scale)?;
-        if let Some(h) = s.fixed_step {
-            require_positive("fixed_step", h)?;
-        }
-        require_positive("max_step", s.max_step)?;
-        require_positive("min_step", s.min_step)?;
-        require_positive("max_steps_per_second", s.max_steps_per_second)?;
-        require_finite("min_step", s.min_step)?;
-        Ok(())
+        self.integrator.validate()
     }
 
     /// [`Self::validate`] plus what depends on the cycle (the number of samples).
@@ -121,6 +90,31 @@ impl SimulationOptions {
     }
 }
 
+impl Settings {
+    /// Checks the integrator's settings, naming the offending one and its valid range.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("rtol", self.rtol)?;
+        if self.rtol > MAX_RTOL {
+            return Err(CoreError::invalid(
+                "rtol",
+                format!(
+                    "{} is too loose to resolve the valves: use at most {MAX_RTOL}",
+                    self.rtol
+                ),
+            ));
+        }
+        require_positive("atol_scale", self.atol_scale)?;
+        if let Some(h) = self.fixed_step {
+            require_positive("fixed_step", h)?;
+        }
+        require_positive("max_step", self.max_step)?;
+        require_positive("min_step", self.min_step)?;
+        require_positive("max_steps_per_second", self.max_steps_per_second)?;
+        require_finite("min_step", self.min_step)?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,9 +126,9 @@ mod tests {
             f(&mut o);
             o.validate().unwrap_err().to_string()
         };
-        assert!(bad(|o| o.control_period = 0.0).starts_with("control_period"));
+        assert!(bad(|o| o.control.control_period = 0.0).starts_with("control_period"));
         assert!(bad(|o| o.output_period = f64::NAN).starts_with("output_period"));
-        assert!(bad(|o| o.switch_margin = 1.5).starts_with("switch_margin"));
+        assert!(bad(|o| o.control.switch_margin = 1.5).starts_with("switch_margin"));
         assert!(bad(|o| o.motor_tau = Some(-1.0)).starts_with("motor_tau"));
         assert!(bad(|o| o.integrator.rtol = 0.5).starts_with("rtol"));
         assert!(bad(|o| o.integrator.rtol = 0.0).starts_with("rtol"));

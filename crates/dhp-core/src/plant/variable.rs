@@ -34,7 +34,7 @@ pub fn simulate_variable(
     opts.validate_for(cycle)?;
     let mut plant =
         VariablePlant::new(pump, load, params, opts, cycle.start(), cycle.end(), cycle)?;
-    plant.limit_instants(cycle.instant_count(opts.control_period));
+    plant.limit_instants(cycle.instant_count(opts.control.control_period));
     plant.advance_to(cycle.end(), cycle)?;
     Ok(plant.finish())
 }
@@ -121,7 +121,7 @@ impl<'a> VariablePlant<'a> {
             f,
             t: t0,
             t0,
-            period: opts.control_period,
+            period: opts.control.control_period,
             next_instant: 1,
             instants: usize::MAX,
             measures,

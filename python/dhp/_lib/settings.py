@@ -1,0 +1,107 @@
+"""The settings objects at the door: a :class:`dhp.ControlSettings` or
+:class:`dhp.IntegratorSettings` as given (or the core's defaults), with the flat keywords
+they replace still taken for one release, each with a :class:`DeprecationWarning` that
+names its replacement. No default is written here: every one comes from the core.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+from dhp._checks import real
+from dhp._dhp import ControlSettings, InputError, IntegratorSettings, Policy
+
+__all__ = ["CONTROL_KEYWORDS", "INTEGRATOR_KEYWORDS", "control_settings", "integrator_settings"]
+
+#: The flat keywords :class:`dhp.ControlSettings` replaces: old name -> its setting.
+CONTROL_KEYWORDS = {
+    "control_period": "control_period",
+    "switch_margin": "switch_margin",
+    "policy": "policy",
+    "speed_follows_valves": "commutation",
+}
+
+#: The flat keywords :class:`dhp.IntegratorSettings` replaces.
+INTEGRATOR_KEYWORDS = ("rtol", "atol_scale", "fixed_step", "max_step")
+
+
+def _warn(where: str, old: str, new: str, stacklevel: int) -> None:
+    warnings.warn(
+        f"{where}: the keyword {old}= is deprecated and will be removed in the next "
+        f"release; pass {new} instead",
+        DeprecationWarning,
+        stacklevel=stacklevel + 1,
+    )
+
+
+def control_settings(
+    control: object, legacy: dict[str, Any], where: str, *, stacklevel: int = 3
+) -> ControlSettings:
+    """`control` (None: the core's defaults), with the deprecated keywords of
+    :data:`CONTROL_KEYWORDS` popped from `legacy` and applied over it."""
+    if control is None:
+        settings = ControlSettings()
+    elif isinstance(control, ControlSettings):
+        settings = control
+    else:
+        raise InputError(
+            f"control: expected a dhp.ControlSettings (e.g. dhp.ControlSettings("
+            f"switch_margin=0.02)), got {type(control).__name__}"
+        )
+    changes: dict[str, Any] = {}
+    for old, new in CONTROL_KEYWORDS.items():
+        if old not in legacy:
+            continue
+        value = legacy.pop(old)
+        if old == "speed_follows_valves":
+            _warn(
+                where, old, "control=dhp.ControlSettings(commutation='follows_valves')", stacklevel
+            )
+            if not isinstance(value, bool):
+                raise InputError(f"speed_follows_valves: expected a bool, got {value!r:.40}")
+            changes[new] = "follows_valves" if value else "stepped"
+        elif old == "policy":
+            _warn(where, old, "control=dhp.ControlSettings(policy=...)", stacklevel)
+            changes[new] = Policy.greedy() if value is None else value  # None was greedy
+        else:
+            _warn(where, old, f"control=dhp.ControlSettings({new}=...)", stacklevel)
+            changes[new] = real(value, old)
+    return settings.replace(**changes) if changes else settings
+
+
+def integrator_settings(
+    integrator: object, legacy: dict[str, Any], where: str, *, stacklevel: int = 3
+) -> IntegratorSettings:
+    """`integrator` (None: the core's defaults), with the deprecated keywords of
+    :data:`INTEGRATOR_KEYWORDS` popped from `legacy` and applied over it."""
+    if integrator is None:
+        settings = IntegratorSettings()
+    elif isinstance(integrator, IntegratorSettings):
+        settings = integrator
+    else:
+        raise InputError(
+            f"integrator: expected a dhp.IntegratorSettings (e.g. dhp.IntegratorSettings("
+            f"rtol=1e-6)), got {type(integrator).__name__}"
+        )
+    given = {k: legacy.pop(k) for k in INTEGRATOR_KEYWORDS if k in legacy}
+    if not given:
+        return settings
+    for old in given:
+        _warn(where, old, f"integrator=dhp.IntegratorSettings({old}=...)", stacklevel)
+    merged = {
+        "rtol": settings.rtol,
+        "atol_scale": settings.atol_scale,
+        "fixed_step": settings.fixed_step,
+        "max_step": settings.max_step,
+    }
+    for k, v in given.items():
+        merged[k] = None if k == "fixed_step" and v is None else real(v, k)
+    return IntegratorSettings(**merged)
+
+
+def reject_unknown(legacy: dict[str, Any], where: str) -> None:
+    """What is left of `legacy` is no keyword of `where`: the TypeError Python gives."""
+    if legacy:
+        name = next(iter(legacy))
+        raise TypeError(f"{where}() got an unexpected keyword argument {name!r}")
