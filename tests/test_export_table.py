@@ -282,7 +282,7 @@ def test_a_twelve_unit_table_builds_in_seconds():
         ({"flow_resolution": u.lpm(5)}, "flow_resolution: grid too coarse"),
         ({"flow_resolution": 1e-20}, "flow_resolution: grid too fine"),
         ({"max_nodes": 100}, "grid too fine"),
-        ({"switch_margin": 1.5}, "switch_margin"),
+        ({"control": {"switch_margin": 1.5}}, "switch_margin"),
         ({"pressure_range": (2e7, 1e7)}, "pressure_range"),
         ({"flow_range": (1e-5, 1e-4)}, "flow_range"),
         ({"formats": "xls"}, "format: 'xls'"),
@@ -291,6 +291,8 @@ def test_a_twelve_unit_table_builds_in_seconds():
 )
 def test_bad_settings_are_named(tmp_path, pump, kwargs, match):
     with pytest.raises(dhp.InputError, match=re.escape(match)):
+        if "control" in kwargs:  # a settings object is checked when made: made here
+            kwargs = {**kwargs, "control": dhp.ControlSettings(**kwargs["control"])}
         export.table(pump, tmp_path / "out", **kwargs)
 
 

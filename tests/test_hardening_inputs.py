@@ -116,12 +116,21 @@ def test_non_numbers_are_refused_with_the_argument_name(paper_dhp, paper_vdp, ba
         "p": lambda: paper_vdp.best(q, bad),
         "omega": lambda: paper_dhp.evaluate((0,), bad, p),
         "load_pressure": lambda: dhp.simulate(paper_dhp, cycle, bad),
-        "rtol": lambda: dhp.simulate(paper_dhp, cycle, p, rtol=bad),
-        "switch_margin": lambda: dhp.score(paper_dhp, cycle, p, switch_margin=bad),
+        "rtol": lambda: dhp.simulate(
+            paper_dhp, cycle, p, integrator=dhp.IntegratorSettings(rtol=bad)
+        ),
+        "switch_margin": lambda: dhp.score(
+            paper_dhp, cycle, p, control=dhp.ControlSettings(switch_margin=bad)
+        ),
         "standby_speed": lambda: dhp.DigitalPump(paper_dhp.units, standby_speed=bad),
         "tau": lambda: dhp.VariableDisplacementPump(paper_vdp.unit, tau=bad),
     }
     for name, call in calls.items():
+        if bad is None and name in ("rtol", "switch_margin"):
+            # A setting of a dhp.IntegratorSettings or dhp.ControlSettings given as None
+            # is the core's default, not a bad number: the run is good. (None was refused
+            # only through the old flat keywords rtol= and switch_margin=.)
+            continue
         # No load pressure means the cycle's own (load sensing), and a list is a pressure
         # over time: both are refused for a flow-only cycle with what to do instead.
         sensing = name == "load_pressure" and (bad is None or isinstance(bad, list))
@@ -187,7 +196,9 @@ def test_unit_mistakes_and_loose_tolerances_are_refused_not_run(paper_dhp):
             run(paper_dhp, liters, 10e6)
     for rtol in (0.5, 1.0, 2.0):
         with pytest.raises(dhp.InputError, match=r"^rtol: .*at most 0.1"):
-            dhp.simulate(paper_dhp, _constant(u.lpm(5)), 10e6, rtol=rtol)
+            dhp.simulate(
+                paper_dhp, _constant(u.lpm(5)), 10e6, integrator=dhp.IntegratorSettings(rtol=rtol)
+            )
 
 
 # --- processes -------------------------------------------------------------------------

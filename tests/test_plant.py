@@ -153,7 +153,9 @@ def test_motor_lag_smooths_the_speed(paper_dhp):
 def test_fixed_step_mode_agrees_with_adaptive(paper_dhp):
     window = cycles.Cycle(np.array([5.0, 6.0, 7.0]), u.lpm(np.array([2.0, 5.0, 5.0])))
     adaptive = dhp.simulate(paper_dhp, window, u.mpa(10))
-    fixed = dhp.simulate(paper_dhp, window, u.mpa(10), fixed_step=2e-5)
+    fixed = dhp.simulate(
+        paper_dhp, window, u.mpa(10), integrator=dhp.IntegratorSettings(fixed_step=2e-5)
+    )
     a, f = adaptive.frame["pressure"].to_numpy(), fixed.frame["pressure"].to_numpy()
     assert np.sqrt(np.mean((a - f) ** 2)) / f.mean() < 1e-3
     # Energies across the commutation: the fixed-step (BDF2) run conserves energy and
@@ -209,7 +211,9 @@ def test_fixed_steps_get_through_jumps_by_splitting_them(paper_dhp, step):
     one = dhp.DigitalPump([catalog.load("azpw-8")])
     for pump, cycle in ((paper_dhp, window), (one, drop)):
         adaptive = dhp.simulate(pump, cycle, u.mpa(20)).summary
-        fixed = dhp.simulate(pump, cycle, u.mpa(20), fixed_step=step).summary
+        fixed = dhp.simulate(
+            pump, cycle, u.mpa(20), integrator=dhp.IntegratorSettings(fixed_step=step)
+        ).summary
         tolerance = 1e-4 if step <= 1e-4 else 1e-3
         assert fixed.energy_in == pytest.approx(adaptive.energy_in, rel=tolerance)
         assert abs(fixed.energy_balance_error) < tolerance

@@ -64,7 +64,9 @@ def test_dhp_converges_to_the_reference_at_its_tolerances(paper_dhp, dhp_referen
     # at most, shaft energy 1.6e-8 apart). A wrong term anywhere would stall this at
     # its own size.
     ref = dhp_reference
-    result = dhp.simulate(paper_dhp, _window(), 20e6, rtol=1e-9, atol_scale=1e-3)
+    result = dhp.simulate(
+        paper_dhp, _window(), 20e6, integrator=dhp.IntegratorSettings(rtol=1e-9, atol_scale=1e-3)
+    )
     assert _compare(result, ref) < 1e-6
     diff = result.frame["pressure"].to_numpy() - ref.pressure
     assert np.abs(diff).max() < 50.0  # Pa, at about 20 MPa
@@ -74,7 +76,9 @@ def test_dhp_converges_to_the_reference_at_its_tolerances(paper_dhp, dhp_referen
 def test_atol_scale_must_be_positive(paper_dhp):
     for bad in (0.0, -1.0, float("nan")):
         with pytest.raises(dhp.InputError, match="atol_scale"):
-            dhp.simulate(paper_dhp, _window(), 20e6, atol_scale=bad)
+            dhp.simulate(
+                paper_dhp, _window(), 20e6, integrator=dhp.IntegratorSettings(atol_scale=bad)
+            )
 
 
 @pytest.mark.slow

@@ -31,8 +31,10 @@ def ranking(paper_dhp, machine) -> dict[str, tuple[dhp.Summary, dhp.Summary]]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
         for name, policy in policies.items():
-            quasi = dhp.score(paper_dhp, machine, policy=policy)
-            plant = dhp.simulate(paper_dhp, machine, policy=policy).summary
+            quasi = dhp.score(paper_dhp, machine, control=dhp.ControlSettings(policy=policy))
+            plant = dhp.simulate(
+                paper_dhp, machine, control=dhp.ControlSettings(policy=policy)
+            ).summary
             out[name] = (quasi, plant)
     return out
 
@@ -72,7 +74,8 @@ def test_policies_are_named_objects(paper_dhp):
     assert options.control.policy.kind == "min_dwell"
     flow = cycles.Cycle(np.array([0.0, 1.0]), np.array([1e-4, 1e-4]))
     with pytest.raises(dhp.InputError, match=r"policy: expected a dhp\.Policy"):
-        dhp.score(paper_dhp, flow, 10e6, policy="greedy")  # type: ignore[arg-type]
+        greedy = dhp.ControlSettings(policy="greedy")  # type: ignore[arg-type]
+        dhp.score(paper_dhp, flow, 10e6, control=greedy)
     with pytest.raises(dhp.InputError, match=r"^dwell:"):
         Policy.min_dwell(-1.0)
     with pytest.raises(dhp.InputError, match=r"^horizon:"):
@@ -80,9 +83,19 @@ def test_policies_are_named_objects(paper_dhp):
     with pytest.raises(dhp.InputError, match=r"^switch_energy:"):
         Policy.cost_aware(1.0, float("nan"))
     with pytest.raises(dhp.InputError, match=r"^plan.masks\[0\]"):
-        dhp.score(paper_dhp, flow, 10e6, policy=Policy.follow([0.0], [0b1000]))
+        dhp.score(
+            paper_dhp,
+            flow,
+            10e6,
+            control=dhp.ControlSettings(policy=Policy.follow([0.0], [0b1000])),
+        )
     with pytest.raises(dhp.InputError, match=r"^plan.times\[1\]"):
-        dhp.simulate(paper_dhp, flow, 10e6, policy=Policy.follow([0.0, 0.0], [1, 2]))
+        dhp.simulate(
+            paper_dhp,
+            flow,
+            10e6,
+            control=dhp.ControlSettings(policy=Policy.follow([0.0, 0.0], [1, 2])),
+        )
 
 
 def test_a_speed_that_follows_the_valves_cuts_what_switching_costs(paper_dhp, machine):
@@ -93,7 +106,9 @@ def test_a_speed_that_follows_the_valves_cuts_what_switching_costs(paper_dhp, ma
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
         stepped = dhp.simulate(paper_dhp, machine).summary
-        followed = dhp.simulate(paper_dhp, machine, speed_follows_valves=True).summary
+        followed = dhp.simulate(
+            paper_dhp, machine, control=dhp.ControlSettings(commutation="follows_valves")
+        ).summary
     assert abs(followed.energy_balance_error) < 1e-4
     assert followed.energy_in < 0.99 * stepped.energy_in  # 2.5 % here
     assert followed.shortfall < stepped.shortfall

@@ -60,12 +60,12 @@ def test_a_penalty_sweep_traces_a_monotone_front(paper_dhp, cycle):
 
 def test_a_flow_only_cycle_runs_against_the_scorers_load(paper_dhp):
     cycle = dhp.cycles.Cycle([0.0, 0.05, 0.1], [1e-4, 0.0, 0.0])
-    out = dhp.schedule(paper_dhp, cycle, 1e7, control_period=0.01)
+    out = dhp.schedule(paper_dhp, cycle, 1e7, control=dhp.ControlSettings(control_period=0.01))
     assert isinstance(out, dhp.Schedule)
     assert out.plan["status"].to_list() == ["feasible"] * 5 + ["standby"] * 5
     # The relief valve settles a little above its cracking pressure for the flow; with
     # no penalty the plan is the greedy scorer's without hysteresis, energy for energy.
-    greedy = dhp.score(paper_dhp, cycle, 1e7, switch_margin=0.0)
+    greedy = dhp.score(paper_dhp, cycle, 1e7, control=dhp.ControlSettings(switch_margin=0.0))
     assert out.energy_in == pytest.approx(greedy.energy_in, rel=1e-12)
     assert out.commutations == greedy.commutations == 1
     assert out.plan.schema["status"] == pl.Enum(dhp.pump.STATUS.categories)
@@ -80,7 +80,7 @@ def test_bad_inputs_are_named(paper_dhp, paper_vdp, cycle):
     with pytest.raises(dhp.InputError, match="commutation_penalty: expected a real"):
         dhp.schedule(paper_dhp, cycle, commutation_penalty="5")  # type: ignore[arg-type]
     with pytest.raises(dhp.InputError, match="control_period"):
-        dhp.schedule(paper_dhp, cycle, control_period=0.0)
+        dhp.schedule(paper_dhp, cycle, control=dhp.ControlSettings(control_period=0.0))
     with pytest.raises(dhp.InputError, match="load_pressure: a flow-only cycle"):
         dhp.schedule(paper_dhp, flows)
     with pytest.raises(dhp.InputError, match="load_pressure: the cycle gives"):

@@ -155,15 +155,17 @@ def test_a_sweep_scores_under_a_chosen_policy(machine, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
         greedy = sweep.run(designs, machine)
-        held = sweep.run(designs, machine, policy=dwell, out=tmp_path)
+        held = sweep.run(designs, machine, control=dhp.ControlSettings(policy=dwell), out=tmp_path)
         pump = dhp.DigitalPump([catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")])
-        s = dhp.score(pump, machine, policy=dwell)
+        s = dhp.score(pump, machine, control=dhp.ControlSettings(policy=dwell))
         assert held["energy_in_kj"][0] == pytest.approx(s.energy_in / 1e3, rel=1e-9)
         assert held["commutations"][0] == s.commutations < greedy["commutations"][0]
         with pytest.raises(dhp.InputError, match="different sweep"):
             sweep.run(designs, machine, out=tmp_path)  # the folder holds the dwell run
         with pytest.raises(dhp.InputError, match=r"^policy: a plan is one design.s"):
-            sweep.run(designs, machine, policy=dhp.Policy.follow([0.0], [1]))
+            sweep.run(
+                designs, machine, control=dhp.ControlSettings(policy=dhp.Policy.follow([0.0], [1]))
+            )
 
 
 def test_each_design_shows_its_gap_to_its_own_optimum():
