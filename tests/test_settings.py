@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import dhp
-from dhp import ControlSettings, IntegratorSettings, Policy, cycles
+from dhp import ControlSettings, IntegratorSettings, LoadSensing, Policy, cycles
 from dhp import units as u
 
 PACKAGE = Path(dhp.__file__).parent
@@ -31,8 +31,11 @@ CORE_DEFAULTS = [
     ("atol_scale", IntegratorSettings().atol_scale),
     ("max_step", IntegratorSettings().max_step),
     ("output_period", dhp.SimulationOptions().output_period),
-    ("pump_inertia", dhp.SimulationOptions().pump_inertia),
-    ("speed_bandwidth", dhp.SimulationOptions().speed_bandwidth),
+    ("inertia", dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)]).inertia),
+    ("pump_inertia", dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)]).inertia),
+    ("speed_bandwidth", dhp.drives.load("im-ie3-7.5-vfd").speed_bandwidth),
+    ("margin", dhp.LoadSensing().margin),
+    ("moving_flow", dhp.LoadSensing().moving_flow),
 ]
 
 _NUMBER = r"([-+]?(?:\d[\d_]*\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
@@ -236,3 +239,95 @@ def test_the_study_says_which_controller_it_ran():
             with_drives=False,
         )
     assert result.setup["controller"].startswith("the paper's")
+
+
+# --- the load-sensing system and the shaft's dynamics ------------------------------------
+
+
+@pytest.fixture(scope="module")
+def sensing_cycle() -> cycles.Cycle:
+    t = np.array([0.0, 0.5, 1.0])
+    return cycles.Cycle(
+        t,
+        u.lpm(np.array([8.0, 14.0, 14.0])),
+        pressures=np.array([8e6, 12e6, 12e6]),
+        interpolation="linear",
+    )
+
+
+def test_one_load_sensing_object_for_the_machine(pump, sensing_cycle):
+    default = LoadSensing()
+    assert default.margin == dhp.cycles.LS_MARGIN and default.relief_pressure is None
+    assert default.standby_pressure is None  # None: the margin
+    assert default.relief_for(20e6) == pytest.approx(22e6)  # 10 % above the highest
+    wide = LoadSensing(margin=2.5e6, relief_pressure=20e6)
+    assert pickle.loads(pickle.dumps(wide)) == wide and wide != default
+    s = dhp.score(pump, sensing_cycle, load_sensing=wide)
+    plan = dhp.schedule(pump, sensing_cycle, load_sensing=wide)
+    run = dhp.simulate(pump, sensing_cycle, load_sensing=wide)
+    assert run.load_sensing == wide
+    # The margin is the metering loss's pressure: a wider one costs more, everywhere.
+    assert s.energy_metering > dhp.score(pump, sensing_cycle).energy_metering
+    assert plan.energy_in == pytest.approx(s.energy_in, rel=1e-9)
+    design = [(6.36e-7, 8.75e-7, 1.27e-6)]
+    frame = dhp.sweep.run(design, sensing_cycle, load_sensing=wide)
+    base = dhp.sweep.run(design, sensing_cycle)
+    assert frame["energy_metering_kj"][0] > base["energy_metering_kj"][0]
+    with pytest.raises(dhp.InputError, match=r"^load_sensing: only a cycle with pressures"):
+        dhp.score(
+            pump, cycles.Cycle(np.array([0.0, 1.0]), np.full(2, 1e-4)), 10e6, load_sensing=wide
+        )
+    with pytest.raises(dhp.InputError, match=r"^relief_pressure: "):
+        LoadSensing(relief_pressure=-1.0)
+    with pytest.raises(dhp.InputError, match=r"^load_sensing: expected a dhp.LoadSensing"):
+        dhp.score(pump, sensing_cycle, load_sensing=2e6)  # type: ignore[arg-type]
+
+
+def test_the_actuators_and_the_plant_read_the_same_margin():
+    t = np.array([0.0, 1.0, 2.0])
+    boom = cycles.Cylinder("boom", 2e-3, 1e-3, force=np.full(3, 2e4), velocity=np.full(3, 0.1))
+    wide = LoadSensing(margin=2.5e6)
+    out = cycles.from_actuators(t, [boom], load_sensing=wide)
+    assert out.cycle.pressures == pytest.approx(np.full(3, 10e6 + 2.5e6))
+    with pytest.warns(DeprecationWarning, match=r"LoadSensing\(margin"):
+        old = cycles.from_actuators(t, [boom], margin=2.5e6)
+    assert np.array_equal(old.cycle.pressures, out.cycle.pressures)
+    standby = cycles.from_actuators(
+        t,
+        [cycles.Cylinder("boom", 2e-3, 1e-3, force=np.full(3, 2e4), velocity=np.zeros(3))],
+        load_sensing=LoadSensing(margin=2.5e6),
+    )
+    assert standby.cycle.pressures == pytest.approx(np.full(3, 2.5e6))  # standby: the margin
+
+
+def test_margin_and_relief_keywords_still_work_with_a_warning(pump, sensing_cycle):
+    new = dhp.score(pump, sensing_cycle, load_sensing=LoadSensing(margin=2e6))
+    with pytest.warns(DeprecationWarning, match=r"load_sensing=dhp.LoadSensing\(margin"):
+        old = dhp.score(pump, sensing_cycle, margin=2e6)
+    assert old == new
+
+
+def test_the_shaft_dynamics_live_on_the_pump_and_the_drive(sensing_cycle):
+    units = [dhp.catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]
+    vfd = dhp.drives.load("im-ie3-7.5-vfd")
+    slow = vfd.with_speed_bandwidth(2 * np.pi * 5)
+    assert slow.speed_bandwidth == pytest.approx(2 * np.pi * 5) and slow.name == vfd.name
+    assert pickle.loads(pickle.dumps(slow)).speed_bandwidth == slow.speed_bandwidth
+    heavy = dhp.DigitalPump(units, drive=slow, inertia=0.02)
+    assert pickle.loads(pickle.dumps(heavy)).inertia == 0.02
+    run = dhp.simulate(heavy, sensing_cycle)
+    with pytest.warns(DeprecationWarning, match="pump_inertia"):
+        old = dhp.simulate(
+            dhp.DigitalPump(units, drive=vfd),
+            sensing_cycle,
+            pump_inertia=0.02,
+            speed_bandwidth=2 * np.pi * 5,
+        )
+    assert old.summary == run.summary
+    # A slower speed loop and a heavier shaft follow the demand less closely.
+    quick = dhp.simulate(dhp.DigitalPump(units, drive=vfd), sensing_cycle)
+    assert run.summary.flow_error_rms > quick.summary.flow_error_rms
+    with pytest.raises(dhp.InputError, match=r"^speed_bandwidth: "):
+        vfd.with_speed_bandwidth(0.0)
+    with pytest.raises(dhp.InputError, match=r"^inertia: "):
+        dhp.DigitalPump(units, inertia=-1.0)

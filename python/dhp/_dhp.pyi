@@ -18,6 +18,7 @@ __all__ = [
     "InfeasibleError",
     "InputError",
     "IntegratorSettings",
+    "LoadSensing",
     "MapError",
     "OperatingPoint",
     "Policy",
@@ -152,6 +153,7 @@ class Drive:
         limit_torques: list[float],
         inertia: float,
         regenerative: bool = False,
+        speed_bandwidth: float | None = None,
     ) -> Drive: ...
     def loss_power(self, omega: _F64, torque: _F64) -> _F64: ...
     def electrical_power(self, omega: _F64, torque: _F64) -> _F64: ...
@@ -176,6 +178,9 @@ class Drive:
     def inertia(self) -> float: ...
     @property
     def regenerative(self) -> bool: ...
+    @property
+    def speed_bandwidth(self) -> float: ...
+    def with_speed_bandwidth(self, speed_bandwidth: float) -> Drive: ...
 
 @final
 class OperatingPoint:
@@ -228,7 +233,10 @@ class DigitalPump:
         vent_pressure: float = 0.0,
         speeds: list[float] | None = None,
         drive: Drive | None = None,
+        inertia: float | None = None,
     ) -> DigitalPump: ...
+    @property
+    def inertia(self) -> float: ...
     @property
     def drive(self) -> Drive | None: ...
     @property
@@ -450,6 +458,35 @@ class IntegratorSettings:
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
+class LoadSensing:
+    """The load-sensing system's settings; a setting not given is the core's default."""
+    def __new__(
+        cls,
+        *,
+        margin: float | None = None,
+        standby_pressure: float | None = None,
+        moving_flow: float | None = None,
+        relief_pressure: float | None = None,
+    ) -> LoadSensing: ...
+    @property
+    def margin(self) -> float: ...
+    @property
+    def standby_pressure(self) -> float | None: ...
+    @property
+    def moving_flow(self) -> float: ...
+    @property
+    def relief_pressure(self) -> float | None: ...
+    def relief_for(self, highest: float) -> float: ...
+    @staticmethod
+    def _restore(
+        margin: float,
+        standby_pressure: float | None,
+        moving_flow: float,
+        relief_pressure: float | None,
+    ) -> LoadSensing: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
 class SimulationOptions:
     """How a simulation runs; a setting not given is the core's default, every one
     checked by the core when made."""
@@ -461,8 +498,6 @@ class SimulationOptions:
         output_period: float | None = None,
         motor_tau: float | None = None,
         drive_dynamics: bool | None = None,
-        pump_inertia: float | None = None,
-        speed_bandwidth: float | None = None,
     ) -> SimulationOptions: ...
     @property
     def control(self) -> ControlSettings: ...
@@ -470,10 +505,6 @@ class SimulationOptions:
     def integrator(self) -> IntegratorSettings: ...
     @property
     def drive_dynamics(self) -> bool: ...
-    @property
-    def pump_inertia(self) -> float: ...
-    @property
-    def speed_bandwidth(self) -> float: ...
     @property
     def output_period(self) -> float: ...
     @property
@@ -485,8 +516,7 @@ def simulate(
     load_pressure: float | None,
     options: SimulationOptions,
     circuit: Circuit | None = None,
-    margin: float | None = None,
-    relief_pressure: float | None = None,
+    load_sensing: LoadSensing | None = None,
 ) -> dict[str, Any]: ...
 def score(
     pump: DigitalPump | VariableDisplacementPump,
@@ -494,8 +524,7 @@ def score(
     load_pressure: float | None,
     control: ControlSettings | None = None,
     circuit: Circuit | None = None,
-    margin: float | None = None,
-    relief_pressure: float | None = None,
+    load_sensing: LoadSensing | None = None,
 ) -> dict[str, Any]: ...
 def schedule(
     pump: DigitalPump,
@@ -505,6 +534,8 @@ def schedule(
     commutation_penalty: float = 0.0,
     switching_costs: tuple[list[float], list[float], list[tuple[int, int]], list[list[float]]]
     | None = None,
+    circuit: Circuit | None = None,
+    load_sensing: LoadSensing | None = None,
 ) -> dict[str, Any]: ...
 def family_unit(family: list[FixedUnit], displacement: float) -> FixedUnit: ...
 def relief_static_pressure(load_pressure: float, flow: float) -> float: ...
@@ -519,6 +550,7 @@ def sweep(
     control: ControlSettings | None = None,
     optimum_penalty: float | None = None,
     drives: list[Drive] | None = None,
+    load_sensing: LoadSensing | None = None,
 ) -> dict[str, np.ndarray]: ...
 def fit_grid(
     axes: list[list[float]], coords: list[_F64], values: _F64, smoothing: float = ...
@@ -533,9 +565,7 @@ def from_actuators(
     times: _F64,
     cylinders: list[tuple[int, str, float, float, _F64, _F64 | None, _F64 | None]],
     motors: list[tuple[int, str, float, _F64, _F64 | None, _F64 | None]],
-    margin: float,
-    standby_pressure: float,
-    moving_flow: float,
+    load_sensing: LoadSensing | None = None,
 ) -> tuple[Cycle, dict[str, Any]]: ...
 def random_cycle(
     duration: float,

@@ -29,7 +29,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import polars as pl
@@ -38,7 +38,8 @@ from numpy.typing import ArrayLike, NDArray
 from dhp import _dhp, _tables
 from dhp._arrays import flat_inputs, real_array
 from dhp._checks import optional_real, real
-from dhp._dhp import InputError
+from dhp._dhp import InputError, LoadSensing
+from dhp._lib.settings import load_sensing_settings, reject_unknown
 from dhp.units import M3S_PER_LPM
 
 __all__ = [
@@ -495,10 +496,9 @@ def from_actuators(
     times: ArrayLike,
     actuators: Sequence[Cylinder | Motor],
     *,
-    margin: float = LS_MARGIN,
-    standby_pressure: float | None = None,
-    moving_flow: float = 1e-7,
+    load_sensing: LoadSensing | None = None,
     name: str = "actuators",
+    **deprecated: Any,
 ) -> ActuatorCycle:
     """The pump demand of a machine's actuators, as a single-pump load-sensing system
     sees it (docs/cycles.md states every assumption).
@@ -511,11 +511,13 @@ def from_actuators(
     or the pressure difference), floored at 0: a load that assists the motion
     (overrunning: a boom lowered by its weight) needs no supply pressure, only flow. The
     pump delivers the sum of the flows (ideal: no leakage) at the highest of those
-    pressures plus ``margin`` (Pa, default 1.5 MPa), never below ``standby_pressure``
-    (Pa, default: the margin), which it also holds when nothing moves. An actuator
-    whose flow is at most ``moving_flow`` (m³/s, default 1e-7 = 0.006 L/min: one
-    threshold for cylinders and motors) is at rest: it takes no flow and sets no
-    pressure.
+    pressures plus the margin of `load_sensing` (a :class:`dhp.LoadSensing`, the same
+    object :func:`dhp.simulate` takes for the machine: Pa, default 1.5 MPa), never below
+    its standby pressure (Pa, default: the margin), which it also holds when nothing
+    moves. An actuator whose flow is at most its moving flow (m³/s, default 1e-7 = 0.006
+    L/min: one threshold for cylinders and motors) is at rest: it takes no flow and sets
+    no pressure. The keywords ``margin``, ``standby_pressure`` and ``moving_flow`` still
+    work for this release, with a :class:`DeprecationWarning`.
 
     Returns an :class:`ActuatorCycle`: the pump's :class:`Cycle` (named ``name``, with
     pressures, linear) and the per-actuator report of energy used and metering loss.
@@ -572,11 +574,14 @@ def from_actuators(
                 f"actuators[{i}]: expected a dhp.cycles.Cylinder or Motor, "
                 f"got {type(actuator).__name__}"
             )
-    margin = real(margin, "margin")
-    standby = margin if standby_pressure is None else real(standby_pressure, "standby_pressure")
-    core, raw = _dhp.from_actuators(
-        t, cylinders, motors, margin, standby, real(moving_flow, "moving_flow")
+    sensing = load_sensing_settings(
+        load_sensing,
+        deprecated,
+        "dhp.cycles.from_actuators",
+        names=("margin", "standby_pressure", "moving_flow"),
     )
+    reject_unknown(deprecated, "from_actuators")
+    core, raw = _dhp.from_actuators(t, cylinders, motors, sensing)
     cycle = Cycle._from_core(core, name)
     names: list[str] = raw["actuator"]
     report = pl.DataFrame(

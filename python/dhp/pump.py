@@ -57,6 +57,8 @@ class DigitalPump:
         vent_pressure: pressure rise across vented units, Pa (default 0: tank).
         drive: the electric drive turning the shaft (:class:`dhp.drives.Drive`); None
             (default): an ideal speed source, the search minimising shaft power.
+        inertia: inertia of the pump's rotating parts and its coupling, kg·m², added to
+            the drive's rotor in the plant's shaft dynamics (default the core's).
     """
 
     __slots__ = ("_core", "_drive", "_units")
@@ -69,6 +71,7 @@ class DigitalPump:
         speeds: Sequence[float] | None = None,
         vent_pressure: float = 0.0,
         drive: Drive | None = None,
+        inertia: float | None = None,
     ) -> None:
         units = list(units)
         for i, u in enumerate(units):
@@ -93,11 +96,17 @@ class DigitalPump:
             real(vent_pressure, "vent_pressure"),
             None if speeds is None else [float(s) for s in real_array(speeds, "speeds").ravel()],
             _drive_core(drive),
+            inertia,
         )
 
     @property
     def units(self) -> tuple[FixedUnit, ...]:
         return self._units
+
+    @property
+    def inertia(self) -> float:
+        """Inertia of the pump's rotating parts and coupling, kg·m²."""
+        return float(self._core.inertia)
 
     @property
     def drive(self) -> Drive | None:
@@ -271,6 +280,7 @@ class DigitalPump:
                 self.speeds,
                 self.vent_pressure,
                 self._drive,
+                self.inertia,
             ),
         )
 

@@ -11,9 +11,9 @@ from typing import Any
 import polars as pl
 
 from dhp import _dhp
-from dhp._checks import cycle_core, load_pressure_or_none, real
-from dhp._dhp import ControlSettings, Policy
-from dhp._lib.settings import control_settings, reject_unknown
+from dhp._checks import circuit_or_default, cycle_core, load_pressure_or_none, real
+from dhp._dhp import Circuit, ControlSettings, LoadSensing, Policy
+from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
 from dhp._points import points_frame
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump
@@ -56,7 +56,9 @@ def schedule(
     cycle: Cycle,
     load_pressure: float | None = None,
     *,
+    load_sensing: LoadSensing | None = None,
     control: ControlSettings | None = None,
+    circuit: Circuit | None = None,
     commutation_penalty: float = 0.0,
     switching_costs: SwitchingCostTable | None = None,
     **deprecated: Any,
@@ -80,8 +82,9 @@ def schedule(
     of all (see dhp-core ``MeasuredCosts``). With neither: with no penalty the
     pointwise best (:meth:`dhp.DigitalPump.best_many`), with a larger penalty never more
     commutations — sweep it for the energy–commutations front. The load is
-    :func:`dhp.score`'s (the load-sensing load on the cycle's pressures, or the relief
-    valve cracking at `load_pressure`, Pa, for a flow-only cycle), every candidate at
+    :func:`dhp.score`'s (the load-sensing load of `load_sensing` on the cycle's
+    pressures, or the relief valve of `circuit` cracking at `load_pressure`, Pa, for a
+    flow-only cycle), every candidate at
     the pressure it settles to for the demand, so the plan's energies compare with the
     scorer's. The work runs in the
     compiled core with the GIL released: one hour at 100 Hz in well under a second for
@@ -95,6 +98,7 @@ def schedule(
     ([1, 1, 1, 1, 1, 2, 2, 2, 2, 2], 1)
     """
     control = control_settings(control, deprecated, "dhp.schedule")
+    sensing = load_sensing_settings(load_sensing, deprecated, "dhp.schedule", names=())
     reject_unknown(deprecated, "schedule")
     if not isinstance(pump, DigitalPump):
         raise _dhp.InputError(f"pump: expected a dhp.DigitalPump, got {type(pump).__name__}")
@@ -113,6 +117,8 @@ def schedule(
         control,
         real(commutation_penalty, "commutation_penalty"),
         costs,
+        circuit_or_default(circuit),
+        sensing,
     )
     totals = {k: raw.pop(k) for k in ("energy_in", "switching_energy", "commutations", "cost")}
     t, dt = pl.Series("t", raw.pop("time")), pl.Series("dt", raw.pop("dt"))

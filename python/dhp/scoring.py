@@ -12,12 +12,11 @@ from dhp._checks import (
     circuit_or_default,
     cycle_core,
     load_pressure_or_none,
-    optional_real,
     pump_core,
 )
-from dhp._dhp import Circuit, ControlSettings
+from dhp._dhp import Circuit, ControlSettings, LoadSensing
 from dhp._extrapolation import warn_if_extrapolated
-from dhp._lib.settings import control_settings, reject_unknown
+from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
@@ -30,20 +29,20 @@ def score(
     cycle: Cycle,
     load_pressure: float | None = None,
     *,
+    load_sensing: LoadSensing | None = None,
     control: ControlSettings | None = None,
     circuit: Circuit | None = None,
-    margin: float | None = None,
-    relief_pressure: float | None = None,
     **deprecated: Any,
 ) -> Summary:
     """Score `pump` over `cycle` against its load, quasi-statically.
 
     The load is :func:`dhp.simulate`'s: the relief valve cracking at `load_pressure`
-    (Pa) for a flow-only cycle, the load-sensing load (`margin`, `relief_pressure`) for
-    a cycle with pressures. `control` is the controller's settings
+    (Pa) for a flow-only cycle, the load-sensing load (:class:`dhp.LoadSensing`) for a
+    cycle with pressures. `control` is the controller's settings
     (:class:`dhp.ControlSettings`, as in :func:`dhp.simulate`; its ``commutation`` is
     the plant's alone: no valve travels here). The keywords ``control_period``,
-    ``switch_margin`` and ``policy`` still work for this release, with a
+    ``switch_margin``, ``policy`` (now in `control`), ``margin`` and ``relief_pressure``
+    (now in `load_sensing`) still work for this release, with a
     :class:`DeprecationWarning`.
 
     At every control instant ``start + k·period`` the controller of :func:`dhp.simulate`
@@ -55,6 +54,7 @@ def score(
     valve (default: the paper's).
     """
     control = control_settings(control, deprecated, "dhp.score")
+    sensing = load_sensing_settings(load_sensing, deprecated, "dhp.score")
     reject_unknown(deprecated, "score")
     raw = _dhp.score(
         pump_core(pump),
@@ -62,8 +62,7 @@ def score(
         load_pressure_or_none(load_pressure),
         control,
         circuit_or_default(circuit),
-        optional_real(margin, "margin"),
-        optional_real(relief_pressure, "relief_pressure"),
+        sensing,
     )
     summary = Summary._from_core(raw)
     warn_if_extrapolated(summary.extrapolated_time, summary.duration, "dhp.score")

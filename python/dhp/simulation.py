@@ -6,8 +6,8 @@ pump's units with their outlet volumes, check valves and normally-open on/off va
 lag, feeding a system volume that discharges into the load: the relief valve cracking
 at one ``load_pressure`` (the paper's), or, for a cycle that gives pressures, a
 load-sensing load (the system drains through a metering orifice into the cycle's load
-pressure, ``margin`` below the cycle's pump pressure, with a safety valve at
-``relief_pressure``). The controller (``dhp-core``'s ``controller``, the same one :func:`dhp.score`
+pressure, the margin of :class:`dhp.LoadSensing` below the cycle's pump pressure, with
+a safety valve). The controller (``dhp-core``'s ``controller``, the same one :func:`dhp.score`
 uses) decides at every control instant ``start + k·period``. Parameters are the
 paper's; where it gives none, the choices are documented in
 ``crates/dhp-core/src/plant/components.rs`` and ``circuit.rs`` (β = 1 GPa, relief spool
@@ -29,10 +29,16 @@ from dhp._checks import (
     load_pressure_or_none,
     optional_real,
     pump_core,
+    real,
 )
-from dhp._dhp import Circuit, ControlSettings, IntegratorSettings, SimulationOptions
+from dhp._dhp import Circuit, ControlSettings, IntegratorSettings, LoadSensing, SimulationOptions
 from dhp._extrapolation import warn_if_extrapolated
-from dhp._lib.settings import control_settings, integrator_settings, reject_unknown
+from dhp._lib.settings import (
+    control_settings,
+    integrator_settings,
+    load_sensing_settings,
+    reject_unknown,
+)
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.summary import Summary
@@ -44,6 +50,7 @@ __all__ = [
     "Circuit",
     "ControlSettings",
     "IntegratorSettings",
+    "LoadSensing",
     "SimulationOptions",
     "SimulationResult",
     "Summary",
@@ -62,8 +69,7 @@ class SimulationResult:
     load_pressure: float | None  # None: the load-sensing load on the cycle's pressures
     options: SimulationOptions
     circuit: Circuit | None = None
-    margin: float | None = None
-    relief_pressure: float | None = None
+    load_sensing: LoadSensing | None = None  # None under load sensing: the core's
 
     @property
     def kind(self) -> str:
@@ -90,16 +96,13 @@ def simulate(
     cycle: Cycle,
     load_pressure: float | None = None,
     *,
+    load_sensing: LoadSensing | None = None,
     control: ControlSettings | None = None,
     integrator: IntegratorSettings | None = None,
     circuit: Circuit | None = None,
-    margin: float | None = None,
-    relief_pressure: float | None = None,
     output_period: float | None = None,
     motor_tau: float | None = None,
     drive_dynamics: bool = True,
-    pump_inertia: float | None = None,
-    speed_bandwidth: float | None = None,
     **deprecated: Any,
 ) -> SimulationResult:
     """Simulate `pump` over `cycle` against its load.
@@ -107,9 +110,10 @@ def simulate(
     A flow-only cycle runs against the relief valve cracking at `load_pressure` (Pa), the
     paper's test. A cycle with pressures (:attr:`dhp.cycles.Cycle.has_pressures`) runs
     against a load-sensing load and takes no `load_pressure`: the cycle's pressure is
-    the pump pressure the load asks for, the actuators sit `margin` below it, and the
-    system drains into them through a metering orifice sized each control instant to
-    pass the demanded flow at that margin; the relief valve stays as the safety valve.
+    the pump pressure the load asks for, the actuators sit the margin of `load_sensing`
+    below it, and the system drains into them through a metering orifice sized each
+    control instant to pass the demanded flow at that margin; the relief valve stays as
+    the safety valve.
 
     Args:
         load_pressure: the relief valve's cracking pressure, Pa (flow-only cycles).
@@ -119,33 +123,30 @@ def simulate(
         integrator: the integrator's settings (:class:`dhp.IntegratorSettings`: its
             relative tolerance, absolute tolerance scale, largest step, or a fixed step;
             default the core's).
+        load_sensing: the load-sensing system (:class:`dhp.LoadSensing`: its margin, the
+            metering orifice's pressure drop, and its safety valve's cracking pressure;
+            default the core's, 1.5 MPa and 10 % above the cycle's highest pressure),
+            for a cycle with pressures only.
         circuit: the test circuit's parameters (:class:`dhp.Circuit`; default: the
-            paper's), its relief valve set to crack at `load_pressure` (or at
-            `relief_pressure` under load sensing).
-        margin: load-sensing margin, Pa: the metering orifice's pressure drop (default
-            :data:`dhp.cycles.LS_MARGIN`, 1.5 MPa, the margin
-            :func:`dhp.cycles.from_actuators` adds; where the cycle's pressure is lower,
-            the whole pressure).
-        relief_pressure: the safety valve's cracking pressure under load sensing, Pa
-            (default 10 % above the cycle's highest pressure, at least 1 MPa; below the
-            highest pressure it is refused).
+            paper's), its relief valve set to crack at `load_pressure` (or at the
+            safety valve's pressure under load sensing).
         output_period: sampling period of ``result.frame``, s (default the core's, that
             of a 100 Hz controller).
         motor_tau: first-order motor lag of the digital pump's drive, s (None: ideal).
         drive_dynamics: with a drive on the digital pump (``DigitalPump(..., drive=)``),
             simulate the shaft: J·dω/dt = T_motor − T_pump with the drive's and the
-            pump's inertia, the drive's PI speed loop limited to its torque limit (with
+            pump's inertia (:attr:`dhp.drives.Drive.inertia`,
+            :attr:`dhp.DigitalPump.inertia`), the drive's PI speed loop at its
+            :attr:`~dhp.drives.Drive.speed_bandwidth` limited to its torque limit (with
             anti-windup), the energy of speeding up and slowing down in the balance
             (default True). False keeps the ideal speed source and counts only the
             drive's losses. Without a drive it changes nothing.
-        pump_inertia: inertia of the pump's rotating parts and coupling, kg·m², added to
-            the drive's rotor (default the core's).
-        speed_bandwidth: the drive's speed loop bandwidth, rad/s (default the core's,
-            2π·20 Hz).
 
     The keywords ``control_period``, ``switch_margin``, ``policy``,
-    ``speed_follows_valves`` (now in `control`) and ``rtol``, ``atol_scale``,
-    ``fixed_step``, ``max_step`` (now in `integrator`) still work for this release, with a
+    ``speed_follows_valves`` (now in `control`), ``rtol``, ``atol_scale``,
+    ``fixed_step``, ``max_step`` (now in `integrator`), ``margin``, ``relief_pressure``
+    (now in `load_sensing`), ``pump_inertia`` (now the pump's ``inertia``) and
+    ``speed_bandwidth`` (now the drive's) still work for this release, with a
     :class:`DeprecationWarning`.
 
     The frame's ``eta_v``, ``eta_m``, ``eta_g`` are the pump-outlet efficiencies (the
@@ -164,9 +165,12 @@ def simulate(
     Every setting is checked by the core (:class:`dhp.SimulationOptions`); a bad one is
     a :class:`dhp.InputError` naming it.
     """
+    pump_core(pump)
+    pump = _with_shaft(pump, deprecated)
     core_pump, core_cycle = pump_core(pump), cycle_core(cycle)
     control = control_settings(control, deprecated, "dhp.simulate")
     integrator = integrator_settings(integrator, deprecated, "dhp.simulate")
+    sensing = load_sensing_settings(load_sensing, deprecated, "dhp.simulate")
     reject_unknown(deprecated, "simulate")
     options = SimulationOptions(
         control=control,
@@ -174,23 +178,9 @@ def simulate(
         output_period=optional_real(output_period, "output_period"),
         motor_tau=optional_real(motor_tau, "motor_tau"),
         drive_dynamics=bool(drive_dynamics),
-        pump_inertia=optional_real(pump_inertia, "pump_inertia"),
-        speed_bandwidth=optional_real(speed_bandwidth, "speed_bandwidth"),
     )
     load = load_pressure_or_none(load_pressure)
-    margin, relief_pressure = (
-        optional_real(margin, "margin"),
-        optional_real(relief_pressure, "relief_pressure"),
-    )
-    raw = _dhp.simulate(
-        core_pump,
-        core_cycle,
-        load,
-        options,
-        circuit_or_default(circuit),
-        margin,
-        relief_pressure,
-    )
+    raw = _dhp.simulate(core_pump, core_cycle, load, options, circuit_or_default(circuit), sensing)
     trace = raw["trace"]
     digital = isinstance(pump, DigitalPump)
     columns: dict[str, Any] = {
@@ -233,6 +223,43 @@ def simulate(
             RuntimeWarning,
             stacklevel=2,
         )
-    return SimulationResult(
-        frame, summary, pump, cycle, load, options, circuit, margin, relief_pressure
+    return SimulationResult(frame, summary, pump, cycle, load, options, circuit, sensing)
+
+
+def _with_shaft(
+    pump: DigitalPump | VariableDisplacementPump, deprecated: dict[str, Any]
+) -> DigitalPump | VariableDisplacementPump:
+    """`pump` with the deprecated ``pump_inertia`` and ``speed_bandwidth`` keywords
+    applied where they now live: the pump's inertia and its drive's speed loop."""
+    inertia = deprecated.pop("pump_inertia", None)
+    bandwidth = deprecated.pop("speed_bandwidth", None)
+    for old, new in (
+        ("pump_inertia", "DigitalPump(..., inertia=...)"),
+        ("speed_bandwidth", "a drive's speed_bandwidth (Drive.with_speed_bandwidth)"),
+    ):
+        if (inertia if old == "pump_inertia" else bandwidth) is not None:
+            warnings.warn(
+                f"dhp.simulate: the keyword {old}= is deprecated and will be removed in the "
+                f"next release; give {new} instead",
+                DeprecationWarning,
+                stacklevel=3,
+            )
+    # Checked under their old names, as before, pump or no drive.
+    if inertia is not None and not real(inertia, "pump_inertia") >= 0:
+        raise _dhp.InputError(f"pump_inertia: must be >= 0 kg·m², got {inertia}")
+    if bandwidth is not None and not real(bandwidth, "speed_bandwidth") > 0:
+        raise _dhp.InputError(f"speed_bandwidth: must be > 0 rad/s, got {bandwidth}")
+    if not isinstance(pump, DigitalPump) or (inertia is None and bandwidth is None):
+        return pump
+    drive = pump.drive
+    if bandwidth is not None and drive is not None:
+        drive = drive.with_speed_bandwidth(bandwidth)
+    return DigitalPump(
+        pump.units,
+        pump.speed_range,
+        pump.standby_speed,
+        pump.speeds,
+        pump.vent_pressure,
+        drive=drive,
+        inertia=pump.inertia if inertia is None else real(inertia, "pump_inertia"),
     )

@@ -59,9 +59,9 @@ import polars as pl
 
 from dhp import _dhp, catalog
 from dhp._checks import cycle_core, optional_real
-from dhp._dhp import ControlSettings
+from dhp._dhp import ControlSettings, LoadSensing
 from dhp._extrapolation import ExtrapolationWarning
-from dhp._lib.settings import control_settings, reject_unknown
+from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
 from dhp._mix import MIX as MIX  # the mix rows' cycle name, as before
 from dhp._mix import mix
 from dhp._unit import FixedUnit
@@ -204,6 +204,7 @@ class _Scoring:
     control: ControlSettings = field(default_factory=ControlSettings)
     optimum_penalty: float | None = None
     drives: Sequence[Drive] = ()
+    load_sensing: LoadSensing | None = None
 
 
 def _fingerprint(designs: Sequence[Design], scoring: _Scoring, chunk_size: int) -> str:
@@ -217,6 +218,8 @@ def _fingerprint(designs: Sequence[Design], scoring: _Scoring, chunk_size: int) 
         h.update(f"margin {s.control.switch_margin!r}".encode())
     if s.control.control_period != default.control_period:
         h.update(f"period {s.control.control_period!r}".encode())
+    if s.load_sensing is not None:
+        h.update(repr(s.load_sensing).encode())
     if s.optimum_penalty is not None:
         h.update(f"optimum {s.optimum_penalty!r}".encode())
     for drive in s.drives:
@@ -256,6 +259,7 @@ def _score_chunk(scoring: _Scoring, designs: Sequence[Design], first_id: int) ->
             control=s.control,
             optimum_penalty=s.optimum_penalty,
             drives=[d._core for d in s.drives] or None,
+            load_sensing=s.load_sensing if cycle.has_pressures else None,
         )
         # Rows: design-major, then drive (one, an ideal source, without drives), then load.
         n, m = len(designs), len(loads) * max(len(s.drives), 1)
@@ -355,6 +359,7 @@ def run(
     control: ControlSettings | None = None,
     optimum_penalty: float | None = None,
     drives: Sequence[Drive] | None = None,
+    load_sensing: LoadSensing | None = None,
     **deprecated: Any,
 ) -> pl.DataFrame:
     """Score `designs` (tuples of displacements, m³/rad) over `cycles` at `load_pressures` (Pa).
@@ -378,10 +383,11 @@ def run(
     above the optimum's (a design that only looks good with perfect switching shows a
     large gap).
 
-    A cycle with pressures is scored once, on its own pressures (``load_mpa`` null);
-    `load_pressures` apply to the flow-only cycles. With `out` (a folder), each chunk of
-    `chunk_size` designs is written as a Parquet file when it finishes; rerunning with
-    the same inputs resumes. Returns all rows, ordered by design, cycle and load.
+    A cycle with pressures is scored once, on its own pressures (``load_mpa`` null),
+    against the load-sensing load of `load_sensing` (a :class:`dhp.LoadSensing`; default
+    the core's); `load_pressures` apply to the flow-only cycles. With `out` (a folder),
+    each chunk of `chunk_size` designs is written as a Parquet file when it finishes;
+    rerunning with the same inputs resumes. Returns all rows, ordered by design, cycle and load.
 
     `executor`: None runs the chunks here (each on all cores); a Dask
     ``distributed.Client`` (or the string ``"local"`` for a two-worker LocalCluster on
@@ -394,6 +400,7 @@ def run(
     members = _family(family)
     load_pressures = _loads(load_pressures)
     control = control_settings(control, deprecated, "dhp.sweep.run")
+    sensing = load_sensing_settings(load_sensing, deprecated, "dhp.sweep.run", names=())
     reject_unknown(deprecated, "run")
     optimum_penalty = optional_real(optimum_penalty, "optimum_penalty")
     given = [] if drives is None else list(drives)
@@ -408,6 +415,7 @@ def run(
         control,
         optimum_penalty,
         tuple(given),
+        sensing,
     )
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise _dhp.InputError(f"chunk_size: must be >= 1, got {chunk_size}")

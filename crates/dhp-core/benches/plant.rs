@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use dhp_core::cycle::{Cycle, Interpolation};
 use dhp_core::fixtures::gear_unit;
 use dhp_core::load::Load;
-use dhp_core::plant::{simulate_digital, simulate_variable, CircuitParams, SimulationOptions};
+use dhp_core::plant::{simulate_digital, simulate_variable, SimulationOptions};
 use dhp_core::synthetic::{random_cycle, RandomCycleSpec};
 use dhp_core::{
     Axis, DigitalPump, DigitalPumpConfig, Grid3, VariableDisplacementPump, VariableUnit,
@@ -76,7 +76,7 @@ fn bench_plant(c: &mut Criterion) {
 
     // The fast-varying cycle: the speed changes at every 10 ms control instant.
     let random = random_cycle(&RandomCycleSpec::default(), 1).unwrap();
-    let ls = Load::for_cycle(&CircuitParams::paper(10e6), &random, None, None, None).unwrap();
+    let ls = Load::for_cycle(None, &random, None, None).unwrap();
     let mut group = c.benchmark_group("plant_random_100s");
     group.sample_size(10);
     group.bench_function("dhp_load_sensing", |b| {

@@ -39,7 +39,17 @@ fn bench_schedule(c: &mut Criterion) {
                 commutation_penalty: lambda,
                 prune: true,
             };
-            let plan = schedule_cycle(pump, &cycle, 0.01, None, &opts, &NoSwitchingCost).unwrap();
+            let plan = schedule_cycle(
+                pump,
+                &cycle,
+                0.01,
+                None,
+                None,
+                None,
+                &opts,
+                &NoSwitchingCost,
+            )
+            .unwrap();
             eprintln!(
                 "{name} λ = {lambda} J: {} instants, {} commutations, {:.1} kJ",
                 plan.points.len(),
@@ -48,8 +58,17 @@ fn bench_schedule(c: &mut Criterion) {
             );
             group.bench_function(format!("1h_100Hz/{name}/lambda{lambda}"), |b| {
                 b.iter(|| {
-                    schedule_cycle(black_box(pump), &cycle, 0.01, None, &opts, &NoSwitchingCost)
-                        .unwrap()
+                    schedule_cycle(
+                        black_box(pump),
+                        &cycle,
+                        0.01,
+                        None,
+                        None,
+                        None,
+                        &opts,
+                        &NoSwitchingCost,
+                    )
+                    .unwrap()
                 })
             });
         }
@@ -63,7 +82,7 @@ fn bench_schedule(c: &mut Criterion) {
         prune: true,
     };
     for (name, pump) in &pumps {
-        let plan = schedule_cycle(pump, &cycle, 0.01, None, &opts, &per_unit).unwrap();
+        let plan = schedule_cycle(pump, &cycle, 0.01, None, None, None, &opts, &per_unit).unwrap();
         eprintln!(
             "{name} λ = 5 J + 1 J/unit: {} commutations, {:.1} kJ, {:.1} kJ switching",
             plan.commutations,
@@ -72,7 +91,17 @@ fn bench_schedule(c: &mut Criterion) {
         );
         group.bench_function(format!("1h_100Hz/{name}/lambda5_per_unit"), |b| {
             b.iter(|| {
-                schedule_cycle(black_box(pump), &cycle, 0.01, None, &opts, &per_unit).unwrap()
+                schedule_cycle(
+                    black_box(pump),
+                    &cycle,
+                    0.01,
+                    None,
+                    None,
+                    None,
+                    &opts,
+                    &per_unit,
+                )
+                .unwrap()
             })
         });
     }

@@ -29,7 +29,8 @@
 //! measured force or torque already contains.
 
 use crate::cycle::{check_times, Cycle, Interpolation};
-use crate::error::{require_non_negative, require_positive, CoreError, Result};
+use crate::error::{require_positive, CoreError, Result};
+pub use crate::load::LoadSensing;
 
 /// A hydraulic cylinder over the common time base.
 ///
@@ -91,42 +92,6 @@ impl Actuator {
             Actuator::Cylinder(_) => "cylinder",
             Actuator::Motor(_) => "motor",
         }
-    }
-}
-
-/// The load-sensing system's settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoadSensing {
-    /// Pump pressure above the highest load, Pa (default
-    /// [`crate::load::DEFAULT_MARGIN`], the plant's load-sensing margin too).
-    pub margin: f64,
-    /// The least pump pressure, Pa, held also when nothing moves (the LS pump's standby).
-    /// Defaults to the margin: an LS pump with no load signal regulates to its margin.
-    pub standby_pressure: f64,
-    /// An actuator moves when its supplied flow exceeds this, m³/s; below it, it takes
-    /// no flow and sets no pressure (it is held by its valve). A flow threshold is one
-    /// number for cylinders and motors alike, where a speed could not be (m/s, rad/s).
-    /// 1e-7 m³/s (0.006 L/min): far below any working flow, above the noise of a
-    /// velocity differentiated from a measured position.
-    pub moving_flow: f64,
-}
-
-impl Default for LoadSensing {
-    fn default() -> Self {
-        LoadSensing {
-            margin: crate::load::DEFAULT_MARGIN,
-            standby_pressure: crate::load::DEFAULT_MARGIN,
-            moving_flow: 1e-7,
-        }
-    }
-}
-
-impl LoadSensing {
-    fn validate(&self) -> Result<()> {
-        require_non_negative("margin", self.margin)?;
-        require_non_negative("standby_pressure", self.standby_pressure)?;
-        require_non_negative("moving_flow", self.moving_flow)?;
-        Ok(())
     }
 }
 
@@ -357,7 +322,7 @@ pub fn from_actuators(
         traces.push((q, p));
     }
     let mut pump_q = vec![0.0; n];
-    let mut pump_p = vec![settings.standby_pressure; n];
+    let mut pump_p = vec![settings.standby(); n];
     for (q, p) in &traces {
         for j in 0..n {
             if q[j] > 0.0 {
@@ -458,7 +423,7 @@ mod tests {
     fn nothing_moving_holds_the_standby_pressure() {
         let t = [0.0, 1.0];
         let settings = LoadSensing {
-            standby_pressure: 2e6,
+            standby_pressure: Some(2e6),
             ..LoadSensing::default()
         };
         let out = from_actuators(&t, &[cylinder(1e4, 0.0, 2)], &settings).unwrap();

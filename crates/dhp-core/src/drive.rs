@@ -8,8 +8,11 @@
 //! loses the same as driving at |T|; what the shaft returns reaches the grid only through
 //! a regenerative drive, else the brake resistor burns it (input 0).
 
-use crate::error::{require_finite, CoreError, Result};
+use crate::error::{require_finite, require_positive, CoreError, Result};
 use crate::grid::{Axis, Grid2};
+
+/// A variable-frequency drive's speed loop: 20 Hz.
+pub const DEFAULT_SPEED_BANDWIDTH: f64 = 2.0 * std::f64::consts::PI * 20.0;
 
 /// The most torque the drive gives at each speed: piecewise linear over its
 /// breakpoints, constant outside them (a base-speed plateau, then constant power as
@@ -147,6 +150,9 @@ pub struct Drive {
     inertia: f64,
     /// Whether braking power returns to the grid (an active front end) or is burnt.
     regenerative: bool,
+    /// Bandwidth of the drive's speed loop, rad/s (its PI loop in the plant,
+    /// [`crate::plant::shaft`]).
+    speed_bandwidth: f64,
     /// `floor[i·nt + j]`: the least loss node at or above speed node i and torque node
     /// j, so no point at or above (ω, T) loses less (the search's pruning bound).
     floor: Vec<f64>,
@@ -192,9 +198,23 @@ impl Drive {
             limit,
             inertia,
             regenerative,
+            speed_bandwidth: DEFAULT_SPEED_BANDWIDTH,
             floor,
             torque_ceiling,
         })
+    }
+
+    /// The drive with its speed loop's bandwidth `bandwidth` (rad/s, > 0; default
+    /// [`DEFAULT_SPEED_BANDWIDTH`]).
+    pub fn with_speed_bandwidth(mut self, bandwidth: f64) -> Result<Self> {
+        require_positive("speed_bandwidth", bandwidth)?;
+        self.speed_bandwidth = bandwidth;
+        Ok(self)
+    }
+
+    /// Bandwidth of the drive's speed loop, rad/s.
+    pub fn speed_bandwidth(&self) -> f64 {
+        self.speed_bandwidth
     }
 
     pub fn loss(&self) -> &Grid2 {
@@ -346,12 +366,13 @@ impl Drive {
             limit,
             self.inertia * ratio.powf(inertia_exponent),
             self.regenerative,
-        )
+        )?
+        .with_speed_bandwidth(self.speed_bandwidth)
     }
 
     /// This drive and `other` in series as one (a motor and its inverter): losses added
     /// on the union of both grids (exact: each is bilinear on it), the lower torque
-    /// limit, inertias added, regenerative only if both are.
+    /// limit, inertias added, regenerative only if both are, the slower speed loop.
     pub fn combined(&self, other: &Drive) -> Result<Drive> {
         let x = self.loss.x().union(other.loss.x());
         let y = self.loss.y().union(other.loss.y());
@@ -364,7 +385,8 @@ impl Drive {
             self.limit.lower_of(&other.limit),
             self.inertia + other.inertia,
             self.regenerative && other.regenerative,
-        )
+        )?
+        .with_speed_bandwidth(self.speed_bandwidth.min(other.speed_bandwidth))
     }
 }
 

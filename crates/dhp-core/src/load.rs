@@ -22,7 +22,7 @@
 
 use crate::cycle::Cycle;
 use crate::demand::Limits;
-use crate::error::{require_positive, CoreError, Result};
+use crate::error::{require_non_negative, require_positive, CoreError, Result};
 use crate::fluid::OIL_DENSITY;
 use crate::plant::components::{signed_sqrt, ReliefValve, DP_EPS};
 use crate::plant::CircuitParams;
@@ -37,6 +37,66 @@ pub const MIN_METERING_DROP: f64 = 16.0 * DP_EPS;
 /// margins (1.4–2.5 MPa in catalogues of LS pumps), enough for the metering valves and
 /// lines of a compact machine; a larger margin raises every metering loss by margin·q.
 pub const DEFAULT_MARGIN: f64 = 1.5e6;
+
+/// The load-sensing system's settings: one value for the machine, read both where
+/// actuator traces become a cycle ([`crate::actuators`]: margin, standby, moving flow)
+/// and where the plant and the scorer run against a load-sensing load (margin, safety
+/// valve). Its defaults are written here once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadSensing {
+    /// Pump pressure above the highest load, Pa (default [`DEFAULT_MARGIN`]); in the
+    /// plant, the metering orifice's drop.
+    pub margin: f64,
+    /// The least pump pressure, Pa, held also when nothing moves (the LS pump's
+    /// standby); `None`: the margin (an LS pump with no load signal regulates to it).
+    pub standby_pressure: Option<f64>,
+    /// An actuator moves when its supplied flow exceeds this, m³/s; below it, it takes
+    /// no flow and sets no pressure (it is held by its valve). A flow threshold is one
+    /// number for cylinders and motors alike, where a speed could not be (m/s, rad/s).
+    /// 1e-7 m³/s (0.006 L/min): far below any working flow, above the noise of a
+    /// velocity differentiated from a measured position.
+    pub moving_flow: f64,
+    /// The safety valve's cracking pressure, Pa; `None`: 10 % above the cycle's
+    /// highest pressure and at least 1 MPa.
+    pub relief_pressure: Option<f64>,
+}
+
+impl Default for LoadSensing {
+    fn default() -> Self {
+        LoadSensing {
+            margin: DEFAULT_MARGIN,
+            standby_pressure: None,
+            moving_flow: 1e-7,
+            relief_pressure: None,
+        }
+    }
+}
+
+impl LoadSensing {
+    /// Checks every setting, naming the offending one.
+    pub fn validate(&self) -> Result<()> {
+        require_non_negative("margin", self.margin)?;
+        if let Some(p) = self.standby_pressure {
+            require_non_negative("standby_pressure", p)?;
+        }
+        require_non_negative("moving_flow", self.moving_flow)?;
+        if let Some(p) = self.relief_pressure {
+            require_positive("relief_pressure", p)?;
+        }
+        Ok(())
+    }
+
+    /// The standby pressure, Pa (the margin unless given).
+    pub fn standby(&self) -> f64 {
+        self.standby_pressure.unwrap_or(self.margin)
+    }
+
+    /// The safety valve's cracking pressure for a cycle whose highest pressure is
+    /// `highest`, Pa: the one given, else 10 % above it and at least 1 MPa.
+    pub fn relief_for(&self, highest: f64) -> f64 {
+        self.relief_pressure.unwrap_or((1.1 * highest).max(1e6))
+    }
+}
 
 /// A load.
 #[derive(Debug, Clone, PartialEq)]
@@ -194,18 +254,25 @@ impl Load {
         })
     }
 
-    /// The load a run of `cycle` in `circuit` is against: a load-sensing load following
-    /// the cycle's pressures when it gives them (`margin` default [`DEFAULT_MARGIN`],
-    /// safety valve at `relief_pressure`, default 10 % above the cycle's highest
-    /// pressure and at least 1 MPa), else the relief valve cracking at `load_pressure`.
-    /// Settings that do not fit the cycle are errors naming them.
+    /// The load a run of `cycle` in `circuit` (default: the paper's) is against: a
+    /// load-sensing load following the cycle's pressures when it gives them (`sensing`,
+    /// default [`LoadSensing::default`]), else the relief valve cracking at
+    /// `load_pressure`. Settings that do not fit the cycle are errors naming them.
     pub fn for_cycle(
-        circuit: &CircuitParams,
+        circuit: Option<&CircuitParams>,
         cycle: &Cycle,
         load_pressure: Option<f64>,
-        margin: Option<f64>,
-        relief_pressure: Option<f64>,
+        sensing: Option<&LoadSensing>,
     ) -> Result<Self> {
+        let paper;
+        let circuit = match circuit {
+            Some(c) => c,
+            None => {
+                // The valve's geometry is the paper's; its setting is the load's own.
+                paper = CircuitParams::paper(1e7);
+                &paper
+            }
+        };
         match cycle.max_pressure() {
             Some(highest) => {
                 if load_pressure.is_some() {
@@ -215,7 +282,9 @@ impl Load {
                          give a flow-only cycle)",
                     ));
                 }
-                let relief = relief_pressure.unwrap_or((1.1 * highest).max(1e6));
+                let sensing = sensing.copied().unwrap_or_default();
+                sensing.validate()?;
+                let relief = sensing.relief_for(highest);
                 if relief < highest {
                     return Err(CoreError::invalid(
                         "relief_pressure",
@@ -225,17 +294,16 @@ impl Load {
                         ),
                     ));
                 }
-                Load::load_sensing_of(circuit, margin.unwrap_or(DEFAULT_MARGIN), relief)
+                Load::load_sensing_of(circuit, sensing.margin, relief)
             }
             None => {
-                for (name, given) in [("margin", margin), ("relief_pressure", relief_pressure)] {
-                    if given.is_some() {
-                        return Err(CoreError::invalid(
-                            name,
-                            "only a cycle with pressures runs against a load-sensing load; \
-                             this cycle gives flows only",
-                        ));
-                    }
+                if sensing.is_some() {
+                    return Err(CoreError::invalid(
+                        "load_sensing",
+                        "only a cycle with pressures runs against a load-sensing load (its \
+                         margin, its safety valve's relief_pressure); this cycle gives \
+                         flows only: its load is the relief valve at load_pressure",
+                    ));
                 }
                 let p = load_pressure.ok_or_else(|| {
                     CoreError::invalid(
@@ -376,6 +444,32 @@ mod tests {
 
     fn ls(margin: f64, relief: f64) -> Load {
         Load::load_sensing_of(&CircuitParams::paper(relief), margin, relief).unwrap()
+    }
+
+    #[test]
+    fn load_sensing_settings_default_and_name_what_is_wrong() {
+        let d = LoadSensing::default();
+        assert_eq!((d.margin, d.standby()), (DEFAULT_MARGIN, DEFAULT_MARGIN));
+        assert_eq!(d.relief_for(20e6), 22e6);
+        assert_eq!(d.relief_for(0.5e6), 1e6); // at least 1 MPa
+        let given = LoadSensing {
+            relief_pressure: Some(30e6),
+            standby_pressure: Some(2e6),
+            ..d
+        };
+        assert_eq!((given.relief_for(20e6), given.standby()), (30e6, 2e6));
+        let bad = |s: LoadSensing| s.validate().unwrap_err().to_string();
+        assert!(bad(LoadSensing { margin: -1.0, ..d }).starts_with("margin"));
+        assert!(bad(LoadSensing {
+            relief_pressure: Some(0.0),
+            ..d
+        })
+        .starts_with("relief_pressure"));
+        assert!(bad(LoadSensing {
+            moving_flow: f64::NAN,
+            ..d
+        })
+        .starts_with("moving_flow"));
     }
 
     #[test]

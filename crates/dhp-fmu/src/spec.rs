@@ -55,6 +55,8 @@ pub struct DigitalSpec {
     pub vent_pressure: f64,
     pub speeds: Option<Vec<f64>>,
     pub drive: Option<DriveSpec>,
+    /// The pump's rotating inertia, kg·m² (absent: the core's default).
+    pub inertia: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -102,6 +104,8 @@ pub struct DriveSpec {
     pub limit_torques: Vec<f64>,
     pub inertia: f64,
     pub regenerative: bool,
+    /// The speed loop's bandwidth, rad/s (absent: the core's default).
+    pub speed_bandwidth: Option<f64>,
 }
 
 /// An error reading the spec: what is wrong, naming the field.
@@ -246,10 +250,14 @@ impl DriveSpec {
             what,
             TorqueLimit::new(self.limit_speeds.clone(), self.limit_torques.clone()),
         )?;
-        core(
+        let drive = core(
             what,
             Drive::new(grid, limit, self.inertia, self.regenerative),
-        )
+        )?;
+        match self.speed_bandwidth {
+            None => Ok(drive),
+            Some(bandwidth) => core(what, drive.with_speed_bandwidth(bandwidth)),
+        }
     }
 }
 
@@ -267,6 +275,7 @@ impl DigitalSpec {
             standby_speed: standby,
             vent_pressure: self.vent_pressure,
             speeds: self.speeds.clone(),
+            inertia: self.inertia.unwrap_or(DigitalPumpConfig::default().inertia),
         };
         let drive = self.drive.as_ref().map(DriveSpec::build).transpose()?;
         let pump = DigitalPump::new(units, config).map_err(|e| e.to_string())?;

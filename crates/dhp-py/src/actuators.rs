@@ -39,15 +39,13 @@ fn owned(a: &Option<Trace<'_>>) -> Option<Vec<f64>> {
 /// The pump demand of cylinders and motors on one time base, under load sensing.
 /// Returns the cycle (pump flow and pressure) and a dict of the per-actuator report.
 #[pyfunction]
-#[pyo3(signature = (times, cylinders, motors, margin, standby_pressure, moving_flow))]
+#[pyo3(signature = (times, cylinders, motors, load_sensing=None))]
 pub fn from_actuators<'py>(
     py: Python<'py>,
     times: Trace<'py>,
     cylinders: Vec<CylinderArgs<'py>>,
     motors: Vec<MotorArgs<'py>>,
-    margin: f64,
-    standby_pressure: f64,
-    moving_flow: f64,
+    load_sensing: Option<PyRef<'py, crate::load::PyLoadSensing>>,
 ) -> PyResult<(PyCycle, Bound<'py, PyDict>)> {
     guarded(|| {
         let total = cylinders.len() + motors.len();
@@ -89,11 +87,7 @@ pub fn from_actuators<'py>(
             )?;
         }
         let list: Vec<Actuator> = slots.into_iter().flatten().collect();
-        let settings = LoadSensing {
-            margin,
-            standby_pressure,
-            moving_flow,
-        };
+        let settings = load_sensing.map_or_else(LoadSensing::default, |s| s.inner);
         let times = slice(&times);
         let out = crate::pool::detach(py, || actuators::from_actuators(&times, &list, &settings))
             .map_err(DhpErr)?;

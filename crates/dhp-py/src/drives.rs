@@ -1,7 +1,7 @@
 //! `Drive`: a motor and its inverter (loss map over speed × torque, torque limit, inertia).
 
-use crate::arrays::{check_inputs, check_shape, flat_dyn, map2, slice};
-use crate::errors::{guarded, DhpErr};
+use crate::arrays::{check_inputs, check_shape, flat_dyn, map2, optional_real, slice};
+use crate::errors::{guarded, input_error, DhpErr};
 use dhp_core::drive::{Drive, TorqueLimit};
 use dhp_core::{Axis, Grid2};
 use numpy::{
@@ -20,7 +20,7 @@ pub struct PyDrive {
 #[pymethods]
 impl PyDrive {
     #[new]
-    #[pyo3(signature = (speed_nodes, torque_nodes, loss, covered, limit_speeds, limit_torques, inertia, regenerative=false))]
+    #[pyo3(signature = (speed_nodes, torque_nodes, loss, covered, limit_speeds, limit_torques, inertia, regenerative=false, speed_bandwidth=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         speed_nodes: Vec<f64>,
@@ -31,7 +31,9 @@ impl PyDrive {
         limit_torques: Vec<f64>,
         inertia: f64,
         regenerative: bool,
+        speed_bandwidth: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let speed_bandwidth = optional_real(speed_bandwidth, "speed_bandwidth")?;
         guarded(|| {
             let shape = [speed_nodes.len(), torque_nodes.len()];
             let (values, found) = flat_dyn(&loss);
@@ -45,7 +47,10 @@ impl PyDrive {
                 grid = grid.with_coverage(flags).map_err(DhpErr)?;
             }
             let limit = TorqueLimit::new(limit_speeds, limit_torques).map_err(DhpErr)?;
-            let drive = Drive::new(grid, limit, inertia, regenerative).map_err(DhpErr)?;
+            let mut drive = Drive::new(grid, limit, inertia, regenerative).map_err(DhpErr)?;
+            if let Some(bandwidth) = speed_bandwidth {
+                drive = drive.with_speed_bandwidth(bandwidth).map_err(DhpErr)?;
+            }
             Ok(PyDrive {
                 inner: Arc::new(drive),
             })
@@ -179,6 +184,23 @@ impl PyDrive {
     #[getter]
     fn inertia(&self) -> f64 {
         self.inner.inertia()
+    }
+    /// The speed loop's bandwidth, rad/s.
+    #[getter]
+    fn speed_bandwidth(&self) -> f64 {
+        self.inner.speed_bandwidth()
+    }
+    /// This drive with its speed loop's bandwidth `speed_bandwidth` (rad/s).
+    fn with_speed_bandwidth(&self, speed_bandwidth: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let bandwidth = optional_real(Some(speed_bandwidth), "speed_bandwidth")?
+            .ok_or_else(|| input_error("speed_bandwidth: expected a real number, got None"))?;
+        let drive = (*self.inner)
+            .clone()
+            .with_speed_bandwidth(bandwidth)
+            .map_err(DhpErr)?;
+        Ok(PyDrive {
+            inner: Arc::new(drive),
+        })
     }
     #[getter]
     fn regenerative(&self) -> bool {

@@ -9,6 +9,7 @@ mod cycle;
 mod drives;
 mod errors;
 mod fmu;
+mod load;
 mod maps;
 mod options;
 mod plant;
@@ -47,6 +48,7 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<circuit::PyCircuit>()?;
     m.add_class::<control::PyControlSettings>()?;
     m.add_class::<options::PyIntegratorSettings>()?;
+    m.add_class::<load::PyLoadSensing>()?;
     m.add_class::<options::PySimulationOptions>()?;
     m.add_class::<policy::PyPolicy>()?;
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;

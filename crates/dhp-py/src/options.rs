@@ -120,20 +120,16 @@ pub struct PySimulationOptions {
 impl PySimulationOptions {
     #[new]
     #[pyo3(signature = (*, control=None, integrator=None, output_period=None, motor_tau=None,
-                        drive_dynamics=None, pump_inertia=None, speed_bandwidth=None))]
+                        drive_dynamics=None))]
     fn new(
         control: Option<PyRef<'_, PyControlSettings>>,
         integrator: Option<PyRef<'_, PyIntegratorSettings>>,
         output_period: Option<&Bound<'_, PyAny>>,
         motor_tau: Option<&Bound<'_, PyAny>>,
         drive_dynamics: Option<bool>,
-        pump_inertia: Option<&Bound<'_, PyAny>>,
-        speed_bandwidth: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let output_period = optional_real(output_period, "output_period")?;
         let motor_tau = optional_real(motor_tau, "motor_tau")?;
-        let pump_inertia = optional_real(pump_inertia, "pump_inertia")?;
-        let speed_bandwidth = optional_real(speed_bandwidth, "speed_bandwidth")?;
         let d = SimulationOptions::default();
         let inner = SimulationOptions {
             control: control.map_or(d.control.clone(), |c| c.inner.clone()),
@@ -141,8 +137,6 @@ impl PySimulationOptions {
             output_period: output_period.unwrap_or(d.output_period),
             motor_tau: motor_tau.or(d.motor_tau),
             drive_dynamics: drive_dynamics.unwrap_or(d.drive_dynamics),
-            pump_inertia: pump_inertia.unwrap_or(d.pump_inertia),
-            speed_bandwidth: speed_bandwidth.unwrap_or(d.speed_bandwidth),
         };
         inner.validate().map_err(DhpErr)?;
         Ok(PySimulationOptions { inner })
@@ -170,13 +164,5 @@ impl PySimulationOptions {
     #[getter]
     fn drive_dynamics(&self) -> bool {
         self.inner.drive_dynamics
-    }
-    #[getter]
-    fn pump_inertia(&self) -> f64 {
-        self.inner.pump_inertia
-    }
-    #[getter]
-    fn speed_bandwidth(&self) -> f64 {
-        self.inner.speed_bandwidth
     }
 }

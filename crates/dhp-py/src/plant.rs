@@ -5,6 +5,7 @@ use crate::circuit::PyCircuit;
 use crate::control::PyControlSettings;
 use crate::cycle::{summary_dict, PyCycle};
 use crate::errors::{guarded, input_error, DhpErr};
+use crate::load::PyLoadSensing;
 use crate::options::PySimulationOptions;
 use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
 use dhp_core::controller::ControlSettings;
@@ -20,26 +21,22 @@ fn wrong_pump() -> PyErr {
     input_error("pump: expected a DigitalPump or a VariableDisplacementPump")
 }
 
-/// The load settings as a call gives them: constant load pressure, or load sensing.
-#[derive(Clone, Copy)]
-struct LoadArgs {
+/// The load a call names: the relief valve at `load_pressure`, or the load-sensing
+/// load of `sensing` on the cycle's pressures (see `Load::for_cycle`).
+fn load_for(
+    cycle: &Cycle,
+    circuit: Option<&CircuitParams>,
     load_pressure: Option<f64>,
-    margin: Option<f64>,
-    relief_pressure: Option<f64>,
-}
-
-fn load_for(cycle: &Cycle, circuit: &CircuitParams, a: LoadArgs) -> PyResult<Load> {
-    Ok(
-        Load::for_cycle(circuit, cycle, a.load_pressure, a.margin, a.relief_pressure)
-            .map_err(DhpErr)?,
-    )
+    sensing: Option<PyRef<'_, PyLoadSensing>>,
+) -> PyResult<Load> {
+    let sensing = sensing.map(|s| s.inner);
+    Ok(Load::for_cycle(circuit, cycle, load_pressure, sensing.as_ref()).map_err(DhpErr)?)
 }
 
 /// Simulates `pump` over `cycle` against its load (see `Load::for_cycle`); returns a
 /// dict: `trace` (numpy columns), `energies`, `summary`, integrator counts.
 #[pyfunction]
-#[pyo3(signature = (pump, cycle, load_pressure, options, circuit=None, margin=None, relief_pressure=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (pump, cycle, load_pressure, options, circuit=None, load_sensing=None))]
 pub fn simulate<'py>(
     py: Python<'py>,
     pump: &Bound<'py, PyAny>,
@@ -47,19 +44,12 @@ pub fn simulate<'py>(
     load_pressure: Option<f64>,
     options: PyRef<'py, PySimulationOptions>,
     circuit: Option<PyRef<'py, PyCircuit>>,
-    margin: Option<f64>,
-    relief_pressure: Option<f64>,
+    load_sensing: Option<PyRef<'py, PyLoadSensing>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let (cycle, opts) = (&cycle.inner, &options.inner);
         let params = circuit.map(|c| c.inner.clone());
-        let args = LoadArgs {
-            load_pressure,
-            margin,
-            relief_pressure,
-        };
-        let probe = params.clone().unwrap_or_else(|| CircuitParams::paper(1e7));
-        let load = load_for(cycle, &probe, args)?;
+        let load = load_for(cycle, params.as_ref(), load_pressure, load_sensing)?;
         let out: SimulationOutput = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();
             crate::pool::detach(py, || simulate_digital(&core, cycle, &load, params, opts))
@@ -113,9 +103,7 @@ pub fn simulate<'py>(
 /// The quasi-static summary of `pump` over `cycle` against its load (as `simulate`):
 /// the plant's controller at every control instant, no dynamics.
 #[pyfunction]
-#[pyo3(signature = (pump, cycle, load_pressure, control=None, circuit=None, margin=None,
-                    relief_pressure=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (pump, cycle, load_pressure, control=None, circuit=None, load_sensing=None))]
 pub fn score<'py>(
     py: Python<'py>,
     pump: &Bound<'py, PyAny>,
@@ -123,18 +111,12 @@ pub fn score<'py>(
     load_pressure: Option<f64>,
     control: Option<PyRef<'py, PyControlSettings>>,
     circuit: Option<PyRef<'py, PyCircuit>>,
-    margin: Option<f64>,
-    relief_pressure: Option<f64>,
+    load_sensing: Option<PyRef<'py, PyLoadSensing>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let cycle = &cycle.inner;
-        let params = circuit.map_or_else(|| CircuitParams::paper(1e7), |c| c.inner.clone());
-        let args = LoadArgs {
-            load_pressure,
-            margin,
-            relief_pressure,
-        };
-        let load = load_for(cycle, &params, args)?;
+        let params = circuit.map(|c| c.inner.clone());
+        let load = load_for(cycle, params.as_ref(), load_pressure, load_sensing)?;
         let opts = control.map_or_else(ControlSettings::default, |c| c.inner.clone());
         let summary = if let Ok(p) = pump.cast::<PyDigitalPump>() {
             let core = p.get().inner.clone();

@@ -1,6 +1,6 @@
 //! `DigitalPump`, `VariableDisplacementPump` and the `OperatingPoint` they return.
 
-use crate::arrays::slice;
+use crate::arrays::{optional_real, slice};
 use crate::drives::PyDrive;
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::units::{PyFixedUnit, PyVariableUnit};
@@ -229,7 +229,7 @@ pub struct PyDigitalPump {
 #[pymethods]
 impl PyDigitalPump {
     #[new]
-    #[pyo3(signature = (units, speed_min, speed_max, standby_speed, vent_pressure=0.0, speeds=None, drive=None))]
+    #[pyo3(signature = (units, speed_min, speed_max, standby_speed, vent_pressure=0.0, speeds=None, drive=None, inertia=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -240,7 +240,9 @@ impl PyDigitalPump {
         vent_pressure: f64,
         speeds: Option<Vec<f64>>,
         drive: Option<PyRef<'_, PyDrive>>,
+        inertia: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let inertia = optional_real(inertia, "inertia")?;
         guarded(|| {
             let units: Vec<_> = units.iter().map(|u| (*u.inner).clone()).collect();
             let config = DigitalPumpConfig {
@@ -249,6 +251,7 @@ impl PyDigitalPump {
                 standby_speed,
                 vent_pressure,
                 speeds,
+                inertia: inertia.unwrap_or(DigitalPumpConfig::default().inertia),
             };
             let drive = drive.map(|d| (*d.inner).clone());
             let pump = crate::pool::detach(py, || DigitalPump::new(units, config))
@@ -260,6 +263,11 @@ impl PyDigitalPump {
         })
     }
 
+    /// Inertia of the pump's rotating parts and coupling, kg·m².
+    #[getter]
+    fn inertia(&self) -> f64 {
+        self.inner.config().inertia
+    }
     /// The drive (None: an ideal speed source).
     #[getter]
     fn drive(&self) -> Option<PyDrive> {

@@ -19,8 +19,8 @@ use pyo3::types::PyDict;
 /// (see dhp-core `MeasuredCosts`).
 #[pyfunction]
 #[pyo3(signature = (pump, cycle, load_pressure, control=None, commutation_penalty=0.0,
-                    switching_costs=None))]
-#[allow(clippy::type_complexity)]
+                    switching_costs=None, circuit=None, load_sensing=None))]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn schedule<'py>(
     py: Python<'py>,
     pump: PyRef<'py, PyDigitalPump>,
@@ -29,6 +29,8 @@ pub fn schedule<'py>(
     control: Option<PyRef<'py, PyControlSettings>>,
     commutation_penalty: f64,
     switching_costs: Option<(Vec<f64>, Vec<f64>, Vec<(u32, u32)>, Vec<Vec<f64>>)>,
+    circuit: Option<PyRef<'py, crate::circuit::PyCircuit>>,
+    load_sensing: Option<PyRef<'py, crate::load::PyLoadSensing>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let core = pump.inner.clone();
@@ -48,16 +50,28 @@ pub fn schedule<'py>(
             })
             .transpose()
             .map_err(DhpErr)?;
+        let circuit = circuit.map(|c| c.inner.clone());
+        let sensing = load_sensing.map(|s| s.inner);
         let (plan, counts) = crate::pool::detach(py, || {
+            let (circuit, sensing) = (circuit.as_ref(), sensing.as_ref());
             let plan = match &measured {
-                Some(costs) => {
-                    schedule_cycle(&core, cycle, control_period, load_pressure, &opts, costs)
-                }
+                Some(costs) => schedule_cycle(
+                    &core,
+                    cycle,
+                    control_period,
+                    load_pressure,
+                    circuit,
+                    sensing,
+                    &opts,
+                    costs,
+                ),
                 None => schedule_cycle(
                     &core,
                     cycle,
                     control_period,
                     load_pressure,
+                    circuit,
+                    sensing,
                     &opts,
                     &NoSwitchingCost,
                 ),

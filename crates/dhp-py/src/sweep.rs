@@ -7,7 +7,6 @@ use crate::units::PyFixedUnit;
 use dhp_core::controller::ControlSettings;
 use dhp_core::family::Family;
 use dhp_core::load::Load;
-use dhp_core::plant::CircuitParams;
 use dhp_core::sweep::{sweep as core_sweep, DesignScore};
 use dhp_core::DigitalPumpConfig;
 use numpy::PyArray1;
@@ -57,7 +56,7 @@ fn columns<'py>(py: Python<'py>, scores: &[DesignScore]) -> PyResult<Bound<'py, 
 /// load pressure over the cycle; columns in design-major order. GIL released, all cores.
 #[pyfunction]
 #[pyo3(signature = (family, designs, speed_min, speed_max, standby_speed, cycle, load_pressures,
-                    control=None, optimum_penalty=None, drives=None))]
+                    control=None, optimum_penalty=None, drives=None, load_sensing=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -71,7 +70,9 @@ pub fn sweep<'py>(
     control: Option<PyRef<'py, PyControlSettings>>,
     optimum_penalty: Option<f64>,
     drives: Option<Vec<PyRef<'py, crate::drives::PyDrive>>>,
+    load_sensing: Option<PyRef<'py, crate::load::PyLoadSensing>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let sensing = load_sensing.map(|s| s.inner);
     guarded(|| {
         let family = family_of(&family)?;
         let drives: Vec<_> = drives
@@ -80,7 +81,7 @@ pub fn sweep<'py>(
             .map(|d| (*d.inner).clone())
             .collect();
         let cycle = &cycle.inner;
-        // A cycle with pressures is its own load (load sensing, the plant's defaults);
+        // A cycle with pressures is its own load (load sensing as `load_sensing` says);
         // a flow-only cycle runs against a relief valve at each load pressure.
         let loads = if cycle.max_pressure().is_some() {
             if !load_pressures.is_empty() {
@@ -90,11 +91,16 @@ pub fn sweep<'py>(
                 ))
                 .into());
             }
-            vec![
-                Load::for_cycle(&CircuitParams::paper(1e7), cycle, None, None, None)
-                    .map_err(DhpErr)?,
-            ]
+            vec![Load::for_cycle(None, cycle, None, sensing.as_ref()).map_err(DhpErr)?]
         } else {
+            if sensing.is_some() {
+                return Err(DhpErr(dhp_core::CoreError::invalid(
+                    "load_sensing",
+                    "only a cycle with pressures runs against a load-sensing load; this \
+                     cycle gives flows only",
+                ))
+                .into());
+            }
             load_pressures
                 .iter()
                 .enumerate()

@@ -1,7 +1,8 @@
-"""The settings objects at the door: a :class:`dhp.ControlSettings` or
-:class:`dhp.IntegratorSettings` as given (or the core's defaults), with the flat keywords
-they replace still taken for one release, each with a :class:`DeprecationWarning` that
-names its replacement. No default is written here: every one comes from the core.
+"""The settings objects at the door: a :class:`dhp.ControlSettings`,
+:class:`dhp.IntegratorSettings` or :class:`dhp.LoadSensing` as given (or the core's
+defaults), with the flat keywords they replace still taken for one release, each with a
+:class:`DeprecationWarning` that names its replacement. No default is written here: every
+one comes from the core.
 """
 
 from __future__ import annotations
@@ -10,9 +11,17 @@ import warnings
 from typing import Any
 
 from dhp._checks import real
-from dhp._dhp import ControlSettings, InputError, IntegratorSettings, Policy
+from dhp._dhp import ControlSettings, InputError, IntegratorSettings, LoadSensing, Policy
 
-__all__ = ["CONTROL_KEYWORDS", "INTEGRATOR_KEYWORDS", "control_settings", "integrator_settings"]
+__all__ = [
+    "CONTROL_KEYWORDS",
+    "INTEGRATOR_KEYWORDS",
+    "LOAD_SENSING_KEYWORDS",
+    "control_settings",
+    "integrator_settings",
+    "load_sensing_settings",
+    "reject_unknown",
+]
 
 #: The flat keywords :class:`dhp.ControlSettings` replaces: old name -> its setting.
 CONTROL_KEYWORDS = {
@@ -98,6 +107,44 @@ def integrator_settings(
     for k, v in given.items():
         merged[k] = None if k == "fixed_step" and v is None else real(v, k)
     return IntegratorSettings(**merged)
+
+
+#: The flat keywords :class:`dhp.LoadSensing` replaces.
+LOAD_SENSING_KEYWORDS = ("margin", "standby_pressure", "moving_flow", "relief_pressure")
+
+
+def load_sensing_settings(
+    load_sensing: object,
+    legacy: dict[str, Any],
+    where: str,
+    *,
+    names: tuple[str, ...] = ("margin", "relief_pressure"),
+    stacklevel: int = 3,
+) -> LoadSensing | None:
+    """`load_sensing` (None stays None: the core's defaults where the cycle gives
+    pressures), with the deprecated keywords `names` (of :data:`LOAD_SENSING_KEYWORDS`:
+    those `where` took) popped from `legacy` and applied over it (each None given is the
+    default, as it was)."""
+    if load_sensing is not None and not isinstance(load_sensing, LoadSensing):
+        raise InputError(
+            f"load_sensing: expected a dhp.LoadSensing (e.g. dhp.LoadSensing(margin=2e6)), "
+            f"got {type(load_sensing).__name__}"
+        )
+    given = {k: legacy.pop(k) for k in names if k in legacy}
+    given = {k: v for k, v in given.items() if v is not None}
+    if not given:
+        return load_sensing
+    for old in given:
+        _warn(where, old, f"load_sensing=dhp.LoadSensing({old}=...)", stacklevel)
+    base = load_sensing if load_sensing is not None else LoadSensing()
+    merged: dict[str, Any] = {
+        "margin": base.margin,
+        "standby_pressure": base.standby_pressure,
+        "moving_flow": base.moving_flow,
+        "relief_pressure": base.relief_pressure,
+    }
+    merged.update({k: real(v, k) for k, v in given.items()})
+    return LoadSensing(**merged)
 
 
 def reject_unknown(legacy: dict[str, Any], where: str) -> None:

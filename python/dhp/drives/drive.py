@@ -105,6 +105,9 @@ class Drive(Frozen):
         regenerative: whether braking power returns to the grid (an active front end);
             else it is burnt in a brake resistor and the drive draws nothing while braking
             (the loss while braking is the loss at |T|).
+        speed_bandwidth: the bandwidth of the drive's speed loop, rad/s (> 0; default
+            the core's, 2π·20 Hz, a variable-frequency drive's), which the plant's shaft
+            dynamics close around the drive's and the pump's inertia.
         rated_speed: the rated speed (rad/s), when known (metadata: the data sheet's
             rating; ``rated_power`` follows from it and ``rated_torque``).
         rated_torque: the rated torque (N·m), when known.
@@ -131,6 +134,7 @@ class Drive(Frozen):
         torque_limit: TorqueLimit | None = None,
         inertia: float = 0.0,
         regenerative: bool = False,
+        speed_bandwidth: float | None = None,
         rated_speed: float | None = None,
         rated_torque: float | None = None,
         name: str | None = None,
@@ -152,6 +156,7 @@ class Drive(Frozen):
             limit_torques,
             real(inertia, "inertia"),
             bool(regenerative),
+            speed_bandwidth,
         )
         self._set(
             _core=core,
@@ -183,6 +188,16 @@ class Drive(Frozen):
             rated_torque=rated_torque,
         )
         return drive
+
+    def with_speed_bandwidth(self, speed_bandwidth: float) -> Drive:
+        """A copy of this drive whose speed loop closes at `speed_bandwidth` (rad/s)."""
+        return Drive._from_core(
+            self._core.with_speed_bandwidth(speed_bandwidth),
+            self.name,
+            self.report,
+            rated_speed=self.rated_speed,
+            rated_torque=self.rated_torque,
+        )
 
     def renamed(self, name: str) -> Drive:
         """A copy of this drive under another `name` (the same maps, rating and report)."""
@@ -234,6 +249,11 @@ class Drive(Frozen):
         return float(self._core.inertia)
 
     @property
+    def speed_bandwidth(self) -> float:
+        """Bandwidth of the drive's speed loop, rad/s."""
+        return float(self._core.speed_bandwidth)
+
+    @property
     def regenerative(self) -> bool:
         """Whether braking power returns to the grid (else a brake resistor burns it)."""
         return bool(self._core.regenerative)
@@ -271,8 +291,8 @@ class Drive(Frozen):
     def combined(self, other: Drive, *, name: str | None = None) -> Drive:
         """This drive and `other` on one shaft as one drive (a motor and its inverter):
         losses summed on the union of the grids, the lower torque limit, the inertias
-        summed, regenerative only if both are. The rating is this drive's (else
-        `other`'s)."""
+        summed, regenerative only if both are, the slower speed loop. The rating is this
+        drive's (else `other`'s)."""
         if not isinstance(other, Drive):
             raise _dhp.InputError(f"other: a dhp.drives.Drive, got {type(other).__name__}")
         core = self._core.combined(other._core)
@@ -297,6 +317,7 @@ class Drive(Frozen):
             "torque_limit": (np.asarray(c.limit_speeds), np.asarray(c.limit_torques)),
             "inertia": self.inertia,
             "regenerative": self.regenerative,
+            "speed_bandwidth": self.speed_bandwidth,
             "rated_speed": self.rated_speed,
             "rated_torque": self.rated_torque,
             "name": self.name,

@@ -33,11 +33,16 @@ import numpy as np
 
 from dhp import _dhp
 from dhp._checks import real
-from dhp._dhp import ControlSettings, InputError, IntegratorSettings
-from dhp._lib.settings import control_settings, integrator_settings, reject_unknown
+from dhp._dhp import ControlSettings, InputError, IntegratorSettings, LoadSensing
+from dhp._lib.settings import (
+    control_settings,
+    integrator_settings,
+    load_sensing_settings,
+    reject_unknown,
+)
 from dhp.pump import DigitalPump, VariableDisplacementPump
 
-__all__ = ["MODEL_IDENTIFIER", "VARIABLES", "Variable", "fmu"]
+__all__ = ["FMU_RELIEF_PRESSURE", "MODEL_IDENTIFIER", "VARIABLES", "Variable", "fmu"]
 
 #: The FMU's model identifier: the binary is ``binaries/x86_64-linux/dhp_pump.so``.
 MODEL_IDENTIFIER = "dhp_pump"
@@ -45,6 +50,11 @@ MODEL_IDENTIFIER = "dhp_pump"
 #: The spec layout and value references the binary knows (``VARIABLES_VERSION`` in
 #: ``crates/dhp-fmu/src/variables.rs``).
 FORMAT = 1
+
+#: The safety valve's start value under load sensing, Pa, where the LoadSensing given
+#: names none: an FMU knows no cycle whose highest pressure it could follow (25 MPa, above
+#: the catalog maps' range).
+FMU_RELIEF_PRESSURE = 25e6
 
 
 @dataclass(frozen=True)
@@ -135,6 +145,7 @@ def _drive(drive: Any) -> dict[str, Any] | None:
         "limit_torques": [float(v) for v in c.limit_torques],
         "inertia": float(c.inertia),
         "regenerative": bool(c.regenerative),
+        "speed_bandwidth": float(c.speed_bandwidth),
     }
 
 
@@ -160,6 +171,7 @@ def _digital(pump: DigitalPump) -> dict[str, Any]:
         "vent_pressure": pump.vent_pressure,
         "speeds": pump.speeds,
         "drive": _drive(pump.drive),
+        "inertia": pump.inertia,
     }
 
 
@@ -286,9 +298,7 @@ def fmu(
     load_pressure: float = 10e6,
     control: ControlSettings | None = None,
     integrator: IntegratorSettings | None = None,
-    load_sensing: bool = False,
-    margin: float = _dhp.LS_MARGIN,
-    relief_pressure: float = 25e6,
+    load_sensing: bool | LoadSensing = False,
     model_name: str | None = None,
     **deprecated: Any,
 ) -> Path:
@@ -304,18 +314,31 @@ def fmu(
     :class:`dhp.ControlSettings`), the integrator's relative tolerance and absolute
     tolerance scale from `integrator` (a :class:`dhp.IntegratorSettings`; as
     :func:`dhp.simulate` takes both, their defaults the core's), and with
-    `load_sensing` the load-sensing `margin` and safety valve `relief_pressure`. The
+    `load_sensing` (True, or a :class:`dhp.LoadSensing`; its defaults the core's) a
+    load-sensing load with its margin and its safety valve at its relief pressure (the
+    FMU knows no cycle to derive one from: :data:`FMU_RELIEF_PRESSURE` when not given).
+    The
     FMU runs the greedy controller with the paper's stepped speed: another policy or
     commutation in `control` is refused, as is a fixed step or another largest step in
-    `integrator`. The keywords ``switch_margin``, ``control_period``, ``rtol`` and
-    ``atol_scale`` still work for this release, with a :class:`DeprecationWarning`.
+    `integrator`. The keywords ``switch_margin``, ``control_period``, ``rtol``,
+    ``atol_scale``, ``margin`` and ``relief_pressure`` still work for this release, with
+    a :class:`DeprecationWarning`.
 
     Raises :class:`dhp.InputError` for a pump of another type, a bad setting, or a build
     of dhp that carries no FMU binary (only Linux x86-64 builds do).
     """
     control = control_settings(control, deprecated, "dhp.export.fmu")
     integrator = integrator_settings(integrator, deprecated, "dhp.export.fmu")
+    sensing_on = not isinstance(load_sensing, (bool, np.bool_)) or bool(load_sensing)
+    given = None if isinstance(load_sensing, (bool, np.bool_)) else load_sensing
+    if given is None and not isinstance(load_sensing, (bool, np.bool_)):
+        raise InputError("load_sensing: True, False or a dhp.LoadSensing, got None")
+    sensing = load_sensing_settings(given, deprecated, "dhp.export.fmu") or LoadSensing()
     reject_unknown(deprecated, "fmu")
+    margin = sensing.margin
+    relief_pressure = (
+        FMU_RELIEF_PRESSURE if sensing.relief_pressure is None else sensing.relief_pressure
+    )
     default_control, default_integrator = ControlSettings(), IntegratorSettings()
     if control.policy != default_control.policy:
         raise InputError(
@@ -378,7 +401,7 @@ def fmu(
             "control_period": float(control_period),
             "rtol": float(rtol),
             "atol_scale": float(atol_scale),
-            "load_sensing": bool(load_sensing),
+            "load_sensing": sensing_on,
             "margin": float(margin),
             "relief_pressure": float(relief_pressure),
         },

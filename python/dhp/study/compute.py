@@ -14,11 +14,11 @@ import numpy as np
 import polars as pl
 
 from dhp import _dhp, catalog
-from dhp._dhp import ControlSettings
+from dhp._dhp import ControlSettings, LoadSensing
 from dhp._extrapolation import ExtrapolationWarning
-from dhp._lib.settings import control_settings
+from dhp._lib.settings import control_settings, load_sensing_settings
 from dhp._unit import FixedUnit, VariableUnit
-from dhp.cycles import LS_MARGIN, Cycle, paper
+from dhp.cycles import Cycle, paper
 from dhp.drives import Drive
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.scoring import score
@@ -105,6 +105,7 @@ def _row(
     load: Load,
     quasi_static: bool,
     control: ControlSettings,
+    load_sensing: LoadSensing | None,
 ) -> tuple[dict[str, object], SimulationResult | None]:
     positive = cycle.flows[cycle.flows > 0]
     low, high = float(positive.min()), float(positive.max())
@@ -114,12 +115,13 @@ def _row(
         "load_mpa": None if load is None else to_mpa(load),
     }
     result = None
+    sensing = load_sensing if load is None else None
     # The levels' η_g are the paper's step-cycle figures (Fig. 9 and 11 read at the
     # lowest and highest flow); a cycle with pressures has no such levels.
     levels = load is not None
     low_eta = high_eta = largest_eps = None
     if quasi_static:
-        s = score(pump, cycle, load, control=control)
+        s = score(pump, cycle, load, control=control, load_sensing=sensing)
         if levels:
             assert load is not None
             low_eta = _level_score(pump, low, load, control)
@@ -128,7 +130,7 @@ def _row(
                 p = _dhp.relief_static_pressure(load, high)
                 largest_eps = pump.best(high, p).displacement_fraction
     else:
-        result = simulate(pump, cycle, load, control=control)
+        result = simulate(pump, cycle, load, control=control, load_sensing=sensing)
         s = result.summary
         if levels:
             low_eta, high_eta = _at_level(result.frame, low), _at_level(result.frame, high)
@@ -181,6 +183,7 @@ def run(
     drives: Sequence[Drive] | None = None,
     vdp_motor: Drive | None = None,
     control: ControlSettings | None = None,
+    load_sensing: LoadSensing | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> StudyResult:
     """Run the study; see :mod:`dhp.study`. Pressures in Pa, speeds in rad/s.
@@ -201,12 +204,16 @@ def run(
 
     `control` is the controller the table's and the wire-to-oil runs use (a
     :class:`dhp.ControlSettings`; default the core's, the paper's controller); the setup
-    names it. The policies table compares its own set of controllers.
+    names it. The policies table compares its own set of controllers. A cycle with
+    pressures runs against the load-sensing load of `load_sensing` (a
+    :class:`dhp.LoadSensing`; default the core's) in the table, the policies and the
+    wire-to-oil runs.
     """
     from dhp import plot
 
     started = time.perf_counter()
     control = control_settings(control, {}, "dhp.study.run")
+    load_sensing = load_sensing_settings(load_sensing, {}, "dhp.study.run", names=())
     cycle = cycle or paper()
     units = (
         list(units)
@@ -249,7 +256,7 @@ def run(
         for k, (name, load) in enumerate(jobs, 1):
             mode = " (quasi-static)" if quasi_static else ""
             _say(progress, f"[{k}/{len(jobs)}] {name} at {load_label(load)}{mode}")
-            row, result = _row(name, pumps[name], cycle, load, quasi_static, control)
+            row, result = _row(name, pumps[name], cycle, load, quasi_static, control, load_sensing)
             rows.append(row)
             runs[(name, load)] = result
         switching = pl.DataFrame()
@@ -257,7 +264,9 @@ def run(
             _say(progress, "switching policies and the optimum (DHP)")
             dhp_pump = pumps[DHP]
             assert isinstance(dhp_pump, DigitalPump)
-            switching = policies(dhp_pump, cycle, loads, quasi_static=quasi_static)
+            switching = policies(
+                dhp_pump, cycle, loads, quasi_static=quasi_static, load_sensing=load_sensing
+            )
         wire = pl.DataFrame()
         if with_drives:
             _say(progress, "from the wire: the drives")
@@ -273,6 +282,7 @@ def run(
                 vdp_motor=vdp_motor,
                 quasi_static=quasi_static,
                 control=control,
+                load_sensing=load_sensing,
             )
         if with_sensitivity:
             _say(progress, "sensitivity to the choices the paper leaves open")
@@ -320,7 +330,9 @@ def run(
             f"{to_lpm(positive.max()):.3g} L/min"
         ),
         "loads": ", ".join(
-            f"{to_mpa(p):g} MPa (relief valve)" if p is not None else _sensing_setup(cycle)
+            f"{to_mpa(p):g} MPa (relief valve)"
+            if p is not None
+            else _sensing_setup(cycle, load_sensing or LoadSensing())
             for p in loads
         ),
         "DHP units": ", ".join(
@@ -372,13 +384,14 @@ def _working_pressure(cycle: Cycle) -> float:
     return float(np.median(working if working.size else cycle.pressures))
 
 
-def _sensing_setup(cycle: Cycle) -> str:
+def _sensing_setup(cycle: Cycle, sensing: LoadSensing) -> str:
     assert cycle.pressures is not None
     lo, hi = float(cycle.pressures.min()), float(cycle.pressures.max())
+    safety = f"{to_mpa(sensing.relief_for(hi)):.3g} MPa"
     return (
         f"load sensing on the cycle's pressures ({to_mpa(lo):.3g}–{to_mpa(hi):.3g} MPa, "
         f"median {to_mpa(_working_pressure(cycle)):.3g} MPa while working; margin "
-        f"{to_mpa(LS_MARGIN):g} MPa; safety valve at {to_mpa(max(1.1 * hi, 1e6)):.3g} MPa)"
+        f"{to_mpa(sensing.margin):g} MPa; safety valve at {safety})"
     )
 
 

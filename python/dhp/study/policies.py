@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import polars as pl
 
-from dhp._dhp import ControlSettings, Policy
+from dhp._dhp import ControlSettings, LoadSensing, Policy
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump
 from dhp.scheduling import schedule
@@ -40,24 +40,30 @@ def policies(
     load_pressures: Sequence[float | None],
     *,
     quasi_static: bool = False,
+    load_sensing: LoadSensing | None = None,
 ) -> pl.DataFrame:
     """One row per policy (or optimum at a penalty) and load: ``energy_in_kj`` and
     ``commutations`` quasi-statically, ``plant_energy_in_kj`` and
     ``plant_commutations`` in the plant (null when quasi-static, or for a plan the plant
-    does not follow)."""
+    does not follow). A load of None is the load-sensing load of `load_sensing`."""
     rows = []
     for load in load_pressures:
         label = "load sensing" if load is None else f"{load / 1e6:g} MPa"
+        sensing = load_sensing if load is None else None
         for name, control in POLICIES:
-            quasi = score(pump, cycle, load, control=control)
-            plant = None if quasi_static else simulate(pump, cycle, load, control=control).summary
+            quasi = score(pump, cycle, load, control=control, load_sensing=sensing)
+            plant = (
+                None
+                if quasi_static
+                else simulate(pump, cycle, load, control=control, load_sensing=sensing).summary
+            )
             rows.append(_row(name, "online", label, quasi.energy_in, quasi.commutations, plant))
         for penalty in PENALTIES:
-            plan = schedule(pump, cycle, load, commutation_penalty=penalty)
+            plan = schedule(pump, cycle, load, load_sensing=sensing, commutation_penalty=penalty)
             plant = None
             if not quasi_static and penalty in FOLLOWED:
                 followed = ControlSettings(policy=plan.policy())
-                plant = simulate(pump, cycle, load, control=followed).summary
+                plant = simulate(pump, cycle, load, control=followed, load_sensing=sensing).summary
             name = f"optimal, {penalty:g} J per commutation"
             rows.append(_row(name, "optimal", label, plan.energy_in, plan.commutations, plant))
     return pl.DataFrame(rows, infer_schema_length=None)

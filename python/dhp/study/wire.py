@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import polars as pl
 
-from dhp._dhp import ControlSettings
+from dhp._dhp import ControlSettings, LoadSensing
 from dhp.cycles import Cycle
 from dhp.drives import Drive, load
 from dhp.pump import DigitalPump, VariableDisplacementPump
@@ -65,11 +65,13 @@ def wire_to_oil(
     vdp_motor: Drive | None = None,
     quasi_static: bool = False,
     control: ControlSettings | None = None,
+    load_sensing: LoadSensing | None = None,
 ) -> pl.DataFrame:
     """One row per pump, drive, model and load: electrical and shaft energy (kJ), the
     drive's loss and braking, wire-to-oil, drive and cycle efficiency, shortfall,
     commutations and the mean drive torque as a share of the drive's rated torque. Every
-    run under `control` (a :class:`dhp.ControlSettings`; default the core's)."""
+    run under `control` (a :class:`dhp.ControlSettings`; default the core's); a load of
+    None is the load-sensing load of `load_sensing`."""
     drives = [load(name) for name in DHP_DRIVES] if drives is None else list(drives)
     motor = load(VDP_MOTOR) if vdp_motor is None else vdp_motor
     cases: list[_Case] = []
@@ -94,13 +96,22 @@ def wire_to_oil(
     rows = []
     for pressure in load_pressures:
         label = "load sensing" if pressure is None else f"{pressure / 1e6:g} MPa"
+        sensing = load_sensing if pressure is None else None
         for case in cases:
             if case.model == QUASI:
-                s, torque = score(case.machine, cycle, pressure, control=control), None
+                s, torque = (
+                    score(case.machine, cycle, pressure, control=control, load_sensing=sensing),
+                    None,
+                )
             else:
                 dynamic = case.model == DYNAMIC
                 run = simulate(
-                    case.machine, cycle, pressure, control=control, drive_dynamics=dynamic
+                    case.machine,
+                    cycle,
+                    pressure,
+                    control=control,
+                    load_sensing=sensing,
+                    drive_dynamics=dynamic,
                 )
                 s, torque = run.summary, _mean_torque(run.frame)
             rows.append(_row(case, label, s, torque))

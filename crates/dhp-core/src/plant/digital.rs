@@ -107,7 +107,7 @@ impl<'a> DigitalPlant<'a> {
                      give motor_tau=None, or drive_dynamics=False to keep the lag",
                 ));
             }
-            let shaft = Shaft::new(drive, opts.pump_inertia, opts.speed_bandwidth)?;
+            let shaft = Shaft::new(drive, pump.config().inertia)?;
             circuit.shaft = Some(shaft);
         }
         let mut controller = opts.control.digital(pump)?;

@@ -13,12 +13,6 @@ const MAX_SAMPLES: f64 = 5e7;
 /// Loosest relative tolerance that still resolves the valves' transients.
 const MAX_RTOL: f64 = 0.1;
 
-/// Inertia of a pump's rotating parts and its coupling, kg·m²: a gear unit of this
-/// size is of order 1e-4 kg·m² a section on data sheets; the coupling dominates.
-pub const DEFAULT_PUMP_INERTIA: f64 = 0.002;
-/// A variable-frequency drive's speed loop: 20 Hz.
-pub const DEFAULT_SPEED_BANDWIDTH: f64 = 2.0 * std::f64::consts::PI * 20.0;
-
 /// What to simulate and how finely.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOptions {
@@ -28,15 +22,11 @@ pub struct SimulationOptions {
     pub output_period: f64,
     /// First-order motor time constant, s; `None`: the speed follows its command at once.
     pub motor_tau: Option<f64>,
-    /// With a drive on the digital pump: `true` (default) simulates the shaft (inertia,
-    /// the drive's speed loop and torque limit, [`super::shaft`]); `false` keeps the
-    /// ideal speed source and counts only the drive's losses.
+    /// With a drive on the digital pump: `true` (default) simulates the shaft (the
+    /// drive's and the pump's inertia, the drive's speed loop and torque limit,
+    /// [`super::shaft`]); `false` keeps the ideal speed source and counts only the
+    /// drive's losses.
     pub drive_dynamics: bool,
-    /// Inertia of the pump's rotating parts and the coupling, added to the rotor's,
-    /// kg·m² (default 0.002).
-    pub pump_inertia: f64,
-    /// Bandwidth of the drive's speed loop, rad/s (default 2π·20 Hz).
-    pub speed_bandwidth: f64,
     pub integrator: Settings,
 }
 
@@ -47,8 +37,6 @@ impl Default for SimulationOptions {
             output_period: 0.01,
             motor_tau: None,
             drive_dynamics: true,
-            pump_inertia: DEFAULT_PUMP_INERTIA,
-            speed_bandwidth: DEFAULT_SPEED_BANDWIDTH,
             integrator: Settings::default(),
         }
     }
@@ -62,14 +50,6 @@ impl SimulationOptions {
         if let Some(tau) = self.motor_tau {
             require_positive("motor_tau", tau)?;
         }
-        require_finite("pump_inertia", self.pump_inertia)?;
-        if self.pump_inertia < 0.0 {
-            return Err(CoreError::invalid(
-                "pump_inertia",
-                format!("must be >= 0 kg·m², got {}", self.pump_inertia),
-            ));
-        }
-        require_positive("speed_bandwidth", self.speed_bandwidth)?;
         self.integrator.validate()
     }
 
@@ -135,8 +115,6 @@ mod tests {
         assert!(bad(|o| o.integrator.atol_scale = f64::INFINITY).starts_with("atol_scale"));
         assert!(bad(|o| o.integrator.fixed_step = Some(0.0)).starts_with("fixed_step"));
         assert!(bad(|o| o.integrator.max_step = -1.0).starts_with("max_step"));
-        assert!(bad(|o| o.pump_inertia = -1e-3).starts_with("pump_inertia"));
-        assert!(bad(|o| o.speed_bandwidth = 0.0).starts_with("speed_bandwidth"));
         assert!(SimulationOptions::default().validate().is_ok());
     }
 }

@@ -44,9 +44,10 @@ pub struct DrivePower {
 
 impl Shaft {
     /// `drive` on a shaft with the pump's inertia `pump_inertia` (kg·m², >= 0), its
-    /// speed loop closed at `bandwidth` rad/s (> 0).
-    pub fn new(drive: &Drive, pump_inertia: f64, bandwidth: f64) -> Result<Self> {
-        require_non_negative("pump_inertia", pump_inertia)?;
+    /// speed loop closed at the drive's bandwidth.
+    pub fn new(drive: &Drive, pump_inertia: f64) -> Result<Self> {
+        require_non_negative("inertia", pump_inertia)?;
+        let bandwidth = drive.speed_bandwidth();
         require_positive("speed_bandwidth", bandwidth)?;
         let inertia = drive.inertia() + pump_inertia;
         require_positive("inertia (the drive's and the pump's)", inertia)?;
@@ -122,8 +123,7 @@ mod tests {
         // Explicit Euler at 10 µs (far below 1/ω_c) on a constant load of 30 N·m: from
         // 100 to 150 rad/s the torque saturates at the limit, then the speed settles on
         // the reference; anti-windup keeps the overshoot within a percent.
-        let shaft =
-            Shaft::new(&induction_drive(), 0.01, 2.0 * std::f64::consts::PI * 20.0).unwrap();
+        let shaft = Shaft::new(&induction_drive(), 0.01).unwrap();
         let (mut w, mut i) = (100.0, shaft.settled_integral(30.0));
         let mut peak: f64 = 0.0;
         let mut saturated = false;

@@ -51,7 +51,7 @@ use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
 use crate::error::{require_all_non_negative, require_non_negative, require_positive};
 use crate::error::{require_same_len, CoreError, Result};
-use crate::load::Load;
+use crate::load::{Load, LoadSensing};
 use crate::plant::CircuitParams;
 use crate::point::OperatingPoint;
 use crate::pump::DigitalPump;
@@ -132,21 +132,24 @@ pub fn schedule(
 
 /// The optimal schedule of `pump` over `cycle`'s control instants at `control_period`
 /// (those of [`crate::score`]: [`Cycle::holds`], each expanded into its instants), the
-/// demand at each instant against the scorer's load ([`Load::for_cycle`] with the
-/// paper's circuit: the load-sensing load on the cycle's pressures, or the relief valve
-/// cracking at `load_pressure`, Pa, for a flow-only cycle), at the pressure that load
-/// settles to when the demand is delivered — the pressure every candidate that serves
-/// the demand sees, so the plan's energies are the scorer's.
+/// demand at each instant against the scorer's load ([`Load::for_cycle`] in `circuit`,
+/// default the paper's: the load-sensing load of `sensing` on the cycle's pressures, or
+/// the relief valve cracking at `load_pressure`, Pa, for a flow-only cycle), at the
+/// pressure that load settles to when the demand is delivered — the pressure every
+/// candidate that serves the demand sees, so the plan's energies are the scorer's.
+#[allow(clippy::too_many_arguments)]
 pub fn schedule_cycle(
     pump: &DigitalPump,
     cycle: &Cycle,
     control_period: f64,
     load_pressure: Option<f64>,
+    circuit: Option<&CircuitParams>,
+    sensing: Option<&LoadSensing>,
     opts: &ScheduleOptions,
     cost: &impl SwitchingCost,
 ) -> Result<Plan> {
     require_positive("control_period", control_period)?;
-    let load = Load::for_cycle(&CircuitParams::paper(1e7), cycle, load_pressure, None, None)?;
+    let load = Load::for_cycle(circuit, cycle, load_pressure, sensing)?;
     schedule_load(pump, cycle, &load, control_period, opts, cost)
 }
 

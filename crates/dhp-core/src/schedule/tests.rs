@@ -382,7 +382,17 @@ fn a_larger_penalty_never_commutes_more() {
             commutation_penalty: lambda,
             prune: true,
         };
-        let plan = schedule_cycle(&pump, &cycle, 0.01, None, &opts, &NoSwitchingCost).unwrap();
+        let plan = schedule_cycle(
+            &pump,
+            &cycle,
+            0.01,
+            None,
+            None,
+            None,
+            &opts,
+            &NoSwitchingCost,
+        )
+        .unwrap();
         assert_eq!(plan.points.len(), cycle.instant_count(0.01));
         if let Some(prev) = &last {
             assert!(plan.commutations <= prev.commutations, "λ = {lambda}");
@@ -399,6 +409,8 @@ fn a_larger_penalty_never_commutes_more() {
         &pump,
         &cycle,
         0.01,
+        None,
+        None,
         None,
         &ScheduleOptions::default(),
         &NoSwitchingCost,
@@ -421,6 +433,8 @@ fn a_cycle_is_scheduled_at_its_control_instants() {
         &cycle,
         0.01,
         Some(1e7),
+        None,
+        None,
         &ScheduleOptions::default(),
         &NoSwitchingCost,
     )
@@ -533,6 +547,8 @@ fn bad_inputs_are_named() {
         &flows,
         0.01,
         None,
+        None,
+        None,
         &d,
         &NoSwitchingCost,
     ));
@@ -542,6 +558,8 @@ fn bad_inputs_are_named() {
         &flows,
         0.0,
         Some(1e7),
+        None,
+        None,
         &d,
         &NoSwitchingCost,
     ));
@@ -551,6 +569,8 @@ fn bad_inputs_are_named() {
         &flows,
         0.01,
         Some(-1.0),
+        None,
+        None,
         &d,
         &NoSwitchingCost,
     ));
@@ -567,6 +587,8 @@ fn bad_inputs_are_named() {
         &with,
         0.01,
         Some(1e7),
+        None,
+        None,
         &d,
         &NoSwitchingCost,
     ));

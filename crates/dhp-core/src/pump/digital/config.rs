@@ -19,7 +19,14 @@ pub struct DigitalPumpConfig {
     /// `Some(speeds)`: only these shaft speeds are available (a stepped motor, or one
     /// speed for the fixed-speed digital pump); `None`: any speed in the range.
     pub speeds: Option<Vec<f64>>,
+    /// Inertia of the pump's rotating parts and its coupling, kg·m², added to a drive's
+    /// rotor in the plant's shaft dynamics (default [`DEFAULT_PUMP_INERTIA`]).
+    pub inertia: f64,
 }
+
+/// Inertia of a pump's rotating parts and its coupling, kg·m²: a gear unit of this
+/// size is of order 1e-4 kg·m² a section on data sheets; the coupling dominates.
+pub const DEFAULT_PUMP_INERTIA: f64 = 0.002;
 
 impl Default for DigitalPumpConfig {
     fn default() -> Self {
@@ -30,6 +37,7 @@ impl Default for DigitalPumpConfig {
             standby_speed: 1000.0 * rpm,
             vent_pressure: 0.0,
             speeds: None,
+            inertia: DEFAULT_PUMP_INERTIA,
         }
     }
 }
@@ -71,6 +79,7 @@ impl DigitalPumpConfig {
             ));
         }
         require_non_negative("vent_pressure", self.vent_pressure)?;
+        require_non_negative("inertia", self.inertia)?;
         Ok(match &self.speeds {
             None => SpeedMode::Continuous,
             Some(list) => {
