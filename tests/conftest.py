@@ -1,11 +1,12 @@
-"""Shared fixtures: the shipped units and the paper's pumps."""
+"""Shared fixtures: the shipped units and the paper's pumps; a steady cycle."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import dhp
-from dhp import catalog
+from dhp import catalog, cycles
 
 PAPER_DISPLACEMENTS = (6.36e-7, 8.75e-7, 1.27e-6)  # m³/rad, DESIGN.md
 
@@ -30,3 +31,8 @@ def paper_vdp() -> dhp.VariableDisplacementPump:
     unit = catalog.load("a10vo-28")
     assert isinstance(unit, dhp.VariableUnit)
     return dhp.VariableDisplacementPump(unit)
+
+
+def constant(q: float, seconds: float = 2.0) -> cycles.Cycle:
+    """A steady demand `q` (m³/s) for `seconds`."""
+    return cycles.Cycle(np.array([0.0, seconds]), np.array([q, q]), name="constant")

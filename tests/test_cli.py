@@ -1,11 +1,17 @@
-"""The command line: dhp maps, dhp point."""
+"""The command line: dhp maps, dhp point, dhp --version."""
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import polars as pl
 import pytest
 
-from dhp import synth
+import dhp
+from dhp import cli, synth
 from dhp.cli import main
 
 
@@ -55,3 +61,18 @@ def test_point_with_units_and_vdp(capsys):
     assert "VDP a10vo-28" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         main(["point", "6furlongs", "10"])
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out == f"dhp {dhp.__version__}\n"
+    run = subprocess.run(
+        [sys.executable, "-m", "dhp", "--version"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "PYTHONPATH": str(Path(dhp.__file__).parents[1])},
+    )
+    assert run.returncode == 0 and run.stdout == f"dhp {dhp.__version__}\n"

@@ -1,6 +1,6 @@
-"""Hardening of the drive reader (issue 17): corrupted and random tables.
+"""The drive reader on corrupted and random tables (issue 17).
 
-The property, as for pump maps (tests/test_hardening_files.py): reading either succeeds
+The property, as for pump maps (tests/test_files_corrupted.py): reading either succeeds
 with a sane drive (finite tables, efficiencies in [0, 1), a positive torque limit) or
 raises :class:`dhp.MapError` (or :class:`dhp.InputError`) naming the file. Never a bare
 polars, numpy, ``UnicodeDecodeError``, ``IndexError`` or ``KeyError``.
@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 import dhp
 from dhp import drives
 from dhp.synth import drives as synth_drives
-from tests.test_hardening_files import _byte_corruption
+from tests.test_files_corrupted import _byte_corruption
 
 EXAMPLES = settings(
     max_examples=int(os.environ.get("DHP_FILE_EXAMPLES", "100")),

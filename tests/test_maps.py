@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import dhp
 from dhp import catalog, maps, synth
@@ -431,3 +433,10 @@ def test_the_report_measures_the_fit_at_the_data(tmp_path):
     residual = np.abs(unit.leakage(omega, dp) - q_loss)
     assert unit.report.flow_residual_max == pytest.approx(residual.max(), rel=1e-9)
     assert unit.report.flow_residual_rms == pytest.approx(np.sqrt(np.mean(residual**2)), rel=1e-9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(omega=st.floats(0.0, 1e4), dp=st.floats(0.0, 1e9))
+def test_unit_efficiencies_stay_in_bounds(gear_units, omega, dp):
+    ev, em, eg = gear_units[2].efficiency(omega, dp)
+    assert 0.0 <= ev <= 1.0 and 0.0 <= em <= 1.0 and eg == pytest.approx(ev * em)

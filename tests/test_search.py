@@ -7,6 +7,8 @@ import pickle
 import numpy as np
 import polars as pl
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import dhp
 from dhp import units as u
@@ -231,3 +233,34 @@ def test_vdp_best_many(paper_vdp):
     assert "displacement_fraction" in frame.columns and "combination" not in frame.columns
     assert frame["status"][0] == "standby"
     assert frame.filter(pl.col("status") == "feasible")["displacement_fraction"].is_sorted()
+
+
+# --- random demands and odd arrays -------------------------------------------------
+
+
+finite = st.floats(min_value=0.0, max_value=1e-2, allow_nan=False, allow_infinity=False)
+pressure = st.floats(min_value=0.0, max_value=5e7, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=300, deadline=None)
+@given(q=finite, p=pressure)
+def test_best_never_gives_nan_or_out_of_range(paper_dhp, q, p):
+    point = paper_dhp.best(q, p)
+    values = [point.speed, point.eta_v, point.eta_m, point.eta_g, point.torque, point.power_in]
+    assert all(np.isfinite(values))
+    assert 0.0 <= point.eta_g <= point.eta_v <= 1.0 and point.eta_m <= 1.0
+    if point.status == "feasible":
+        lo, hi = paper_dhp.speed_range
+        assert lo <= point.speed <= hi
+
+
+def test_empty_mismatched_and_odd_arrays(paper_dhp):
+    assert paper_dhp.best_many(np.array([]), np.array([])).height == 0
+    with pytest.raises(dhp.InputError, match="broadcast"):
+        paper_dhp.best_many(np.zeros(3), np.zeros(4))
+    ints = paper_dhp.best_many(np.array([0, 0], dtype=np.int64), 10_000_000)
+    assert ints.height == 2
+    f32 = paper_dhp.best_many(np.full(3, 1e-4, dtype=np.float32), np.full(3, 1e7))
+    assert (f32["status"] == "feasible").all()
+    strided = np.full(10, 1e-4)[::3]
+    assert paper_dhp.best_many(strided, 1e7).height == 4

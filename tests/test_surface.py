@@ -16,8 +16,9 @@ import polars as pl
 import pytest
 
 import dhp
-from dhp import catalog
+from dhp import catalog, cycles
 from dhp import units as u
+from tests.conftest import constant
 
 
 def _fresh(code: str) -> subprocess.CompletedProcess[str]:
@@ -266,3 +267,78 @@ def test_combination_labels_name_the_masks_of_a_frame(paper_dhp):
     twins = dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6, "same"), dhp.FixedUnit.ideal(2e-6, "same")])
     with pytest.raises(dhp.InputError, match="names"):
         twins.combination_labels([1], names=True)
+
+
+# --- one error family: a panic in the core -----------------------------------------
+
+
+def test_a_rust_panic_arrives_as_a_dhp_error():
+    with pytest.raises(dhp.DhpError, match="internal error in dhp"):
+        dhp._dhp._internal_error_for_tests()
+
+
+# --- arguments checked at the door: bad numbers, and what is no number -------------
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf, -1.0])
+def test_every_entry_point_names_a_bad_number(paper_dhp, paper_vdp, gear_units, bad):
+    with pytest.raises(dhp.InputError, match="q"):
+        paper_dhp.best(bad, 1e7)
+    with pytest.raises(dhp.InputError, match=r"p\[1\]"):
+        paper_dhp.best_many([1e-4, 1e-4], [1e7, bad])
+    with pytest.raises(dhp.InputError):
+        paper_vdp.best(1e-4, bad)
+    with pytest.raises(dhp.InputError, match=r"omega\[0\]"):
+        gear_units[0].flow([bad], [1e7])
+    with pytest.raises(dhp.InputError):
+        cycles.Cycle(np.array([0.0, 1.0]), np.array([1e-4, bad]))
+
+
+BAD_NUMBERS = ["10", True, np.True_, 1 + 2j, None, [1.0]]
+
+
+@pytest.mark.parametrize("bad", BAD_NUMBERS, ids=repr)
+def test_non_numbers_are_refused_with_the_argument_name(paper_dhp, paper_vdp, bad):
+    q, p = u.lpm(6.0), 10e6
+    cycle = constant(q)
+    calls = {
+        "q": lambda: paper_dhp.best(bad, p),
+        "p": lambda: paper_vdp.best(q, bad),
+        "omega": lambda: paper_dhp.evaluate((0,), bad, p),
+        "load_pressure": lambda: dhp.simulate(paper_dhp, cycle, bad),
+        "rtol": lambda: dhp.simulate(
+            paper_dhp, cycle, p, integrator=dhp.IntegratorSettings(rtol=bad)
+        ),
+        "switch_margin": lambda: dhp.score(
+            paper_dhp, cycle, p, control=dhp.ControlSettings(switch_margin=bad)
+        ),
+        "standby_speed": lambda: dhp.DigitalPump(paper_dhp.units, standby_speed=bad),
+        "tau": lambda: dhp.VariableDisplacementPump(paper_vdp.unit, tau=bad),
+    }
+    for name, call in calls.items():
+        if bad is None and name in ("rtol", "switch_margin"):
+            # A setting of a dhp.IntegratorSettings or dhp.ControlSettings given as None
+            # is the core's default, not a bad number: the run is good. (None was refused
+            # only through the old flat keywords rtol= and switch_margin=.)
+            continue
+        # No load pressure means the cycle's own (load sensing), and a list is a pressure
+        # over time: both are refused for a flow-only cycle with what to do instead.
+        sensing = name == "load_pressure" and (bad is None or isinstance(bad, list))
+        what = "" if sensing else "expected a real number"
+        with pytest.raises(dhp.InputError, match=rf"^{name}(\[\d+\])?: {what}"):
+            call()
+
+
+@pytest.mark.parametrize(
+    "bad", [np.array(["1", "2"]), np.array([True, False]), np.array([1j, 2j])], ids=str
+)
+def test_arrays_of_non_numbers_are_refused_with_the_argument_name(paper_dhp, bad):
+    good = np.array([1e-4, 1e-4])
+    with pytest.raises(dhp.InputError, match=r"^q: expected real numbers"):
+        paper_dhp.best_many(bad, good)
+    with pytest.raises(dhp.InputError, match=r"^p: expected real numbers"):
+        paper_dhp.best_many(good, bad)
+    with pytest.raises(dhp.InputError, match=r"^flows: expected real numbers"):
+        cycles.Cycle(np.array([0.0, 1.0]), bad)
+    with pytest.raises(dhp.InputError, match=r"^omega: expected real numbers"):
+        paper_dhp.units[0].flow(bad, 1e7)

@@ -1,5 +1,5 @@
-"""Hardening: corrupted data files (issue 7, "files that are empty, truncated, of the
-wrong encoding, or have extra columns").
+"""Corrupted data files, maps and cycles (issue 7, "files that are empty, truncated,
+of the wrong encoding, or have extra columns").
 
 Every test starts from a valid file (a shipped-style map table from :mod:`dhp.synth`, a
 cycle table like ``tests/test_plant.py`` writes) and corrupts it. The property: reading
@@ -35,7 +35,7 @@ import dhp
 from dhp import cycles, maps, synth
 
 # 100 examples per property keeps the file at a few seconds; a deeper search:
-# DHP_FILE_EXAMPLES=5000 python -m pytest tests/test_hardening_files.py
+# DHP_FILE_EXAMPLES=5000 python -m pytest tests/test_files_corrupted.py
 EXAMPLES = settings(
     max_examples=int(os.environ.get("DHP_FILE_EXAMPLES", "100")),
     deadline=None,
