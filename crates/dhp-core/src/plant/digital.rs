@@ -11,12 +11,13 @@
 use super::arrow::ArrowLu;
 use super::circuit::{circuit_for, CircuitParams, Measures, ReliefSetting};
 use super::digital_circuit::{DigitalCircuit, DIGITAL_OFFSET, SPEED_LOOP, UNIT_STATES};
-use super::inputs::{reached, Inputs};
-use super::integrator::{Integrator, Step, System};
+use super::inputs::Inputs;
+use super::integrator::{Integrator, System};
 use super::options::SimulationOptions;
 use super::reading::Reading;
 use super::recorder::{Probe, Recorder, SimulationOutput};
 use super::shaft::Shaft;
+use super::stepper::{advance_to, take_due, Stepped, SteppedCircuit, Stepper};
 use crate::controller::{settle, Commutation, Controller, Decision, DigitalController};
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
@@ -54,30 +55,26 @@ pub fn simulate_digital(
 pub struct DigitalPlant<'a> {
     pump: &'a DigitalPump,
     load: Load,
-    circuit: DigitalCircuit,
     controller: DigitalController<'a>,
-    integrator: Integrator<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>,
+    stepper: Stepper<DigitalCircuit, ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>,
     pending: Vec<Pending>,
-    rec: Recorder,
-    y: Vec<f64>,
     y_start: Vec<f64>,
-    f: Vec<f64>,
-    t: f64,
-    t0: f64,
-    period: f64,
-    next_instant: usize,
-    /// Instants from this index on are not decided (the end of a cycle).
-    instants: usize,
-    measures: Measures,
-    next_measures: Measures,
-    /// Events at `t` (valve dead times, a control instant) left for the next advance.
-    events_due: bool,
     relief: ReliefSetting,
     speed_follows_valves: bool,
     ideal_speed: bool,
     /// Whether resting vented units are held out of the integration (off only to test
     /// that holding them changes nothing).
     hold_resting: bool,
+}
+
+impl SteppedCircuit for DigitalCircuit {
+    const NAME: &'static str = "digital pump plant";
+    fn measure_into(&self, y: &[f64], m: &mut Measures) {
+        DigitalCircuit::measure_into(self, y, m);
+    }
+    fn probe(&self, y: &[f64]) -> Probe {
+        (y[0], y[3], self.active, 1.0)
+    }
 }
 
 impl<'a> DigitalPlant<'a> {
@@ -128,37 +125,23 @@ impl<'a> DigitalPlant<'a> {
         let y_start = y.clone();
         let integrator =
             Integrator::<ArrowLu<DIGITAL_OFFSET, UNIT_STATES>>::new(opts.integrator.clone());
-        let mut f = vec![0.0; y.len()];
-        circuit.rhs(&y, &mut f);
-        let mut rec = Recorder::new(
+        let rec = Recorder::new(
             t0,
             opts.output_period,
             trace_until,
             n,
             (first.status(), first.point.extrapolated),
         );
-        let measures = circuit.measures(&y);
-        let next_measures = measures.clone();
-        rec.sample_start(&measures, (y[0], y[3], circuit.active, 1.0), q0);
+        let period = opts.control.control_period;
+        let mut stepper = Stepper::new(circuit, integrator, rec, y, t0, period);
+        stepper.sample_start(q0);
         let mut plant = DigitalPlant {
             pump,
             load,
-            circuit,
             controller,
-            integrator,
+            stepper,
             pending: Vec::new(),
-            rec,
-            y,
             y_start,
-            f,
-            t: t0,
-            t0,
-            period: opts.control.control_period,
-            next_instant: 1,
-            instants: usize::MAX,
-            measures,
-            next_measures,
-            events_due: false,
             relief,
             speed_follows_valves: opts.control.commutation == Commutation::FollowsValves,
             ideal_speed: opts.motor_tau.is_none(),
@@ -174,119 +157,60 @@ impl<'a> DigitalPlant<'a> {
     /// its quasi-steady outlet pressure, its stored energy's change booked against the
     /// valves as at a speed step.
     fn hold_resting_units(&mut self) {
-        let (circuit, y) = (&mut self.circuit, &mut self.y);
+        let s = &mut self.stepper;
+        let (circuit, y) = (&mut s.circuit, &mut s.y);
         let resting = match self.hold_resting {
-            true => circuit.resting_vented(y, &self.f),
+            true => circuit.resting_vented(y, &s.f),
             false => 0,
         };
         if resting == circuit.held {
             return;
         }
         for i in (0..circuit.units.len()).filter(|&i| resting & !circuit.held & (1 << i) != 0) {
-            self.rec.energies.valve_loss -= circuit.settle_held(i, y);
+            s.rec.energies.valve_loss -= circuit.settle_held(i, y);
         }
         circuit.held = resting;
-        self.integrator.stale_jacobian();
-        circuit.rhs(y, &mut self.f);
-        self.measures = circuit.measures(y);
+        s.integrator.stale_jacobian();
+        s.refresh();
     }
 
     /// Decides at the first `n` control instants only (those before a cycle's end).
     pub fn limit_instants(&mut self, n: usize) {
-        self.instants = n;
+        self.stepper.limit_instants(n);
     }
 
     /// The plant's time, s.
     pub fn time(&self) -> f64 {
-        self.t
+        self.stepper.t
     }
 
     /// The signals at the plant's time.
     pub fn reading(&self) -> Reading {
-        Reading::new(self.t, &self.measures, self.probe(&self.y))
-    }
-
-    fn probe(&self, y: &[f64]) -> Probe {
-        (y[0], y[3], self.circuit.active, 1.0)
-    }
-
-    fn next_control(&self) -> f64 {
-        if self.next_instant < self.instants {
-            self.t0 + self.next_instant as f64 * self.period
-        } else {
-            f64::INFINITY
-        }
+        self.stepper.reading()
     }
 
     /// Runs the plant to `until` (s) with `inputs`, which the controller reads at the
     /// control instants from the plant's time up to, not including, `until`.
     pub fn advance_to(&mut self, until: f64, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
-        if self.events_due {
-            self.events_due = false;
-            self.handle_events(inputs)?;
-        }
-        while !reached(self.t, until) {
-            let next_valve = self
-                .pending
-                .iter()
-                .map(|p| p.0)
-                .fold(f64::INFINITY, f64::min);
-            let target = self.next_control().min(next_valve).min(until);
-            self.integrate_to(target, inputs)?;
-            if !reached(self.t, until) {
-                self.handle_events(inputs)?;
-            } else {
-                self.events_due = true;
-            }
-        }
-        Ok(())
-    }
-
-    fn integrate_to(&mut self, target: f64, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
-        let circuit_ref = &self.circuit;
-        let (rec, measures, next_measures) =
-            (&mut self.rec, &mut self.measures, &mut self.next_measures);
-        self.integrator
-            .advance(
-                circuit_ref,
-                &mut self.t,
-                target,
-                &mut self.y,
-                &mut self.f,
-                |step: &Step<'_>| {
-                    circuit_ref.measure_into(step.y1, next_measures);
-                    rec.record_step(
-                        step,
-                        inputs,
-                        (measures, next_measures),
-                        |state, m| circuit_ref.measure_into(state, m),
-                        |state| (state[0], state[3], circuit_ref.active, 1.0),
-                    );
-                    std::mem::swap(measures, next_measures);
-                },
-            )
-            .map_err(|e| CoreError::Simulation(format!("digital pump plant: {e}")))
+        advance_to(self, until, inputs)
     }
 
     /// What happens at the plant's time: valve dead times that expire, the control
     /// instant if it is one (`control`), and the speed and state they change.
-    fn handle_events(&mut self, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
-        self.events(inputs, true)
-    }
-
     fn events(&mut self, inputs: &(impl Inputs + ?Sized), control: bool) -> Result<()> {
-        let t = self.t;
-        let deciding = control && self.next_control() <= t + 1e-12;
+        let s = &mut self.stepper;
+        let t = s.t;
+        let deciding = control && s.take_instant();
         let mut changed = false;
         // The relief valve's setting moved: an input step.
         let mut nudged = deciding
             && self.relief.apply(
                 inputs,
                 self.pump.limits(),
-                &mut self.circuit.params,
+                &mut s.circuit.params,
                 &mut self.load,
             )?;
-        let (circuit, y) = (&mut self.circuit, &mut self.y);
+        let (circuit, y) = (&mut s.circuit, &mut s.y);
         // Valve dead times that expire now.
         self.pending.retain(|&(time, unit, reference, wn)| {
             if time <= t + 1e-12 {
@@ -305,7 +229,6 @@ impl<'a> DigitalPlant<'a> {
             speed_now = speed_for_connected(self.pump, circuit, inputs.demand(t), y[0]);
         }
         if deciding {
-            self.next_instant += 1;
             let demand = inputs.demand(t);
             let metering = self.load.at(demand, inputs.pressure(t)).metering();
             if metering != circuit.metering {
@@ -317,7 +240,7 @@ impl<'a> DigitalPlant<'a> {
             let decision = self.controller.decide(demand, y[0]);
             let (mask, speed) = (decision.point.combination, decision.point.speed);
             let commuted = mask != circuit.active;
-            self.rec.decided(
+            s.rec.decided(
                 t,
                 (decision.status(), decision.point.extrapolated),
                 commuted,
@@ -343,17 +266,16 @@ impl<'a> DigitalPlant<'a> {
                     // The outlet volumes follow the flow step within microseconds:
                     // start them there, their stored energy booked against the valves.
                     let moved = circuit.settle_outlets(y);
-                    self.rec.energies.valve_loss -= moved;
+                    s.rec.energies.valve_loss -= moved;
                 }
                 nudged = true;
             }
         }
         if changed {
-            self.integrator.reset();
+            s.integrator.reset();
         }
         if changed || nudged {
-            circuit.rhs(y, &mut self.f);
-            self.measures = circuit.measures(y);
+            s.refresh();
         }
         self.hold_resting_units();
         Ok(())
@@ -362,20 +284,39 @@ impl<'a> DigitalPlant<'a> {
     /// The run's output: the valve moves due at the plant's time take effect (no
     /// decision: the run ends here), then the trace, energies and summary.
     pub fn finish(mut self, inputs: &(impl Inputs + ?Sized)) -> SimulationOutput {
-        if self.events_due {
+        if take_due(&mut self) {
             // Valve moves cannot fail; only a decision reads a relief setting.
             let _ = self.events(inputs, false);
         }
-        let (end, start) = (
-            self.circuit.measures(&self.y),
-            self.circuit.measures(&self.y_start),
-        );
-        let i = &self.integrator;
-        self.rec.finish(
-            self.t,
+        let s = self.stepper;
+        let (end, start) = (s.circuit.measures(&s.y), s.circuit.measures(&self.y_start));
+        let i = &s.integrator;
+        s.rec.finish(
+            s.t,
             (end.stored - start.stored, end.kinetic - start.kinetic),
             (i.steps, i.rejected, i.newton_failures, i.jacobians),
         )
+    }
+}
+
+impl Stepped for DigitalPlant<'_> {
+    type Circuit = DigitalCircuit;
+    type Solver = ArrowLu<DIGITAL_OFFSET, UNIT_STATES>;
+    fn stepper(&self) -> &Stepper<DigitalCircuit, Self::Solver> {
+        &self.stepper
+    }
+    fn stepper_mut(&mut self) -> &mut Stepper<DigitalCircuit, Self::Solver> {
+        &mut self.stepper
+    }
+    /// The next valve dead time to expire.
+    fn next_event(&self) -> f64 {
+        self.pending
+            .iter()
+            .map(|p| p.0)
+            .fold(f64::INFINITY, f64::min)
+    }
+    fn on_events(&mut self, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
+        self.events(inputs, true)
     }
 }
 

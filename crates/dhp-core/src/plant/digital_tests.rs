@@ -415,7 +415,7 @@ mod holding {
             let mut most_held = 0;
             for k in 1..=60 {
                 plant.advance_to(0.1 * k as f64, &cycle).unwrap();
-                most_held = most_held.max(plant.circuit.held.count_ones());
+                most_held = most_held.max(plant.stepper.circuit.held.count_ones());
             }
             (plant.finish(&cycle), most_held)
         };

@@ -21,6 +21,7 @@ pub mod options;
 mod reading;
 mod recorder;
 pub mod shaft;
+mod stepper;
 mod variable;
 pub mod variable_circuit;
 

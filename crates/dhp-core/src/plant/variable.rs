@@ -6,17 +6,18 @@
 //! [`simulate_variable`] is one advance over a whole cycle.
 
 use super::circuit::{circuit_for, CircuitParams, Measures, ReliefSetting};
-use super::inputs::{reached, Inputs};
-use super::integrator::{Integrator, Step, System};
+use super::inputs::Inputs;
+use super::integrator::Integrator;
 use super::linear::DenseLu;
 use super::options::SimulationOptions;
 use super::reading::Reading;
 use super::recorder::{Probe, Recorder, SimulationOutput};
+use super::stepper::{advance_to, Stepped, SteppedCircuit, Stepper};
 use super::variable_circuit::VariableCircuit;
 use crate::controller::{settle, Controller, Decision, VariableController};
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
-use crate::error::{require_positive, CoreError, Result};
+use crate::error::{require_positive, Result};
 use crate::load::Load;
 use crate::pump::VariableDisplacementPump;
 
@@ -44,21 +45,20 @@ pub fn simulate_variable(
 pub struct VariablePlant<'a> {
     pump: &'a VariableDisplacementPump,
     load: Load,
-    circuit: VariableCircuit,
     controller: VariableController<'a>,
-    integrator: Integrator<DenseLu>,
-    rec: Recorder,
-    y: Vec<f64>,
-    f: Vec<f64>,
-    t: f64,
-    t0: f64,
-    period: f64,
-    next_instant: usize,
-    instants: usize,
-    measures: Measures,
+    stepper: Stepper<VariableCircuit, DenseLu>,
     stored0: f64,
-    events_due: bool,
     relief: ReliefSetting,
+}
+
+impl SteppedCircuit for VariableCircuit {
+    const NAME: &'static str = "variable pump plant";
+    fn measure_into(&self, y: &[f64], m: &mut Measures) {
+        *m = self.measures(y);
+    }
+    fn probe(&self, y: &[f64]) -> Probe {
+        (y[0], self.speed, 1, y[3])
+    }
 }
 
 impl<'a> VariablePlant<'a> {
@@ -98,150 +98,99 @@ impl<'a> VariablePlant<'a> {
             circuit.fraction_ref,
         ];
         let integrator = Integrator::<DenseLu>::new(opts.integrator.clone());
-        let mut f = vec![0.0; y.len()];
-        circuit.rhs(&y, &mut f);
-        let mut rec = Recorder::new(
+        let rec = Recorder::new(
             t0,
             opts.output_period,
             trace_until,
             1,
             (first.status(), first.point.extrapolated),
         );
-        let measures = circuit.measures(&y);
-        let stored0 = measures.stored;
-        rec.sample_start(&measures, (y[0], circuit.speed, 1, y[3]), q0);
+        let period = opts.control.control_period;
+        let mut stepper = Stepper::new(circuit, integrator, rec, y, t0, period);
+        stepper.sample_start(q0);
+        let stored0 = stepper.measures.stored;
         Ok(VariablePlant {
             pump,
             load,
-            circuit,
             controller,
-            integrator,
-            rec,
-            y,
-            f,
-            t: t0,
-            t0,
-            period: opts.control.control_period,
-            next_instant: 1,
-            instants: usize::MAX,
-            measures,
+            stepper,
             stored0,
-            events_due: false,
             relief,
         })
     }
 
     /// Decides at the first `n` control instants only (those before a cycle's end).
     pub fn limit_instants(&mut self, n: usize) {
-        self.instants = n;
+        self.stepper.limit_instants(n);
     }
 
     /// The plant's time, s.
     pub fn time(&self) -> f64 {
-        self.t
+        self.stepper.t
     }
 
     /// The signals at the plant's time.
     pub fn reading(&self) -> Reading {
-        Reading::new(self.t, &self.measures, self.probe())
-    }
-
-    fn probe(&self) -> Probe {
-        (self.y[0], self.circuit.speed, 1, self.y[3])
-    }
-
-    fn next_control(&self) -> f64 {
-        if self.next_instant < self.instants {
-            self.t0 + self.next_instant as f64 * self.period
-        } else {
-            f64::INFINITY
-        }
+        self.stepper.reading()
     }
 
     /// Runs the plant to `until` (s) with `inputs` (see [`super::DigitalPlant::advance_to`]).
     pub fn advance_to(&mut self, until: f64, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
-        if self.events_due {
-            self.events_due = false;
-            self.decide(inputs)?;
-        }
-        while !reached(self.t, until) {
-            let target = self.next_control().min(until);
-            self.integrate_to(target, inputs)?;
-            if !reached(self.t, until) {
-                self.decide(inputs)?;
-            } else {
-                self.events_due = true;
-            }
-        }
-        Ok(())
-    }
-
-    fn integrate_to(&mut self, target: f64, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
-        let c = &self.circuit;
-        let (rec, measures) = (&mut self.rec, &mut self.measures);
-        self.integrator
-            .advance(
-                c,
-                &mut self.t,
-                target,
-                &mut self.y,
-                &mut self.f,
-                |step: &Step<'_>| {
-                    let m1 = c.measures(step.y1);
-                    rec.record_step(
-                        step,
-                        inputs,
-                        (measures, &m1),
-                        |state, m| *m = c.measures(state),
-                        |state| (state[0], c.speed, 1, state[3]),
-                    );
-                    *measures = m1;
-                },
-            )
-            .map_err(|e| CoreError::Simulation(format!("variable pump plant: {e}")))
-    }
-
-    /// The decision at the plant's time if it is a control instant.
-    fn decide(&mut self, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
-        let t = self.t;
-        if self.next_control() > t + 1e-12 {
-            return Ok(());
-        }
-        self.next_instant += 1;
-        let moved = self.relief.apply(
-            inputs,
-            self.pump.limits(),
-            &mut self.circuit.params,
-            &mut self.load,
-        )?;
-        let demand = inputs.demand(t);
-        let metering = self.load.at(demand, inputs.pressure(t)).metering();
-        let decision = self.controller.decide(demand, self.y[0]);
-        self.rec
-            .decided(t, (decision.status(), decision.point.extrapolated), false);
-        let reference = decision.point.displacement_fraction;
-        let circuit = &mut self.circuit;
-        if moved || reference != circuit.fraction_ref || metering != circuit.metering {
-            // The swash plate lags its reference smoothly: the step size stands.
-            circuit.fraction_ref = reference;
-            circuit.metering = metering;
-            circuit.rhs(&self.y, &mut self.f);
-            // The orifice changed here: the next step's energies start from the
-            // powers after the change, not before.
-            self.measures = circuit.measures(&self.y);
-        }
-        Ok(())
+        advance_to(self, until, inputs)
     }
 
     /// The run's output: trace, energies and summary (no decision at the end).
     pub fn finish(self) -> SimulationOutput {
-        let stored_change = self.circuit.measures(&self.y).stored - self.stored0;
-        let i = &self.integrator;
-        self.rec.finish(
-            self.t,
+        let s = self.stepper;
+        let stored_change = s.circuit.measures(&s.y).stored - self.stored0;
+        let i = &s.integrator;
+        s.rec.finish(
+            s.t,
             (stored_change, 0.0),
             (i.steps, i.rejected, i.newton_failures, i.jacobians),
         )
+    }
+}
+
+impl Stepped for VariablePlant<'_> {
+    type Circuit = VariableCircuit;
+    type Solver = DenseLu;
+    fn stepper(&self) -> &Stepper<VariableCircuit, DenseLu> {
+        &self.stepper
+    }
+    fn stepper_mut(&mut self) -> &mut Stepper<VariableCircuit, DenseLu> {
+        &mut self.stepper
+    }
+
+    /// The decision at the plant's time if it is a control instant.
+    fn on_events(&mut self, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
+        let s = &mut self.stepper;
+        let t = s.t;
+        if !s.take_instant() {
+            return Ok(());
+        }
+        let moved = self.relief.apply(
+            inputs,
+            self.pump.limits(),
+            &mut s.circuit.params,
+            &mut self.load,
+        )?;
+        let demand = inputs.demand(t);
+        let metering = self.load.at(demand, inputs.pressure(t)).metering();
+        let decision = self.controller.decide(demand, s.y[0]);
+        s.rec
+            .decided(t, (decision.status(), decision.point.extrapolated), false);
+        let reference = decision.point.displacement_fraction;
+        let circuit = &mut s.circuit;
+        if moved || reference != circuit.fraction_ref || metering != circuit.metering {
+            // The swash plate lags its reference smoothly: the step size stands.
+            circuit.fraction_ref = reference;
+            circuit.metering = metering;
+            // The orifice changed here: the next step's energies start from the
+            // powers after the change, not before.
+            s.refresh();
+        }
+        Ok(())
     }
 }
 
