@@ -50,7 +50,7 @@ def test_the_velocity_of_a_position_trace_is_its_central_difference():
     t = np.array([0.0, 0.1, 0.25, 0.5, 0.6, 1.0])
     x = 0.05 + 0.3 * t**2  # always extending after t = 0
     boom = cycles.Cylinder("boom", A_P, A_R, force=np.full(t.size, 1e4), position=x)
-    out = cycles.from_actuators(t, [boom], moving_flow=0.0)
+    out = cycles.from_actuators(t, [boom], load_sensing=dhp.LoadSensing(moving_flow=0.0))
     v = np.gradient(x, t)
     np.testing.assert_allclose(out.cycle.flows, A_P * np.maximum(v, 0.0), rtol=1e-12)
     # Interior points are exact for a parabola: v = 0.6 t.
@@ -79,7 +79,9 @@ def test_an_overrunning_load_needs_flow_but_no_supply_pressure():
     assert only(out, "energy_used_j") == 0.0
     assert only(out, "metering_loss_j") == pytest.approx(MARGIN * q * DURATION, rel=1e-12)
     # A standby pressure above the margin is the floor instead.
-    held = cycles.from_actuators(T, [lowered], standby_pressure=u.mpa(2.5))
+    held = cycles.from_actuators(
+        T, [lowered], load_sensing=dhp.LoadSensing(standby_pressure=u.mpa(2.5))
+    )
     np.testing.assert_allclose(held.cycle.pressures, u.mpa(2.5))
 
 
@@ -125,12 +127,16 @@ def test_a_motor_by_torque_or_by_pressure_difference_and_in_either_direction():
 def test_at_rest_an_actuator_takes_no_flow_and_the_pump_holds_standby():
     still = cylinder(force=5e4, velocity=0.0)
     creeping = cycles.Cylinder("arm", A_P, A_R, force=full(1e4), velocity=full(2e-5))
-    out = cycles.from_actuators(T, [still, creeping], standby_pressure=u.mpa(2.0))
+    out = cycles.from_actuators(
+        T, [still, creeping], load_sensing=dhp.LoadSensing(standby_pressure=u.mpa(2.0))
+    )
     # 2e-5 m/s · 2e-3 m² = 4e-8 m³/s: below the default moving_flow of 1e-7 m³/s.
     assert (out.cycle.flows == 0.0).all()
     np.testing.assert_allclose(out.cycle.pressures, u.mpa(2.0))
     assert out.pump_energy_j == 0.0 and (out.report["peak_pressure_mpa"] == 0.0).all()
-    moving = cycles.from_actuators(T, [still, creeping], moving_flow=1e-8)
+    moving = cycles.from_actuators(
+        T, [still, creeping], load_sensing=dhp.LoadSensing(moving_flow=1e-8)
+    )
     np.testing.assert_allclose(moving.cycle.pressures, 1e4 / A_P + MARGIN)
 
 
@@ -145,7 +151,8 @@ def test_the_pump_energy_is_what_the_actuators_use_plus_what_is_metered():
         ),
         cycles.Motor("swing", 1.6e-6, speed=40 * np.sin(t), torque=rng.normal(10, 20, t.size)),
     ]
-    out = cycles.from_actuators(t, actuators, margin=u.mpa(2.0), standby_pressure=u.mpa(2.5))
+    sensing = dhp.LoadSensing(margin=u.mpa(2.0), standby_pressure=u.mpa(2.5))
+    out = cycles.from_actuators(t, actuators, load_sensing=sensing)
     parts = float(out.report["energy_used_j"].sum() + out.report["metering_loss_j"].sum())
     assert out.pump_energy_j == pytest.approx(parts, rel=1e-12)
     power = out.cycle.pressures * out.cycle.flows
@@ -252,7 +259,7 @@ def test_actuators_refuse_what_they_cannot_be(build, match):
 
 
 @pytest.mark.parametrize(
-    ("times", "actuators", "kwargs", "match"),
+    ("times", "actuators", "sensing", "match"),
     [
         (T[::-1], None, {}, r"times\[1\]: time must increase"),
         (np.where(T == 1.0, 0.9, T), None, {}, r"times\[10\]: time must increase"),
@@ -273,9 +280,11 @@ def test_actuators_refuse_what_they_cannot_be(build, match):
         (T, None, {"moving_flow": "0"}, "moving_flow: expected a real number"),
     ],
 )
-def test_bad_times_lists_and_settings_are_named(times, actuators, kwargs, match):
+def test_bad_times_lists_and_settings_are_named(times, actuators, sensing, match):
     if actuators is None:
         n = len(times)
         actuators = [cycles.Cylinder("boom", A_P, A_R, np.ones(n), velocity=np.ones(n))]
     with pytest.raises(dhp.InputError, match=match):
-        cycles.from_actuators(times, actuators, **kwargs)
+        # A bad load-sensing setting is refused where it is made, named as it was.
+        load_sensing = dhp.LoadSensing(**sensing) if sensing else None
+        cycles.from_actuators(times, actuators, load_sensing=load_sensing)

@@ -107,10 +107,12 @@ def test_the_variable_pump_on_its_motor_counts_the_motors_loss():
 
 
 def test_the_options_are_checked():
-    pump = dhp.DigitalPump([catalog.load("azpw-4")], drive=drives.load("im-ie3-7.5-vfd"))
-    with pytest.raises(dhp.InputError, match="pump_inertia"):
-        dhp.simulate(pump, cycles.paper(), u.mpa(10), pump_inertia=-1.0)
-    with pytest.raises(dhp.InputError, match="speed_bandwidth"):
-        dhp.simulate(pump, cycles.paper(), u.mpa(10), speed_bandwidth=0.0)
+    drive = drives.load("im-ie3-7.5-vfd")
+    # The shaft's dynamics are the machine's: the pump's inertia, the drive's speed loop.
+    with pytest.raises(dhp.InputError, match=r"^inertia: "):
+        dhp.DigitalPump([catalog.load("azpw-4")], drive=drive, inertia=-1.0)
+    with pytest.raises(dhp.InputError, match=r"^speed_bandwidth: "):
+        drive.with_speed_bandwidth(0.0)
+    pump = dhp.DigitalPump([catalog.load("azpw-4")], drive=drive)
     with pytest.raises(dhp.InputError, match="motor_tau"):
         dhp.simulate(pump, cycles.paper(), u.mpa(10), motor_tau=0.05)

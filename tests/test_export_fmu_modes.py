@@ -51,7 +51,8 @@ def test_load_sensing_in_the_fmu_is_dhp_simulate(tmp_path: Path) -> None:
         name="ramps",
     )
     relief = 1.1 * float(np.max(cycle.pressures))
-    path = dhp.export.fmu(pump, tmp_path / "ls", load_sensing=True, relief_pressure=relief)
+    sensing = dhp.LoadSensing(relief_pressure=relief)
+    path = dhp.export.fmu(pump, tmp_path / "ls", load_sensing=sensing)
     res = fmpy.simulate_fmu(
         str(path),
         start_time=0.0,
@@ -60,7 +61,7 @@ def test_load_sensing_in_the_fmu_is_dhp_simulate(tmp_path: Path) -> None:
         input=_signal(cycle, 3.0, None),
         output=["flow", "pressure", "speed", "combination"],
     )
-    ref = dhp.simulate(pump, cycle, relief_pressure=relief).frame
+    ref = dhp.simulate(pump, cycle, load_sensing=sensing).frame
     for out, col in (("flow", "flow"), ("pressure", "pressure"), ("speed", "speed")):
         got, want = np.asarray(res[out], dtype=float), ref[col].to_numpy()
         # The load's pressure reaches the plant as the cycle's less the margin, the

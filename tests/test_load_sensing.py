@@ -46,7 +46,7 @@ def test_score_on_a_steady_point_is_the_hand_computed_split(paper_dhp):
 
 def test_the_margin_is_a_setting_and_caps_at_the_pressure(paper_dhp):
     q, duration = u.lpm(18.0), 2.0
-    s = dhp.score(paper_dhp, _steady(q, 15e6, duration), margin=1e6)
+    s = dhp.score(paper_dhp, _steady(q, 15e6, duration), load_sensing=dhp.LoadSensing(margin=1e6))
     assert s.energy_metering == pytest.approx(1e6 * q * duration, rel=1e-6)
     # Below the margin the whole pressure is the orifice's drop: the load gets nothing.
     low = dhp.score(paper_dhp, _steady(q, 1.2e6, duration))
@@ -102,10 +102,9 @@ def test_a_flow_only_cycle_needs_a_load_pressure_and_takes_no_margin(paper_dhp):
     for run in (dhp.score, dhp.simulate):
         with pytest.raises(dhp.InputError, match="load_pressure"):
             run(paper_dhp, cycle)
-        with pytest.raises(dhp.InputError, match="margin"):
-            run(paper_dhp, cycle, 10e6, margin=1e6)
-        with pytest.raises(dhp.InputError, match="relief_pressure"):
-            run(paper_dhp, cycle, 10e6, relief_pressure=20e6)
+        for sensing in (dhp.LoadSensing(margin=1e6), dhp.LoadSensing(relief_pressure=20e6)):
+            with pytest.raises(dhp.InputError, match=r"^load_sensing: only a cycle with pressures"):
+                run(paper_dhp, cycle, 10e6, load_sensing=sensing)
 
 
 @pytest.mark.parametrize("bad", [np.array([10e6, 12e6]), [10e6, 12e6]])
@@ -126,5 +125,5 @@ def test_an_array_load_pressure_says_where_pressures_go(paper_dhp, bad):
 )
 def test_bad_load_sensing_settings_are_named(paper_dhp, settings, name):
     cycle = _steady(u.lpm(10.0), 12e6, 1.0)
-    with pytest.raises(dhp.InputError, match=name):
-        dhp.score(paper_dhp, cycle, **settings)
+    with pytest.raises(dhp.InputError, match=rf"^{name}: "):
+        dhp.score(paper_dhp, cycle, load_sensing=dhp.LoadSensing(**settings))
