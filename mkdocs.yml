@@ -14,6 +14,7 @@ theme:
 
 hooks:
   - tools/docs/gallery.py  # runs examples/*.py: their output and figures on the gallery pages
+  - tools/docs/schema.py  # the summary's and the trace's tables, from the core's definitions
 
 markdown_extensions:
   - admonition

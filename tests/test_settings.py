@@ -316,7 +316,10 @@ def test_the_shaft_dynamics_live_on_the_pump_and_the_drive(sensing_cycle):
     heavy = dhp.DigitalPump(units, drive=slow, inertia=0.02)
     assert pickle.loads(pickle.dumps(heavy)).inertia == 0.02
     run = dhp.simulate(heavy, sensing_cycle)
-    with pytest.warns(DeprecationWarning, match="pump_inertia"):
+    with (
+        pytest.warns(DeprecationWarning, match="pump_inertia"),
+        pytest.warns(DeprecationWarning, match="speed_bandwidth"),
+    ):
         old = dhp.simulate(
             dhp.DigitalPump(units, drive=vfd),
             sensing_cycle,

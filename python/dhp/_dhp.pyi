@@ -41,7 +41,9 @@ __all__ = [
     "score",
     "simulate",
     "status_names",
+    "summary_schema",
     "sweep",
+    "trace_schema",
 ]
 
 __version__: str
@@ -539,6 +541,8 @@ def schedule(
 ) -> dict[str, Any]: ...
 def family_unit(family: list[FixedUnit], displacement: float) -> FixedUnit: ...
 def relief_static_pressure(load_pressure: float, flow: float) -> float: ...
+def summary_schema() -> list[tuple[str, str, str, str]]: ...
+def trace_schema() -> list[tuple[str, str, str, str]]: ...
 def sweep(
     family: list[FixedUnit],
     designs: list[list[float]],

@@ -46,7 +46,14 @@ from dhp.summary import Summary
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+#: The trace's columns, as the core defines them (dhp-core ``plant::TRACE_COLUMNS``):
+#: (name, SI unit, meaning, which pump: ``"both"``, ``"digital"`` or ``"variable"``),
+#: in the order :attr:`SimulationResult.frame` shows them; the digital pump's
+#: ``flow_unit_{i}`` (m³/s, unit i into the system) follow.
+TRACE_COLUMNS: tuple[tuple[str, str, str, str], ...] = tuple(_dhp.trace_schema())
+
 __all__ = [
+    "TRACE_COLUMNS",
     "Circuit",
     "ControlSettings",
     "IntegratorSettings",
@@ -182,31 +189,13 @@ def simulate(
     load = load_pressure_or_none(load_pressure)
     raw = _dhp.simulate(core_pump, core_cycle, load, options, circuit_or_default(circuit), sensing)
     trace = raw["trace"]
-    digital = isinstance(pump, DigitalPump)
-    columns: dict[str, Any] = {
-        "t": trace["t"],
-        "demand": trace["demand"],
-        "flow": trace["flow"],
-        "relief_flow": trace["relief_flow"],
-        "metering_flow": trace["metering_flow"],
-        "pressure": trace["pressure"],
-        "speed": trace["speed"],
-    }
-    if digital:
-        columns["active"] = pl.Series("active", trace["active"], dtype=pl.UInt32)
-    else:
-        columns["displacement_fraction"] = trace["displacement_fraction"]
-    for name in (
-        "eta_v",
-        "eta_m",
-        "eta_g",
-        "eta_system",
-        "power_in",
-        "power_electrical",
-        "power_out",
-    ):
-        columns[name] = trace[name]
-    if digital:
+    kind = "digital" if isinstance(pump, DigitalPump) else "variable"
+    columns: dict[str, Any] = {}
+    for name, unit, _, pumps in TRACE_COLUMNS:
+        if pumps in ("both", kind):
+            mask = unit == "mask"
+            columns[name] = pl.Series(name, trace[name], dtype=pl.UInt32) if mask else trace[name]
+    if kind == "digital":
         for i, flows in enumerate(trace["unit_flows"]):
             columns[f"flow_unit_{i}"] = flows
     frame = pl.DataFrame(columns)

@@ -8,7 +8,15 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-__all__ = ["Summary"]
+from dhp import _dhp
+
+__all__ = ["SUMMARY_FIGURES", "Summary"]
+
+#: The summary's figures as the core defines them (dhp-core ``summary::FIGURES``):
+#: (name, SI unit, meaning, ``"real"`` or ``"count"``), in order. :class:`Summary`'s
+#: fields are written from it (``tools/schema.py``); ``time_by_status`` and the
+#: integrator counts follow them.
+SUMMARY_FIGURES: tuple[tuple[str, str, str, str], ...] = tuple(_dhp.summary_schema())
 
 
 @dataclass(frozen=True)
@@ -46,37 +54,71 @@ class Summary:
     counts (``steps`` and ``rejected_steps`` are None).
     """
 
+    # --- figures: written by tools/schema.py from dhp-core summary::FIGURES ---
     mean_eta_g: float
+    """the paper's metric: time mean of the global efficiency at the pump outlets while there
+    is a demand [1]"""
     mean_eta_system: float
+    """the same mean after the check and on/off valves (p_s·q_s / P_in) [1]"""
     cycle_efficiency: float
+    """∫P_out dt / ∫P_in dt: delivered into the system per shaft energy [1]"""
     pump_efficiency: float
+    """∫Σp_i·q_i dt / ∫P_in dt: the same at the pump outlets [1]"""
     useful_efficiency: float
+    """∫p·min(q, q_demand) dt / ∫P_in dt: oversupply and shortfall count as loss [1]"""
     flow_error_rms: float
+    """RMS of delivered minus demanded flow [m³/s]"""
     flow_error_peak: float
+    """peak of |delivered − demanded| flow [m³/s]"""
     commutations: int
+    """decisions that changed the active combination [1]"""
     duration: float
+    """length of the run [s]"""
     energy_in: float
-    energy_electrical: float  # drawn by the drive (the shaft energy without one)
+    """shaft energy [J]"""
+    energy_electrical: float
+    """drawn by the drive (the shaft energy from an ideal source) [J]"""
     energy_drive_loss: float
+    """lost in the motor and inverter [J]"""
     energy_brake: float
+    """burnt in a non-regenerative drive's brake resistor [J]"""
     energy_kinetic_change: float
+    """change of the shaft's kinetic energy [J]"""
     wire_to_oil_efficiency: float
+    """∫P_out dt / ∫P_electrical dt [1]"""
     drive_efficiency: float
+    """∫P_in dt / ∫P_electrical dt [1]"""
     drive_balance_error: float
+    """(drawn − burnt − shaft − drive loss − Δ kinetic) / drawn [1]"""
     energy_out: float
+    """hydraulic energy delivered into the system (after the valves) [J]"""
     energy_pump_out: float
+    """hydraulic energy at the pump outlets (before the valves) [J]"""
     energy_useful: float
-    energy_load: float  # work done on the load: ∫p_load·q_metered dt (load sensing)
-    energy_metering: float  # lost across the load-sensing orifice
+    """the demand as far as it was met, ∫p·min(q, q_demand) dt [J]"""
+    energy_load: float
+    """work the load-sensing load's actuators take, ∫p_L·q_m dt [J]"""
+    energy_metering: float
+    """lost across the load-sensing metering orifice [J]"""
     energy_pump_loss: float
+    """lost inside the pumps (leakage and loss torque) [J]"""
     energy_valve_loss: float
+    """lost in the check and on/off valves (none quasi-statically) [J]"""
     energy_relief: float
+    """dissipated by the relief (or safety) valve [J]"""
     energy_stored_change: float
-    energy_balance_error: float  # (in − losses − relief − metering − load − stored) / in
+    """change of the energy stored in the circuit's volumes [J]"""
+    energy_balance_error: float
+    """(in − losses − relief − metering − load − stored) / in [1]"""
     unserved_time: float
+    """time on demands no combination serves exactly [s]"""
     extrapolated_time: float
+    """time the operating point relied on a map beyond its data [s]"""
     volume_demanded: float
-    shortfall: float  # share of the demanded volume not delivered
+    """∫q_demand dt [m³]"""
+    shortfall: float
+    """share of the demanded volume not delivered [1]"""
+    # --- end of the figures ---
     time_by_status: dict[str, float] = field(default_factory=dict)
     steps: int | None = None
     rejected_steps: int | None = None

@@ -113,6 +113,84 @@ impl Summary {
     }
 }
 
+/// How a summary figure is kept: a real number or a count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Real,
+    Count,
+}
+
+/// One figure of a [`Summary`] as every layer names it: the binding's dict, the Python
+/// type's fields and the docs' table are all derived from [`FIGURES`].
+#[derive(Debug, Clone, Copy)]
+pub struct Figure {
+    pub name: &'static str,
+    /// SI unit ("1" for a ratio).
+    pub unit: &'static str,
+    /// One line of meaning.
+    pub meaning: &'static str,
+    pub kind: Kind,
+    /// Its value in a summary (a count as a whole number).
+    pub value: fn(&Summary) -> f64,
+}
+
+const fn real(
+    name: &'static str,
+    unit: &'static str,
+    meaning: &'static str,
+    value: fn(&Summary) -> f64,
+) -> Figure {
+    Figure {
+        name,
+        unit,
+        meaning,
+        kind: Kind::Real,
+        value,
+    }
+}
+
+/// The figures of a summary, in the order results show them: the one definition of
+/// what a summary holds (adding one here adds it to every layer).
+pub const FIGURES: &[Figure] = &[
+    real("mean_eta_g", "1", "the paper's metric: time mean of the global efficiency at the pump outlets while there is a demand", |s| s.mean_eta_g),
+    real("mean_eta_system", "1", "the same mean after the check and on/off valves (p_s·q_s / P_in)", |s| s.mean_eta_system),
+    real("cycle_efficiency", "1", "∫P_out dt / ∫P_in dt: delivered into the system per shaft energy", Summary::cycle_efficiency),
+    real("pump_efficiency", "1", "∫Σp_i·q_i dt / ∫P_in dt: the same at the pump outlets", Summary::pump_efficiency),
+    real("useful_efficiency", "1", "∫p·min(q, q_demand) dt / ∫P_in dt: oversupply and shortfall count as loss", Summary::useful_efficiency),
+    real("flow_error_rms", "m³/s", "RMS of delivered minus demanded flow", |s| s.flow_error_rms),
+    real("flow_error_peak", "m³/s", "peak of |delivered − demanded| flow", |s| s.flow_error_peak),
+    Figure {
+        name: "commutations",
+        unit: "1",
+        meaning: "decisions that changed the active combination",
+        kind: Kind::Count,
+        value: |s| s.commutations as f64,
+    },
+    real("duration", "s", "length of the run", |s| s.duration),
+    real("energy_in", "J", "shaft energy", |s| s.energy_in),
+    real("energy_electrical", "J", "drawn by the drive (the shaft energy from an ideal source)", |s| s.energy_electrical),
+    real("energy_drive_loss", "J", "lost in the motor and inverter", |s| s.energy_drive_loss),
+    real("energy_brake", "J", "burnt in a non-regenerative drive's brake resistor", |s| s.energy_brake),
+    real("energy_kinetic_change", "J", "change of the shaft's kinetic energy", |s| s.energy_kinetic_change),
+    real("wire_to_oil_efficiency", "1", "∫P_out dt / ∫P_electrical dt", Summary::wire_to_oil_efficiency),
+    real("drive_efficiency", "1", "∫P_in dt / ∫P_electrical dt", Summary::drive_efficiency),
+    real("drive_balance_error", "1", "(drawn − burnt − shaft − drive loss − Δ kinetic) / drawn", Summary::drive_balance_error),
+    real("energy_out", "J", "hydraulic energy delivered into the system (after the valves)", |s| s.energy_out),
+    real("energy_pump_out", "J", "hydraulic energy at the pump outlets (before the valves)", |s| s.energy_pump_out),
+    real("energy_useful", "J", "the demand as far as it was met, ∫p·min(q, q_demand) dt", |s| s.energy_useful),
+    real("energy_load", "J", "work the load-sensing load's actuators take, ∫p_L·q_m dt", |s| s.energy_load),
+    real("energy_metering", "J", "lost across the load-sensing metering orifice", |s| s.energy_metering),
+    real("energy_pump_loss", "J", "lost inside the pumps (leakage and loss torque)", |s| s.energy_pump_loss),
+    real("energy_valve_loss", "J", "lost in the check and on/off valves (none quasi-statically)", |s| s.energy_valve_loss),
+    real("energy_relief", "J", "dissipated by the relief (or safety) valve", |s| s.energy_relief),
+    real("energy_stored_change", "J", "change of the energy stored in the circuit's volumes", |s| s.energy_stored_change),
+    real("energy_balance_error", "1", "(in − losses − relief − metering − load − stored) / in", Summary::energy_balance_error),
+    real("unserved_time", "s", "time on demands no combination serves exactly", Summary::unserved_time),
+    real("extrapolated_time", "s", "time the operating point relied on a map beyond its data", |s| s.extrapolated_time),
+    real("volume_demanded", "m³", "∫q_demand dt", |s| s.volume_demanded),
+    real("shortfall", "1", "share of the demanded volume not delivered", Summary::shortfall),
+];
+
 fn ratio(a: f64, b: f64) -> f64 {
     if b > 0.0 {
         a / b
@@ -165,5 +243,34 @@ impl Accumulator {
             0.0
         };
         self.summary
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_figure_has_one_name_a_unit_a_meaning_and_reads_its_field() {
+        let mut names: Vec<_> = FIGURES.iter().map(|f| f.name).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), FIGURES.len(), "a figure named twice");
+        assert!(FIGURES
+            .iter()
+            .all(|f| !f.unit.is_empty() && !f.meaning.is_empty()));
+        let s = Summary {
+            energy_in: 2.0,
+            energy_out: 1.5,
+            commutations: 7,
+            volume_demanded: 4.0,
+            volume_shortfall: 1.0,
+            ..Summary::default()
+        };
+        let value = |name| (FIGURES.iter().find(|f| f.name == name).unwrap().value)(&s);
+        assert_eq!(value("energy_in"), 2.0);
+        assert_eq!(value("cycle_efficiency"), 0.75);
+        assert_eq!(value("commutations"), 7.0);
+        assert_eq!(value("shortfall"), 0.25);
     }
 }

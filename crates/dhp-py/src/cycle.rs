@@ -4,7 +4,7 @@
 use crate::arrays::slice;
 use crate::errors::{guarded, input_error, DhpErr};
 use dhp_core::cycle::{Cycle, Interpolation};
-use dhp_core::summary::Summary;
+use dhp_core::summary::{Kind, Summary, FIGURES};
 use dhp_core::Status;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -119,48 +119,36 @@ impl PyCycle {
     }
 }
 
-/// A summary as a dict of its fields and derived figures.
+/// A summary as a dict of its figures (dhp-core `summary::FIGURES`, the one list of
+/// them) and its time by status.
 pub fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (name, v) in [
-        ("duration", s.duration),
-        ("energy_in", s.energy_in),
-        ("energy_electrical", s.energy_electrical),
-        ("energy_drive_loss", s.energy_drive_loss),
-        ("energy_brake", s.energy_brake),
-        ("energy_kinetic_change", s.energy_kinetic_change),
-        ("energy_out", s.energy_out),
-        ("energy_pump_out", s.energy_pump_out),
-        ("energy_useful", s.energy_useful),
-        ("energy_pump_loss", s.energy_pump_loss),
-        ("energy_valve_loss", s.energy_valve_loss),
-        ("energy_relief", s.energy_relief),
-        ("energy_load", s.energy_load),
-        ("energy_metering", s.energy_metering),
-        ("energy_stored_change", s.energy_stored_change),
-        ("mean_eta_g", s.mean_eta_g),
-        ("mean_eta_system", s.mean_eta_system),
-        ("pump_efficiency", s.pump_efficiency()),
-        ("flow_error_rms", s.flow_error_rms),
-        ("flow_error_peak", s.flow_error_peak),
-        ("cycle_efficiency", s.cycle_efficiency()),
-        ("useful_efficiency", s.useful_efficiency()),
-        ("energy_balance_error", s.energy_balance_error()),
-        ("wire_to_oil_efficiency", s.wire_to_oil_efficiency()),
-        ("drive_efficiency", s.drive_efficiency()),
-        ("drive_balance_error", s.drive_balance_error()),
-        ("unserved_time", s.unserved_time()),
-        ("extrapolated_time", s.extrapolated_time),
-        ("volume_demanded", s.volume_demanded),
-        ("shortfall", s.shortfall()),
-    ] {
-        d.set_item(name, v)?;
+    for figure in FIGURES {
+        let value = (figure.value)(s);
+        match figure.kind {
+            Kind::Real => d.set_item(figure.name, value)?,
+            Kind::Count => d.set_item(figure.name, value as u64)?,
+        }
     }
-    d.set_item("commutations", s.commutations)?;
     let times = PyDict::new(py);
     for status in Status::ALL {
         times.set_item(status.name(), s.time_by_status[status as usize])?;
     }
     d.set_item("time_by_status", times)?;
     Ok(d)
+}
+
+/// The summary's figures: (name, unit, meaning, kind "real" or "count"), in order.
+#[pyfunction]
+pub fn summary_schema() -> Vec<(&'static str, &'static str, &'static str, &'static str)> {
+    FIGURES
+        .iter()
+        .map(|f| {
+            let kind = match f.kind {
+                Kind::Real => "real",
+                Kind::Count => "count",
+            };
+            (f.name, f.unit, f.meaning, kind)
+        })
+        .collect()
 }

@@ -55,6 +55,8 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fmu::fmu_binary, m)?)?;
     m.add_function(wrap_pyfunction!(plant::score, m)?)?;
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::trace_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(cycle::summary_schema, m)?)?;
     m.add_function(wrap_pyfunction!(schedule::schedule, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::family_unit, m)?)?;

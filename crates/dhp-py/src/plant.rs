@@ -11,7 +11,10 @@ use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
 use dhp_core::controller::ControlSettings;
 use dhp_core::cycle::Cycle;
 use dhp_core::load::Load;
-use dhp_core::plant::{simulate_digital, simulate_variable, CircuitParams, SimulationOutput};
+use dhp_core::plant::{
+    simulate_digital, simulate_variable, CircuitParams, Pumps, SimulationOutput, Values,
+    TRACE_COLUMNS,
+};
 use dhp_core::score::{score_digital, score_variable};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -64,30 +67,16 @@ pub fn simulate<'py>(
         let d = PyDict::new(py);
         let tr = out.trace;
         let trace = PyDict::new(py);
-        for (name, col) in [
-            ("t", tr.t),
-            ("demand", tr.demand),
-            ("flow", tr.flow),
-            ("relief_flow", tr.relief_flow),
-            ("metering_flow", tr.metering_flow),
-            ("pressure", tr.pressure),
-            ("speed", tr.speed),
-            ("displacement_fraction", tr.displacement_fraction),
-            ("eta_v", tr.eta_v),
-            ("eta_m", tr.eta_m),
-            ("eta_g", tr.eta_g),
-            ("eta_system", tr.eta_system),
-            ("power_in", tr.power_in),
-            ("power_electrical", tr.power_electrical),
-            ("power_out", tr.power_out),
-        ] {
-            trace.set_item(name, PyArray1::from_vec(py, col))?;
+        for column in TRACE_COLUMNS {
+            match (column.values)(&tr) {
+                Values::Real(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
+                Values::Mask(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
+            }
         }
-        trace.set_item("active", PyArray1::from_vec(py, tr.active))?;
         let units: Vec<_> = tr
             .unit_flows
-            .into_iter()
-            .map(|c| PyArray1::from_vec(py, c))
+            .iter()
+            .map(|c| PyArray1::from_slice(py, c))
             .collect();
         trace.set_item("unit_flows", units)?;
         d.set_item("trace", trace)?;
@@ -130,6 +119,24 @@ pub fn score<'py>(
         .map_err(DhpErr)?;
         summary_dict(py, &summary)
     })
+}
+
+/// The trace's columns: (name, unit, meaning, pumps "both", "digital" or "variable"),
+/// in order (dhp-core `plant::TRACE_COLUMNS`); `flow_unit_{i}` follow for the digital
+/// pump.
+#[pyfunction]
+pub fn trace_schema() -> Vec<(&'static str, &'static str, &'static str, &'static str)> {
+    TRACE_COLUMNS
+        .iter()
+        .map(|c| {
+            let pumps = match c.pumps {
+                Pumps::Both => "both",
+                Pumps::Digital => "digital",
+                Pumps::Variable => "variable",
+            };
+            (c.name, c.unit, c.meaning, pumps)
+        })
+        .collect()
 }
 
 /// System pressure (Pa) at which the paper's relief valve, cracking at `load_pressure`,

@@ -232,6 +232,22 @@ mod drive_tests {
     }
 
     #[test]
+    fn every_trace_column_has_a_sample_per_output_time() {
+        let load = Load::relief(10e6).unwrap();
+        let opts = SimulationOptions::default();
+        let out = simulate_digital(&driven(), &staircase(), &load, None, &opts).unwrap();
+        let n = out.trace.t.len();
+        assert!(n > 10);
+        for column in crate::plant::TRACE_COLUMNS {
+            let len = match (column.values)(&out.trace) {
+                crate::plant::Values::Real(v) => v.len(),
+                crate::plant::Values::Mask(v) => v.len(),
+            };
+            assert_eq!(len, n, "{}", column.name);
+        }
+    }
+
+    #[test]
     fn both_balances_close_with_the_drive_dynamics() {
         // Hydraulic: shaft = pump + valves + relief + Δ stored. Drive: drawn − burnt =
         // shaft + drive loss + Δ kinetic. The speed follows each step's command.

@@ -31,5 +31,5 @@ pub use inputs::{Held, Inputs};
 pub use integrator::Settings;
 pub use options::SimulationOptions;
 pub use reading::Reading;
-pub use recorder::{Energies, SimulationOutput, Trace};
+pub use recorder::{Column, Energies, Pumps, SimulationOutput, Trace, Values, TRACE_COLUMNS};
 pub use variable::{simulate_variable, VariablePlant};

@@ -37,6 +37,150 @@ pub struct Trace {
     pub unit_flows: Vec<Vec<f64>>,
 }
 
+/// Which pump's trace has a column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pumps {
+    Both,
+    Digital,
+    Variable,
+}
+
+/// A column's values: real numbers, or a bit mask of units.
+pub enum Values<'a> {
+    Real(&'a [f64]),
+    Mask(&'a [u32]),
+}
+
+/// One column of a [`Trace`] as every layer names it (the binding's dict, the Python
+/// frame's columns, the docs' table are derived from [`TRACE_COLUMNS`]); the per-unit
+/// flows follow them as `flow_unit_{i}` (m³/s, the digital pump's unit i into the
+/// system).
+pub struct Column {
+    pub name: &'static str,
+    /// SI unit ("1" for a ratio, "mask" for a bit mask).
+    pub unit: &'static str,
+    /// One line of meaning.
+    pub meaning: &'static str,
+    pub pumps: Pumps,
+    pub values: for<'a> fn(&'a Trace) -> Values<'a>,
+}
+
+/// The trace's columns in the order frames show them.
+pub const TRACE_COLUMNS: &[Column] = &[
+    Column {
+        name: "t",
+        unit: "s",
+        meaning: "time",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.t),
+    },
+    Column {
+        name: "demand",
+        unit: "m³/s",
+        meaning: "demanded flow",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.demand),
+    },
+    Column {
+        name: "flow",
+        unit: "m³/s",
+        meaning: "flow delivered into the system",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.flow),
+    },
+    Column {
+        name: "relief_flow",
+        unit: "m³/s",
+        meaning: "flow over the relief (or safety) valve",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.relief_flow),
+    },
+    Column {
+        name: "metering_flow",
+        unit: "m³/s",
+        meaning: "flow through the load-sensing metering orifice (0 against a relief valve)",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.metering_flow),
+    },
+    Column {
+        name: "pressure",
+        unit: "Pa",
+        meaning: "system pressure",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.pressure),
+    },
+    Column {
+        name: "speed",
+        unit: "rad/s",
+        meaning: "shaft speed",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.speed),
+    },
+    Column {
+        name: "active",
+        unit: "mask",
+        meaning: "commanded combination, bit i = unit i",
+        pumps: Pumps::Digital,
+        values: |t| Values::Mask(&t.active),
+    },
+    Column {
+        name: "displacement_fraction",
+        unit: "1",
+        meaning: "the swash plate's displacement setting ε",
+        pumps: Pumps::Variable,
+        values: |t| Values::Real(&t.displacement_fraction),
+    },
+    Column {
+        name: "eta_v",
+        unit: "1",
+        meaning: "volumetric efficiency at the pump outlets",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.eta_v),
+    },
+    Column {
+        name: "eta_m",
+        unit: "1",
+        meaning: "mechanical efficiency at the pump outlets",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.eta_m),
+    },
+    Column {
+        name: "eta_g",
+        unit: "1",
+        meaning: "global efficiency at the pump outlets (the paper's Eq. 3)",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.eta_g),
+    },
+    Column {
+        name: "eta_system",
+        unit: "1",
+        meaning: "efficiency after the valves, p_s·q_s / P_in",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.eta_system),
+    },
+    Column {
+        name: "power_in",
+        unit: "W",
+        meaning: "shaft power",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.power_in),
+    },
+    Column {
+        name: "power_electrical",
+        unit: "W",
+        meaning: "what the drive draws (the shaft power from an ideal source)",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.power_electrical),
+    },
+    Column {
+        name: "power_out",
+        unit: "W",
+        meaning: "hydraulic power delivered into the system",
+        pumps: Pumps::Both,
+        values: |t| Values::Real(&t.power_out),
+    },
+];
+
 /// Energies over the run, J: shaft = pump losses + valve losses + relief + load work +
 /// metering + Δ stored; electrical − brake = shaft + drive loss + Δ kinetic.
 #[derive(Debug, Clone, Default, PartialEq)]
