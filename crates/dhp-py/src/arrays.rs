@@ -30,41 +30,37 @@ pub fn check_inputs(arrays: &[(&str, &[f64])]) -> Result<(), DhpErr> {
     Ok(())
 }
 
-/// Applies `f` pointwise over two input arrays (GIL released), returning a new array.
-pub fn map2<'py>(
+/// Applies `f` pointwise over `N` named input arrays of one length (GIL released):
+/// the one loop behind every batch evaluation of a unit or a drive.
+pub fn pointwise<'py, const N: usize, T: Send>(
     py: Python<'py>,
-    names: (&str, &str),
-    a: PyReadonlyArray1<'py, f64>,
-    b: PyReadonlyArray1<'py, f64>,
-    f: impl Fn(f64, f64) -> f64 + Send + Sync,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (a, b) = (slice(&a), slice(&b));
-    check_inputs(&[(names.0, &a), (names.1, &b)])?;
-    let out: Vec<f64> = crate::pool::detach(py, || {
-        a.iter().zip(b.iter()).map(|(&x, &y)| f(x, y)).collect()
-    });
-    Ok(PyArray1::from_vec(py, out))
+    names: [&str; N],
+    inputs: [PyReadonlyArray1<'py, f64>; N],
+    f: impl Fn([f64; N]) -> T + Send + Sync,
+) -> PyResult<Vec<T>> {
+    let columns: Vec<Cow<'_, [f64]>> = inputs.iter().map(slice).collect();
+    let named: Vec<(&str, &[f64])> = names
+        .iter()
+        .zip(&columns)
+        .map(|(&n, c)| (n, c.as_ref()))
+        .collect();
+    check_inputs(&named)?;
+    let len = columns[0].len();
+    Ok(crate::pool::detach(py, || {
+        (0..len)
+            .map(|i| f(std::array::from_fn(|k| columns[k][i])))
+            .collect()
+    }))
 }
 
-/// Applies `f` pointwise over three input arrays (GIL released).
-pub fn map3<'py>(
+/// [`pointwise`] into a new numpy array.
+pub fn map_points<'py, const N: usize, T: numpy::Element + Send>(
     py: Python<'py>,
-    names: (&str, &str, &str),
-    a: PyReadonlyArray1<'py, f64>,
-    b: PyReadonlyArray1<'py, f64>,
-    c: PyReadonlyArray1<'py, f64>,
-    f: impl Fn(f64, f64, f64) -> f64 + Send + Sync,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (a, b, c) = (slice(&a), slice(&b), slice(&c));
-    check_inputs(&[(names.0, &a), (names.1, &b), (names.2, &c)])?;
-    let out: Vec<f64> = crate::pool::detach(py, || {
-        a.iter()
-            .zip(b.iter())
-            .zip(c.iter())
-            .map(|((&x, &y), &z)| f(x, y, z))
-            .collect()
-    });
-    Ok(PyArray1::from_vec(py, out))
+    names: [&str; N],
+    inputs: [PyReadonlyArray1<'py, f64>; N],
+    f: impl Fn([f64; N]) -> T + Send + Sync,
+) -> PyResult<Bound<'py, PyArray1<T>>> {
+    Ok(PyArray1::from_vec(py, pointwise(py, names, inputs, f)?))
 }
 
 /// Fails unless `shape` equals `expected`, naming the argument.

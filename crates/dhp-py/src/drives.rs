@@ -1,6 +1,6 @@
 //! `Drive`: a motor and its inverter (loss map over speed × torque, torque limit, inertia).
 
-use crate::arrays::{check_inputs, check_shape, flat_dyn, map2, optional_real, slice};
+use crate::arrays::{check_inputs, check_shape, flat_dyn, map_points, optional_real, slice};
 use crate::errors::{guarded, input_error, DhpErr};
 use dhp_core::drive::{Drive, TorqueLimit};
 use dhp_core::{Axis, Grid2};
@@ -66,7 +66,7 @@ impl PyDrive {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let d = &self.inner;
         guarded(|| {
-            map2(py, ("omega", "torque"), omega, torque, |w, t| {
+            map_points(py, ["omega", "torque"], [omega, torque], |[w, t]| {
                 d.loss_power(w, t)
             })
         })
@@ -80,7 +80,7 @@ impl PyDrive {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let d = &self.inner;
         guarded(|| {
-            map2(py, ("omega", "torque"), omega, torque, |w, t| {
+            map_points(py, ["omega", "torque"], [omega, torque], |[w, t]| {
                 d.electrical_power(w, t)
             })
         })
@@ -94,7 +94,7 @@ impl PyDrive {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let d = &self.inner;
         guarded(|| {
-            map2(py, ("omega", "torque"), omega, torque, |w, t| {
+            map_points(py, ["omega", "torque"], [omega, torque], |[w, t]| {
                 d.efficiency(w, t)
             })
         })

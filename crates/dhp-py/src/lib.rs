@@ -18,7 +18,7 @@ mod pool;
 mod pumps;
 mod schedule;
 mod sweep;
-mod units;
+mod unit;
 
 use pyo3::prelude::*;
 
@@ -37,8 +37,8 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LS_MARGIN", dhp_core::load::DEFAULT_MARGIN)?;
     errors::register(m)?;
     m.add_function(wrap_pyfunction!(errors::_internal_error_for_tests, m)?)?;
-    m.add_class::<units::PyFixedUnit>()?;
-    m.add_class::<units::PyVariableUnit>()?;
+    m.add_class::<unit::PyFixedUnit>()?;
+    m.add_class::<unit::PyVariableUnit>()?;
     m.add_class::<drives::PyDrive>()?;
     m.add_class::<pumps::PyOperatingPoint>()?;
     m.add_class::<pumps::PyDigitalPump>()?;

@@ -3,7 +3,7 @@
 
 use crate::arrays::slice;
 use crate::errors::{guarded, DhpErr};
-use crate::units::PyFixedUnit;
+use crate::unit::PyFixedUnit;
 use dhp_core::{coverage as core_coverage, family, gridfit, Axis};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;

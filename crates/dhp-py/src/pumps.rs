@@ -3,7 +3,7 @@
 use crate::arrays::{optional_real, slice};
 use crate::drives::PyDrive;
 use crate::errors::{guarded, input_error, DhpErr};
-use crate::units::{PyFixedUnit, PyVariableUnit};
+use crate::unit::{PyFixedUnit, PyVariableUnit};
 use dhp_core::batch::PointColumns;
 use dhp_core::controller::{ControlSettings, DigitalController, VariableController};
 use dhp_core::point::share;

@@ -3,7 +3,7 @@
 use crate::control::PyControlSettings;
 use crate::cycle::PyCycle;
 use crate::errors::{guarded, DhpErr};
-use crate::units::PyFixedUnit;
+use crate::unit::PyFixedUnit;
 use dhp_core::controller::ControlSettings;
 use dhp_core::family::Family;
 use dhp_core::load::Load;
