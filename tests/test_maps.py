@@ -357,7 +357,7 @@ def test_no_module_imports_another_modules_private_names():
                     for a in node.names
                     if a.name.startswith("_") and not a.name.startswith("__")
                 ]
-                # Private *modules* of the package (dhp._dhp, dhp._tables) are fine.
+                # Private *modules* of the package (dhp._dhp, dhp._lib.tables) are fine.
                 private = [p for p in private if f"{node.module}.{p}" not in _modules()]
                 private = [p for p in private if not (node.module == "dhp" and p == "_dhp")]
                 assert not private, f"{name} imports {private} from {node.module}"
@@ -367,7 +367,7 @@ def test_maps_modules_say_what_they_hold_and_report_is_a_leaf():
     import ast
 
     for name, path in _modules().items():
-        if name.startswith("dhp.maps") or name == "dhp._tables":
+        if name.startswith("dhp.maps") or name == "dhp._lib.tables":
             tree = ast.parse(path.read_text())
             assert ast.get_docstring(tree), f"{name} has no module docstring"
     tree = ast.parse(_modules()["dhp.maps.report"].read_text())

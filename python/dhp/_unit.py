@@ -29,8 +29,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dhp import _dhp
-from dhp._arrays import apply
-from dhp._frozen import Frozen
+from dhp._lib.arrays import apply
+from dhp._lib.frozen import Frozen
 
 if TYPE_CHECKING:
     from dhp.maps.report import MapReport

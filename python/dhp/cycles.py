@@ -35,10 +35,11 @@ import numpy as np
 import polars as pl
 from numpy.typing import ArrayLike, NDArray
 
-from dhp import _dhp, _tables
-from dhp._arrays import flat_inputs, real_array
-from dhp._checks import optional_real, real
+from dhp import _dhp
 from dhp._dhp import InputError, LoadSensing
+from dhp._lib import tables
+from dhp._lib.arrays import flat_inputs, real_array
+from dhp._lib.checks import optional_real, real
 from dhp._lib.settings import load_sensing_settings, reject_unknown
 from dhp.units import M3S_PER_LPM
 
@@ -243,7 +244,7 @@ def read(
     ``pressure_pa`` or ``pressure_psi`` (the pump pressure each flow is wanted at).
 
     Files as they come are read as :func:`dhp.maps.read` reads them (see
-    :mod:`dhp._tables`): ``columns=`` maps the file's own headers to these names
+    :mod:`dhp._lib.tables`): ``columns=`` maps the file's own headers to these names
     (``{"Time [s]": "t_s", "Q [l/min]": "flow_lpm"}``), lines above the header are
     skipped (found, or ``skip_rows=``), ``;``-separated files with decimal commas are
     recognised (or ``separator=``, ``decimal=``), ``encoding=`` reads other encodings.
@@ -254,12 +255,12 @@ def read(
     path = Path(path)
     flow_units = _unit_columns("flow")
     pressure_units = _unit_columns("pressure")
-    schema = _tables.Schema(
+    schema = tables.Schema(
         names=frozenset({"t_s", *flow_units, *pressure_units}),
         error=InputError,
         example="t_s, flow_lpm, pressure_mpa",
     )
-    table = _tables.load(
+    table = tables.load(
         path,
         schema,
         columns=columns,
@@ -293,7 +294,7 @@ def read(
                 from dhp.maps.columns import QUANTITY_HINT
 
                 return f"cannot tell the unit: name it {QUANTITY_HINT[stem]}"
-            guess = _tables.suggest(table.headers[column], schema.names)
+            guess = tables.suggest(table.headers[column], schema.names)
             return f"did you mean {guess}?" if guess and guess not in names else None
 
         hint = "".join(

@@ -30,9 +30,9 @@ import polars as pl
 from numpy.typing import ArrayLike
 
 from dhp import _dhp
-from dhp._arrays import flat_inputs, real_array
-from dhp._checks import real
 from dhp._dhp import OperatingPoint
+from dhp._lib.arrays import flat_inputs, real_array
+from dhp._lib.checks import real
 from dhp._lib.settings import control_settings, reject_unknown
 from dhp._points import STATUS, points_frame
 from dhp._unit import FixedUnit, VariableUnit

@@ -11,8 +11,8 @@ from typing import Any
 import polars as pl
 
 from dhp import _dhp
-from dhp._checks import circuit_or_default, cycle_core, load_pressure_or_none, real
 from dhp._dhp import Circuit, ControlSettings, LoadSensing, Policy
+from dhp._lib.checks import circuit_or_default, cycle_core, load_pressure_or_none, real
 from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
 from dhp._points import points_frame
 from dhp.cycles import Cycle

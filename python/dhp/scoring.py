@@ -8,14 +8,14 @@ from __future__ import annotations
 from typing import Any
 
 from dhp import _dhp
-from dhp._checks import (
+from dhp._dhp import Circuit, ControlSettings, LoadSensing
+from dhp._extrapolation import warn_if_extrapolated
+from dhp._lib.checks import (
     circuit_or_default,
     cycle_core,
     load_pressure_or_none,
     pump_core,
 )
-from dhp._dhp import Circuit, ControlSettings, LoadSensing
-from dhp._extrapolation import warn_if_extrapolated
 from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump

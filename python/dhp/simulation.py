@@ -23,7 +23,9 @@ from typing import TYPE_CHECKING, Any
 import polars as pl
 
 from dhp import _dhp
-from dhp._checks import (
+from dhp._dhp import Circuit, ControlSettings, IntegratorSettings, LoadSensing, SimulationOptions
+from dhp._extrapolation import warn_if_extrapolated
+from dhp._lib.checks import (
     circuit_or_default,
     cycle_core,
     load_pressure_or_none,
@@ -31,8 +33,6 @@ from dhp._checks import (
     pump_core,
     real,
 )
-from dhp._dhp import Circuit, ControlSettings, IntegratorSettings, LoadSensing, SimulationOptions
-from dhp._extrapolation import warn_if_extrapolated
 from dhp._lib.settings import (
     control_settings,
     integrator_settings,

@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 import polars as pl
 
-from dhp._checks import real
 from dhp._dhp import Circuit, ControlSettings, InputError, Policy
 from dhp._extrapolation import ExtrapolationWarning
+from dhp._lib.checks import real
 from dhp.cycles import LS_MARGIN, Cycle
 from dhp.pump import DigitalPump
 from dhp.summary import Summary

@@ -10,8 +10,8 @@ from __future__ import annotations
 import warnings
 from typing import Any
 
-from dhp._checks import real
 from dhp._dhp import ControlSettings, InputError, IntegratorSettings, LoadSensing, Policy
+from dhp._lib.checks import real
 
 __all__ = [
     "CONTROL_KEYWORDS",

@@ -8,8 +8,8 @@ unknown, unit-less and ambiguous columns with the nearest valid name.
 
 from __future__ import annotations
 
-from dhp import _tables
 from dhp._dhp import MapError
+from dhp._lib import tables
 from dhp.maps.columns import by_quantity
 from dhp.units import RAD_S_PER_RPM
 
@@ -44,7 +44,7 @@ QUANTITY_HINT = {
     "inertia": "inertia_kgm2",
 }
 
-SCHEMA = _tables.Schema(
+SCHEMA = tables.Schema(
     names=frozenset(UNITS),
     ignored=IGNORED,
     error=MapError,
@@ -52,14 +52,14 @@ SCHEMA = _tables.Schema(
 )
 
 
-def quantities(table: _tables.Table) -> dict[str, str]:
+def quantities(table: tables.Table) -> dict[str, str]:
     """Quantity -> column of `table`, refusing unknown, unit-less and ambiguous columns."""
     unknown = [c for c in table.frame.columns if c not in UNITS and c not in IGNORED]
     if unknown:
         column, others = unknown[0], unknown[1:]
         header = table.headers.get(column, column)
         stem = header.strip().lower().replace(" ", "_").split("_")[0]
-        near = _tables.suggest(header, UNITS)
+        near = tables.suggest(header, UNITS)
         if stem in QUANTITY_HINT:
             message = (
                 f"cannot tell what this column holds in which unit: name it {QUANTITY_HINT[stem]}"

@@ -27,9 +27,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dhp import _dhp
-from dhp._arrays import apply, real_array
-from dhp._checks import optional_real, real
-from dhp._frozen import Frozen
+from dhp._lib.arrays import apply, real_array
+from dhp._lib.checks import optional_real, real
+from dhp._lib.frozen import Frozen
 
 if TYPE_CHECKING:
     from dhp.drives.report import DriveReport

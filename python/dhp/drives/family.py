@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 
 from dhp import _dhp
-from dhp._checks import real
+from dhp._lib.checks import real
 from dhp.drives.drive import Drive
 
 __all__ = ["IE3_4POLE_50HZ", "INERTIA_EXPONENT", "LOSS_EXPONENT", "ROTOR_INERTIAS", "scaled"]

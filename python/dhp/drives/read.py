@@ -1,6 +1,6 @@
 """Reading drive data files and frames into :class:`dhp.drives.Drive`.
 
-:func:`read` takes a CSV or Parquet file (through :mod:`dhp._tables`, which handles the
+:func:`read` takes a CSV or Parquet file (through :mod:`dhp._lib.tables`, which handles the
 file's dialect), :func:`read_frame` a polars DataFrame. Both convert the columns to SI
 (:mod:`dhp.drives.columns`), refuse what no drive can do (an efficiency above 1,
 electrical input below the shaft power, negative losses, duplicates or columns that
@@ -19,9 +19,10 @@ import numpy as np
 import polars as pl
 from numpy.typing import ArrayLike, NDArray
 
-from dhp import _dhp, _tables
-from dhp._checks import optional_real
+from dhp import _dhp
 from dhp._dhp import DEFAULT_SMOOTHING, MapError
+from dhp._lib import tables
+from dhp._lib.checks import optional_real
 from dhp.drives.columns import LOSS_GROUP, SCHEMA, UNITS, quantities
 from dhp.drives.drive import Drive, TorqueLimit, limit_curve
 from dhp.drives.report import DriveReport
@@ -97,7 +98,7 @@ def read(
     it cannot read, FileNotFoundError for a missing file.
     """
     path = Path(path)
-    table = _tables.load(
+    table = tables.load(
         path,
         SCHEMA,
         columns=columns,
@@ -138,7 +139,7 @@ def read_frame(
     in messages)."""
     if not isinstance(frame, pl.DataFrame):
         raise _dhp.InputError(f"frame: a polars DataFrame, got {type(frame).__name__}")
-    table = _tables.from_frame(frame, source, SCHEMA, columns=columns)
+    table = tables.from_frame(frame, source, SCHEMA, columns=columns)
     options = _Options(
         torque_limit,
         inertia,
@@ -164,7 +165,7 @@ class _Options:
     smoothing: float
 
 
-def _drive(table: _tables.Table, options: _Options, label: str) -> Drive:
+def _drive(table: tables.Table, options: _Options, label: str) -> Drive:
     if table.height == 0:
         raise table.fail("the table has no rows")
     cols = quantities(table)
@@ -255,9 +256,7 @@ def _drive(table: _tables.Table, options: _Options, label: str) -> Drive:
         raise table.fail(str(exc)) from exc
 
 
-def _not_negative(
-    table: _tables.Table, column: str, values: NDArray[np.float64], what: str
-) -> None:
+def _not_negative(table: tables.Table, column: str, values: NDArray[np.float64], what: str) -> None:
     negative = values < 0  # NaN (an empty optional cell) compares False
     if negative.any():
         i = int(np.flatnonzero(negative)[0])
@@ -268,7 +267,7 @@ def _not_negative(
 
 
 def _loss_from(
-    table: _tables.Table,
+    table: tables.Table,
     cols: dict[str, str],
     quantity: str,
     raw: NDArray[np.float64],
@@ -335,7 +334,7 @@ def _loss_from(
 
 
 def _merge(
-    table: _tables.Table,
+    table: tables.Table,
     cols: dict[str, str],
     losses: dict[str, NDArray[np.float64]],
     inputs: dict[str, NDArray[np.float64]],
@@ -382,7 +381,7 @@ def _merge(
 
 
 def _axes(
-    table: _tables.Table,
+    table: tables.Table,
     speed: NDArray[np.float64],
     torque: NDArray[np.float64],
     speed_nodes: ArrayLike | None,
@@ -451,7 +450,7 @@ class _Fitted:
 
 
 def _fit(
-    table: _tables.Table,
+    table: tables.Table,
     grid: list[NDArray[np.float64]],
     points: tuple[list[NDArray[np.float64]], NDArray[np.float64]],
     smoothing: float,
@@ -488,7 +487,7 @@ def _fit(
 
 
 def _torque_limit(
-    table: _tables.Table,
+    table: tables.Table,
     cols: dict[str, str],
     speed: NDArray[np.float64],
     torque: NDArray[np.float64],
@@ -543,7 +542,7 @@ def _torque_limit(
     return (np.asarray(speeds), np.asarray(torques)), f"column {table.header(column)}"
 
 
-def _inertia(table: _tables.Table, cols: dict[str, str], given: float | None) -> tuple[float, str]:
+def _inertia(table: tables.Table, cols: dict[str, str], given: float | None) -> tuple[float, str]:
     value = optional_real(given, "inertia")
     if value is not None and not (np.isfinite(value) and value >= 0):
         raise table.fail(f"inertia argument must be >= 0 kg·m², got {given!r}")

@@ -46,8 +46,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dhp import _dhp
-from dhp._arrays import real_array
-from dhp._checks import optional_real, real
+from dhp._lib.arrays import real_array
+from dhp._lib.checks import optional_real, real
 from dhp.drives.drive import Drive, TorqueLimit, limit_curve
 from dhp.drives.report import DriveReport
 

@@ -32,8 +32,8 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from dhp import _dhp
-from dhp._checks import real
 from dhp._dhp import ControlSettings, InputError, IntegratorSettings, LoadSensing
+from dhp._lib.checks import real
 from dhp._lib.settings import (
     control_settings,
     integrator_settings,

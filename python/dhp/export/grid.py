@@ -30,8 +30,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from dhp._checks import real
 from dhp._dhp import ControlSettings, InputError
+from dhp._lib.checks import real
 from dhp.export.lookup import FEASIBLE, ControllerTable
 from dhp.pump import DigitalPump
 from dhp.units import lpm

@@ -28,7 +28,7 @@ file's own headers to these names (``{"Speed [rpm]": "speed_rpm", "Remarks": Non
 lines above the header are skipped (found, or ``skip_rows=``), ``;``-separated files
 with decimal commas are recognised (or ``separator=``, ``decimal=``), Excel's byte-order
 mark and CRLF line ends are fine, ``encoding=`` reads other encodings, and a leading
-pandas index column is dropped. See :mod:`dhp._tables` for the exact rules.
+pandas index column is dropped. See :mod:`dhp._lib.tables` for the exact rules.
 
 **Gridding.** Points may be scattered along a few curves. They are turned into loss
 quantities (``q_loss = ω·D − q``, ``T_loss = T − Δp·D``) and fitted on a rectilinear

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from collections.abc import Collection, Mapping
 
-from dhp import _tables
 from dhp._dhp import MapError
+from dhp._lib import tables
 from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, PA_PER_BAR, RAD_S_PER_RPM
 
 __all__ = [
@@ -64,7 +64,7 @@ FLOW_GROUP = ("flow", "eta_v")
 TORQUE_GROUP = ("torque", "power", "eta_m")
 EFFICIENCIES = {"eta_v": "volumetric efficiency", "eta_m": "mechanical efficiency"}
 
-SCHEMA = _tables.Schema(
+SCHEMA = tables.Schema(
     names=frozenset(UNITS),
     ignored=IGNORED,
     error=MapError,
@@ -73,7 +73,7 @@ SCHEMA = _tables.Schema(
 
 
 def by_quantity(
-    table: _tables.Table,
+    table: tables.Table,
     units: Mapping[str, tuple[str, float]],
     ignored: Collection[str],
     required: Mapping[str, str],
@@ -101,7 +101,7 @@ def by_quantity(
     return found
 
 
-def quantities(table: _tables.Table) -> dict[str, str]:
+def quantities(table: tables.Table) -> dict[str, str]:
     """Quantity -> column of `table`, refusing unknown, unit-less and ambiguous columns."""
     unknown = [c for c in table.frame.columns if c not in UNITS and c not in IGNORED]
     if unknown:
@@ -141,10 +141,10 @@ def quantities(table: _tables.Table) -> dict[str, str]:
 def _guess(header: str) -> str | None:
     """The dhp name a header most likely means; a unit-less quantity (``pressure``)
     gets none, since its unit cannot be guessed."""
-    near = _tables.suggest(header, UNITS, close=False)
+    near = tables.suggest(header, UNITS, close=False)
     if near is not None:
         return near
-    near = _tables.suggest(header, UNITS)
+    near = tables.suggest(header, UNITS)
     stem = header.strip().lower().split("_")[0].split(" ")[0]
     if near is None or stem in QUANTITY_HINT:
         return None

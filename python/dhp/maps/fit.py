@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dhp import _dhp
 from dhp._dhp import DEFAULT_SMOOTHING, MapError
-from dhp._tables import Table
+from dhp._lib.tables import Table
 
 __all__ = ["DEFAULT_SMOOTHING", "Fitted", "axes", "fit"]
 

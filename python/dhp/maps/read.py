@@ -1,6 +1,6 @@
 """Reading pump data files and frames into units.
 
-:func:`read` takes a CSV or Parquet file (through :mod:`dhp._tables`, which handles the
+:func:`read` takes a CSV or Parquet file (through :mod:`dhp._lib.tables`, which handles the
 file's dialect), :func:`read_frame` a polars DataFrame. Both convert the columns to SI
 (:mod:`dhp.maps.columns`), refuse what no pump can do (negative flow, an efficiency
 above 1, duplicates that disagree), turn the points into loss quantities
@@ -19,8 +19,9 @@ import numpy as np
 import polars as pl
 from numpy.typing import ArrayLike, NDArray
 
-from dhp import _dhp, _tables
+from dhp import _dhp
 from dhp._dhp import MapError
+from dhp._lib import tables
 from dhp._unit import FixedUnit, VariableUnit
 from dhp.maps import fit
 from dhp.maps.columns import EFFICIENCIES, FLOW_GROUP, SCHEMA, TORQUE_GROUP, UNITS, quantities
@@ -76,7 +77,7 @@ def read(
     cannot read, FileNotFoundError for a missing file.
     """
     path = Path(path)
-    table = _tables.load(
+    table = tables.load(
         path,
         SCHEMA,
         columns=columns,
@@ -108,7 +109,7 @@ def read_frame(
 ) -> FixedUnit | VariableUnit:
     """Like :func:`read`, from a polars DataFrame already in memory (`source` names it
     in messages)."""
-    table = _tables.from_frame(frame, source, SCHEMA, columns=columns)
+    table = tables.from_frame(frame, source, SCHEMA, columns=columns)
     return _unit(
         table,
         displacement,
@@ -137,7 +138,7 @@ class _Points:
 
 
 def _unit(
-    table: _tables.Table,
+    table: tables.Table,
     displacement: float | None,
     nodes: tuple[ArrayLike | None, ArrayLike | None, ArrayLike | None],
     smoothing: float,
@@ -241,7 +242,7 @@ def _unit(
         raise table.fail(str(exc)) from exc
 
 
-def _points(table: _tables.Table, cols: dict[str, str], displacement: float | None) -> _Points:
+def _points(table: tables.Table, cols: dict[str, str], displacement: float | None) -> _Points:
     """The table's quantities in SI, checked for sign and range."""
 
     def column(quantity: str, required: bool) -> NDArray[np.float64] | None:
@@ -321,7 +322,7 @@ def _points(table: _tables.Table, cols: dict[str, str], displacement: float | No
     return _Points(speed, pressure, fraction, d_max, flow, torque, q_th, t_th)
 
 
-def _check_efficiency(table: _tables.Table, column: str, values: NDArray[np.float64]) -> None:
+def _check_efficiency(table: tables.Table, column: str, values: NDArray[np.float64]) -> None:
     """An efficiency column (as a fraction) must lie in [0, 1]; a column of fractions
     holding percentages is told to be named ..._pct."""
     what = EFFICIENCIES[UNITS[column][0]]
@@ -354,7 +355,7 @@ def _check_efficiency(table: _tables.Table, column: str, values: NDArray[np.floa
 
 
 def _displacement(
-    table: _tables.Table, cols: dict[str, str], given: float | None, variable: bool
+    table: tables.Table, cols: dict[str, str], given: float | None, variable: bool
 ) -> float:
     from_file = None
     if "displacement" in cols:
@@ -411,7 +412,7 @@ def _displacement(
 
 
 def _check_physical(
-    table: _tables.Table,
+    table: tables.Table,
     column: str,
     values: NDArray[np.float64],
     theoretical: NDArray[np.float64],
@@ -440,7 +441,7 @@ def _check_physical(
 
 
 def dedupe(
-    table: _tables.Table,
+    table: tables.Table,
     coords: Sequence[NDArray[np.float64]],
     present: NDArray[np.bool_],
     values: NDArray[np.float64],
