@@ -5,11 +5,11 @@
 //! Wilson-form maps on the catalog's grid. Run with `cargo bench` from the root.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use dhp_core::cycle::load::Load;
+use dhp_core::cycle::synthetic::{random_cycle, RandomCycleSpec};
 use dhp_core::cycle::{Cycle, Interpolation};
 use dhp_core::fixtures::gear_unit;
-use dhp_core::load::Load;
 use dhp_core::plant::{simulate_digital, simulate_variable, SimulationOptions};
-use dhp_core::synthetic::{random_cycle, RandomCycleSpec};
 use dhp_core::{
     Axis, DigitalPump, DigitalPumpConfig, Grid3, VariableDisplacementPump, VariableUnit,
 };

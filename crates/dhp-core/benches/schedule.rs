@@ -7,9 +7,9 @@
 //! Run with `cargo bench -p dhp-core --bench schedule` from the root.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use dhp_core::cycle::synthetic::{random_cycle, RandomCycleSpec};
 use dhp_core::fixtures::gear_unit;
 use dhp_core::schedule::{schedule_cycle, Bounded, NoSwitchingCost, ScheduleOptions};
-use dhp_core::synthetic::{random_cycle, RandomCycleSpec};
 use dhp_core::{DigitalPump, DigitalPumpConfig};
 use std::hint::black_box;
 

@@ -8,7 +8,9 @@
 //!   [`point`] and its one evaluation;
 //! - pumps: [`pump`]s made of units answering "which point serves this demand best?",
 //!   one demand or a [`batch`] on all cores;
-//! - cycles: a duty [`cycle`], the [`load`] it runs against, the [`controller`] that
+//! - cycles: a duty [`cycle`] (with [`cycle::actuators`] traces turned into one,
+//!   [`cycle::synthetic`] cycles, and the [`cycle::load`] it runs against), the
+//!   [`controller`] that
 //!   decides at every control instant, the quasi-static [`score`], the dynamic
 //!   [`plant`], the [`summary`] both return, the optimal [`schedule`] over a known
 //!   cycle, and [`sweep`]s over many designs;
@@ -17,7 +19,6 @@
 // Numerical loops index several arrays at once; iterator chains would hide that.
 #![allow(clippy::needless_range_loop)]
 
-pub mod actuators;
 pub mod batch;
 pub mod controller;
 pub mod coverage;
@@ -31,7 +32,6 @@ pub mod fixtures;
 pub mod fluid;
 pub mod grid;
 pub mod gridfit;
-pub mod load;
 pub mod plant;
 pub mod point;
 pub mod pump;
@@ -39,7 +39,6 @@ pub mod schedule;
 pub mod score;
 pub mod summary;
 pub mod sweep;
-pub mod synthetic;
 pub mod unit;
 
 pub use error::{CoreError, Result};

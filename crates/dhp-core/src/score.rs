@@ -4,10 +4,10 @@
 //! plant ([`crate::plant`]) adds those. It returns the plant's [`Summary`] type.
 
 use crate::controller::{settle, ControlSettings, Controller, VariableController};
+use crate::cycle::load::Load;
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
 use crate::error::Result;
-use crate::load::Load;
 use crate::point::Status;
 use crate::pump::{DigitalPump, VariableDisplacementPump};
 use crate::summary::{Accumulator, Summary};

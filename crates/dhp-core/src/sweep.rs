@@ -10,11 +10,11 @@
 //! then minimising electrical power.
 
 use crate::controller::ControlSettings;
+use crate::cycle::load::Load;
 use crate::cycle::Cycle;
 use crate::drive::Drive;
 use crate::error::{CoreError, Result};
 use crate::family::Family;
-use crate::load::Load;
 use crate::pump::{DigitalPump, DigitalPumpConfig};
 use crate::schedule::{schedule_load, NoSwitchingCost, ScheduleOptions};
 use crate::score::score_digital;

@@ -3,7 +3,7 @@
 //! as a message; [`crate::fmi3`] logs it and turns it into `fmi3Error`.
 
 use dhp_core::controller::ControlSettings;
-use dhp_core::load::Load;
+use dhp_core::cycle::load::Load;
 use dhp_core::plant::{CircuitParams, Held, Reading, Settings, SimulationOptions};
 
 use crate::logger::Logger;

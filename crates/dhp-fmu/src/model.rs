@@ -2,7 +2,7 @@
 //! parameters, its load and options (the owner), and the stepped plant borrowing them
 //! (the dependent), held together as one value.
 
-use dhp_core::load::Load;
+use dhp_core::cycle::load::Load;
 use dhp_core::plant::{DigitalPlant, Held, Reading, SimulationOptions, VariablePlant};
 use dhp_core::{CoreError, DigitalPump, VariableDisplacementPump};
 use self_cell::self_cell;

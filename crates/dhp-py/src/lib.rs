@@ -1,21 +1,16 @@
 //! `dhp._dhp`: the thin binding of dhp-core. It converts arguments, releases the GIL
 //! around core work, and maps core errors onto the dhp exception tree. No physics here.
 
-mod actuators;
 mod arrays;
-mod circuit;
-mod control;
+mod controller;
 mod cycle;
-mod drives;
+mod drive;
 mod errors;
 mod fmu;
-mod load;
 mod maps;
-mod options;
 mod plant;
-mod policy;
 mod pool;
-mod pumps;
+mod pump;
 mod schedule;
 mod sweep;
 mod unit;
@@ -34,34 +29,34 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     pool::init();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("LS_MARGIN", dhp_core::load::DEFAULT_MARGIN)?;
+    m.add("LS_MARGIN", dhp_core::cycle::load::DEFAULT_MARGIN)?;
     errors::register(m)?;
     m.add_function(wrap_pyfunction!(errors::_internal_error_for_tests, m)?)?;
     m.add_class::<unit::PyFixedUnit>()?;
     m.add_class::<unit::PyVariableUnit>()?;
-    m.add_class::<drives::PyDrive>()?;
-    m.add_class::<pumps::PyOperatingPoint>()?;
-    m.add_class::<pumps::PyDigitalPump>()?;
-    m.add_class::<pumps::PyVariableDisplacementPump>()?;
-    m.add_function(wrap_pyfunction!(pumps::status_names, m)?)?;
+    m.add_class::<drive::PyDrive>()?;
+    m.add_class::<pump::PyOperatingPoint>()?;
+    m.add_class::<pump::PyDigitalPump>()?;
+    m.add_class::<pump::PyVariableDisplacementPump>()?;
+    m.add_function(wrap_pyfunction!(pump::status_names, m)?)?;
     m.add_class::<cycle::PyCycle>()?;
-    m.add_class::<circuit::PyCircuit>()?;
-    m.add_class::<control::PyControlSettings>()?;
-    m.add_class::<options::PyIntegratorSettings>()?;
-    m.add_class::<load::PyLoadSensing>()?;
-    m.add_class::<options::PySimulationOptions>()?;
-    m.add_class::<policy::PyPolicy>()?;
+    m.add_class::<plant::circuit::PyCircuit>()?;
+    m.add_class::<controller::settings::PyControlSettings>()?;
+    m.add_class::<plant::options::PyIntegratorSettings>()?;
+    m.add_class::<cycle::load::PyLoadSensing>()?;
+    m.add_class::<plant::options::PySimulationOptions>()?;
+    m.add_class::<controller::policy::PyPolicy>()?;
     m.add_function(wrap_pyfunction!(plant::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::fmu_binary, m)?)?;
     m.add_function(wrap_pyfunction!(plant::score, m)?)?;
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(plant::trace_schema, m)?)?;
-    m.add_function(wrap_pyfunction!(cycle::summary_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::summary::summary_schema, m)?)?;
     m.add_function(wrap_pyfunction!(schedule::schedule, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::family_unit, m)?)?;
-    m.add_function(wrap_pyfunction!(actuators::from_actuators, m)?)?;
-    m.add_function(wrap_pyfunction!(actuators::random_cycle, m)?)?;
+    m.add_function(wrap_pyfunction!(cycle::actuators::from_actuators, m)?)?;
+    m.add_function(wrap_pyfunction!(cycle::synthetic::random_cycle, m)?)?;
     maps::register(m)?;
     Ok(())
 }

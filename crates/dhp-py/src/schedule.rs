@@ -1,10 +1,10 @@
 //! `schedule`: the optimal sequence of combinations over a known cycle (issue 16), the
 //! quasi-static bound every switching policy is measured against.
 
-use crate::control::PyControlSettings;
+use crate::controller::settings::PyControlSettings;
 use crate::cycle::PyCycle;
 use crate::errors::{guarded, DhpErr};
-use crate::pumps::{columns, PyDigitalPump};
+use crate::pump::{columns, PyDigitalPump};
 use dhp_core::controller::ControlSettings;
 use dhp_core::schedule::{schedule_cycle, MeasuredCosts, NoSwitchingCost, ScheduleOptions};
 use numpy::PyArray1;
@@ -29,8 +29,8 @@ pub fn schedule<'py>(
     control: Option<PyRef<'py, PyControlSettings>>,
     commutation_penalty: f64,
     switching_costs: Option<(Vec<f64>, Vec<f64>, Vec<(u32, u32)>, Vec<Vec<f64>>)>,
-    circuit: Option<PyRef<'py, crate::circuit::PyCircuit>>,
-    load_sensing: Option<PyRef<'py, crate::load::PyLoadSensing>>,
+    circuit: Option<PyRef<'py, crate::plant::circuit::PyCircuit>>,
+    load_sensing: Option<PyRef<'py, crate::cycle::load::PyLoadSensing>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let core = pump.inner.clone();

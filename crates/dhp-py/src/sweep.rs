@@ -1,12 +1,12 @@
 //! Design sweeps: many digital-pump designs scored over a duty cycle.
 
-use crate::control::PyControlSettings;
+use crate::controller::settings::PyControlSettings;
 use crate::cycle::PyCycle;
 use crate::errors::{guarded, DhpErr};
 use crate::unit::PyFixedUnit;
 use dhp_core::controller::ControlSettings;
+use dhp_core::cycle::load::Load;
 use dhp_core::family::Family;
-use dhp_core::load::Load;
 use dhp_core::sweep::{sweep as core_sweep, DesignScore};
 use dhp_core::DigitalPumpConfig;
 use numpy::PyArray1;
@@ -69,8 +69,8 @@ pub fn sweep<'py>(
     load_pressures: Vec<f64>,
     control: Option<PyRef<'py, PyControlSettings>>,
     optimum_penalty: Option<f64>,
-    drives: Option<Vec<PyRef<'py, crate::drives::PyDrive>>>,
-    load_sensing: Option<PyRef<'py, crate::load::PyLoadSensing>>,
+    drives: Option<Vec<PyRef<'py, crate::drive::PyDrive>>>,
+    load_sensing: Option<PyRef<'py, crate::cycle::load::PyLoadSensing>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sensing = load_sensing.map(|s| s.inner);
     guarded(|| {

@@ -25,8 +25,8 @@
 use std::sync::{Arc, Mutex};
 
 use crate::batch::{fill_parallel, map_parallel, PointColumns, CHUNK};
+use crate::cycle::load::LoadAt;
 use crate::error::{require_finite, require_non_negative, CoreError, Result};
-use crate::load::LoadAt;
 use crate::point::{OperatingPoint, Status};
 use crate::pump::{DigitalPump, VariableDisplacementPump};
 

@@ -296,8 +296,8 @@ mod sequence_tests {
 
 mod batched_sequence_tests {
     use super::*;
+    use crate::cycle::synthetic::{random_cycle, RandomCycleSpec};
     use crate::pump::DigitalPumpConfig;
-    use crate::synthetic::{random_cycle, RandomCycleSpec};
 
     /// The sequence decided one instant after the other, as the plant decides it.
     fn serial(mut controller: DigitalController<'_>, q: &[f64], p: &[f64]) -> PointColumns {
@@ -367,9 +367,9 @@ mod batched_sequence_tests {
 
 mod held_decision_tests {
     use super::*;
+    use crate::cycle::synthetic::{random_cycle, RandomCycleSpec};
     use crate::fixtures::{gear_unit, induction_drive};
     use crate::pump::DigitalPumpConfig;
-    use crate::synthetic::{random_cycle, RandomCycleSpec};
 
     /// Where the policy holds the running combination unless a combination beats it by
     /// a threshold, the controller asks the engine only for a winner below that

@@ -113,9 +113,9 @@ impl CircuitParams {
 /// The circuit a run uses against `load`: `params` (the paper's when None) with the
 /// relief valve set to the load's pressure, and the load as that circuit builds it.
 pub(super) fn circuit_for(
-    load: &crate::load::Load,
+    load: &crate::cycle::load::Load,
     params: Option<CircuitParams>,
-) -> crate::error::Result<(CircuitParams, crate::load::Load)> {
+) -> crate::error::Result<(CircuitParams, crate::cycle::load::Load)> {
     let pressure = load.nominal_pressure();
     let params = match params {
         Some(p) => p.with_load(pressure),
@@ -131,7 +131,7 @@ pub(super) fn circuit_for(
 #[inline]
 pub(super) fn load_measures(
     params: &CircuitParams,
-    metering: &crate::load::Metering,
+    metering: &crate::cycle::load::Metering,
     ps: f64,
     xr: f64,
     m: &mut Measures,
@@ -251,12 +251,12 @@ impl ReliefSetting {
         inputs: &(impl super::Inputs + ?Sized),
         limits: &crate::demand::Limits,
         params: &mut CircuitParams,
-        load: &mut crate::load::Load,
+        load: &mut crate::cycle::load::Load,
     ) -> Result<bool> {
         let Some(p) = inputs.relief_pressure() else {
             return Ok(false);
         };
-        if self.applied == Some(p) || !matches!(load, crate::load::Load::Relief { .. }) {
+        if self.applied == Some(p) || !matches!(load, crate::cycle::load::Load::Relief { .. }) {
             return Ok(false);
         }
         // The load already cracks there (to rounding: a setting read back from its
@@ -265,7 +265,7 @@ impl ReliefSetting {
             self.applied = Some(p);
             return Ok(false);
         }
-        let moved = crate::load::Load::relief(p)?;
+        let moved = crate::cycle::load::Load::relief(p)?;
         limits.check_pressure("load_pressure", p)?;
         *params = params.clone().with_load(p);
         *load = moved.in_circuit(params)?;

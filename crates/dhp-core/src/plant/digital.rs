@@ -19,10 +19,10 @@ use super::recorder::{Probe, Recorder, SimulationOutput};
 use super::shaft::Shaft;
 use super::stepper::{advance_to, take_due, Stepped, SteppedCircuit, Stepper};
 use crate::controller::{settle, Commutation, Controller, Decision, DigitalController};
+use crate::cycle::load::Load;
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
 use crate::error::{CoreError, Result};
-use crate::load::Load;
 use crate::pump::DigitalPump;
 
 /// A spool move waiting for its valve's dead time: (time, unit, reference, ω_n).

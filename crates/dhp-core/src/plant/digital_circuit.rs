@@ -18,8 +18,8 @@
 use super::circuit::{end_stop, load_measures, project_pair, CircuitParams, Measures, STOP_BAND};
 use super::integrator::System;
 use super::shaft::{drive_power, Shaft};
+use crate::cycle::load::Metering;
 use crate::drive::Drive;
-use crate::load::Metering;
 use crate::unit::FixedUnit;
 
 pub const UNIT_STATES: usize = 5;

@@ -15,10 +15,10 @@ use super::recorder::{Probe, Recorder, SimulationOutput};
 use super::stepper::{advance_to, Stepped, SteppedCircuit, Stepper};
 use super::variable_circuit::VariableCircuit;
 use crate::controller::{settle, Controller, Decision, VariableController};
+use crate::cycle::load::Load;
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
 use crate::error::{require_positive, Result};
-use crate::load::Load;
 use crate::pump::VariableDisplacementPump;
 
 /// Simulates the variable-displacement pump over `cycle` in its test circuit.

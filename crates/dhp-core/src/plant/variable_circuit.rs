@@ -5,8 +5,8 @@
 use super::circuit::{end_stop, load_measures, project_pair, CircuitParams, Measures};
 use super::integrator::System;
 use super::shaft::drive_power;
+use crate::cycle::load::Metering;
 use crate::drive::Drive;
-use crate::load::Metering;
 use crate::unit::VariableUnit;
 
 /// The variable-displacement pump's circuit.

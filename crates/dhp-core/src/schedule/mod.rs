@@ -47,11 +47,11 @@
 
 use crate::batch::PointColumns;
 use crate::controller::DigitalController;
+use crate::cycle::load::{Load, LoadSensing};
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
 use crate::error::{require_all_non_negative, require_non_negative, require_positive};
 use crate::error::{require_same_len, CoreError, Result};
-use crate::load::{Load, LoadSensing};
 use crate::plant::CircuitParams;
 use crate::point::OperatingPoint;
 use crate::pump::DigitalPump;

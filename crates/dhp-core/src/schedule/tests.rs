@@ -2,10 +2,10 @@
 //! greedy controller, the penalty's front, measured costs.
 use super::*;
 use crate::controller::Controller;
+use crate::cycle::synthetic::{random_cycle, RandomCycleSpec, SplitMix64};
 use crate::cycle::Interpolation;
 use crate::fixtures::gear_unit;
 use crate::pump::DigitalPumpConfig;
-use crate::synthetic::{random_cycle, RandomCycleSpec, SplitMix64};
 
 const LPM: f64 = 1.0 / 60_000.0;
 

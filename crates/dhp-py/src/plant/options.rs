@@ -3,7 +3,7 @@
 //! here), every one checked by the core when made.
 
 use crate::arrays::optional_real;
-use crate::control::PyControlSettings;
+use crate::controller::settings::PyControlSettings;
 use crate::errors::DhpErr;
 use dhp_core::plant::{Settings, SimulationOptions};
 use pyo3::prelude::*;

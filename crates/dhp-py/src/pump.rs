@@ -1,7 +1,7 @@
 //! `DigitalPump`, `VariableDisplacementPump` and the `OperatingPoint` they return.
 
 use crate::arrays::{optional_real, slice};
-use crate::drives::PyDrive;
+use crate::drive::PyDrive;
 use crate::errors::{guarded, input_error, DhpErr};
 use crate::unit::{PyFixedUnit, PyVariableUnit};
 use dhp_core::batch::PointColumns;
@@ -404,7 +404,7 @@ impl PyDigitalPump {
         py: Python<'py>,
         q: PyReadonlyArray1<'py, f64>,
         p: PyReadonlyArray1<'py, f64>,
-        control: Option<PyRef<'py, crate::control::PyControlSettings>>,
+        control: Option<PyRef<'py, crate::controller::settings::PyControlSettings>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         guarded(|| {
             let (q, p) = (slice(&q), slice(&p));

@@ -4,7 +4,7 @@
 
 use crate::arrays::optional_real;
 use crate::errors::DhpErr;
-use dhp_core::load::LoadSensing;
+use dhp_core::cycle::load::LoadSensing;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 

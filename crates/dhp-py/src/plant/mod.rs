@@ -1,16 +1,22 @@
 //! `simulate` and `score`: a pump over a duty cycle, dynamically in its test circuit or
 //! quasi-statically through the same controller.
 
-use crate::circuit::PyCircuit;
-use crate::control::PyControlSettings;
-use crate::cycle::{summary_dict, PyCycle};
+pub mod circuit;
+pub mod options;
+pub mod summary;
+
+use summary::summary_dict;
+
+use crate::controller::settings::PyControlSettings;
+use crate::cycle::load::PyLoadSensing;
+use crate::cycle::PyCycle;
 use crate::errors::{guarded, input_error, DhpErr};
-use crate::load::PyLoadSensing;
-use crate::options::PySimulationOptions;
-use crate::pumps::{PyDigitalPump, PyVariableDisplacementPump};
+use crate::plant::circuit::PyCircuit;
+use crate::plant::options::PySimulationOptions;
+use crate::pump::{PyDigitalPump, PyVariableDisplacementPump};
 use dhp_core::controller::ControlSettings;
+use dhp_core::cycle::load::Load;
 use dhp_core::cycle::Cycle;
-use dhp_core::load::Load;
 use dhp_core::plant::{
     simulate_digital, simulate_variable, CircuitParams, Pumps, SimulationOutput, Values,
     TRACE_COLUMNS,

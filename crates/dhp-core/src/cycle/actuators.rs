@@ -28,9 +28,9 @@
 //! counterbalance valves, no compressibility, no inertia or friction other than what the
 //! measured force or torque already contains.
 
+use crate::cycle::load::LoadSensing;
 use crate::cycle::{check_times, Cycle, Interpolation};
 use crate::error::{require_positive, CoreError, Result};
-pub use crate::load::LoadSensing;
 
 /// A hydraulic cylinder over the common time base.
 ///

@@ -39,7 +39,7 @@ pub const MIN_METERING_DROP: f64 = 16.0 * DP_EPS;
 pub const DEFAULT_MARGIN: f64 = 1.5e6;
 
 /// The load-sensing system's settings: one value for the machine, read both where
-/// actuator traces become a cycle ([`crate::actuators`]: margin, standby, moving flow)
+/// actuator traces become a cycle ([`crate::cycle::actuators`]: margin, standby, moving flow)
 /// and where the plant and the scorer run against a load-sensing load (margin, safety
 /// valve). Its defaults are written here once.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,8 +3,8 @@
 //! not given is the core's default, so no default is written here.
 
 use crate::arrays::optional_real;
+use crate::controller::policy::PyPolicy;
 use crate::errors::{input_error, DhpErr};
-use crate::policy::PyPolicy;
 use dhp_core::controller::{Commutation, ControlSettings};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;

@@ -6,6 +6,10 @@
 //! instants are `start + k·period` for integer k (never accumulated, so the instant
 //! meant for 6 s is 6 s to rounding and reads a step demand at its new value).
 
+pub mod actuators;
+pub mod load;
+pub mod synthetic;
+
 use crate::error::{CoreError, Result};
 
 /// How the demand runs between the cycle's points.
