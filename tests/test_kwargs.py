@@ -79,7 +79,7 @@ ALLOWED = {
     ("dhp.switching.SwitchingCostTable.__init__", "pressures"): (
         "the grid's pump pressures p, not loads"
     ),
-    ("dhp.cycles.Cycle.__init__", "pressures"): (
+    ("dhp.cycles.cycle.Cycle.__init__", "pressures"): (
         "a cycle's pump pressure over time, sampled beside its flows; not constant loads"
     ),
 }
@@ -178,7 +178,7 @@ def test_the_walk_sees_the_public_api():
         "dhp._unit.FixedUnit.peak_efficiency",
         "dhp.catalog.load",
         "dhp.maps.read.read",
-        "dhp.cycles.read",
+        "dhp.cycles.read.read",
     ):
         assert expected in found, expected
     assert len(found) > 100
