@@ -78,9 +78,10 @@ nav:
       - dhp.drives: reference/drives.md
       - dhp.maps: reference/maps.md
       - dhp.cycles: reference/cycles.md
-      - dhp.simulation: reference/simulation.md
-      - dhp.scoring: reference/scoring.md
-      - dhp.summary: reference/summary.md
+      - dhp.plant: reference/plant.md
+      - dhp.plant.simulate: reference/simulation.md
+      - dhp.plant.score: reference/scoring.md
+      - dhp.plant.summary: reference/summary.md
       - dhp.scheduling: reference/scheduling.md
       - dhp.switching: reference/switching.md
       - dhp.study: reference/study.md

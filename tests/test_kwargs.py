@@ -168,8 +168,8 @@ def _problems() -> list[str]:
 def test_the_walk_sees_the_public_api():
     found = _callables()
     for expected in (
-        "dhp.simulation.simulate",
-        "dhp.scoring.score",
+        "dhp.plant.simulate.simulate",
+        "dhp.plant.score.score",
         "dhp.sweep.run",
         "dhp.sweep.optimize",
         "dhp.plot.unit_map",

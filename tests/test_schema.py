@@ -11,12 +11,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import polars as pl
 import pytest
 
 import dhp
 from dhp import _dhp, catalog, cycles
-from dhp.simulation import TRACE_COLUMNS
-from dhp.summary import SUMMARY_FIGURES
+from dhp.plant.simulate import TRACE_COLUMNS
+from dhp.plant.summary import SUMMARY_FIGURES
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -65,7 +66,7 @@ def test_the_frame_has_the_cores_columns_in_its_order(kind):
     expected = [n for n, _, _, pumps in TRACE_COLUMNS if pumps in ("both", kind)]
     if kind == "digital":
         expected += ["flow_unit_0", "flow_unit_1"]
-        assert frame["active"].dtype == dhp.simulation.pl.UInt32
+        assert frame["active"].dtype == pl.UInt32
     assert frame.columns == expected
     assert len({n for n, *_ in TRACE_COLUMNS}) == len(TRACE_COLUMNS)
 

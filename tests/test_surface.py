@@ -41,7 +41,7 @@ def test_import_dhp_imports_no_matplotlib_and_no_submodule_it_does_not_need():
         import dhp
         heavy = sorted(m for m in sys.modules if m.split(".")[0] in ("matplotlib", "scipy"))
         lazy = sorted(m for m in ("dhp.catalog", "dhp.plot", "dhp.study", "dhp.sweep",
-                                  "dhp.maps", "dhp.synth", "dhp.simulation", "dhp.cli")
+                                  "dhp.maps", "dhp.synth", "dhp.plant.simulate", "dhp.cli")
                       if m in sys.modules)
         print(heavy, lazy)
         """
@@ -342,3 +342,41 @@ def test_arrays_of_non_numbers_are_refused_with_the_argument_name(paper_dhp, bad
         cycles.Cycle(np.array([0.0, 1.0]), bad)
     with pytest.raises(dhp.InputError, match=r"^omega: expected real numbers"):
         paper_dhp.units[0].flow(bad, 1e7)
+
+
+#: Modules that moved in 0.3.0 (issue 27): old path -> new path; the old one forwards
+#: its names for one release, with a DeprecationWarning naming the new one.
+MOVED = {
+    "dhp.simulation": ("dhp.plant.simulate", ("simulate", "SimulationResult", "TRACE_COLUMNS")),
+    "dhp.scoring": ("dhp.plant.score", ("score",)),
+    "dhp.summary": ("dhp.plant.summary", ("Summary", "SUMMARY_FIGURES")),
+}
+
+
+@pytest.mark.parametrize("old", sorted(MOVED))
+def test_moved_modules_forward_their_names_with_a_warning(old):
+    import importlib
+
+    new, names = MOVED[old]
+    module = importlib.import_module(old)
+    for name in names:
+        with pytest.warns(DeprecationWarning, match=f"use {new}.{name}"):
+            value = getattr(module, name)
+        assert value is getattr(importlib.import_module(new), name)
+    with pytest.raises(AttributeError):
+        module.no_such_name  # noqa: B018
+
+
+def test_import_dhp_and_its_top_level_names_give_no_deprecation_warning():
+    run = _fresh(
+        """
+        import warnings
+        warnings.simplefilter("error")
+        import dhp
+        dhp.simulate, dhp.score, dhp.Summary, dhp.SimulationResult, dhp.schedule
+        dir(dhp)
+        print("ok")
+        """
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "ok"

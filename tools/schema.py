@@ -2,7 +2,7 @@
 (dhp-core ``summary::FIGURES``, read through ``dhp._dhp.summary_schema``), so the
 Python type is derived from the core and typed for editors and mypy.
 
-    python tools/schema.py          # rewrite the block in python/dhp/summary.py
+    python tools/schema.py          # rewrite the block in python/dhp/plant/summary.py
     python tools/schema.py --check  # exit 1 if the block is not what the core says
 
 ``tests/test_schema.py`` runs the check: a figure added in the core and not written here
@@ -17,7 +17,7 @@ from pathlib import Path
 
 from dhp import _dhp
 
-TARGET = Path(__file__).resolve().parents[1] / "python" / "dhp" / "summary.py"
+TARGET = Path(__file__).resolve().parents[1] / "python" / "dhp" / "plant" / "summary.py"
 BEGIN = "    # --- figures: written by tools/schema.py from dhp-core summary::FIGURES ---\n"
 END = "    # --- end of the figures ---\n"
 TYPES = {"real": "float", "count": "int"}

@@ -34,11 +34,11 @@ from dhp._dhp import (
     SimulationOptions,
     __version__,
 )
-from dhp._extrapolation import ExtrapolationWarning
+from dhp._lib.extrapolation import ExtrapolationWarning
 from dhp._unit import FixedUnit, PeakEfficiency, VariableUnit
+from dhp.plant.score import score
+from dhp.plant.summary import Summary
 from dhp.pump import DigitalPump, OperatingPoint, VariableDisplacementPump
-from dhp.scoring import score
-from dhp.summary import Summary
 
 if TYPE_CHECKING:
     from dhp import catalog as catalog
@@ -47,20 +47,18 @@ if TYPE_CHECKING:
     from dhp import drives as drives
     from dhp import export as export
     from dhp import maps as maps
+    from dhp import plant as plant
     from dhp import plot as plot
     from dhp import pump as pump
     from dhp import scheduling as scheduling
-    from dhp import scoring as scoring
-    from dhp import simulation as simulation
     from dhp import study as study
-    from dhp import summary as summary
     from dhp import sweep as sweep
     from dhp import synth as synth
     from dhp import units as units
+    from dhp.plant.simulate import SimulationResult as SimulationResult
+    from dhp.plant.simulate import simulate as simulate
     from dhp.scheduling import Schedule as Schedule
     from dhp.scheduling import schedule as schedule
-    from dhp.simulation import SimulationResult as SimulationResult
-    from dhp.simulation import simulate as simulate
 
 #: The public submodules, imported by :func:`__getattr__` on first access.
 SUBMODULES = (
@@ -71,24 +69,25 @@ SUBMODULES = (
     "export",
     "maps",
     "plot",
+    "plant",
     "pump",
     "scheduling",
-    "scoring",
-    "simulation",
     "study",
-    "summary",
     "sweep",
     "switching",
     "synth",
     "units",
 )
 
+#: Modules that moved in 0.3.0, still importable for one release (their names warn).
+MOVED = ("scoring", "simulation", "summary")
+
 # Public names whose module is imported on first access: name -> module.
 _LAZY = {
     "Schedule": "dhp.scheduling",
-    "SimulationResult": "dhp.simulation",
+    "SimulationResult": "dhp.plant.simulate",
     "schedule": "dhp.scheduling",
-    "simulate": "dhp.simulation",
+    "simulate": "dhp.plant.simulate",
 }
 
 __all__ = [
@@ -121,7 +120,7 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
-    if name in SUBMODULES:
+    if name in SUBMODULES or name in MOVED:
         return importlib.import_module(f"dhp.{name}")
     if name in _LAZY:
         value = getattr(importlib.import_module(_LAZY[name]), name)

@@ -34,7 +34,7 @@ from dhp.pump import DigitalPump
 from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
 
 if TYPE_CHECKING:
-    from dhp.simulation import SimulationResult
+    from dhp.plant.simulate import SimulationResult
 
 __all__ = [
     "combination_efficiency",

@@ -59,8 +59,8 @@ import polars as pl
 
 from dhp import _dhp, catalog
 from dhp._dhp import ControlSettings, LoadSensing
-from dhp._extrapolation import ExtrapolationWarning
 from dhp._lib.checks import cycle_core, optional_real
+from dhp._lib.extrapolation import ExtrapolationWarning
 from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
 from dhp._mix import MIX as MIX  # the mix rows' cycle name, as before
 from dhp._mix import mix

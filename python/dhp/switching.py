@@ -24,11 +24,11 @@ import numpy as np
 import polars as pl
 
 from dhp._dhp import Circuit, ControlSettings, InputError, Policy
-from dhp._extrapolation import ExtrapolationWarning
 from dhp._lib.checks import real
+from dhp._lib.extrapolation import ExtrapolationWarning
 from dhp.cycles import LS_MARGIN, Cycle
+from dhp.plant.summary import Summary
 from dhp.pump import DigitalPump
-from dhp.summary import Summary
 
 __all__ = ["SwitchingCost", "SwitchingCostTable", "switching_cost", "switching_costs"]
 
@@ -100,7 +100,7 @@ Run = Callable[[int, int], tuple[Summary, np.ndarray, np.ndarray]]
 
 def _runner(pump: DigitalPump, q: float, p: float, settle: float, circuit: Circuit | None) -> Run:
     """Plant runs at one demand: the plan a-then-b (a = b: steady), each run once."""
-    from dhp.simulation import simulate
+    from dhp.plant.simulate import simulate
 
     duration = BEFORE + settle
     cycle = Cycle(

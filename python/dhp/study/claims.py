@@ -15,8 +15,8 @@ import numpy as np
 import polars as pl
 
 from dhp.cycles import Cycle
+from dhp.plant.score import score
 from dhp.pump import DigitalPump, VariableDisplacementPump
-from dhp.scoring import score
 from dhp.study.pumps import DHP, VDP
 
 __all__ = ["PAPER", "claims"]

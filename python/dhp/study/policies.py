@@ -11,10 +11,10 @@ import polars as pl
 
 from dhp._dhp import ControlSettings, LoadSensing, Policy
 from dhp.cycles import Cycle
+from dhp.plant.score import score
+from dhp.plant.simulate import simulate
 from dhp.pump import DigitalPump
 from dhp.scheduling import schedule
-from dhp.scoring import score
-from dhp.simulation import simulate
 
 __all__ = ["PENALTIES", "POLICIES", "policies"]
 
@@ -72,7 +72,7 @@ def policies(
 def _row(
     name: str, kind: str, load: str, energy: float, commutations: int, plant: object
 ) -> dict[str, object]:
-    from dhp.summary import Summary
+    from dhp.plant.summary import Summary
 
     assert plant is None or isinstance(plant, Summary)
     return {

@@ -13,9 +13,9 @@ import polars as pl
 
 from dhp._dhp import Circuit, ControlSettings
 from dhp.cycles import Cycle
+from dhp.plant.score import score
+from dhp.plant.simulate import simulate
 from dhp.pump import DigitalPump, VariableDisplacementPump
-from dhp.scoring import score
-from dhp.simulation import simulate
 from dhp.study.pumps import DHP, VDP
 
 __all__ = ["low_flow_share", "retimed", "sensitivity", "with_standby"]

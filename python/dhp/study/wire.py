@@ -29,10 +29,10 @@ import polars as pl
 from dhp._dhp import ControlSettings, LoadSensing
 from dhp.cycles import Cycle
 from dhp.drives import Drive, load
+from dhp.plant.score import score
+from dhp.plant.simulate import simulate
+from dhp.plant.summary import Summary
 from dhp.pump import DigitalPump, VariableDisplacementPump
-from dhp.scoring import score
-from dhp.simulation import simulate
-from dhp.summary import Summary
 from dhp.units import to_rpm
 
 __all__ = ["DHP_DRIVES", "VDP_MOTOR", "VDP_VFD", "verdict", "wire_to_oil"]
