@@ -26,21 +26,22 @@ def main() -> None:
     started = time.perf_counter()
     plans = {lam: dhp.schedule(pump, cycle, commutation_penalty=lam) for lam in (5.0, 50.0)}
     planned = time.perf_counter() - started
-    cases: list[tuple[str, dict[str, object]]] = [
-        ("greedy, 1 % margin (default)", {}),
-        ("greedy, no margin", {"switch_margin": 0.0}),
-        ("min_dwell 0.2 s", {"policy": Policy.min_dwell(0.2)}),
-        ("min_dwell 0.5 s", {"policy": Policy.min_dwell(0.5)}),
-        ("cost_aware 1 s, 5 J", {"policy": Policy.cost_aware(1.0, 5.0)}),
-        ("cost_aware 0.5 s, 50 J", {"policy": Policy.cost_aware(0.5, 50.0)}),
-        ("optimal plan, λ = 5 J", {"policy": plans[5.0].policy()}),
-        ("optimal plan, λ = 50 J", {"policy": plans[50.0].policy()}),
+    default = dhp.ControlSettings()
+    cases: list[tuple[str, dhp.ControlSettings]] = [
+        (f"greedy, {100 * default.switch_margin:g} % margin (default)", default),
+        ("greedy, no margin", default.replace(switch_margin=0.0)),
+        ("min_dwell 0.2 s", default.replace(policy=Policy.min_dwell(0.2))),
+        ("min_dwell 0.5 s", default.replace(policy=Policy.min_dwell(0.5))),
+        ("cost_aware 1 s, 5 J", default.replace(policy=Policy.cost_aware(1.0, 5.0))),
+        ("cost_aware 0.5 s, 50 J", default.replace(policy=Policy.cost_aware(0.5, 50.0))),
+        ("optimal plan, λ = 5 J", default.replace(policy=plans[5.0].policy())),
+        ("optimal plan, λ = 50 J", default.replace(policy=plans[50.0].policy())),
     ]
     print(f"{cycle.name}, {cycle.duration:g} s; two schedules in {planned:.3f} s")
     print(f"{'policy':30} {'score kJ':>9} {'comm':>5} {'plant kJ':>9} {'comm':>5} {'valve kJ':>8}")
-    for name, settings in cases:
-        quasi = dhp.score(pump, cycle, **settings)  # type: ignore[arg-type]
-        plant = dhp.simulate(pump, cycle, **settings).summary  # type: ignore[arg-type]
+    for name, control in cases:
+        quasi = dhp.score(pump, cycle, control=control)
+        plant = dhp.simulate(pump, cycle, control=control).summary
         print(
             f"{name:30} {quasi.energy_in / 1e3:9.1f} {quasi.commutations:5d} "
             f"{plant.energy_in / 1e3:9.1f} {plant.commutations:5d} "
