@@ -82,8 +82,9 @@ nav:
       - dhp.plant.simulate: reference/simulation.md
       - dhp.plant.score: reference/scoring.md
       - dhp.plant.summary: reference/summary.md
-      - dhp.scheduling: reference/scheduling.md
-      - dhp.switching: reference/switching.md
+      - dhp.control: reference/control.md
+      - dhp.control.schedule: reference/scheduling.md
+      - dhp.control.switching: reference/switching.md
       - dhp.study: reference/study.md
       - dhp.sweep: reference/sweep.md
       - dhp.export: reference/export.md

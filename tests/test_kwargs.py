@@ -75,8 +75,8 @@ ALLOWED = {
     ("dhp.export.lookup.ControllerTable.__init__", "pressure"): (
         "a field: the table's pressure axis, beside its flow axis"
     ),
-    ("dhp.switching.switching_costs", "pressures"): "a grid of pump pressures p, not loads",
-    ("dhp.switching.SwitchingCostTable.__init__", "pressures"): (
+    ("dhp.control.switching.switching_costs", "pressures"): "a grid of pump pressures p, not loads",
+    ("dhp.control.switching.SwitchingCostTable.__init__", "pressures"): (
         "the grid's pump pressures p, not loads"
     ),
     ("dhp.cycles.cycle.Cycle.__init__", "pressures"): (

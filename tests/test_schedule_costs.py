@@ -1,5 +1,5 @@
 """The optimal schedule priced by switching costs measured in the plant: each
-commutation costs what :func:`dhp.switching.switching_costs` measured for its direction
+commutation costs what :func:`dhp.control.switching_costs` measured for its direction
 (a downsizing switch is not an upsizing one), not a count."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import pytest
 
 import dhp
 from dhp import units as u
-from dhp.switching import switching_costs
+from dhp.control.switching import switching_costs
 
 
 @pytest.fixture(scope="module")

@@ -350,6 +350,8 @@ MOVED = {
     "dhp.simulation": ("dhp.plant.simulate", ("simulate", "SimulationResult", "TRACE_COLUMNS")),
     "dhp.scoring": ("dhp.plant.score", ("score",)),
     "dhp.summary": ("dhp.plant.summary", ("Summary", "SUMMARY_FIGURES")),
+    "dhp.scheduling": ("dhp.control.schedule", ("schedule", "Schedule")),
+    "dhp.switching": ("dhp.control.switching", ("switching_cost", "switching_costs")),
 }
 
 

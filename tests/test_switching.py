@@ -1,4 +1,4 @@
-"""A commutation's cost measured in the plant (issue 16): ``dhp.switching``."""
+"""A commutation's cost measured in the plant (issue 16): ``dhp.control.switching``."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import pytest
 
 import dhp
 from dhp import units as u
-from dhp.switching import switching_cost
+from dhp.control.switching import switching_cost
 
 Q = u.lpm(5.0)  # served alone by the 4 and the 5.5 cm³/rev units and by both
 
@@ -50,7 +50,7 @@ def test_bad_arguments_are_named(paper_dhp, paper_vdp):
 
 
 def test_a_table_of_costs_holds_against_fresh_runs_between_its_nodes(paper_dhp):
-    from dhp.switching import switching_costs
+    from dhp.control.switching import switching_costs
 
     table = switching_costs(
         paper_dhp, [8e6, 16e6], [u.lpm(4.5), u.lpm(6.0)], combinations=[0b001, 0b010, 0b011]

@@ -43,6 +43,7 @@ from dhp.pump import DigitalPump, OperatingPoint, VariableDisplacementPump
 if TYPE_CHECKING:
     from dhp import catalog as catalog
     from dhp import cli as cli
+    from dhp import control as control
     from dhp import cycles as cycles
     from dhp import drives as drives
     from dhp import export as export
@@ -50,20 +51,20 @@ if TYPE_CHECKING:
     from dhp import plant as plant
     from dhp import plot as plot
     from dhp import pump as pump
-    from dhp import scheduling as scheduling
     from dhp import study as study
     from dhp import sweep as sweep
     from dhp import synth as synth
     from dhp import units as units
+    from dhp.control.schedule import Schedule as Schedule
+    from dhp.control.schedule import schedule as schedule
     from dhp.plant.simulate import SimulationResult as SimulationResult
     from dhp.plant.simulate import simulate as simulate
-    from dhp.scheduling import Schedule as Schedule
-    from dhp.scheduling import schedule as schedule
 
 #: The public submodules, imported by :func:`__getattr__` on first access.
 SUBMODULES = (
     "catalog",
     "cli",
+    "control",
     "cycles",
     "drives",
     "export",
@@ -71,22 +72,20 @@ SUBMODULES = (
     "plot",
     "plant",
     "pump",
-    "scheduling",
     "study",
     "sweep",
-    "switching",
     "synth",
     "units",
 )
 
 #: Modules that moved in 0.3.0, still importable for one release (their names warn).
-MOVED = ("scoring", "simulation", "summary")
+MOVED = ("scheduling", "scoring", "simulation", "summary", "switching")
 
 # Public names whose module is imported on first access: name -> module.
 _LAZY = {
-    "Schedule": "dhp.scheduling",
+    "Schedule": "dhp.control.schedule",
     "SimulationResult": "dhp.plant.simulate",
-    "schedule": "dhp.scheduling",
+    "schedule": "dhp.control.schedule",
     "simulate": "dhp.plant.simulate",
 }
 

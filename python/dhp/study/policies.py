@@ -10,11 +10,11 @@ from collections.abc import Sequence
 import polars as pl
 
 from dhp._dhp import ControlSettings, LoadSensing, Policy
+from dhp.control.schedule import schedule
 from dhp.cycles import Cycle
 from dhp.plant.score import score
 from dhp.plant.simulate import simulate
 from dhp.pump import DigitalPump
-from dhp.scheduling import schedule
 
 __all__ = ["PENALTIES", "POLICIES", "policies"]
 
