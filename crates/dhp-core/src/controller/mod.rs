@@ -20,7 +20,8 @@
 //! policy.
 //!
 //! The variable pump sets the displacement that delivers the demand (ε = 1 above its
-//! maximum).
+//! maximum); where that needs more torque than its drive has, the largest displacement
+//! within the drive's limit (the most flow it can deliver).
 
 use std::sync::{Arc, Mutex};
 
@@ -566,11 +567,15 @@ impl<'a> VariableController<'a> {
         let (q, p) = (reading(q), reading(p));
         let best = self.pump.best_unchecked(q, p);
         let point = match best.status {
-            Status::AboveMaximum => {
+            // Full displacement, or as much of it as the drive's torque allows.
+            Status::AboveMaximum => self.pump.most_within_torque(p, 1.0).unwrap_or_else(|| {
                 let mut full = self.pump.evaluate_unchecked(1.0, p);
                 full.status = Status::AboveMaximum;
                 full
-            }
+            }),
+            // The demand needs more torque than the drive has: the most flow within it
+            // (not nothing), or nothing where even the drag is past the limit.
+            Status::TorqueLimited => self.pump.most_within_torque(p, 1.0).unwrap_or(best),
             _ => best,
         };
         Decision { point }

@@ -442,3 +442,46 @@ mod held_decision_tests {
         }
     }
 }
+
+#[test]
+fn a_torque_limited_variable_pump_delivers_the_most_flow_within_the_limit() {
+    // An ideal 28 cm³/rev unit at 1050 rpm on a drive limited to 96 N·m: at 25 MPa full
+    // displacement needs 111 N·m, so a demand above ~86 % of the maximum is limited.
+    // The command is the largest ε within the limit (p·ε·D = 96 N·m), not ε = 0.
+    let d = 4.45e-6;
+    let pump = VariableDisplacementPump::new(
+        crate::unit::VariableUnit::ideal(d).unwrap(),
+        rpm(1050.0),
+        0.14,
+    )
+    .unwrap()
+    .with_drive(Some(crate::fixtures::induction_drive()));
+    let (p, limit) = (25e6, 96.0);
+    let expected = limit / (p * d);
+    for reference in [
+        crate::pump::DisplacementReference::Compensated,
+        crate::pump::DisplacementReference::Nominal,
+    ] {
+        let pump = pump.clone().with_reference(reference);
+        let c = VariableController::new(&pump);
+        for q in [0.95, 1.5].map(|share| share * rpm(1050.0) * d) {
+            let point = c.decision(q, p).point;
+            assert_eq!(point.status, Status::TorqueLimited, "{reference:?}, q {q}");
+            assert!(point.torque <= limit, "{} N·m", point.torque);
+            assert!(
+                (point.displacement_fraction - expected).abs() < 1e-12,
+                "{point:?}"
+            );
+            let flow = rpm(1050.0) * point.displacement_fraction * d;
+            assert!(
+                (point.flow - flow).abs() < 1e-15,
+                "{} vs {flow}",
+                point.flow
+            );
+        }
+        // Within the limit the demand is served as before.
+        let served = c.decision(0.5 * rpm(1050.0) * d, p).point;
+        assert_eq!(served.status, Status::Feasible);
+        assert!((served.displacement_fraction - 0.5).abs() < 1e-9);
+    }
+}

@@ -168,6 +168,46 @@ impl VariableDisplacementPump {
         }
     }
 
+    /// The most flow the pump delivers at `p` within the drive's torque limit: the
+    /// largest displacement fraction up to `eps_max` whose shaft torque stays within it
+    /// (status `TorqueLimited`). None without a drive, where `eps_max` is within the
+    /// limit already, or where even ε = 0 (the drag alone) is past it.
+    pub fn most_within_torque(&self, p: f64, eps_max: f64) -> Option<OperatingPoint> {
+        let limit = self.drive.as_ref()?.torque_max(self.speed);
+        let within = |eps: f64| self.evaluate_unchecked(eps, p).torque <= limit;
+        if within(eps_max) || !within(0.0) {
+            return None;
+        }
+        // Bracket on the map's fraction nodes (the torque is bilinear between them, so
+        // the first node past the limit bounds the last displacement within it), then
+        // bisect to the float's resolution.
+        let (mut lo, mut hi) = (0.0, eps_max);
+        for &eps in self.torque_loss.y().nodes() {
+            if eps > 0.0 && eps < eps_max {
+                if within(eps) {
+                    lo = eps;
+                } else {
+                    hi = eps;
+                    break;
+                }
+            }
+        }
+        for _ in 0..64 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if within(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let mut point = self.evaluate_unchecked(lo, p);
+        point.status = Status::TorqueLimited;
+        Some(point)
+    }
+
     pub fn best(&self, q: f64, p: f64) -> Result<OperatingPoint> {
         check_demand_within(&self.limits, q, p)?;
         Ok(self.best_unchecked(q, p))
