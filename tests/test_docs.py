@@ -38,8 +38,8 @@ def test_the_package_has_examples_to_run():
         "dhp",
         "dhp.units",
         "dhp.catalog",
-        "dhp.pump",
-        "dhp._unit",
+        "dhp.pump.digital",
+        "dhp.pump.unit",
         "dhp.sweep",
         "dhp.plot",
     } <= set(MODULES)

@@ -71,7 +71,7 @@ SAME_DEFAULT = (
 
 #: Uses a synonym rule would flag that mean something else: (qualname, parameter) -> why.
 ALLOWED = {
-    ("dhp._unit.PeakEfficiency.__init__", "pressure"): "a field: the pressure rise at the peak",
+    ("dhp.pump.unit.PeakEfficiency.__init__", "pressure"): "a field: the pressure rise at the peak",
     ("dhp.export.lookup.ControllerTable.__init__", "pressure"): (
         "a field: the table's pressure axis, beside its flow axis"
     ),
@@ -173,9 +173,9 @@ def test_the_walk_sees_the_public_api():
         "dhp.sweep.run",
         "dhp.sweep.optimize",
         "dhp.plot.unit_map",
-        "dhp.pump.DigitalPump.best_many",
-        "dhp.pump.DigitalPump.evaluate_many",
-        "dhp._unit.FixedUnit.peak_efficiency",
+        "dhp.pump.digital.DigitalPump.best_many",
+        "dhp.pump.digital.DigitalPump.evaluate_many",
+        "dhp.pump.unit.FixedUnit.peak_efficiency",
         "dhp.catalog.load",
         "dhp.maps.read.read",
         "dhp.cycles.read.read",

@@ -377,8 +377,8 @@ def test_maps_modules_say_what_they_hold_and_report_is_a_leaf():
                 [node.module] if isinstance(node, ast.ImportFrom) else [a.name for a in node.names]
             )
             assert not any(n and n.split(".")[0] == "dhp" for n in names), names
-    # _unit names MapReport from the leaf, not from the reader (no import circle).
-    assert "from dhp.maps.report import MapReport" in _modules()["dhp._unit"].read_text()
+    # dhp.pump.unit names MapReport from the leaf, not from the reader (no import circle).
+    assert "from dhp.maps.report import MapReport" in _modules()["dhp.pump.unit"].read_text()
 
 
 def test_scaled_is_the_cores_scaling(gear_units):

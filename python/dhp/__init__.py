@@ -35,10 +35,10 @@ from dhp._dhp import (
     __version__,
 )
 from dhp._lib.extrapolation import ExtrapolationWarning
-from dhp._unit import FixedUnit, PeakEfficiency, VariableUnit
 from dhp.plant.score import score
 from dhp.plant.summary import Summary
 from dhp.pump import DigitalPump, OperatingPoint, VariableDisplacementPump
+from dhp.pump.unit import FixedUnit, PeakEfficiency, VariableUnit
 
 if TYPE_CHECKING:
     from dhp import catalog as catalog

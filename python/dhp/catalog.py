@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Literal, overload
 
 from dhp._dhp import InputError
-from dhp._unit import FixedUnit, VariableUnit
+from dhp.pump.unit import FixedUnit, VariableUnit
 
 __all__ = ["DATA_DIR", "UnknownUnitError", "load", "names", "path"]
 

@@ -29,8 +29,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from dhp._dhp import InputError
-from dhp._unit import FixedUnit, VariableUnit
 from dhp.pump import DigitalPump
+from dhp.pump.unit import FixedUnit, VariableUnit
 from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
 
 if TYPE_CHECKING:

@@ -64,9 +64,9 @@ from dhp._lib.extrapolation import ExtrapolationWarning
 from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
 from dhp._mix import MIX as MIX  # the mix rows' cycle name, as before
 from dhp._mix import mix
-from dhp._unit import FixedUnit
 from dhp.cycles import Cycle, paper
 from dhp.drives import Drive
+from dhp.pump.unit import FixedUnit
 from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, rpm
 
 __all__ = [

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from dhp import _dhp
 from dhp._dhp import InputError
 
 __all__ = [
@@ -67,24 +68,35 @@ def policy_or_none(policy: object) -> Any:
 
 
 def pump_core(pump: object, name: str = "pump") -> Any:
-    """The compiled pump behind a DigitalPump or VariableDisplacementPump."""
-    from dhp.pump import DigitalPump, VariableDisplacementPump
-
-    if not isinstance(pump, (DigitalPump, VariableDisplacementPump)):
+    """The compiled pump behind a DigitalPump or VariableDisplacementPump (known by its
+    compiled core, so this module imports no pump module: no import circle)."""
+    core = getattr(pump, "_core", None)
+    if not isinstance(core, (_dhp.DigitalPump, _dhp.VariableDisplacementPump)):
         raise InputError(
             f"{name}: expected a dhp.DigitalPump or a dhp.VariableDisplacementPump, "
             f"got {type(pump).__name__}"
         )
-    return pump._core
+    return core
 
 
 def cycle_core(cycle: object, name: str = "cycle") -> Any:
-    """The compiled cycle behind a :class:`dhp.cycles.Cycle`."""
-    from dhp.cycles import Cycle
-
-    if not isinstance(cycle, Cycle):
+    """The compiled cycle behind a :class:`dhp.cycles.Cycle` (known by its compiled core,
+    so this module imports no cycle module: no import circle)."""
+    core = getattr(cycle, "_core", None)
+    if not isinstance(core, _dhp.Cycle):
         raise InputError(f"{name}: expected a dhp.cycles.Cycle, got {type(cycle).__name__}")
-    return cycle._core
+    return core
+
+
+def drive_core(drive: object) -> Any:
+    """The compiled drive of `drive` (a :class:`dhp.drives.Drive`, known by its compiled
+    core, so no pump module imports dhp.drives), or None for no drive."""
+    if drive is None:
+        return None
+    core = getattr(drive, "_core", None)
+    if not isinstance(core, _dhp.Drive):
+        raise InputError(f"drive: a dhp.drives.Drive, got {type(drive).__name__}")
+    return core
 
 
 def circuit_or_default(circuit: object, name: str = "circuit") -> Any:

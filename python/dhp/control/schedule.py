@@ -14,10 +14,10 @@ from dhp import _dhp
 from dhp._dhp import Circuit, ControlSettings, LoadSensing, Policy
 from dhp._lib.checks import circuit_or_default, cycle_core, load_pressure_or_none, real
 from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
-from dhp._points import points_frame
 from dhp.control.switching import SwitchingCostTable
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump
+from dhp.pump.points import points_frame
 
 __all__ = ["Schedule", "schedule"]
 

@@ -8,7 +8,7 @@ happened); the torque limit ``T_max(ω)`` (piecewise linear, constant beyond its
 and the rotor inertia (kg·m²). ``P_el = ω·T + P_loss`` and ``η = ω·T / P_el`` (0 where
 ``ω·T = 0``, never NaN).
 
-Drives are immutable like pump units (:mod:`dhp._unit`): :func:`dhp.drives.load` hands
+Drives are immutable like pump units (:mod:`dhp.pump.unit`): :func:`dhp.drives.load` hands
 out one shared object per name, :meth:`Drive.renamed` gives a copy under another name,
 and :meth:`Drive.combined` puts a motor and its inverter together as one drive.
 

@@ -22,11 +22,11 @@ from numpy.typing import ArrayLike, NDArray
 from dhp import _dhp
 from dhp._dhp import MapError
 from dhp._lib import tables
-from dhp._unit import FixedUnit, VariableUnit
 from dhp.maps import fit
 from dhp.maps.columns import EFFICIENCIES, FLOW_GROUP, SCHEMA, TORQUE_GROUP, UNITS, quantities
 from dhp.maps.fit import DEFAULT_SMOOTHING
 from dhp.maps.report import MapReport
+from dhp.pump.unit import FixedUnit, VariableUnit
 
 __all__ = ["DUPLICATE_TOLERANCE", "EFFICIENCY_ALLOWANCE", "read", "read_frame"]
 

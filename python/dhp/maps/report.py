@@ -1,6 +1,6 @@
 """What ingestion did with a data file: :class:`MapReport` (ranges, fit, extrapolation).
 
-A leaf module: it imports nothing from dhp, so :mod:`dhp._unit` can name the type
+A leaf module: it imports nothing from dhp, so :mod:`dhp.pump.unit` can name the type
 without importing the reader.
 """
 

@@ -6,7 +6,7 @@ import math
 
 from dhp import _dhp
 from dhp._dhp import InputError
-from dhp._unit import FixedUnit
+from dhp.pump.unit import FixedUnit
 
 __all__ = ["scaled"]
 

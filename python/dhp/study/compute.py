@@ -17,12 +17,12 @@ from dhp import _dhp, catalog
 from dhp._dhp import ControlSettings, LoadSensing
 from dhp._lib.extrapolation import ExtrapolationWarning
 from dhp._lib.settings import control_settings, load_sensing_settings
-from dhp._unit import FixedUnit, VariableUnit
 from dhp.cycles import Cycle, paper
 from dhp.drives import Drive
 from dhp.plant.score import score
 from dhp.plant.simulate import SimulationResult, simulate
 from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.pump.unit import FixedUnit, VariableUnit
 from dhp.study.claims import PAPER, claims
 from dhp.study.policies import policies
 from dhp.study.pumps import DHP, DHP_FIXED, VDP, study_pumps

@@ -7,9 +7,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from dhp import maps, synth
-from dhp._unit import FixedUnit, VariableUnit
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.pump.unit import FixedUnit, VariableUnit
 
 __all__ = ["DHP", "DHP_FIXED", "SINGLE", "VDP", "study_pumps"]
 

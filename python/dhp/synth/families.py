@@ -64,7 +64,7 @@ from typing import Literal, overload
 
 from dhp import maps
 from dhp._dhp import InputError
-from dhp._unit import FixedUnit, VariableUnit
+from dhp.pump.unit import FixedUnit, VariableUnit
 from dhp.synth.model import VISCOSITY, LossModel, SynthUnit
 from dhp.synth.sheet import table
 from dhp.units import M3RAD_PER_CC_REV

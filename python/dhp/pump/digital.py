@@ -1,24 +1,5 @@
-"""Pumps that choose their own operating point.
-
-:class:`DigitalPump` — N fixed units on one shaft. For a demanded flow ``q`` (m³/s) at
-load pressure ``p`` (Pa) it tries every combination of active units, solves the shaft
-speed at which their real delivered flow (from the loss maps) equals ``q``, drops
-speeds outside the range, and keeps the combination with the least shaft power — the
-best global efficiency, since ``p·q`` is fixed (paper §2.4, §3.1). Vented units sit on
-the same shaft: their drag at the vent pressure counts. Ties go to fewer units, then
-the lower speed. Zero demand is standby: all units vented at the standby speed. With
-an electric ``drive`` (:mod:`dhp.drives`) it minimises the drive's electrical input
-instead (shaft power plus the motor's and inverter's losses at that speed and torque)
-and drops combinations needing more torque than the drive gives at their speed.
-
-:class:`VariableDisplacementPump` — one variable unit at fixed speed; the displacement
-fraction ε is solved for the demand (ε > 1 is infeasible).
-
-Each answer carries a ``status``: ``feasible``, ``standby``, ``below_minimum``,
-``above_maximum``, ``unreachable`` (a gap between combinations) or ``torque_limited``
-(combinations deliver the flow, none within the drive's torque limit). Bad input (NaN,
-negative flow or pressure) raises :class:`dhp.InputError`.
-"""
+"""The digital pump: N fixed units on one variable-speed shaft, choosing the combination
+and speed for each demand (see :mod:`dhp.pump`)."""
 
 from __future__ import annotations
 
@@ -32,16 +13,16 @@ from numpy.typing import ArrayLike
 from dhp import _dhp
 from dhp._dhp import OperatingPoint
 from dhp._lib.arrays import flat_inputs, real_array
-from dhp._lib.checks import real
+from dhp._lib.checks import drive_core, real
 from dhp._lib.settings import control_settings, reject_unknown
-from dhp._points import STATUS, points_frame
-from dhp._unit import FixedUnit, VariableUnit
+from dhp.pump.points import points_frame
+from dhp.pump.unit import FixedUnit
 from dhp.units import rpm
 
 if TYPE_CHECKING:
     from dhp.drives import Drive
 
-__all__ = ["STATUS", "DigitalPump", "OperatingPoint", "VariableDisplacementPump"]
+__all__ = ["DigitalPump"]
 
 
 class DigitalPump:
@@ -95,7 +76,7 @@ class DigitalPump:
             real(standby_speed, "standby_speed"),
             real(vent_pressure, "vent_pressure"),
             None if speeds is None else [float(s) for s in real_array(speeds, "speeds").ravel()],
-            _drive_core(drive),
+            drive_core(drive),
             inertia,
         )
 
@@ -289,113 +270,6 @@ class DigitalPump:
         lo, hi = (s * 30 / np.pi for s in self.speed_range)
         drive = "" if self._drive is None else f", drive={self._drive.name}"
         return f"DigitalPump([{names}], {lo:.0f}–{hi:.0f} rpm{drive})"
-
-
-class VariableDisplacementPump:
-    """One variable-displacement unit at fixed speed (the conventional baseline).
-
-    Args:
-        unit: the variable unit.
-        speed: shaft speed, rad/s (default 1050 rpm).
-        tau: swash-plate time constant τ_p of Eq. 10, s (used by the plant).
-        reference: how the controller sets the displacement for a demand q:
-            ``"compensated"`` (ε solved against the leakage map, so the pump delivers q)
-            or ``"nominal"`` (ε = q/(ω·D_max), the paper's: the leakage is not
-            compensated and the delivered flow falls short by it).
-        drive: the motor turning it at `speed` (e.g. an induction motor on the grid,
-            ``dhp.drives.load("im-ie3-7.5-grid")``, whose map covers its slip speeds only);
-            None (default): an ideal speed source.
-    """
-
-    __slots__ = ("_core", "_drive", "_unit")
-
-    def __init__(
-        self,
-        unit: VariableUnit,
-        speed: float = rpm(1050.0),
-        tau: float = 0.14,
-        reference: str = "compensated",
-        drive: Drive | None = None,
-    ) -> None:
-        if not isinstance(unit, VariableUnit):
-            raise _dhp.InputError(
-                "unit: a variable-displacement pump takes a VariableUnit, "
-                f"got {type(unit).__name__}"
-            )
-        self._unit = unit
-        self._drive = drive
-        self._core = _dhp.VariableDisplacementPump(
-            unit._core, real(speed, "speed"), real(tau, "tau"), reference, _drive_core(drive)
-        )
-
-    @property
-    def unit(self) -> VariableUnit:
-        return self._unit
-
-    @property
-    def drive(self) -> Drive | None:
-        """The motor, or None for an ideal speed source."""
-        return self._drive
-
-    @property
-    def speed(self) -> float:
-        return self._core.speed
-
-    @property
-    def tau(self) -> float:
-        return self._core.tau
-
-    @property
-    def reference(self) -> str:
-        """``"compensated"`` or ``"nominal"`` (see the class docs)."""
-        return self._core.reference
-
-    def best(self, q: float, p: float) -> OperatingPoint:
-        """The displacement setting that delivers `q` at `p`."""
-        return self._core.best(real(q, "q"), real(p, "p"))
-
-    def candidates(self, q: float, p: float) -> list[OperatingPoint]:
-        """The one way to serve the demand (a list, like :meth:`DigitalPump.candidates`)."""
-        point = self._core.best(real(q, "q"), real(p, "p"))
-        return [point] if point.status == "feasible" else []
-
-    def evaluate(self, eps: float, p: float) -> OperatingPoint:
-        """The pump at displacement fraction `eps` and pressure `p`."""
-        return self._core.evaluate(real(eps, "eps"), real(p, "p"))
-
-    def best_many(self, q: ArrayLike, p: ArrayLike, *, fallback: bool = False) -> pl.DataFrame:
-        """Like :meth:`DigitalPump.best_many`, with ``displacement_fraction`` for the
-        setting; with ``fallback=True`` a demand above the maximum gets the full
-        displacement (what the controller runs there)."""
-        (qa, pa), _, _ = flat_inputs(q, p, names=("q", "p"))
-        core = self._core.commanded_many if fallback else self._core.best_many
-        return points_frame(core(qa, pa), variable=True, commanded=fallback)
-
-    def evaluate_many(self, eps: ArrayLike, p: ArrayLike) -> pl.DataFrame:
-        """:meth:`evaluate` at arrays of displacement fractions and pressures (broadcast),
-        as a DataFrame with the columns of :meth:`best_many`, in one core call."""
-        (ea, pa), _, _ = flat_inputs(eps, p, names=("eps", "p"))
-        return points_frame(self._core.evaluate_many(ea, pa), variable=True)
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (
-            VariableDisplacementPump,
-            (self._unit, self.speed, self.tau, self.reference, self._drive),
-        )
-
-    def __repr__(self) -> str:
-        return f"VariableDisplacementPump({self._unit.name}, {self.speed * 30 / np.pi:.0f} rpm)"
-
-
-def _drive_core(drive: Drive | None) -> _dhp.Drive | None:
-    """The compiled drive of `drive` (checked to be a :class:`dhp.drives.Drive`)."""
-    if drive is None:
-        return None
-    from dhp.drives import Drive
-
-    if not isinstance(drive, Drive):
-        raise _dhp.InputError(f"drive: a dhp.drives.Drive, got {type(drive).__name__}")
-    return drive._core
 
 
 def _indices(mask: int) -> tuple[int, ...]:
