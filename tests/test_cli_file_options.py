@@ -12,7 +12,8 @@ import polars as pl
 import pytest
 
 import dhp
-from dhp import _config, cli, cycles, synth
+from dhp import cli, cycles, synth
+from dhp.sweep import config as sweep_config
 from tests.commands import NEEDS_TOMLLIB, SMALL, one_line, write_toml
 
 pytestmark = NEEDS_TOMLLIB
@@ -135,7 +136,7 @@ def test_a_sweep_cycle_file_is_read_with_the_config_dialect(tmp_path, capsys):
         + 'columns = {"Zeit [s]" = "t_s", "Volumenstrom [l/min]" = "flow_lpm"}\n',
         "b.toml",
     )
-    assert _config.read_sweep(b).cycle.options == {
+    assert sweep_config.read_sweep(b).cycle.options == {
         "separator": ";",
         "decimal": ",",
         "skip_rows": 1,

@@ -13,8 +13,8 @@ import polars as pl
 import pytest
 
 import dhp
-from dhp import _cli_sweep as sweep_cli
 from dhp import cli
+from dhp.cli import sweep as sweep_cli
 from tests.commands import NEEDS_TOMLLIB, SMALL, interrupt, one_line, write_toml
 
 pytestmark = NEEDS_TOMLLIB

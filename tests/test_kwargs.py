@@ -170,8 +170,8 @@ def test_the_walk_sees_the_public_api():
     for expected in (
         "dhp.plant.simulate.simulate",
         "dhp.plant.score.score",
-        "dhp.sweep.run",
-        "dhp.sweep.optimize",
+        "dhp.sweep.run.run",
+        "dhp.sweep.optimize.optimize",
         "dhp.plot.unit_map",
         "dhp.pump.digital.DigitalPump.best_many",
         "dhp.pump.digital.DigitalPump.evaluate_many",

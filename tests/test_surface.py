@@ -164,6 +164,7 @@ def test_bad_arguments_raise_input_errors(call, pattern):
 
 def test_cli_configuration_errors_are_input_errors_underneath_and_exit_2(tmp_path, capsys):
     from dhp import cli
+    from dhp.cli import common
 
     with pytest.raises(dhp.InputError, match="family 'nope' is not one of"):
         cli._designs_from({"designs": {"family": "nope"}}, "x.toml")
@@ -172,7 +173,7 @@ def test_cli_configuration_errors_are_input_errors_underneath_and_exit_2(tmp_pat
     with pytest.raises(dhp.InputError, match="'designs' must be a table"):
         cli._designs_from({"designs": 3}, "x.toml")
     with pytest.raises(dhp.InputError, match="neither a catalog unit"):
-        cli._load_unit("no-such-unit")
+        common.load_unit("no-such-unit")
     config = tmp_path / "bad.toml"
     designs = '[designs]\nfamily = "list"\ndesigns_cc = [[4, 8]]\n'
     cases = {

@@ -14,6 +14,7 @@ import pytest
 import dhp
 from dhp import cycles, study, sweep
 from dhp import units as u
+from dhp.sweep.designs import from_cc
 
 
 def test_families():
@@ -33,7 +34,7 @@ def test_a_small_grid_whose_best_design_is_known():
     oversupplies and scores the demanded over the delivered flow."""
     c = cycles.Cycle(np.array([0.0, 10.0, 20.0]), u.lpm(np.array([6.0, 12.0, 12.0])))
     base = dhp.FixedUnit.ideal(u.cc_per_rev(1.0))
-    designs = [sweep._cc([4.0, 8.0]), sweep._cc([16.0]), sweep._cc([2.0])]
+    designs = [from_cc([4.0, 8.0]), from_cc([16.0]), from_cc([2.0])]
     f = sweep.run(designs, c, load_pressures=[u.mpa(10)], family=base)
     by = {tuple(r["displacements_cc"]): r for r in f.iter_rows(named=True)}
     assert by[(4.0, 8.0)]["useful_efficiency"] == pytest.approx(1.0, rel=1e-12)
@@ -57,7 +58,7 @@ def test_pareto_on_a_known_set():
 
 
 def test_the_papers_design_scores_as_the_quasi_static_study():
-    design = sweep._cc([4.0, 5.5, 8.0])
+    design = from_cc([4.0, 5.5, 8.0])
     f = sweep.run([design], cycles.paper(), [u.mpa(10), u.mpa(20)])
     qs = study.run(quasi_static=True).table.filter(pl.col("pump") == study.DHP)
     for load in (10.0, 20.0):
@@ -69,7 +70,7 @@ def test_the_papers_design_scores_as_the_quasi_static_study():
 
 def test_bad_designs_name_themselves():
     with pytest.raises(dhp.InputError, match=r"designs\[1\]"):
-        sweep.run([sweep._cc([4.0]), (1e-6, -1.0)])
+        sweep.run([from_cc([4.0]), (1e-6, -1.0)])
     with pytest.raises(dhp.InputError, match=r"designs\[0\]"):
         sweep.run([()])
 
@@ -177,7 +178,7 @@ def test_optimize_beats_or_matches_the_grid():
     # the efficiency reported.
     assert found.rows["displacements_cc"][0].to_list() == pytest.approx(list(found.design_cc))
     assert found.rows["useful_efficiency"].mean() == pytest.approx(found.useful_efficiency)
-    assert found.design == pytest.approx(sweep._cc(found.design_cc))
+    assert found.design == pytest.approx(from_cc(found.design_cc))
     with pytest.raises(AttributeError):
         found.useful_efficiency = 0.0  # frozen
 
@@ -203,7 +204,7 @@ def test_sweep_plots():
 
 
 def test_bad_sweep_arguments_are_input_errors():
-    design = sweep._cc([4.0, 8.0])
+    design = from_cc([4.0, 8.0])
     for kwargs, pattern in [
         ({"load_pressures": [-1.0]}, "load_pressures"),
         ({"load_pressures": "10"}, "load_pressures"),

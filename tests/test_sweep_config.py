@@ -1,4 +1,4 @@
-"""The sweep configuration (``dhp._config``, issue 14): read against an explicit
+"""The sweep configuration (``dhp.sweep.config``, issue 14): read against an explicit
 schema. Every configuration valid before stays valid; an unknown section or key is an
 error suggesting the valid name; a wrong type names the key, the value and the type
 expected; empty design sets and impossible values are errors.
@@ -13,15 +13,15 @@ from pathlib import Path
 import pytest
 
 import dhp
-from dhp import _config
 from dhp import units as u
+from dhp.sweep import config as sweep_config
 from tests.commands import EXAMPLE, NEEDS_TOMLLIB, SMALL, write_toml
 
 pytestmark = NEEDS_TOMLLIB
 
 
-def _read(tmp_path: Path, text: str) -> _config.SweepConfig:
-    return _config.read_sweep(write_toml(tmp_path, text))
+def _read(tmp_path: Path, text: str) -> sweep_config.SweepConfig:
+    return sweep_config.read_sweep(write_toml(tmp_path, text))
 
 
 @pytest.mark.parametrize(
@@ -212,14 +212,14 @@ def test_empty_design_sets_and_impossible_values_are_errors(tmp_path, text, expe
 def test_the_example_names_every_section_and_key_of_the_schema():
     """examples/sweep.toml says it names every key dhp reads (in values or comments)."""
     text = EXAMPLE.read_text()
-    for name, section in _config.SCHEMA.items():
+    for name, section in sweep_config.SCHEMA.items():
         assert f"[{name}]" in text, name
         missing = [key for key in section.keys if key not in text]
         assert not missing, (name, missing)
 
 
 def test_the_schema_is_explicit_and_has_one_place_for_arrays_of_tables():
-    assert set(_config.SCHEMA) == {
+    assert set(sweep_config.SCHEMA) == {
         "designs",
         "cycle",
         "cycles",
@@ -229,15 +229,15 @@ def test_the_schema_is_explicit_and_has_one_place_for_arrays_of_tables():
         "loads",
         "pump",
     }
-    assert [n for n, s in _config.SCHEMA.items() if s.many] == ["cycles"]
-    every = {k for s in _config.SCHEMA.values() for k in s.keys}
-    assert set(_config.DIALECT) <= set(_config.SCHEMA["cycle"].keys)
-    assert set(_config.DIALECT) <= set(_config.SCHEMA["cycles"].keys)
-    assert {k for keys in _config.FAMILIES.values() for k in keys} < every
+    assert [n for n, s in sweep_config.SCHEMA.items() if s.many] == ["cycles"]
+    every = {k for s in sweep_config.SCHEMA.values() for k in s.keys}
+    assert set(sweep_config.DIALECT) <= set(sweep_config.SCHEMA["cycle"].keys)
+    assert set(sweep_config.DIALECT) <= set(sweep_config.SCHEMA["cycles"].keys)
+    assert {k for keys in sweep_config.FAMILIES.values() for k in keys} < every
     # The array of tables is read as a list, and its keys checked.
-    found = _config.tables({"cycles": [{"source": "a"}, {"source": "b"}]}, "x.toml")
+    found = sweep_config.tables({"cycles": [{"source": "a"}, {"source": "b"}]}, "x.toml")
     assert [t["source"] for t in found["cycles"]] == ["a", "b"]
     with pytest.raises(dhp.InputError, match=r"\[cycles\] unknown key 'weigth'"):
-        _config.tables({"cycles": [{"source": "a", "weigth": 1}]}, "x.toml")
+        sweep_config.tables({"cycles": [{"source": "a", "weigth": 1}]}, "x.toml")
     with pytest.raises(dhp.InputError, match=r"array of tables \(\[\[cycles\]\]\)"):
-        _config.tables({"cycles": {"source": "a"}}, "x.toml")
+        sweep_config.tables({"cycles": {"source": "a"}}, "x.toml")

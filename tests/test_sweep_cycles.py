@@ -12,8 +12,9 @@ import pytest
 import dhp
 from dhp import catalog, cycles, sweep
 from dhp import units as u
+from dhp.sweep.designs import from_cc
 
-PAPER_CC = sweep._cc([4.0, 5.5, 8.0])
+PAPER_CC = from_cc([4.0, 5.5, 8.0])
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +26,7 @@ def machine() -> cycles.Cycle:
 def frame(machine) -> pl.DataFrame:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
-        designs = [PAPER_CC, sweep._cc([5.5, 8.0, 8.0])]
+        designs = [PAPER_CC, from_cc([5.5, 8.0, 8.0])]
         return sweep.run(designs, [machine, cycles.paper()], load_pressures=[10e6, 20e6])
 
 

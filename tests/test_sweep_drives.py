@@ -6,8 +6,9 @@ import polars as pl
 import pytest
 
 import dhp
-from dhp import _config, catalog, cycles, drives, sweep
+from dhp import catalog, cycles, drives, sweep
 from dhp import units as u
+from dhp.sweep import config as sweep_config
 
 DESIGNS = [tuple(u.cc_per_rev(x) for x in d) for d in ((4, 5.5, 8), (2, 4, 8))]
 
@@ -92,10 +93,10 @@ def test_bad_drives_are_named(family):
 
 
 def test_the_configuration_names_its_drive_section(tmp_path):
-    def read(text: str) -> _config.SweepConfig:
+    def read(text: str) -> sweep_config.SweepConfig:
         path = tmp_path / "s.toml"
         path.write_text('[designs]\nfamily = "list"\ndesigns_cc = [[4, 8]]\n' + text)
-        return _config.read_sweep(path)
+        return sweep_config.read_sweep(path)
 
     config = read('[drive]\ndrives = ["im-ie3-7.5-vfd"]\nrated_power_kw = [4, 7.5]\n')
     assert config.drives == ["im-ie3-7.5-vfd"] and config.drive_sizes == [4e3, 7.5e3]

@@ -43,6 +43,8 @@ from pathlib import Path
 from typing import Any
 
 from dhp._dhp import ControlSettings, DhpError, InputError, Policy
+from dhp.cycles import paper, read
+from dhp.sweep.designs import binary, equal, geometric, grid
 from dhp.units import M3RAD_PER_CC_REV, rpm
 
 __all__ = [
@@ -402,8 +404,6 @@ def designs(config: Mapping[str, Any], source: str) -> list[Design]:
 
     Raises :class:`dhp.InputError` naming `source`, the section and the key.
     """
-    from dhp import sweep
-
     table = _one(tables(config, source), "designs")
     family = _value(table, "designs", "family", source, "grid")
     where = f"{source}: [designs] family '{family}'"
@@ -438,7 +438,7 @@ def designs(config: Mapping[str, Any], source: str) -> list[Design]:
             raise InputError(
                 f"{where}: min_total_cc {lo:g} is above max_total_cc {hi:g}: no design fits"
             )
-        found = sweep.grid(sizes, counts, min_total_cc=lo, max_total_cc=hi)
+        found = grid(sizes, counts, min_total_cc=lo, max_total_cc=hi)
         if not found:
             raise InputError(
                 f"{where} gives no designs: no {' or '.join(map(str, counts))} of the sizes "
@@ -457,12 +457,12 @@ def designs(config: Mapping[str, Any], source: str) -> list[Design]:
     if family == "binary":
         smallest: float = get("smallest_cc")
         _positive([smallest], f"{where}: 'smallest_cc'", "cm³/rev")
-        return [sweep.binary(k, smallest) for k in counts]
+        return [binary(k, smallest) for k in counts]
     if family == "equal":
-        return [sweep.equal(k, total) for k in counts]
+        return [equal(k, total) for k in counts]
     ratio: float = get("ratio")
     _positive([ratio], f"{where}: 'ratio'", "a ratio of sizes")
-    return [sweep.geometric(k, ratio, total) for k in counts]
+    return [geometric(k, ratio, total) for k in counts]
 
 
 @dataclass(frozen=True)
@@ -477,11 +477,9 @@ class CycleSpec:
 
     def load(self) -> Any:
         """The :class:`dhp.cycles.Cycle`."""
-        from dhp import cycles
-
         if self.path is None:
-            return cycles.paper()
-        return cycles.read(self.path, **self.options)
+            return paper()
+        return read(self.path, **self.options)
 
 
 def _cycle(table: Mapping[str, Any], source: str, base: Path, section: str = "cycle") -> CycleSpec:

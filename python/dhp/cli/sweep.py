@@ -18,9 +18,10 @@ from typing import TYPE_CHECKING, Any, TextIO
 
 import polars as pl
 
-from dhp import _config
 from dhp import units as u
 from dhp._dhp import InputError
+from dhp.cli.common import check_output_folder, read_drive, read_fixed_unit
+from dhp.sweep import config as sweep_config
 
 if TYPE_CHECKING:
     from dhp import FixedUnit
@@ -157,9 +158,7 @@ def _resume_command(args: argparse.Namespace) -> str:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """``dhp sweep``: score the designs of a TOML configuration, optionally verify the best."""
-    from dhp.cli import check_output_folder, read_drive, read_fixed_unit  # the shared readers
-
-    config = _config.read_sweep(args.config)
+    config = sweep_config.read_sweep(args.config)
     out = check_output_folder(args.out)
     if args.chunk_size < 1:
         raise InputError(f"--chunk-size: at least 1 design per chunk, got {args.chunk_size}")
@@ -205,7 +204,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def _sweep(
     args: argparse.Namespace,
-    config: _config.SweepConfig,
+    config: sweep_config.SweepConfig,
     out: Path,
     cycles: list[Any],
     family: list[FixedUnit],

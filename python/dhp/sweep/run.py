@@ -1,55 +1,16 @@
-"""Design sweeps: which units, which sizes, for this duty cycle?
-
-A design is a tuple of unit displacements (m³/rad). Each unit's loss maps come from a
-*family* of units (default: the shipped gear series azpw-4, azpw-5.5, azpw-8): at a
-member's displacement its own maps, between members their loss maps blended linearly in
-displacement, outside the family the nearest member scaled ∝ D (gear pumps of one series
-differ mostly in gear width). Every design is scored over each cycle, quasi-statically,
-by the compiled core on all cores: a flow-only cycle at every load pressure (a relief
-valve, ``load_mpa``), a cycle with pressures on its own pressures (the load-sensing load
-of :func:`dhp.simulate`, ``load_mpa`` null). :func:`mix` weighs several cycles into a
-machine's working day; :func:`sized` scales designs to a cycle's flow. Columns:
-
-- ``useful_efficiency`` — demanded hydraulic energy / shaft energy (a design that must
-  oversupply at low flow pays for the excess it relieves);
-- ``cycle_efficiency`` — delivered hydraulic energy / shaft energy;
-- ``mean_eta_g`` — time mean of η_g while there is a demand (the paper's metric);
-- ``extrapolated_s``: time the design's operating points relied on loss maps beyond
-  their data (a :class:`dhp.ExtrapolationWarning` says so when any row has it);
-- ``energy_in_kj`` (shaft energy per cycle), ``energy_useful_kj``, and under a
-  load-sensing load ``energy_metering_kj`` (lost across the metering orifice) and
-  ``energy_relief_kj`` (over the safety valve); ``duration_s`` of the cycle;
-- ``unserved_s`` (time the demand could not be met exactly) and
-  ``covers_cycle`` (no such time: filter on it before ranking, or undersized designs
-  that simply cannot deliver the peak look efficient),
-  ``commutations``, ``flow_min_lpm`` / ``flow_max_lpm`` (coverage at the load),
-  ``flow_resolution_lpm`` (largest gap between the combinations' flows at the lowest
-  speed: the paper's figure 3a problem), ``total_cc``.
-
-:func:`run` can write results to a folder of Parquet chunks as they finish; a rerun
-with the same inputs skips the finished chunks (a killed sweep loses nothing finished,
-duplicates nothing, and a chunk that does not read back is recomputed). Each chunk is
-written to a ``.tmp`` file and renamed, and its name carries a digest of its bytes
-(``chunk-000012-<sha256[:16]>.parquet``): a damaged file, or one not holding that chunk's
-rows and columns, is recomputed rather than reused.
-
->>> from dhp import sweep, units
->>> [round(units.to_cc_per_rev(d), 9) for d in sweep.binary(3, 2.0)]
-[2.0, 4.0, 8.0]
->>> len(sweep.grid([4, 5.5, 8], 3, max_total_cc=20))  # multisets of three sizes
-8
+"""Scoring designs over cycles: :func:`run`, and its execution (chunks of designs
+written to a folder as they finish, resumed on a rerun, on all cores or on Dask).
 """
 
 from __future__ import annotations
 
 import hashlib
 import io
-import itertools
 import json
 import os
 import re
 import warnings
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -57,114 +18,21 @@ from typing import Any
 import numpy as np
 import polars as pl
 
-from dhp import _dhp, catalog
+from dhp import _dhp
 from dhp._dhp import ControlSettings, LoadSensing
 from dhp._lib.checks import cycle_core, optional_real
 from dhp._lib.extrapolation import ExtrapolationWarning
 from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
-from dhp._mix import MIX as MIX  # the mix rows' cycle name, as before
-from dhp._mix import mix
 from dhp.cycles import Cycle, paper
 from dhp.drives import Drive
 from dhp.pump.unit import FixedUnit
+from dhp.sweep.designs import Design, checked_design, family_units
 from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, rpm
 
-__all__ = [
-    "OptimizeResult",
-    "binary",
-    "equal",
-    "family_unit",
-    "flow_percentile",
-    "geometric",
-    "grid",
-    "mix",
-    "optimize",
-    "pareto",
-    "run",
-    "sized",
-]
-
-Design = tuple[float, ...]
+__all__ = ["run"]
 
 
-def _cc(values: Iterable[float]) -> Design:
-    return tuple(float(v) * M3RAD_PER_CC_REV for v in values)
-
-
-def binary(n: int, smallest_cc: float) -> Design:
-    """Binary-coded sizes 1 : 2 : 4 … from `smallest_cc` (cm³/rev)."""
-    return _cc(smallest_cc * 2**i for i in range(n))
-
-
-def equal(n: int, total_cc: float) -> Design:
-    """`n` equal units summing to `total_cc`."""
-    return _cc([total_cc / n] * n)
-
-
-def geometric(n: int, ratio: float, total_cc: float) -> Design:
-    """Sizes in geometric progression with `ratio`, scaled to sum to `total_cc`."""
-    raw = np.array([ratio**i for i in range(n)])
-    return _cc(raw / raw.sum() * total_cc)
-
-
-def grid(
-    sizes_cc: Sequence[float],
-    n: int | Sequence[int],
-    *,
-    min_total_cc: float | None = None,
-    max_total_cc: float | None = None,
-) -> list[Design]:
-    """Every multiset of `n` sizes from `sizes_cc` (ascending within a design), optionally
-    only those whose total displacement lies within [`min_total_cc`, `max_total_cc`]."""
-    counts = [n] if isinstance(n, int) else list(n)
-    sizes = sorted(float(s) for s in sizes_cc)
-    lo = -np.inf if min_total_cc is None else min_total_cc
-    hi = np.inf if max_total_cc is None else max_total_cc
-    return [
-        _cc(c)
-        for k in counts
-        for c in itertools.combinations_with_replacement(sizes, k)
-        if lo <= sum(c) <= hi
-    ]
-
-
-def family_unit(
-    family: Sequence[FixedUnit], displacement: float, name: str | None = None
-) -> FixedUnit:
-    """The unit of `displacement` (m³/rad) a sweep builds from `family`."""
-    members = _family(family)
-    core = _dhp.family_unit([m._core for m in members], float(displacement))
-    return FixedUnit._from_core(core, name or f"{displacement / M3RAD_PER_CC_REV:.3g} cc/rev")
-
-
-def _family(family: Sequence[FixedUnit] | FixedUnit | None) -> list[FixedUnit]:
-    """The family's members: the shipped gear series by default."""
-    if family is None:
-        members: list[object] = [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]
-    elif isinstance(family, FixedUnit):
-        members = [family]
-    else:
-        members = list(family)
-    units = [u for u in members if isinstance(u, FixedUnit)]
-    if not units or len(units) != len(members):
-        raise _dhp.InputError("family: the sweep builds its units from fixed units' maps")
-    return units
-
-
-def _design(k: int, design: Iterable[float]) -> Design:
-    """Design `k` as a tuple of floats, each a positive displacement."""
-    try:
-        d = tuple(float(x) for x in design)
-    except (TypeError, ValueError):
-        d = ()
-    if not d or any(not (np.isfinite(x) and x > 0) for x in d):
-        raise _dhp.InputError(
-            f"designs[{k}]: displacements must be positive numbers (m³/rad), got {design!r}"
-        )
-    return d
-
-
-def _cycles(cycles: Sequence[Cycle] | Cycle | None) -> list[Cycle]:
+def cycle_list(cycles: Sequence[Cycle] | Cycle | None) -> list[Cycle]:
     """The cycles to score over: the paper's by default."""
     if cycles is None:
         return [paper()]
@@ -177,7 +45,7 @@ def _cycles(cycles: Sequence[Cycle] | Cycle | None) -> list[Cycle]:
     return [c for c in listed if isinstance(c, Cycle)]
 
 
-def _loads(load_pressures: Sequence[float]) -> list[float]:
+def load_list(load_pressures: Sequence[float]) -> list[float]:
     """The load pressures, Pa, each a positive number."""
     try:
         loads = [float(p) for p in load_pressures]
@@ -395,10 +263,10 @@ def run(
     process and remote workers receive them; results are written here as they return,
     so resuming works the same way.
     """
-    designs = [_design(k, d) for k, d in enumerate(designs)]
-    cycles = _cycles(cycles)
-    members = _family(family)
-    load_pressures = _loads(load_pressures)
+    designs = [checked_design(k, d) for k, d in enumerate(designs)]
+    cycles = cycle_list(cycles)
+    members = family_units(family)
+    load_pressures = load_list(load_pressures)
     control = control_settings(control, deprecated, "dhp.sweep.run")
     sensing = load_sensing_settings(load_sensing, deprecated, "dhp.sweep.run", names=())
     reject_unknown(deprecated, "run")
@@ -528,73 +396,6 @@ def run(
     return frame
 
 
-def flow_percentile(cycles: Sequence[Cycle] | Cycle, percentile: float) -> float:
-    """The flow (m³/s) a cycle's demand stays at or below for `percentile` % of its time
-    (time-weighted: a step held longer counts longer), the largest over `cycles`."""
-    p = float(percentile)
-    if not (0.0 < p <= 100.0):
-        raise _dhp.InputError(f"percentile: in (0, 100], got {percentile!r}")
-    result = 0.0
-    for cycle in _cycles(cycles):
-        t, q = cycle.times, cycle.flows
-        dt = np.diff(t)
-        if cycle.interpolation == "step":
-            values, held = q[:-1], dt
-        else:  # linear: each point holds half of each interval beside it
-            values, held = q, np.r_[dt, 0.0] / 2 + np.r_[0.0, dt] / 2
-        order = np.argsort(values, kind="stable")
-        share = np.cumsum(held[order]) / held.sum()
-        k = int(np.searchsorted(share, p / 100.0 - 1e-12))
-        result = max(result, float(values[order][min(k, order.size - 1)]))
-    return result
-
-
-def sized(
-    designs: Sequence[Design],
-    cycles: Sequence[Cycle] | Cycle,
-    percentile: float = 100.0,
-    *,
-    load_pressures: Sequence[float] = (10e6, 20e6),
-    family: Sequence[FixedUnit] | FixedUnit | None = None,
-    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
-) -> list[Design]:
-    """`designs` scaled (each unit alike, its ratios kept) so that each design's largest
-    flow covers `percentile` % of the cycles' flow (:func:`flow_percentile`) at the
-    highest pressure it meets: the highest load pressure for flow-only cycles, the
-    highest pressure of a cycle that gives them. The flow is the design's real one
-    (leakage at its top speed, the family's maps at the scaled sizes), found in a few
-    fixed-point steps to 0.1 %. Put a real machine's cycle on a family of any size."""
-    listed = _cycles(cycles)
-    members = _family(family)
-    target = flow_percentile(listed, percentile)
-    if target <= 0.0:
-        raise _dhp.InputError(
-            f"percentile: {percentile} % of the cycles' time has no flow; nothing to size for"
-        )
-    pressures = [float(c.pressures.max()) for c in listed if c.pressures is not None]
-    if any(not c.has_pressures for c in listed):
-        pressures += _loads(load_pressures)
-    pressure = max(pressures)
-    from dhp.pump import DigitalPump
-
-    out: list[Design] = []
-    for k, design in enumerate(designs):
-        d = np.asarray(_design(k, design))
-        scale = target / (d.sum() * speed_range[1])  # ideal first guess
-        for _ in range(8):
-            units = [family_unit(members, float(x)) for x in scale * d]
-            top = DigitalPump(units, speed_range).flow_range(pressure)[1]
-            if top <= 0.0:
-                raise _dhp.InputError(
-                    f"designs[{k}]: delivers no flow at {pressure / 1e6:g} MPa once scaled"
-                )
-            if abs(top / target - 1.0) < 1e-3:
-                break
-            scale *= target / top
-        out.append(tuple(float(x) for x in scale * d))
-    return out
-
-
 _CHUNK_NAME = re.compile(r"chunk-(\d+)(?:-([0-9a-f]{16}))?\.parquet")
 
 
@@ -665,121 +466,3 @@ class _dask_client:
     def __exit__(self, *exc: object) -> None:
         for thing in self.owned:
             thing.close()
-
-
-@dataclass(frozen=True)
-class OptimizeResult:
-    """What :func:`optimize` found.
-
-    Attributes:
-        design_cc: the best design's displacements, cm³/rev, ascending.
-        useful_efficiency: its useful efficiency averaged over the loads.
-        rows: its score rows, one per cycle and load (the columns of :func:`run`).
-        result: scipy's ``OptimizeResult`` of the differential evolution.
-    """
-
-    design_cc: tuple[float, ...]
-    useful_efficiency: float
-    rows: pl.DataFrame
-    result: Any
-
-    @property
-    def design(self) -> Design:
-        """The best design's displacements, m³/rad (as :func:`run` takes designs)."""
-        return _cc(self.design_cc)
-
-
-def optimize(
-    n_units: int,
-    cycles: Sequence[Cycle] | Cycle | None = None,
-    load_pressures: Sequence[float] = (10e6, 20e6),
-    *,
-    bounds_cc: tuple[float, float] = (1.0, 16.0),
-    max_total_cc: float | None = None,
-    family: Sequence[FixedUnit] | FixedUnit | None = None,
-    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
-    seed: int = 0,
-    maxiter: int = 60,
-    popsize: int = 15,
-) -> OptimizeResult:
-    """Search continuous displacements for the best mean useful efficiency over the loads,
-    with scipy's differential evolution (each generation scored in one core sweep).
-
-    Constraints: every size within `bounds_cc`, the total within `max_total_cc` (if given)
-    and the design must cover the cycle (no time it cannot serve); designs that break
-    them are penalised, not scored. Returns an :class:`OptimizeResult`: the best design,
-    its score rows and the optimiser's result.
-    """
-    from scipy.optimize import differential_evolution
-
-    if isinstance(n_units, bool) or not isinstance(n_units, int) or not 1 <= n_units <= 8:
-        raise _dhp.InputError(f"n_units: 1 to 8, got {n_units!r}")
-    try:
-        lo, hi = (float(b) for b in bounds_cc)
-    except (TypeError, ValueError):
-        lo = hi = float("nan")
-    if not 0 < lo < hi:
-        raise _dhp.InputError(f"bounds_cc: need 0 < low < high, got {bounds_cc!r}")
-    cycles = _cycles(cycles)
-    load_pressures = _loads(load_pressures)
-    members = _family(family)
-
-    def objective(population: np.ndarray) -> np.ndarray:
-        pop = np.atleast_2d(population.T)  # (members, n_units)
-        designs = [_cc(np.sort(member)) for member in pop]
-        frame = run(designs, cycles, load_pressures, family=members, speed_range=speed_range)
-        scores = frame.group_by("design_id", maintain_order=True).agg(
-            pl.col("useful_efficiency").mean(), pl.col("covers_cycle").all()
-        )
-        value = -scores["useful_efficiency"].to_numpy()
-        value = np.where(scores["covers_cycle"].to_numpy(), value, 1.0)
-        if max_total_cc is not None:
-            value = np.where(pop.sum(axis=1) <= max_total_cc, value, 1.0)
-        return value
-
-    result = differential_evolution(
-        objective,
-        [(lo, hi)] * n_units,
-        seed=seed,
-        maxiter=maxiter,
-        popsize=popsize,
-        vectorized=True,
-        polish=False,
-        tol=1e-6,
-        updating="deferred",
-    )
-    best = tuple(float(x) for x in np.sort(result.x))
-    rows = run([_cc(best)], cycles, load_pressures, family=members, speed_range=speed_range)
-    return OptimizeResult(
-        design_cc=best, useful_efficiency=float(-result.fun), rows=rows, result=result
-    )
-
-
-def pareto(frame: pl.DataFrame, objectives: dict[str, str]) -> pl.DataFrame:
-    """The non-dominated rows: `objectives` maps column → ``"max"`` or ``"min"``.
-
-    >>> import polars as pl
-    >>> frame = pl.DataFrame({"eff": [0.7, 0.8, 0.6], "gap": [1.0, 2.0, 3.0]})
-    >>> pareto(frame, {"eff": "max", "gap": "min"})["eff"].to_list()
-    [0.7, 0.8]
-    """
-    if not objectives:
-        raise _dhp.InputError("pareto: name at least one objective")
-    for column, sense in objectives.items():
-        if column not in frame.columns:
-            raise _dhp.InputError(f"pareto: no column '{column}'")
-        if sense not in ("max", "min"):
-            raise _dhp.InputError(f"pareto: objective '{column}' must be 'max' or 'min'")
-    values = np.column_stack(
-        [frame[c].to_numpy() * (-1.0 if s == "max" else 1.0) for c, s in objectives.items()]
-    )  # all minimised
-    order = np.lexsort(values.T[::-1])
-    keep: list[int] = []
-    front = np.empty((0, values.shape[1]))
-    for i in order:
-        v = values[i]
-        dominated = np.any(np.all(front <= v, axis=1) & np.any(front < v, axis=1))
-        if not dominated:
-            keep.append(int(i))
-            front = np.vstack([front, v])
-    return frame[sorted(keep)]
