@@ -27,11 +27,19 @@ def test_with_no_penalty_the_plan_is_best_many(paper_dhp, cycle):
     np.testing.assert_array_equal(plan["t"], t)
     q, p = cycle.demand(t), cycle.pressure(t)
     best = paper_dhp.best_many(q, p, fallback=True)
-    assert (plan["combination"] == best["combination"]).all()
-    np.testing.assert_allclose(plan["power_in"], best["power_in"], rtol=1e-12)
-    np.testing.assert_allclose(plan["speed"], best["speed"], rtol=1e-12)
     assert (plan["status"] == best["status"]).all()
-    energy = float((best["power_in"] * plan["dt"]).sum())
+    # Where a combination serves the demand exactly the pressure is the cycle's: the
+    # plan is best_many's there. Elsewhere the fallback's oversupply (or the saturated
+    # pump's shortfall) moves the load's pressure, and the plan is priced where the
+    # scorer settles (test_the_plan_costs_what_the_scorer_measures_following_it).
+    served = best["status"].is_in(["feasible", "standby"]).to_numpy()
+    assert served.mean() > 0.9
+    assert (plan["combination"].to_numpy()[served] == best["combination"].to_numpy()[served]).all()
+    for column in ("power_in", "speed"):
+        np.testing.assert_allclose(
+            plan[column].to_numpy()[served], best[column].to_numpy()[served], rtol=1e-12
+        )
+    energy = float((plan["power_in"] * plan["dt"]).sum())
     assert out.energy_in == pytest.approx(energy, rel=1e-12)
     assert out.cost == out.energy_in and out.commutation_penalty == 0.0
     changes = int((plan["combination"].diff().drop_nulls() != 0).sum())
@@ -91,3 +99,29 @@ def test_bad_inputs_are_named(paper_dhp, paper_vdp, cycle):
         dhp.schedule(paper_vdp, flows, 1e7)  # type: ignore[arg-type]
     with pytest.raises(dhp.InputError, match="cycle: expected"):
         dhp.schedule(paper_dhp, [0.0, 1.0], 1e7)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("drive", [None, "pm-servo-7-inverter"])
+@pytest.mark.parametrize("seed", [1, 5])
+def test_the_plan_costs_what_the_scorer_measures_following_it(drive, seed):
+    # cycles.random has below-minimum and above-maximum instants: there the delivered
+    # flow differs from the demand and the load-sensing pressure with it. The plan once
+    # priced them at the demanded flow's pressure, 0.5-0.6 % below the scorer here.
+    import warnings
+
+    from dhp import catalog, drives
+
+    units = [catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")]
+    pump = dhp.DigitalPump(units, drive=None if drive is None else drives.load(drive))
+    cycle = dhp.cycles.random(30, seed=seed)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
+        plan = dhp.schedule(pump, cycle)
+        s = dhp.score(pump, cycle, control=dhp.ControlSettings(policy=plan.policy()))
+    assert s.time_by_status["below_minimum"] > 0
+    assert plan.energy_in == pytest.approx(s.energy_in, rel=1e-9)
+    assert plan.energy_electrical == pytest.approx(s.energy_electrical, rel=1e-9)
+    assert plan.commutations == s.commutations
+    if drive is not None:
+        # Two energies, each named: the drive's losses between them.
+        assert plan.energy_electrical > 1.05 * plan.energy_in

@@ -13,7 +13,8 @@ use pyo3::types::PyDict;
 
 /// The optimal plan of `pump` over `cycle`'s control instants (`control`'s period): a dict with the point
 /// columns (as `best_many`'s, plus `n_active`), `time` and `dt` per instant, and the
-/// totals `energy_in`, `switching_energy`, `commutations`, `cost`. Each commutation
+/// totals `energy_in` (shaft), `energy_electrical`, `switching_energy`, `commutations`,
+/// `cost`. Each commutation
 /// costs the penalty `commutation_penalty` (J) plus, with `switching_costs` =
 /// (pressures, flows, pairs, energies), the energy measured in the plant for its pair
 /// (see dhp-core `MeasuredCosts`).
@@ -85,6 +86,7 @@ pub fn schedule<'py>(
         out.set_item("time", PyArray1::from_vec(py, plan.time))?;
         out.set_item("dt", PyArray1::from_vec(py, plan.dt))?;
         out.set_item("energy_in", plan.energy_in)?;
+        out.set_item("energy_electrical", plan.energy_electrical)?;
         out.set_item("switching_energy", plan.switching_energy)?;
         out.set_item("commutations", plan.commutations)?;
         out.set_item("cost", plan.cost)?;

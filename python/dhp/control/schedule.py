@@ -30,14 +30,18 @@ class Schedule:
     it holds), then the columns of :meth:`dhp.DigitalPump.best_many` with
     ``fallback=True`` (``status``, ``combination``, ``n_active``, ``speed``, ``flow``,
     ``eta_v``, ``eta_m``, ``eta_g``, ``torque``, ``power_in``, ``power_out``,
-    ``extrapolated``): every row is what the pump runs. ``energy_in`` is
-    ∫P_in dt; ``commutations`` the changes of combination between consecutive instants
+    ``extrapolated``): every row is what the pump runs. ``energy_in`` is the shaft
+    energy ∫P_in dt and ``energy_electrical`` what the drive draws, ∫P_electrical dt
+    (the shaft energy without a drive), each as :func:`dhp.score` measures it following
+    the plan; ``commutations`` the changes of combination between consecutive instants
     (into and out of standby included, as :func:`dhp.score` counts them); ``cost`` the
-    objective minimised, ``energy_in + commutation_penalty · commutations``.
+    objective minimised, ``energy_electrical`` + the switching costs +
+    ``commutation_penalty · commutations``.
     """
 
     plan: pl.DataFrame
     energy_in: float
+    energy_electrical: float
     commutations: int
     commutation_penalty: float
     cost: float
@@ -120,7 +124,10 @@ def schedule(
         circuit_or_default(circuit),
         sensing,
     )
-    totals = {k: raw.pop(k) for k in ("energy_in", "switching_energy", "commutations", "cost")}
+    totals = {
+        k: raw.pop(k)
+        for k in ("energy_in", "energy_electrical", "switching_energy", "commutations", "cost")
+    }
     t, dt = pl.Series("t", raw.pop("time")), pl.Series("dt", raw.pop("dt"))
     plan = (
         points_frame(raw, variable=False, commanded=True).insert_column(0, t).insert_column(1, dt)
@@ -128,6 +135,7 @@ def schedule(
     return Schedule(
         plan=plan,
         energy_in=float(totals["energy_in"]),
+        energy_electrical=float(totals["energy_electrical"]),
         commutations=int(totals["commutations"]),
         commutation_penalty=float(commutation_penalty),
         cost=float(totals["cost"]),

@@ -46,7 +46,7 @@
 //! [`crate::controller`].
 
 use crate::batch::PointColumns;
-use crate::controller::DigitalController;
+use crate::controller::{settle, DigitalController};
 use crate::cycle::load::{Load, LoadSensing};
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
@@ -88,12 +88,15 @@ pub struct Plan {
     pub dt: Vec<f64>,
     /// The point run at each instant (status: the demand's, as the controller's).
     pub points: PointColumns,
-    /// Σ P·Δt, J: the electrical input power with a drive, the shaft power without.
+    /// Σ P_in·Δt, J: the shaft energy.
     pub energy_in: f64,
+    /// Σ P_electrical·Δt, J: what the drive draws (the shaft energy from an ideal
+    /// source), the energy the plan minimises.
+    pub energy_electrical: f64,
     /// Σ of the switching costs of the commutations, J (the penalty λ not included).
     pub switching_energy: f64,
     pub commutations: usize,
-    /// The objective: `energy_in + switching_energy + λ·commutations`, J.
+    /// The objective: `energy_electrical + switching_energy + λ·commutations`, J.
     pub cost: f64,
 }
 
@@ -172,8 +175,24 @@ pub fn schedule_load(
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
-    for hold in cycle.holds(control_period) {
-        let pressure = load.at(hold.q, hold.pressure).steady_pressure(hold.q);
+    // Each hold at the pressure the scorer settles to: the load's steady pressure for
+    // the flow the controller's decision delivers (above the demand where no
+    // combination serves it exactly and the fallback oversupplies), so the plan prices
+    // every instant as `score` would run it.
+    let holds: Vec<_> = cycle.holds(control_period).collect();
+    let settler = DigitalController::new(pump, 0.0)?;
+    let pressures: Vec<f64> = holds
+        .par_iter()
+        .map(|hold| {
+            settle(
+                &mut settler.clone(),
+                &load.at(hold.q, hold.pressure),
+                hold.q,
+            )
+            .1
+        })
+        .collect();
+    for (hold, &pressure) in holds.iter().zip(&pressures) {
         for k in hold.first..hold.next {
             let t = cycle.instant(k, control_period);
             let until = if k + 1 < hold.next {
@@ -513,12 +532,12 @@ fn finish(
         .into_par_iter()
         .map(|k| point_of(pump, fallback, chosen[k], q[k], p[k]))
         .collect();
+    let energy = |power: fn(&OperatingPoint) -> f64| -> f64 {
+        points.iter().zip(&dt).map(|(x, d)| power(x) * d).sum()
+    };
     let mut plan = Plan {
-        energy_in: points
-            .iter()
-            .zip(&dt)
-            .map(|(x, d)| x.power_electrical * d)
-            .sum(),
+        energy_in: energy(|x| x.power_in),
+        energy_electrical: energy(|x| x.power_electrical),
         time,
         dt,
         ..Plan::default()
@@ -530,7 +549,7 @@ fn finish(
             plan.switching_energy += cost.cost(a, b, p[k], points[k].speed);
         }
     }
-    plan.cost = plan.energy_in + plan.switching_energy + lambda * plan.commutations as f64;
+    plan.cost = plan.energy_electrical + plan.switching_energy + lambda * plan.commutations as f64;
     plan.points = points.into_iter().collect();
     Ok(plan)
 }

@@ -114,13 +114,16 @@ fn without_switching_costs_the_plan_is_the_pointwise_best() {
             }
             assert_eq!(got, expected, "instant {k}");
         }
-        let energy: f64 = points(&plan)
-            .iter()
-            .zip(&dt)
-            .map(|(x, d)| x.power_electrical * d)
-            .sum();
-        assert_eq!(plan.energy_in, energy);
-        assert_eq!(plan.cost, plan.energy_in);
+        let energy = |power: fn(&OperatingPoint) -> f64| -> f64 {
+            points(&plan)
+                .iter()
+                .zip(&dt)
+                .map(|(x, d)| power(x) * d)
+                .sum()
+        };
+        assert_eq!(plan.energy_electrical, energy(|x| x.power_electrical));
+        assert_eq!(plan.energy_in, energy(|x| x.power_in));
+        assert_eq!(plan.cost, plan.energy_electrical);
         assert_eq!(plan.switching_energy, 0.0);
         assert_eq!(plan.time[1], dt[0]);
     }
@@ -397,7 +400,7 @@ fn a_larger_penalty_never_commutes_more() {
         if let Some(prev) = &last {
             assert!(plan.commutations <= prev.commutations, "λ = {lambda}");
             assert!(
-                plan.energy_in >= prev.energy_in * (1.0 - 1e-12),
+                plan.energy_electrical >= prev.energy_electrical * (1.0 - 1e-12),
                 "λ = {lambda}"
             );
         }
@@ -597,4 +600,90 @@ fn bad_inputs_are_named() {
         .unwrap()
         .points
         .is_empty());
+}
+
+/// What the plan costs is what the scorer measures when it follows the plan, below the
+/// pumps' minimum flow too (there the fallback oversupplies and the load's pressure
+/// rises with the flow delivered; the plan priced those instants at the demanded flow's
+/// pressure, 0.5–1.9 % below the scorer, before each hold was settled as the scorer
+/// settles it), with and without a drive (shaft and electrical energy each).
+#[test]
+fn the_plan_costs_what_the_scorer_measures_following_it() {
+    use crate::controller::{ControlSettings, Policy};
+    use crate::score::score_digital;
+    let units = vec![gear_unit(4.0), gear_unit(8.0)];
+    let lpm = 1.0 / 60_000.0;
+    // Down to 0.3 L/min: far below 4 cm³/rev at 500 rpm (about 1.9 L/min).
+    let cycle = Cycle::new(
+        vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0],
+        vec![
+            0.3 * lpm,
+            6.0 * lpm,
+            0.8 * lpm,
+            12.0 * lpm,
+            0.3 * lpm,
+            0.3 * lpm,
+        ],
+        Interpolation::Step,
+    )
+    .unwrap();
+    let times = vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
+    let flows = vec![
+        0.3 * lpm,
+        6.0 * lpm,
+        0.8 * lpm,
+        12.0 * lpm,
+        0.3 * lpm,
+        0.3 * lpm,
+    ];
+    let sensing = Cycle::with_pressures(
+        times,
+        flows,
+        vec![8e6, 12e6, 6e6, 15e6, 9e6, 9e6],
+        Interpolation::Step,
+    )
+    .unwrap();
+    let ls = Load::for_cycle(None, &sensing, None, None).unwrap();
+    for drive in [None, Some(crate::fixtures::induction_drive())] {
+        let pump = DigitalPump::new(units.clone(), DigitalPumpConfig::default())
+            .unwrap()
+            .with_drive(drive);
+        let runs = [
+            (&cycle, Load::relief(10e6).unwrap()),
+            (&cycle, Load::relief(20e6).unwrap()),
+            // Under load sensing an oversupply raises the pressure as (q/q_d)²: the
+            // case the unsettled plan priced 0.5–1.9 % low.
+            (&sensing, ls.clone()),
+        ];
+        for (cycle, load) in runs {
+            let opts = ScheduleOptions::default();
+            let plan = schedule_load(&pump, cycle, &load, 0.01, &opts, &NoSwitchingCost).unwrap();
+            assert!(plan
+                .points
+                .status
+                .contains(&(crate::point::Status::BelowMinimum as u8)));
+            let follow = ControlSettings {
+                policy: Policy::Follow {
+                    times: plan.time.clone(),
+                    masks: plan.points.combination.clone(),
+                },
+                ..ControlSettings::default()
+            };
+            let s = score_digital(&pump, cycle, &load, &follow).unwrap();
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+            assert!(
+                close(plan.energy_in, s.energy_in),
+                "{} vs {}",
+                plan.energy_in,
+                s.energy_in
+            );
+            assert!(
+                close(plan.energy_electrical, s.energy_electrical),
+                "{} vs {}",
+                plan.energy_electrical,
+                s.energy_electrical
+            );
+            assert_eq!(plan.commutations, s.commutations);
+        }
+    }
 }
