@@ -15,8 +15,8 @@ from dhp import units as u
 from dhp._dhp import InputError
 
 if TYPE_CHECKING:
-    from dhp import FixedUnit, VariableUnit
     from dhp.drives import Drive
+    from dhp.pump.unit import FixedUnit, VariableUnit
 
 __all__ = [
     "FLOW",
@@ -177,7 +177,7 @@ def dialect(args: argparse.Namespace, prefix: str = "") -> dict[str, Any]:
 def read_fixed_unit(spec: str) -> FixedUnit:
     """A fixed-displacement unit from the catalog by name, or read from a map file (as
     every command reads ``--units``); a variable unit is refused, naming it."""
-    from dhp import FixedUnit
+    from dhp.pump.unit import FixedUnit
 
     unit = load_unit(spec)
     if not isinstance(unit, FixedUnit):
@@ -200,7 +200,7 @@ def read_drive(spec: str) -> Drive:
 
 def read_variable_unit(spec: str) -> VariableUnit:
     """A variable unit by catalog name or data file."""
-    from dhp import VariableUnit
+    from dhp.pump.unit import VariableUnit
 
     unit = load_unit(spec)
     if not isinstance(unit, VariableUnit):

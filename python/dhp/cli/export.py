@@ -22,7 +22,8 @@ __all__ = ["cmd_export_fmu", "cmd_export_table"]
 
 def cmd_export_table(args: argparse.Namespace) -> int:
     """``dhp export table``: the digital pump's controller as a lookup table."""
-    from dhp import DigitalPump, export
+    from dhp import export
+    from dhp.pump import DigitalPump
 
     out = check_output_folder(args.out)
     export.c_header.check_prefix(args.prefix)
@@ -53,7 +54,8 @@ def cmd_export_table(args: argparse.Namespace) -> int:
 
 def cmd_export_fmu(args: argparse.Namespace) -> int:
     """``dhp export fmu``: the pump as an FMI 3.0 co-simulation FMU."""
-    from dhp import DigitalPump, VariableDisplacementPump, export
+    from dhp import export
+    from dhp.pump import DigitalPump, VariableDisplacementPump
 
     units = [read_fixed_unit(s) for s in args.units]
     lo, hi = (u.rpm(v) for v in args.speed_range)

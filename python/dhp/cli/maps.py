@@ -16,7 +16,7 @@ from dhp.cli.common import (
 )
 
 if TYPE_CHECKING:
-    from dhp import FixedUnit, VariableUnit
+    from dhp.pump.unit import FixedUnit, VariableUnit
 
 __all__ = ["cmd_maps"]
 
@@ -24,7 +24,7 @@ __all__ = ["cmd_maps"]
 def _summary(unit: FixedUnit | VariableUnit) -> dict[str, object]:
     """One table row per map: ranges, best efficiency point within the data (the core's
     peak search), extrapolation."""
-    from dhp import FixedUnit
+    from dhp.pump.unit import FixedUnit
 
     r = unit.report
     if r is None:
@@ -68,7 +68,8 @@ def cmd_maps(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from dhp import FixedUnit, catalog, plot
+    from dhp import catalog, plot
+    from dhp.pump.unit import FixedUnit
 
     out = check_output_folder(args.out)
     specs = args.files or catalog.names()

@@ -14,14 +14,14 @@ from dhp.cli.common import (
 )
 
 if TYPE_CHECKING:
-    from dhp import OperatingPoint
+    from dhp.pump import OperatingPoint
 
 __all__ = ["cmd_point"]
 
 
 def cmd_point(args: argparse.Namespace) -> int:
     """``dhp point``: the candidates (or the VDP's setting) for one demand."""
-    from dhp import DigitalPump, VariableDisplacementPump
+    from dhp.pump import DigitalPump, VariableDisplacementPump
 
     q, p = args.flow, args.pressure
     rows: list[dict[str, object]] = []

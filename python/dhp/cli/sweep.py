@@ -24,8 +24,8 @@ from dhp.cli.common import check_output_folder, read_drive, read_fixed_unit
 from dhp.sweep import config as sweep_config
 
 if TYPE_CHECKING:
-    from dhp import FixedUnit
     from dhp.drives import Drive
+    from dhp.pump.unit import FixedUnit
 
 
 #: Progress starts after this many seconds, and without a terminal repeats at this interval.
@@ -213,7 +213,9 @@ def _sweep(
 ) -> int:
     """The work of ``dhp sweep`` once its inputs are read: size, announce, score, mix,
     rank, verify."""
-    from dhp import DigitalPump, simulate, sweep
+    from dhp import sweep
+    from dhp.plant.simulate import simulate
+    from dhp.pump import DigitalPump
 
     designs, load_pressures = config.designs, config.load_pressures
     lo, hi = config.speed_range

@@ -216,7 +216,7 @@ def _start(v: Variable, spec: dict[str, Any], kind: str) -> str:
 
 
 def _model_description(spec: dict[str, Any], name: str, kind: str, period: float) -> str:
-    from dhp import __version__
+    from dhp._dhp import __version__
 
     present = [
         v
