@@ -79,7 +79,7 @@ nav:
       - dhp.maps: reference/maps.md
       - dhp.cycles: reference/cycles.md
       - dhp.plant: reference/plant.md
-      - dhp.plant.simulate: reference/simulation.md
+      - dhp.plant.simulation: reference/simulation.md
       - dhp.plant.score: reference/scoring.md
       - dhp.plant.summary: reference/summary.md
       - dhp.control: reference/control.md

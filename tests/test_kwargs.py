@@ -168,7 +168,7 @@ def _problems() -> list[str]:
 def test_the_walk_sees_the_public_api():
     found = _callables()
     for expected in (
-        "dhp.plant.simulate.simulate",
+        "dhp.plant.simulation.simulate",
         "dhp.plant.score.score",
         "dhp.sweep.run.run",
         "dhp.sweep.optimize.optimize",

@@ -207,7 +207,7 @@ def test_the_graph_sees_module_and_function_level_imports():
     edges = graph()
     assert "dhp.plant.summary" in edges["dhp.plant.score"]  # module level
     assert "dhp.maps" in edges["dhp.catalog"]  # inside load()
-    assert "dhp.plot" in edges["dhp.plant.simulate"]  # inside SimulationResult.plot()
+    assert "dhp.plot" in edges["dhp.plant.simulation"]  # inside SimulationResult.plot()
     assert "dhp.maps.report" not in edges["dhp.pump.unit"]  # under TYPE_CHECKING
     # importing dhp.maps.read from outside dhp.maps runs dhp.maps' __init__ too
     assert "dhp.maps" in edges["dhp.drives.read"]

@@ -16,7 +16,7 @@ import pytest
 
 import dhp
 from dhp import _dhp, catalog, cycles
-from dhp.plant.simulate import TRACE_COLUMNS
+from dhp.plant.simulation import TRACE_COLUMNS
 from dhp.plant.summary import SUMMARY_FIGURES
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -41,7 +41,7 @@ def test_import_dhp_imports_no_matplotlib_and_no_submodule_it_does_not_need():
         import dhp
         heavy = sorted(m for m in sys.modules if m.split(".")[0] in ("matplotlib", "scipy"))
         lazy = sorted(m for m in ("dhp.catalog", "dhp.plot", "dhp.study", "dhp.sweep",
-                                  "dhp.maps", "dhp.synth", "dhp.plant.simulate", "dhp.cli")
+                                  "dhp.maps", "dhp.synth", "dhp.plant.simulation", "dhp.cli")
                       if m in sys.modules)
         print(heavy, lazy)
         """
@@ -348,7 +348,7 @@ def test_arrays_of_non_numbers_are_refused_with_the_argument_name(paper_dhp, bad
 #: Modules that moved in 0.3.0 (issue 27): old path -> new path; the old one forwards
 #: its names for one release, with a DeprecationWarning naming the new one.
 MOVED = {
-    "dhp.simulation": ("dhp.plant.simulate", ("simulate", "SimulationResult", "TRACE_COLUMNS")),
+    "dhp.simulation": ("dhp.plant.simulation", ("simulate", "SimulationResult", "TRACE_COLUMNS")),
     "dhp.scoring": ("dhp.plant.score", ("score",)),
     "dhp.summary": ("dhp.plant.summary", ("Summary", "SUMMARY_FIGURES")),
     "dhp.scheduling": ("dhp.control.schedule", ("schedule", "Schedule")),
@@ -378,6 +378,31 @@ def test_import_dhp_and_its_top_level_names_give_no_deprecation_warning():
         import dhp
         dhp.simulate, dhp.score, dhp.Summary, dhp.SimulationResult, dhp.schedule
         dir(dhp)
+        print("ok")
+        """
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "ok"
+
+
+def test_a_package_s_functions_are_not_hidden_by_its_modules():
+    # A package's module named like the function it holds hides the function once the
+    # module loads, unless the package binds the function after importing it.
+    run = _fresh(
+        """
+        import importlib, dhp
+        dhp.simulate, dhp.schedule
+        for module in ("dhp.plant.simulation", "dhp.plant.score", "dhp.control.schedule",
+                       "dhp.cycles.read", "dhp.cycles.random", "dhp.sweep.run",
+                       "dhp.sweep.sized", "dhp.sweep.optimize", "dhp.sweep.pareto",
+                       "dhp.sweep.mix"):
+            importlib.import_module(module)
+        assert dhp.plant.simulate is dhp.simulate and dhp.plant.score is dhp.score
+        assert dhp.control.schedule is dhp.schedule
+        for name in ("read", "random"):
+            assert callable(getattr(dhp.cycles, name)), name
+        for name in ("run", "sized", "optimize", "pareto", "mix"):
+            assert callable(getattr(dhp.sweep, name)), name
         print("ok")
         """
     )

@@ -57,8 +57,8 @@ if TYPE_CHECKING:
     from dhp import units as units
     from dhp.control.schedule import Schedule as Schedule
     from dhp.control.schedule import schedule as schedule
-    from dhp.plant.simulate import SimulationResult as SimulationResult
-    from dhp.plant.simulate import simulate as simulate
+    from dhp.plant.simulation import SimulationResult as SimulationResult
+    from dhp.plant.simulation import simulate as simulate
 
 #: The public submodules, imported by :func:`__getattr__` on first access.
 SUBMODULES = (
@@ -84,9 +84,9 @@ MOVED = ("scheduling", "scoring", "simulation", "summary", "switching")
 # Public names whose module is imported on first access: name -> module.
 _LAZY = {
     "Schedule": "dhp.control.schedule",
-    "SimulationResult": "dhp.plant.simulate",
+    "SimulationResult": "dhp.plant.simulation",
     "schedule": "dhp.control.schedule",
-    "simulate": "dhp.plant.simulate",
+    "simulate": "dhp.plant.simulation",
 }
 
 __all__ = [

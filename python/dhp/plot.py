@@ -34,7 +34,7 @@ from dhp.pump.unit import FixedUnit, VariableUnit
 from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
 
 if TYPE_CHECKING:
-    from dhp.plant.simulate import SimulationResult
+    from dhp.plant.simulation import SimulationResult
 
 __all__ = [
     "combination_efficiency",

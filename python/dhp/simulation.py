@@ -1,4 +1,4 @@
-"""Deprecated: moved to :mod:`dhp.plant.simulate` in 0.3.0 (issue 27).
+"""Deprecated: moved to :mod:`dhp.plant.simulation` in 0.3.0 (issue 27).
 
 For one release this module forwards every name there, with a :class:`DeprecationWarning`."""
 
@@ -8,4 +8,4 @@ from dhp._lib.moved import forward
 
 __all__: list[str] = []
 
-__getattr__ = forward("dhp.simulation", "dhp.plant.simulate")
+__getattr__ = forward("dhp.simulation", "dhp.plant.simulation")

@@ -214,7 +214,7 @@ def _sweep(
     """The work of ``dhp sweep`` once its inputs are read: size, announce, score, mix,
     rank, verify."""
     from dhp import sweep
-    from dhp.plant.simulate import simulate
+    from dhp.plant.simulation import simulate
     from dhp.pump import DigitalPump
 
     designs, load_pressures = config.designs, config.load_pressures

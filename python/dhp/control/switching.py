@@ -27,7 +27,7 @@ from dhp._dhp import Circuit, ControlSettings, InputError, Policy
 from dhp._lib.checks import real
 from dhp._lib.extrapolation import ExtrapolationWarning
 from dhp.cycles import LS_MARGIN, Cycle
-from dhp.plant.simulate import simulate
+from dhp.plant.simulation import simulate
 from dhp.plant.summary import Summary
 from dhp.pump import DigitalPump
 

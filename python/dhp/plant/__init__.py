@@ -1,6 +1,6 @@
 """The plant: a pump in its test circuit over a duty cycle, and what a run comes to.
 
-:func:`simulate` (:mod:`dhp.plant.simulate`) runs the compiled dynamic plant and returns
+:func:`simulate` (:mod:`dhp.plant.simulation`) runs the compiled dynamic plant and returns
 a :class:`SimulationResult` (its trace's columns are :data:`TRACE_COLUMNS`);
 :func:`score` (:mod:`dhp.plant.score`) is the quasi-static answer; both come to a
 :class:`Summary` (:mod:`dhp.plant.summary`, its figures :data:`SUMMARY_FIGURES`). The
@@ -20,15 +20,15 @@ from dhp.plant.score import score
 from dhp.plant.summary import SUMMARY_FIGURES, Summary
 
 if TYPE_CHECKING:
-    from dhp.plant.simulate import TRACE_COLUMNS as TRACE_COLUMNS
-    from dhp.plant.simulate import SimulationResult as SimulationResult
-    from dhp.plant.simulate import simulate as simulate
+    from dhp.plant.simulation import TRACE_COLUMNS as TRACE_COLUMNS
+    from dhp.plant.simulation import SimulationResult as SimulationResult
+    from dhp.plant.simulation import simulate as simulate
 
 # Public names whose module is imported on first access: name -> module.
 _LAZY = {
-    "SimulationResult": "dhp.plant.simulate",
-    "TRACE_COLUMNS": "dhp.plant.simulate",
-    "simulate": "dhp.plant.simulate",
+    "SimulationResult": "dhp.plant.simulation",
+    "TRACE_COLUMNS": "dhp.plant.simulation",
+    "simulate": "dhp.plant.simulation",
 }
 
 __all__ = [

@@ -20,7 +20,7 @@ from dhp._lib.settings import control_settings, load_sensing_settings
 from dhp.cycles import Cycle, paper
 from dhp.drives import Drive
 from dhp.plant.score import score
-from dhp.plant.simulate import SimulationResult, simulate
+from dhp.plant.simulation import SimulationResult, simulate
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.pump.unit import FixedUnit, VariableUnit
 from dhp.study.claims import PAPER, claims

@@ -13,7 +13,7 @@ from dhp._dhp import ControlSettings, LoadSensing, Policy
 from dhp.control.schedule import schedule
 from dhp.cycles import Cycle
 from dhp.plant.score import score
-from dhp.plant.simulate import simulate
+from dhp.plant.simulation import simulate
 from dhp.pump import DigitalPump
 
 __all__ = ["PENALTIES", "POLICIES", "policies"]

@@ -14,7 +14,7 @@ import polars as pl
 from dhp._dhp import Circuit, ControlSettings
 from dhp.cycles import Cycle
 from dhp.plant.score import score
-from dhp.plant.simulate import simulate
+from dhp.plant.simulation import simulate
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.study.pumps import DHP, VDP
 

@@ -30,7 +30,7 @@ from dhp._dhp import ControlSettings, LoadSensing
 from dhp.cycles import Cycle
 from dhp.drives import Drive, load
 from dhp.plant.score import score
-from dhp.plant.simulate import simulate
+from dhp.plant.simulation import simulate
 from dhp.plant.summary import Summary
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.units import to_rpm
