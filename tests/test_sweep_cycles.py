@@ -184,3 +184,22 @@ def test_each_design_shows_its_gap_to_its_own_optimum():
     assert one["switching_gap_kj"] == pytest.approx(own - optimal, abs=1e-9)
     with pytest.raises(dhp.InputError, match=r"^optimum_penalty"):
         sweep.run(designs[:1], paper, optimum_penalty=-1.0)
+
+
+def test_with_a_drive_the_gap_is_in_the_energy_the_optimum_minimises():
+    # The optimum minimises what the drive draws; the gap once compared it with the
+    # design's shaft energy and came out negative (-9 kJ here), below the bound.
+    from dhp import drives
+
+    servo = drives.load("pm-servo-7-inverter")
+    f = sweep.run(
+        [(6.36e-7, 8.75e-7, 1.27e-6)],
+        cycles.random(20, seed=1),
+        drives=[servo],
+        optimum_penalty=5.0,
+    )
+    one = f.row(0, named=True)
+    assert one["energy_electrical_kj"] > 1.05 * one["energy_in_kj"]
+    assert one["switching_gap_kj"] >= -1e-9
+    own = one["energy_electrical_kj"] + 5.0 * one["commutations"] / 1e3
+    assert one["switching_gap_kj"] <= own

@@ -202,10 +202,11 @@ def _optimum_columns(
     raw: dict[str, np.ndarray], optimum_penalty: float | None
 ) -> dict[str, np.ndarray]:
     """Each design's own optimum (at the penalty per commutation) and its gap to it: the
-    cost energy + penalty · commutations above the optimum's, kJ."""
+    cost energy + penalty · commutations above the optimum's, kJ, in the energy the
+    optimum minimises (what a drive draws; the shaft energy without one)."""
     if optimum_penalty is None:
         return {}
-    own = raw["energy_in"] + optimum_penalty * raw["commutations"]
+    own = raw["energy_electrical"] + optimum_penalty * raw["commutations"]
     return {
         "optimal_energy_kj": raw["optimal_energy_in"] / 1e3,
         "optimal_commutations": raw["optimal_commutations"].astype(np.int32),
