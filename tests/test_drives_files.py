@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -44,7 +45,10 @@ def _sane(drive: drives.Drive) -> None:
     omega = np.linspace(lo, max(hi, lo + 1e-3), 7)[:, None]
     torque = np.linspace(0, max(report.torque_data[1], 1e-3), 7)
     eta = drive.efficiency(omega, torque)
-    assert np.isfinite(eta).all() and ((eta >= 0) & (eta < 1)).all()
+    # In [0, 1]: a node whose data (or fit, clipped at 0) has no loss at a loaded point
+    # reads η = 1; a map without any loss is refused (test below). Flagging implausible
+    # nodes is issue 30's plausibility check.
+    assert np.isfinite(eta).all() and ((eta >= 0) & (eta <= 1)).all()
     assert np.isfinite(drive.electrical_power(omega, torque)).all()
 
 
@@ -126,3 +130,10 @@ def _plausible(draw: st.DrawFn) -> bytes:
 @given(data=_plausible())
 def test_random_numbers_in_valid_columns(data):
     _outcome(data)
+
+
+def test_a_map_without_any_loss_is_refused(tmp_path):
+    path = tmp_path / "lossless.csv"
+    path.write_text("speed_rpm,torque_nm,loss_w\n0,0,0\n0,10,0\n1000,0,0\n1000,10,0\n")
+    with pytest.raises(dhp.MapError, match=r"lossless.csv:1: column 'loss_w': every row's loss is 0"):
+        drives.read(path)

@@ -198,6 +198,14 @@ def _drive(table: tables.Table, options: _Options, label: str) -> Drive:
             row=i + 1,
             column=source_column,
         )
+    if not (loss > 0).any():
+        # Every motor and inverter loses something (magnetising, switching, friction):
+        # a map of zero losses is a column of another quantity, or a file of zeros.
+        raise table.fail(
+            "every row's loss is 0 (efficiency 1 throughout): no motor or inverter runs "
+            "without losses; check the column (another quantity?) and its unit",
+            column=source_column,
+        )
     coords = [speed, torque]
     points, merged = dedupe(table, coords, present, loss, source_column)
 
