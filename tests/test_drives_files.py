@@ -135,5 +135,6 @@ def test_random_numbers_in_valid_columns(data):
 def test_a_map_without_any_loss_is_refused(tmp_path):
     path = tmp_path / "lossless.csv"
     path.write_text("speed_rpm,torque_nm,loss_w\n0,0,0\n0,10,0\n1000,0,0\n1000,10,0\n")
-    with pytest.raises(dhp.MapError, match=r"lossless.csv:1: column 'loss_w': every row's loss is 0"):
+    expected = r"lossless.csv:1: column 'loss_w': every row's loss is 0"
+    with pytest.raises(dhp.MapError, match=expected):
         drives.read(path)
