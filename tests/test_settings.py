@@ -334,3 +334,23 @@ def test_the_shaft_dynamics_live_on_the_pump_and_the_drive(sensing_cycle):
         vfd.with_speed_bandwidth(0.0)
     with pytest.raises(dhp.InputError, match=r"^inertia: "):
         dhp.DigitalPump(units, inertia=-1.0)
+
+
+def test_the_digital_pumps_defaults_are_the_cores():
+    low, high, standby, vent = dhp._dhp.DigitalPump.defaults()
+    assert dhp.pump.DEFAULT_SPEED_RANGE == (low, high)
+    assert (u.to_rpm(low), u.to_rpm(high), u.to_rpm(standby), vent) == (500, 1700, 1000, 0)
+    pump = dhp.DigitalPump([dhp.FixedUnit.ideal(1e-6)])
+    assert pump.speed_range == (low, high) and pump.standby_speed == standby
+    # No copy of them in the package: the speed range in rpm or rad/s, a standby default.
+    copies = re.compile(
+        r"rpm\(\s*1700(\.0*)?\s*\)|\(\s*500(\.0*)?\s*,\s*1700(\.0*)?\s*\)"
+        r"|standby_speed[^=\n]*=\s*rpm\("
+    )
+    found = [
+        f"{path.relative_to(PACKAGE)}:{k}"
+        for path in sorted(PACKAGE.rglob("*.py"))
+        for k, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+        if copies.search(line)
+    ]
+    assert found == []

@@ -263,6 +263,13 @@ impl PyDigitalPump {
         })
     }
 
+    /// The core's defaults of a digital pump's settings: (lowest speed, highest speed,
+    /// standby speed, vent pressure), rad/s and Pa.
+    #[staticmethod]
+    fn defaults() -> (f64, f64, f64, f64) {
+        let d = DigitalPumpConfig::default();
+        (d.speed_min, d.speed_max, d.standby_speed, d.vent_pressure)
+    }
     /// Inertia of the pump's rotating parts and coupling, kg·m².
     #[getter]
     fn inertia(&self) -> f64 {

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from dhp import units as u
 from dhp._dhp import InputError
+from dhp.pump.digital import DEFAULT_SPEED_RANGE
 
 if TYPE_CHECKING:
     from dhp.drives import Drive
@@ -220,7 +221,9 @@ def add_pump_options(sub: argparse.ArgumentParser) -> None:
         "--speed-range",
         nargs=2,
         type=float,
-        default=(500.0, 1700.0),
+        default=tuple(u.to_rpm(v) for v in DEFAULT_SPEED_RANGE),
         metavar=("LO", "HI"),
-        help="shaft speed range, rpm",
+        help="shaft speed range, rpm (default "
+        + "–".join(f"{u.to_rpm(v):g}" for v in DEFAULT_SPEED_RANGE)
+        + ")",
     )

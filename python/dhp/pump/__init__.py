@@ -28,8 +28,15 @@ units with their loss maps: :class:`dhp.FixedUnit`, :class:`dhp.VariableUnit`) a
 from __future__ import annotations
 
 from dhp._dhp import OperatingPoint
-from dhp.pump.digital import DigitalPump
+from dhp.pump.digital import DEFAULT_SPEED_RANGE, DEFAULT_STANDBY_SPEED, DigitalPump
 from dhp.pump.points import STATUS
 from dhp.pump.variable import VariableDisplacementPump
 
-__all__ = ["STATUS", "DigitalPump", "OperatingPoint", "VariableDisplacementPump"]
+__all__ = [
+    "DEFAULT_SPEED_RANGE",
+    "DEFAULT_STANDBY_SPEED",
+    "STATUS",
+    "DigitalPump",
+    "OperatingPoint",
+    "VariableDisplacementPump",
+]

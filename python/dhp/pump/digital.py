@@ -17,12 +17,18 @@ from dhp._lib.checks import drive_core, real
 from dhp._lib.settings import control_settings, reject_unknown
 from dhp.pump.points import points_frame
 from dhp.pump.unit import FixedUnit
-from dhp.units import rpm
 
 if TYPE_CHECKING:
     from dhp.drives import Drive
 
-__all__ = ["DigitalPump"]
+__all__ = ["DEFAULT_SPEED_RANGE", "DEFAULT_STANDBY_SPEED", "DigitalPump"]
+
+_LOW, _HIGH, _STANDBY, _VENT = _dhp.DigitalPump.defaults()
+#: The shaft speed range a digital pump runs in unless told otherwise, rad/s (the
+#: core's ``DigitalPumpConfig::default``: 500–1 700 rpm, the paper's).
+DEFAULT_SPEED_RANGE: tuple[float, float] = (_LOW, _HIGH)
+#: Its speed with no demand, rad/s (the core's: 1 000 rpm).
+DEFAULT_STANDBY_SPEED: float = _STANDBY
 
 
 class DigitalPump:
@@ -47,10 +53,10 @@ class DigitalPump:
     def __init__(
         self,
         units: Sequence[FixedUnit],
-        speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
-        standby_speed: float = rpm(1000.0),
+        speed_range: tuple[float, float] = DEFAULT_SPEED_RANGE,
+        standby_speed: float = DEFAULT_STANDBY_SPEED,
         speeds: Sequence[float] | None = None,
-        vent_pressure: float = 0.0,
+        vent_pressure: float = _VENT,
         drive: Drive | None = None,
         inertia: float | None = None,
     ) -> None:

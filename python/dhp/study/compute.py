@@ -22,13 +22,14 @@ from dhp.drives import Drive
 from dhp.plant.score import score
 from dhp.plant.simulation import SimulationResult, simulate
 from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.pump.digital import DEFAULT_SPEED_RANGE
 from dhp.pump.unit import FixedUnit, VariableUnit
 from dhp.study.claims import PAPER, claims
 from dhp.study.policies import policies
 from dhp.study.pumps import DHP, DHP_FIXED, VDP, study_pumps
 from dhp.study.sensitivity import sensitivity
 from dhp.study.wire import wire_to_oil
-from dhp.units import lpm, rpm, to_lpm, to_mpa, to_rpm
+from dhp.units import lpm, to_lpm, to_mpa, to_rpm
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -174,7 +175,7 @@ def run(
     cycle: Cycle | None = None,
     units: Sequence[FixedUnit] | None = None,
     vdp: VariableUnit | None = None,
-    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+    speed_range: tuple[float, float] = DEFAULT_SPEED_RANGE,
     *,
     quasi_static: bool = False,
     with_sensitivity: bool = True,

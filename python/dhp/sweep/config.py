@@ -44,8 +44,9 @@ from typing import Any
 
 from dhp._dhp import ControlSettings, DhpError, InputError, Policy
 from dhp.cycles import paper, read
+from dhp.pump.digital import DEFAULT_SPEED_RANGE
 from dhp.sweep.designs import binary, equal, geometric, grid
-from dhp.units import M3RAD_PER_CC_REV, rpm
+from dhp.units import M3RAD_PER_CC_REV, rpm, to_rpm
 
 __all__ = [
     "SCHEMA",
@@ -299,7 +300,12 @@ SCHEMA: dict[str, Section] = {
     ),
     "pump": Section(
         {
-            "speed_range_rpm": _key("pair", "shaft speed range, rpm (default [500, 1700])"),
+            "speed_range_rpm": _key(
+                "pair",
+                "shaft speed range, rpm (default ["
+                + ", ".join(f"{to_rpm(v):g}" for v in DEFAULT_SPEED_RANGE)
+                + "])",
+            ),
             "family": _key("strings", "catalog names or map files the units are built from"),
         },
         "the units and the drive",
@@ -612,7 +618,8 @@ def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepCon
     loads = _value(_one(found, "loads"), "loads", "pressures_mpa", source, [10.0, 20.0])
     _positive(loads, f"{source}: [loads] every pressure in 'pressures_mpa' (load_pressures)", "MPa")
     pump = _one(found, "pump")
-    lo, hi = _value(pump, "pump", "speed_range_rpm", source, (500.0, 1700.0))
+    default = tuple(to_rpm(v) for v in DEFAULT_SPEED_RANGE)
+    lo, hi = _value(pump, "pump", "speed_range_rpm", source, default)
     if not 0 < lo < hi:
         raise InputError(
             f"{source}: [pump] 'speed_range_rpm' must be [low, high] with 0 < low < high "

@@ -11,10 +11,10 @@ import polars as pl
 
 from dhp import _dhp
 from dhp.cycles import Cycle
+from dhp.pump.digital import DEFAULT_SPEED_RANGE
 from dhp.pump.unit import FixedUnit
 from dhp.sweep.designs import Design, family_units, from_cc
 from dhp.sweep.run import cycle_list, load_list, run
-from dhp.units import rpm
 
 __all__ = ["OptimizeResult", "optimize"]
 
@@ -49,7 +49,7 @@ def optimize(
     bounds_cc: tuple[float, float] = (1.0, 16.0),
     max_total_cc: float | None = None,
     family: Sequence[FixedUnit] | FixedUnit | None = None,
-    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+    speed_range: tuple[float, float] = DEFAULT_SPEED_RANGE,
     seed: int = 0,
     maxiter: int = 60,
     popsize: int = 15,

@@ -25,9 +25,10 @@ from dhp._lib.extrapolation import ExtrapolationWarning
 from dhp._lib.settings import control_settings, load_sensing_settings, reject_unknown
 from dhp.cycles import Cycle, paper
 from dhp.drives import Drive
+from dhp.pump.digital import DEFAULT_SPEED_RANGE, DEFAULT_STANDBY_SPEED
 from dhp.pump.unit import FixedUnit
 from dhp.sweep.designs import Design, checked_design, family_units
-from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, rpm
+from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM
 
 __all__ = ["run"]
 
@@ -121,7 +122,7 @@ def _score_chunk(scoring: _Scoring, designs: Sequence[Design], first_id: int) ->
             [list(d) for d in designs],
             lo,
             hi,
-            rpm(1000.0),
+            DEFAULT_STANDBY_SPEED,
             cycle_core(cycle),
             [float(p) for p in loads if p is not None],
             control=s.control,
@@ -220,7 +221,7 @@ def run(
     load_pressures: Sequence[float] = (10e6, 20e6),
     *,
     family: Sequence[FixedUnit] | FixedUnit | None = None,
-    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+    speed_range: tuple[float, float] = DEFAULT_SPEED_RANGE,
     out: str | Path | None = None,
     chunk_size: int = 20_000,
     executor: Any = None,

@@ -9,10 +9,10 @@ import numpy as np
 from dhp import _dhp
 from dhp.cycles import Cycle
 from dhp.pump import DigitalPump
+from dhp.pump.digital import DEFAULT_SPEED_RANGE
 from dhp.pump.unit import FixedUnit
 from dhp.sweep.designs import Design, checked_design, family_unit, family_units
 from dhp.sweep.run import cycle_list, load_list
-from dhp.units import rpm
 
 __all__ = ["flow_percentile", "sized"]
 
@@ -45,7 +45,7 @@ def sized(
     *,
     load_pressures: Sequence[float] = (10e6, 20e6),
     family: Sequence[FixedUnit] | FixedUnit | None = None,
-    speed_range: tuple[float, float] = (rpm(500.0), rpm(1700.0)),
+    speed_range: tuple[float, float] = DEFAULT_SPEED_RANGE,
 ) -> list[Design]:
     """`designs` scaled (each unit alike, its ratios kept) so that each design's largest
     flow covers `percentile` % of the cycles' flow (:func:`flow_percentile`) at the
