@@ -21,6 +21,7 @@ __all__ = [
     "integrator_settings",
     "load_sensing_settings",
     "reject_unknown",
+    "warn_deprecated",
 ]
 
 #: The flat keywords :class:`dhp.ControlSettings` replaces: old name -> its setting.
@@ -35,7 +36,8 @@ CONTROL_KEYWORDS = {
 INTEGRATOR_KEYWORDS = ("rtol", "atol_scale", "fixed_step", "max_step")
 
 
-def _warn(where: str, old: str, new: str, stacklevel: int) -> None:
+def warn_deprecated(where: str, old: str, new: str, stacklevel: int) -> None:
+    """Warns that `where`'s keyword `old` is deprecated for `new`."""
     warnings.warn(
         f"{where}: the keyword {old}= is deprecated and will be removed in the next "
         f"release; pass {new} instead",
@@ -64,17 +66,17 @@ def control_settings(
             continue
         value = legacy.pop(old)
         if old == "speed_follows_valves":
-            _warn(
+            warn_deprecated(
                 where, old, "control=dhp.ControlSettings(commutation='follows_valves')", stacklevel
             )
             if not isinstance(value, bool):
                 raise InputError(f"speed_follows_valves: expected a bool, got {value!r:.40}")
             changes[new] = "follows_valves" if value else "stepped"
         elif old == "policy":
-            _warn(where, old, "control=dhp.ControlSettings(policy=...)", stacklevel)
+            warn_deprecated(where, old, "control=dhp.ControlSettings(policy=...)", stacklevel)
             changes[new] = Policy.greedy() if value is None else value  # None was greedy
         else:
-            _warn(where, old, f"control=dhp.ControlSettings({new}=...)", stacklevel)
+            warn_deprecated(where, old, f"control=dhp.ControlSettings({new}=...)", stacklevel)
             changes[new] = real(value, old)
     return settings.replace(**changes) if changes else settings
 
@@ -97,7 +99,7 @@ def integrator_settings(
     if not given:
         return settings
     for old in given:
-        _warn(where, old, f"integrator=dhp.IntegratorSettings({old}=...)", stacklevel)
+        warn_deprecated(where, old, f"integrator=dhp.IntegratorSettings({old}=...)", stacklevel)
     merged = {
         "rtol": settings.rtol,
         "atol_scale": settings.atol_scale,
@@ -135,7 +137,7 @@ def load_sensing_settings(
     if not given:
         return load_sensing
     for old in given:
-        _warn(where, old, f"load_sensing=dhp.LoadSensing({old}=...)", stacklevel)
+        warn_deprecated(where, old, f"load_sensing=dhp.LoadSensing({old}=...)", stacklevel)
     base = load_sensing if load_sensing is not None else LoadSensing()
     merged: dict[str, Any] = {
         "margin": base.margin,

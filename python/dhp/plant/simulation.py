@@ -38,6 +38,7 @@ from dhp._lib.settings import (
     integrator_settings,
     load_sensing_settings,
     reject_unknown,
+    warn_deprecated,
 )
 from dhp.cycles import Cycle
 from dhp.plant.summary import Summary
@@ -222,17 +223,11 @@ def _with_shaft(
     applied where they now live: the pump's inertia and its drive's speed loop."""
     inertia = deprecated.pop("pump_inertia", None)
     bandwidth = deprecated.pop("speed_bandwidth", None)
-    for old, new in (
-        ("pump_inertia", "DigitalPump(..., inertia=...)"),
-        ("speed_bandwidth", "a drive's speed_bandwidth (Drive.with_speed_bandwidth)"),
-    ):
-        if (inertia if old == "pump_inertia" else bandwidth) is not None:
-            warnings.warn(
-                f"dhp.simulate: the keyword {old}= is deprecated and will be removed in the "
-                f"next release; give {new} instead",
-                DeprecationWarning,
-                stacklevel=3,
-            )
+    if inertia is not None:
+        warn_deprecated("dhp.simulate", "pump_inertia", "DigitalPump(..., inertia=...)", 3)
+    if bandwidth is not None:
+        new = "a drive's speed_bandwidth (Drive.with_speed_bandwidth)"
+        warn_deprecated("dhp.simulate", "speed_bandwidth", new, 3)
     # Checked under their old names, as before, pump or no drive.
     if inertia is not None and not real(inertia, "pump_inertia") >= 0:
         raise _dhp.InputError(f"pump_inertia: must be >= 0 kg·m², got {inertia}")
