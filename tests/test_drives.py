@@ -202,15 +202,14 @@ def test_a_data_sheet_export_reads_with_its_dialect(tmp_path):
         "500;10;80,5\n500;40;86,0\n1500;10;88,0\n1500;40;91,0\n"
     )
     path = _write(tmp_path, text)
-    drive = drives.read(
-        path,
+    sheet = dhp.FileFormat(
         columns={
             "Drehzahl [1/min]": "speed_rpm",
             "Moment [Nm]": "torque_nm",
             "Wirkungsgrad [%]": "eta_pct",
-        },
-        torque_limit=40.0,
+        }
     )
+    drive = drives.read(path, format=sheet, torque_limit=40.0)
     assert float(drive.efficiency(rpm(1500), 40.0)) == pytest.approx(0.91, abs=2e-3)
 
 

@@ -23,7 +23,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import dhp
-from dhp import cycles, maps, synth
+from dhp import FileFormat, cycles, maps, synth
 from dhp import units as u
 
 FRAME = synth.table(synth.UNITS["azpw-4"])  # 102 rows, displacement in the file
@@ -158,7 +158,7 @@ def test_dialects_read_to_the_plain_unit(tmp_path, plain, dialect):
     ],
 )
 def test_dialects_given_by_options(tmp_path, plain, data, options):
-    _same(maps.read(_write(tmp_path, "sheet.csv", data), **options), plain)
+    _same(maps.read(_write(tmp_path, "sheet.csv", data), format=FileFormat(**options)), plain)
 
 
 def test_a_data_sheet_export_needs_no_editing(tmp_path, plain):
@@ -167,12 +167,12 @@ def test_a_data_sheet_export_needs_no_editing(tmp_path, plain):
     frame = FRAME.rename(OWN).with_columns(Remarks=pl.lit("digitised"))
     text = METADATA.replace(",", ";") + _with_index(frame, "", 0, ";").replace(".", ",")
     path = _write(tmp_path, "export.csv", _excel(text))
-    unit = maps.read(path, columns={**MAPPING, "Remarks": None})
+    unit = maps.read(path, format=FileFormat(columns={**MAPPING, "Remarks": None}))
     _same(unit, plain)
     # The same file as Parquet (no dialect there; the headers still mapped).
     parquet = tmp_path / "export.parquet"
     frame.with_row_index("__index_level_0__").write_parquet(parquet)
-    _same(maps.read(parquet, columns={**MAPPING, "Remarks": "comment"}), plain)
+    _same(maps.read(parquet, format=FileFormat(columns={**MAPPING, "Remarks": "comment"})), plain)
     # And as a frame in memory.
     _same(maps.read_frame(frame, columns={**MAPPING, "Remarks": None}, source="x"), plain)
 
@@ -184,7 +184,8 @@ def test_other_encodings_with_encoding(tmp_path, plain, encoding):
     )
     header = frame.columns[3]
     path = _write(tmp_path, "sheet.csv", frame.write_csv().encode(encoding))
-    _same(maps.read(path, encoding=encoding, columns={header: "torque_nm"}), plain)
+    own = FileFormat(encoding=encoding, columns={header: "torque_nm"})
+    _same(maps.read(path, format=own), plain)
 
 
 def test_percent_efficiencies_read_as_fractions(tmp_path):
@@ -244,7 +245,7 @@ def test_cycle_dialects_read_to_the_same_cycle(tmp_path):
         ),
     }
     for name, (data, options) in variants.items():
-        c = cycles.read(_write(tmp_path, name, data), **options)
+        c = cycles.read(_write(tmp_path, name, data), format=FileFormat(**options))
         np.testing.assert_allclose(c.times, reference.times, rtol=1e-12)
         np.testing.assert_allclose(c.flows, reference.flows, rtol=1e-12)
 
@@ -304,7 +305,7 @@ def test_any_combination_of_dialects_reads_to_the_plain_unit(tmp_path_factory, c
     reference = _reference()
     path = tmp_path_factory.mktemp("dialect") / "sheet.csv"
     path.write_bytes(data)
-    _same(maps.read(path, **options), reference)  # type: ignore[arg-type]
+    _same(maps.read(path, format=FileFormat(**options)), reference)  # type: ignore[arg-type]
 
 
 _CACHE: dict[str, dhp.FixedUnit] = {}
@@ -345,10 +346,15 @@ def test_corrupted_dialects_read_sanely_or_say_why(tmp_path_factory, data, edits
 # --- refusals that say what was seen and what to do ---------------------------------------
 
 
-def _refusal(path: Path, error: type[Exception] = dhp.MapError, **options) -> str:  # type: ignore[no-untyped-def]
+def _refusal(
+    path: Path,
+    error: type[Exception] = dhp.MapError,
+    format: FileFormat | None = None,
+    **options: object,
+) -> str:
     reader = maps.read if error is dhp.MapError else cycles.read
     with pytest.raises(error) as info:
-        reader(path, **options)
+        reader(path, format=format, **options)
     message = str(info.value)
     assert str(path) in message, message
     assert "Traceback" not in message
@@ -370,7 +376,7 @@ def test_own_headers_without_a_mapping_get_the_mapping_to_pass(tmp_path, plain):
     assert "'Speed [rpm]'" in _line(path, message) or "Speed [rpm]" in _line(path, message)
     suggested = ast.literal_eval(re.search(r"columns=(\{.*?\})", message).group(1))  # type: ignore[union-attr]
     assert suggested == MAPPING
-    _same(maps.read(path, columns=suggested), plain)
+    _same(maps.read(path, format=FileFormat(columns=suggested)), plain)
 
 
 def test_a_partly_unknown_header_names_each_unknown_column_and_the_mapping(tmp_path, plain):
@@ -380,14 +386,15 @@ def test_a_partly_unknown_header_names_each_unknown_column_and_the_mapping(tmp_p
     assert message.startswith(f"{path}:1: column 'Flow [l/min]': unknown column"), message
     assert "did you mean flow_lpm?" in message and "also unknown: 'Drehmoment'" in message
     assert "columns={'Flow [l/min]': 'flow_lpm'}" in message
-    message = _refusal(path, columns={"Flow [l/min]": "flow_lpm"})
+    message = _refusal(path, format=FileFormat(columns={"Flow [l/min]": "flow_lpm"}))
     assert "column 'Drehmoment': unknown column" in message
-    _same(maps.read(path, columns={"Flow [l/min]": "flow_lpm", "Drehmoment": "torque_nm"}), plain)
+    both = FileFormat(columns={"Flow [l/min]": "flow_lpm", "Drehmoment": "torque_nm"})
+    _same(maps.read(path, format=both), plain)
 
 
 def test_a_mapping_onto_a_header_the_file_has(tmp_path):
     path = _write(tmp_path, "both.csv", FRAME.rename({"flow_lpm": "Q"}).write_csv())
-    message = _refusal(path, columns={"Q": "speed_rpm"})
+    message = _refusal(path, format=FileFormat(columns={"Q": "speed_rpm"}))
     assert (
         "columns= maps a header to speed_rpm, and the file has both 'speed_rpm' and 'Q'" in message
     )
@@ -395,11 +402,11 @@ def test_a_mapping_onto_a_header_the_file_has(tmp_path):
 
 def test_wrong_skip_rows_names_the_header_line(tmp_path, plain):
     path = _write(tmp_path, "meta.csv", METADATA + PLAIN)
-    message = _refusal(path, skip_rows=2)
+    message = _refusal(path, format=FileFormat(skip_rows=2))
     assert message.startswith(f"{path}:4: line 4 (the header after skip_rows=2)"), message
     assert "line 5 does: pass skip_rows=4" in message
-    _same(maps.read(path, skip_rows=4), plain)
-    assert "skips the whole file" in _refusal(path, skip_rows=500)
+    _same(maps.read(path, format=FileFormat(skip_rows=4)), plain)
+    assert "skips the whole file" in _refusal(path, format=FileFormat(skip_rows=500))
 
 
 @pytest.mark.parametrize(
@@ -423,12 +430,14 @@ def test_wrong_skip_rows_names_the_header_line(tmp_path, plain):
             r"no pressure column: add one of pressure_bar"
             r".*'Pressure \[bar\]' \(read as speed_rpm\)",
         ),
-        ("speed_rpm", r"columns= must map"),
     ],
 )
 def test_bad_column_mappings(tmp_path, columns, pattern):
     path = _write(tmp_path, "own.csv", FRAME.rename(OWN).write_csv())
-    assert re.search(pattern, _refusal(path, columns=columns)), _refusal(path, columns=columns)
+    message = _refusal(path, format=FileFormat(columns=columns))
+    assert re.search(pattern, message), message
+    with pytest.raises(dhp.InputError, match=r"columns= must map"):
+        FileFormat(columns="speed_rpm")  # type: ignore[arg-type]
 
 
 def test_mixed_decimal_marks_name_both_cells(tmp_path):
@@ -442,7 +451,7 @@ def test_mixed_decimal_marks_name_both_cells(tmp_path):
     assert "decimal points (row 7, column" in message and f"'{seen}'" in message, message
     assert "pass decimal=',' or decimal='.'" in message
     # Told which mark, the point is refused where it stands.
-    message = _refusal(path, decimal=",")
+    message = _refusal(path, format=FileFormat(decimal=","))
     assert re.match(
         re.escape(str(path)) + r":8: row 7, column '\w+': '[\d.]+' holds a '\.'", message
     )
@@ -455,7 +464,7 @@ def test_thousands_separators_are_refused_not_guessed(tmp_path):
     path = _write(tmp_path, "thousands.csv", "\n".join(lines) + "\n")
     message = _refusal(path)
     assert "thousands separators (not read: remove them)" in message, message
-    message = _refusal(path, decimal=",")
+    message = _refusal(path, format=FileFormat(decimal=","))
     assert message.startswith(f"{path}:{k + 1}: row {k}, column 'speed_rpm': '1.000' holds"), (
         message
     )
@@ -557,7 +566,8 @@ def test_undecodable_bytes_name_line_row_and_column(tmp_path, plain):
         message
     )
     assert "encoding='cp1252'" in message
-    _same(maps.read(path, encoding="cp1252", columns={"Drehmöment": "torque_nm"}), plain)
+    cp1252 = FileFormat(encoding="cp1252", columns={"Drehmöment": "torque_nm"})
+    _same(maps.read(path, format=cp1252), plain)
     cell = _write(
         tmp_path,
         "cell.csv",
@@ -598,14 +608,19 @@ def test_options_that_do_not_apply_or_are_invalid(tmp_path):
         ("skip_rows", 2),
         ("encoding", "cp1252"),
     ):
-        message = _refusal(parquet, **{option: value})
+        given = FileFormat(**{option: value})  # type: ignore[arg-type]
+        message = _refusal(parquet, format=given)
         assert f"{option}= applies to CSV files; this is a Parquet file" in message
-    path = _write(tmp_path, "plain.csv", PLAIN)
-    assert "separator= must be one character" in _refusal(path, separator=";;")
-    assert "decimal= must be '.' or ','" in _refusal(path, decimal=";")
-    assert "decimal= and separator= are both ','" in _refusal(path, decimal=",", separator=",")
-    assert "not a known text encoding" in _refusal(path, encoding="klingon")
-    assert "skip_rows= must be a whole number" in _refusal(path, skip_rows=-1)
+    # Invalid options are refused when the format is made (tests/test_file_format.py).
+    for options, pattern in (
+        ({"separator": ";;"}, "separator= must be one character"),
+        ({"decimal": ";"}, "decimal= must be '.' or ','"),
+        ({"decimal": ",", "separator": ","}, "decimal= and separator= are both ','"),
+        ({"encoding": "klingon"}, "not a known text encoding"),
+        ({"skip_rows": -1}, "skip_rows= must be a whole number"),
+    ):
+        with pytest.raises(dhp.InputError, match=re.escape(pattern)):
+            FileFormat(**options)  # type: ignore[arg-type]
     xlsx = _write(tmp_path, "sheet.xlsx", b"PK\x03\x04")
     assert "save the sheet as CSV (UTF-8) or Parquet" in _refusal(xlsx)
 
@@ -638,7 +653,7 @@ def test_a_commented_or_missing_header_is_named(tmp_path):
 
 def test_a_wrong_separator_option_and_an_unclosed_quote(tmp_path, plain):
     path = _write(tmp_path, "plain.csv", PLAIN)
-    message = _refusal(path, separator=";")
+    message = _refusal(path, format=FileFormat(separator=";"))
     assert message.startswith(f"{path}:1: line 1 names dhp columns when split at ','"), message
     assert "but separator=';' was given" in message
     lines = PLAIN.splitlines()

@@ -55,6 +55,7 @@ if TYPE_CHECKING:
     from dhp import sweep as sweep
     from dhp import synth as synth
     from dhp import units as units
+    from dhp._lib.fileformat import FileFormat as FileFormat
     from dhp.control.schedule import Schedule as Schedule
     from dhp.control.schedule import schedule as schedule
     from dhp.plant.simulation import SimulationResult as SimulationResult
@@ -83,6 +84,7 @@ MOVED = ("scheduling", "scoring", "simulation", "summary", "switching")
 
 # Public names whose module is imported on first access: name -> module.
 _LAZY = {
+    "FileFormat": "dhp._lib.fileformat",
     "Schedule": "dhp.control.schedule",
     "SimulationResult": "dhp.plant.simulation",
     "schedule": "dhp.control.schedule",
@@ -95,6 +97,7 @@ __all__ = [
     "DhpError",
     "DigitalPump",
     "ExtrapolationWarning",
+    "FileFormat",
     "FixedUnit",
     "InfeasibleError",
     "InputError",

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from dhp._dhp import InputError
 from dhp._lib import tables
+from dhp._lib.fileformat import FileFormat, file_format
+from dhp._lib.settings import reject_unknown
 from dhp.cycles.cycle import Cycle
 
 __all__ = ["read"]
@@ -26,11 +27,8 @@ def read(
     path: str | Path,
     interpolation: Literal["step", "linear"] = "step",
     *,
-    columns: Mapping[str, str | None] | None = None,
-    skip_rows: int | None = None,
-    separator: str | None = None,
-    decimal: str | None = None,
-    encoding: str = "utf-8",
+    format: FileFormat | None = None,
+    **deprecated: Any,
 ) -> Cycle:
     """A cycle from CSV/Parquet: a ``t_s`` column, one flow column and optionally one
     pressure column, each named with its unit as map files are: ``flow_lpm``,
@@ -38,15 +36,21 @@ def read(
     ``pressure_pa`` or ``pressure_psi`` (the pump pressure each flow is wanted at).
 
     Files as they come are read as :func:`dhp.maps.read` reads them (see
-    :mod:`dhp._lib.tables`): ``columns=`` maps the file's own headers to these names
-    (``{"Time [s]": "t_s", "Q [l/min]": "flow_lpm"}``), lines above the header are
-    skipped (found, or ``skip_rows=``), ``;``-separated files with decimal commas are
-    recognised (or ``separator=``, ``decimal=``), ``encoding=`` reads other encodings.
-    Raises :class:`dhp.InputError` naming the file (line, row and column) for anything
-    it cannot read (text, empty cells, non-finite or negative values, times that do not
-    increase), FileNotFoundError for a missing file.
+    :mod:`dhp._lib.tables`), with `format` (a :class:`dhp.FileFormat`) saying what is
+    not found from the file: its ``columns`` map the file's own headers to these names
+    (``dhp.FileFormat(columns={"Time [s]": "t_s", "Q [l/min]": "flow_lpm"})``), lines
+    above the header are skipped (found, or ``skip_rows``), ``;``-separated files with
+    decimal commas are recognised (or ``separator``, ``decimal``), ``encoding`` reads
+    other encodings. Raises :class:`dhp.InputError` naming the file (line, row and
+    column) for anything it cannot read (text, empty cells, non-finite or negative
+    values, times that do not increase), FileNotFoundError for a missing file.
+
+    The keywords ``columns``, ``skip_rows``, ``separator``, ``decimal`` and ``encoding``
+    (now in `format`) still work for this release, with a :class:`DeprecationWarning`.
     """
     path = Path(path)
+    fmt = file_format(format, deprecated, "dhp.cycles.read", source=str(path), error=InputError)
+    reject_unknown(deprecated, "read")
     flow_units = _unit_columns("flow")
     pressure_units = _unit_columns("pressure")
     schema = tables.Schema(
@@ -54,15 +58,7 @@ def read(
         error=InputError,
         example="t_s, flow_lpm, pressure_mpa",
     )
-    table = tables.load(
-        path,
-        schema,
-        columns=columns,
-        skip_rows=skip_rows,
-        separator=separator,
-        decimal=decimal,
-        encoding=encoding,
-    )
+    table = tables.load(path, schema, fmt)
     names = table.frame.columns
     if "t_s" not in names:
         shown = ", ".join(table.header(c) for c in names)

@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import polars as pl
@@ -23,6 +24,8 @@ from dhp import _dhp
 from dhp._dhp import DEFAULT_SMOOTHING, MapError
 from dhp._lib import tables
 from dhp._lib.checks import optional_real
+from dhp._lib.fileformat import FileFormat, file_format
+from dhp._lib.settings import reject_unknown
 from dhp.drives.columns import LOSS_GROUP, SCHEMA, UNITS, quantities
 from dhp.drives.drive import Drive, TorqueLimit, limit_curve
 from dhp.drives.report import DriveReport
@@ -53,11 +56,7 @@ _NAMES = {
 def read(
     path: str | Path,
     *,
-    columns: Mapping[str, str | None] | None = None,
-    skip_rows: int | None = None,
-    separator: str | None = None,
-    decimal: str | None = None,
-    encoding: str = "utf-8",
+    format: FileFormat | None = None,
     torque_limit: TorqueLimit | None = None,
     inertia: float | None = None,
     regenerative: bool = False,
@@ -67,6 +66,7 @@ def read(
     torque_nodes: ArrayLike | None = None,
     smoothing: float = DEFAULT_SMOOTHING,
     name: str | None = None,
+    **deprecated: Any,
 ) -> Drive:
     """Read a drive's data table (motor, inverter, or both) into a :class:`Drive`.
 
@@ -74,10 +74,10 @@ def read(
         path: CSV or Parquet file (columns as in :mod:`dhp.drives`): one row per point
             with the shaft speed, the shaft torque and the efficiency, the loss power or
             the electrical input power.
-        columns: the file's own headers mapped to dhp's names, e.g.
-            ``{"Speed [rpm]": "speed_rpm", "Remarks": None}``.
-        skip_rows, separator, decimal, encoding: the CSV dialect, as for
-            :func:`dhp.maps.read` (found by default).
+        format: how the file is written (:class:`dhp.FileFormat`: the CSV dialect and
+            the file's own headers mapped to dhp's names, e.g.
+            ``dhp.FileFormat(columns={"Speed [rpm]": "speed_rpm", "Remarks": None})``),
+            as for :func:`dhp.maps.read`. By default each is found from the file.
         torque_limit: T_max(ω): one torque (N·m) or ``(speeds, torques)`` (rad/s, N·m).
             Default: the file's ``torque_max_nm`` column, else the largest torque of
             the data (noted in the report).
@@ -96,17 +96,14 @@ def read(
 
     Raises :class:`dhp.MapError` naming the file (and line, row and column) for anything
     it cannot read, FileNotFoundError for a missing file.
+
+    The keywords ``columns``, ``skip_rows``, ``separator``, ``decimal`` and ``encoding``
+    (now in `format`) still work for this release, with a :class:`DeprecationWarning`.
     """
     path = Path(path)
-    table = tables.load(
-        path,
-        SCHEMA,
-        columns=columns,
-        skip_rows=skip_rows,
-        separator=separator,
-        decimal=decimal,
-        encoding=encoding,
-    )
+    fmt = file_format(format, deprecated, "dhp.drives.read", source=str(path), error=MapError)
+    reject_unknown(deprecated, "read")
+    table = tables.load(path, SCHEMA, fmt)
     options = _Options(
         torque_limit,
         inertia,

@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import polars as pl
@@ -22,6 +23,8 @@ from numpy.typing import ArrayLike, NDArray
 from dhp import _dhp
 from dhp._dhp import MapError
 from dhp._lib import tables
+from dhp._lib.fileformat import FileFormat, file_format
+from dhp._lib.settings import reject_unknown
 from dhp.maps import fit
 from dhp.maps.columns import EFFICIENCIES, FLOW_GROUP, SCHEMA, TORQUE_GROUP, UNITS, quantities
 from dhp.maps.fit import DEFAULT_SMOOTHING
@@ -38,16 +41,13 @@ def read(
     path: str | Path,
     displacement: float | None = None,
     *,
-    columns: Mapping[str, str | None] | None = None,
-    skip_rows: int | None = None,
-    separator: str | None = None,
-    decimal: str | None = None,
-    encoding: str = "utf-8",
+    format: FileFormat | None = None,
     speed_nodes: ArrayLike | None = None,
     pressure_nodes: ArrayLike | None = None,
     fraction_nodes: ArrayLike | None = None,
     smoothing: float = DEFAULT_SMOOTHING,
     name: str | None = None,
+    **deprecated: Any,
 ) -> FixedUnit | VariableUnit:
     """Read a manufacturer-style table into a :class:`FixedUnit` or :class:`VariableUnit`.
 
@@ -55,15 +55,10 @@ def read(
         path: CSV or Parquet file (columns as in :mod:`dhp.maps`).
         displacement: m³/rad (the maximum for a variable unit); needed unless the file
             has a displacement column.
-        columns: the file's own headers mapped to dhp's names, e.g.
-            ``{"Speed [rpm]": "speed_rpm", "Remarks": None}`` (``None`` ignores a column).
-        skip_rows: CSV lines above the header; by default the header is the first line
-            that names a dhp column.
-        separator: CSV field separator; by default ``,``, or ``;`` / tab when the header
-            line uses it and no comma.
-        decimal: ``"."`` or ``","``; by default ``,`` where a ``;``/tab file writes its
-            numbers with commas only.
-        encoding: the text encoding of a CSV file (``"cp1252"`` for an old Excel export).
+        format: how the file is written (:class:`dhp.FileFormat`: its separator,
+            decimal mark, lines above the header, encoding, and its own headers mapped
+            to dhp's names, e.g. ``dhp.FileFormat(columns={"Speed [rpm]": "speed_rpm"})``).
+            By default each is found from the file.
         speed_nodes: the grid's speed axis, rad/s; by default evenly spaced over the data.
         pressure_nodes: the grid's pressure axis, Pa; by default evenly spaced from 0 to
             the data's highest.
@@ -75,17 +70,14 @@ def read(
     The returned unit carries a :class:`MapReport` as ``unit.report``. Raises
     :class:`dhp.MapError` naming the file (and line, row and column) for anything it
     cannot read, FileNotFoundError for a missing file.
+
+    The keywords ``columns``, ``skip_rows``, ``separator``, ``decimal`` and ``encoding``
+    (now in `format`) still work for this release, with a :class:`DeprecationWarning`.
     """
     path = Path(path)
-    table = tables.load(
-        path,
-        SCHEMA,
-        columns=columns,
-        skip_rows=skip_rows,
-        separator=separator,
-        decimal=decimal,
-        encoding=encoding,
-    )
+    fmt = file_format(format, deprecated, "dhp.maps.read", source=str(path), error=MapError)
+    reject_unknown(deprecated, "read")
+    table = tables.load(path, SCHEMA, fmt)
     return _unit(
         table,
         displacement,
