@@ -1,7 +1,8 @@
 """Files as they come, on the command line (issue 14): the readers' options
 (``dhp maps --separator --decimal --skip-rows --encoding --column HEADER=NAME``,
 ``dhp study --cycle-separator ... --cycle-column ...`` and the same keys in a sweep's
-``[cycle]`` table) go straight to the readers of ``tests/test_files_dialects.py``.
+``[cycle]`` table) make the one :class:`dhp.FileFormat` the readers of
+``tests/test_files_dialects.py`` take.
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ def test_maps_passes_the_file_options_straight_to_the_reader(tmp_path, monkeypat
     data = tmp_path / "x.csv"
     data.write_text("x\n")
     assert cli.main(["maps", str(data), "--out", str(tmp_path / "o"), *flags]) == 2
-    assert seen == [options]
+    assert seen == [{"format": dhp.FileFormat(**options)}]
 
 
 @pytest.mark.parametrize(
@@ -101,7 +102,7 @@ def test_study_passes_the_cycle_file_options_to_the_reader(
     monkeypatch.setattr(dhp.cycles, "read", read)
     argv = ["study", "--quasi-static", "--out", str(tmp_path / "o"), "--cycle", "c.csv", *flags]
     assert cli.main(argv) == 2
-    assert seen == [options]
+    assert seen == [{"format": dhp.FileFormat(**options)}]
     assert "stop here" in one_line(capsys.readouterr().err, "dhp study: ")
     # The options without a cycle file are an error, not ignored.
     assert cli.main(["study", "--out", str(tmp_path / "o"), *flags]) == 2

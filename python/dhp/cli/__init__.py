@@ -20,7 +20,8 @@
 Quantities on the command line take an optional unit suffix: flows ``6`` or ``6lpm``
 (L/min, the default), ``1e-4m3s``; pressures ``10`` or ``10mpa`` (MPa, the default),
 ``100bar``, ``1e7pa``. The file options (separator, decimal mark, lines above the
-header, encoding, a column mapping) go straight to :func:`dhp.maps.read` and
+header, encoding, a column mapping) make one :class:`dhp.FileFormat`
+(:func:`dhp.cli.common.file_format`), passed to :func:`dhp.maps.read` and
 :func:`dhp.cycles.read`; a sweep's cycle file takes the same keys in its ``[cycle]``
 table (:mod:`dhp.sweep.config`).
 

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from dhp import units as u
 from dhp._dhp import InputError
+from dhp._lib.fileformat import FileFormat
 from dhp.pump.digital import DEFAULT_SPEED_RANGE
 
 if TYPE_CHECKING:
@@ -20,13 +21,15 @@ if TYPE_CHECKING:
     from dhp.pump.unit import FixedUnit, VariableUnit
 
 __all__ = [
+    "FILE_FLAGS",
     "FLOW",
     "PRESSURE",
     "add_dialect_options",
     "add_pump_options",
     "check_output_folder",
     "column",
-    "dialect",
+    "file_flags",
+    "file_format",
     "load_unit",
     "quantity",
     "read_drive",
@@ -55,10 +58,10 @@ def quantity(text: str, table: dict[str, float], what: str) -> float:
 
 
 def load_unit(
-    spec: str, displacement_cc: float | None = None, **options: Any
+    spec: str, displacement_cc: float | None = None, format: FileFormat | None = None
 ) -> FixedUnit | VariableUnit:
-    """A catalog unit by name, or a unit read from a data file (`options`: the file's
-    dialect, as :func:`dhp.maps.read` takes it)."""
+    """A catalog unit by name, or a unit read from a data file (written as `format` says,
+    :func:`file_format`)."""
     from dhp import catalog, maps
 
     if spec in catalog.names():
@@ -69,7 +72,7 @@ def load_unit(
             f"'{spec}' is neither a catalog unit ({', '.join(catalog.names())}) nor a file"
         )
     d = None if displacement_cc is None else u.cc_per_rev(displacement_cc)
-    return maps.read(path, displacement=d, **options)
+    return maps.read(path, displacement=d, format=format)
 
 
 # --- output folders, file dialects, progress ---------------------------------------------
@@ -119,8 +122,9 @@ def column(text: str) -> tuple[str, str | None]:
 
 
 def add_dialect_options(sub: argparse.ArgumentParser, prefix: str, what: str, example: str) -> None:
-    """The file options :func:`dhp.maps.read` and :func:`dhp.cycles.read` take, as
-    ``--<prefix>separator`` etc. (`example`: a ``HEADER=NAME`` for the help)."""
+    """The fields of the :class:`dhp.FileFormat` that :func:`dhp.maps.read` and
+    :func:`dhp.cycles.read` take, as ``--<prefix>separator`` etc. (`example`: a
+    ``HEADER=NAME`` for the help); :func:`file_format` builds it from them."""
     group = sub.add_argument_group(f"{what} as it comes (passed to the reader)")
     group.add_argument(
         f"--{prefix}separator",
@@ -160,9 +164,18 @@ def add_dialect_options(sub: argparse.ArgumentParser, prefix: str, what: str, ex
     )
 
 
-def dialect(args: argparse.Namespace, prefix: str = "") -> dict[str, Any]:
-    """The file options given on the command line, as the readers' keywords (only those
-    given: the readers' own defaults stand for the rest)."""
+#: The field of :class:`dhp.FileFormat` each file option sets -> the option's flag.
+FILE_FLAGS = {
+    "separator": "separator",
+    "decimal": "decimal",
+    "skip_rows": "skip-rows",
+    "encoding": "encoding",
+    "columns": "column",
+}
+
+
+def _file_options(args: argparse.Namespace, prefix: str) -> dict[str, Any]:
+    """The file options given on the command line, by their FileFormat field."""
     key = prefix.replace("-", "_")
     options: dict[str, Any] = {
         name: getattr(args, key + name)
@@ -173,6 +186,25 @@ def dialect(args: argparse.Namespace, prefix: str = "") -> dict[str, Any]:
     if pairs:
         options["columns"] = dict(pairs)
     return options
+
+
+def file_flags(args: argparse.Namespace, prefix: str = "") -> list[str]:
+    """The file options given on the command line, as their flags
+    (``--cycle-skip-rows``)."""
+    return [f"--{prefix}{FILE_FLAGS[name]}" for name in _file_options(args, prefix)]
+
+
+def file_format(args: argparse.Namespace, prefix: str = "") -> FileFormat:
+    """The file options given on the command line as the one :class:`dhp.FileFormat`
+    the readers take (the fields not given are found from the file); a bad value is a
+    :class:`dhp.InputError` naming its flag."""
+    format = FileFormat()
+    for name, value in _file_options(args, prefix).items():
+        try:
+            format = format.replace(**{name: value})
+        except InputError as exc:
+            raise InputError(f"--{prefix}{FILE_FLAGS[name]}: {exc}") from None
+    return format
 
 
 def read_fixed_unit(spec: str) -> FixedUnit:

@@ -11,7 +11,7 @@ from dhp import units as u
 from dhp._dhp import InputError
 from dhp.cli.common import (
     check_output_folder,
-    dialect,
+    file_format,
     load_unit,
 )
 
@@ -73,8 +73,8 @@ def cmd_maps(args: argparse.Namespace) -> int:
 
     out = check_output_folder(args.out)
     specs = args.files or catalog.names()
-    options = dialect(args)
-    units = [load_unit(s, args.displacement, **options) for s in specs]
+    format = file_format(args)
+    units = [load_unit(s, args.displacement, format) for s in specs]
     out.mkdir(parents=True, exist_ok=True)
     table = pl.DataFrame([_summary(unit) for unit in units])
     with pl.Config(tbl_rows=-1, tbl_cols=-1, tbl_width_chars=200, tbl_hide_dataframe_shape=True):

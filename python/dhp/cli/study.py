@@ -12,7 +12,8 @@ from dhp import units as u
 from dhp._dhp import InputError
 from dhp.cli.common import (
     check_output_folder,
-    dialect,
+    file_flags,
+    file_format,
     read_drive,
     read_fixed_unit,
     read_variable_unit,
@@ -34,13 +35,10 @@ def cmd_study(args: argparse.Namespace) -> int:
     check_output_folder(args.out)
     units = [read_fixed_unit(s) for s in args.units]
     vdp = read_variable_unit(args.vdp)
-    options = dialect(args, "cycle-")
-    if options and not args.cycle:
-        flags = {"skip_rows": "skip-rows", "columns": "column"}
-        raise InputError(
-            f"{', '.join('--cycle-' + flags.get(k, k) for k in options)}: only with --cycle FILE"
-        )
-    cycle = cycles.read(args.cycle, **options) if args.cycle else None
+    flags = file_flags(args, "cycle-")
+    if flags and not args.cycle:
+        raise InputError(f"{', '.join(flags)}: only with --cycle FILE")
+    cycle = cycles.read(args.cycle, format=file_format(args, "cycle-")) if args.cycle else None
     if args.cycle_scale is not None:
         if cycle is None:
             raise InputError("--cycle-scale: only with --cycle FILE")
