@@ -16,11 +16,11 @@ dhp.catalog.UnknownUnitError: no catalog unit 'azpw-9'; known: a10vo-28, azpw-4,
 
 from __future__ import annotations
 
-from functools import cache
 from pathlib import Path
 from typing import Literal, overload
 
 from dhp._dhp import InputError
+from dhp._lib.catalog import Catalog
 from dhp.pump.unit import FixedUnit, VariableUnit
 
 __all__ = ["DATA_DIR", "UnknownUnitError", "load", "names", "path"]
@@ -37,19 +37,23 @@ class UnknownUnitError(InputError, KeyError):
     __str__ = BaseException.__str__
 
 
+def _read(path: Path, name: str) -> FixedUnit | VariableUnit:
+    from dhp import maps
+
+    return maps.read(path, name=name)
+
+
+_UNITS: Catalog[FixedUnit | VariableUnit] = Catalog(DATA_DIR, "unit", UnknownUnitError, _read)
+
+
 def names() -> list[str]:
     """Names of the shipped units."""
-    return sorted(p.stem for p in DATA_DIR.glob("*.csv"))
+    return _UNITS.names()
 
 
 def path(name: str) -> Path:
     """The data file of a shipped unit; :class:`UnknownUnitError` for another name."""
-    if not isinstance(name, str):
-        raise InputError(f"name: a catalog unit's name (a str), got {type(name).__name__}")
-    candidate = DATA_DIR / f"{name}.csv"
-    if name not in names() or not candidate.is_file():
-        raise UnknownUnitError(f"no catalog unit '{name}'; known: {', '.join(names())}")
-    return candidate
+    return _UNITS.path(name)
 
 
 @overload
@@ -64,11 +68,4 @@ def load(name: str) -> FixedUnit | VariableUnit:
     Units are immutable, so repeated loads return the same object. An unknown name
     raises :class:`UnknownUnitError` (an :class:`dhp.InputError` and a ``KeyError``).
     """
-    return _load(path(name).stem)
-
-
-@cache
-def _load(name: str) -> FixedUnit | VariableUnit:
-    from dhp import maps
-
-    return maps.read(path(name), name=name)
+    return _UNITS.load(name)

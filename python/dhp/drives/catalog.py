@@ -13,10 +13,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
 from pathlib import Path
 
 from dhp._dhp import InputError
+from dhp._lib.catalog import Catalog
 from dhp.drives.drive import Drive
 from dhp.units import RAD_S_PER_RPM
 
@@ -67,19 +67,29 @@ class UnknownDriveError(InputError, KeyError):
     __str__ = BaseException.__str__
 
 
+def _read(path: Path, name: str) -> Drive:
+    from dhp.drives.read import read
+
+    rating = RATINGS.get(name)
+    return read(
+        path,
+        rated_speed=None if rating is None else rating.rated_speed,
+        rated_torque=None if rating is None else rating.rated_torque,
+        name=name,
+    )
+
+
+_DRIVES: Catalog[Drive] = Catalog(DATA_DIR, "drive", UnknownDriveError, _read)
+
+
 def names() -> list[str]:
     """Names of the shipped drives."""
-    return sorted(p.stem for p in DATA_DIR.glob("*.csv"))
+    return _DRIVES.names()
 
 
 def path(name: str) -> Path:
     """The data file of a shipped drive; :class:`UnknownDriveError` for another name."""
-    if not isinstance(name, str):
-        raise InputError(f"name: a catalog drive's name (a str), got {type(name).__name__}")
-    candidate = DATA_DIR / f"{name}.csv"
-    if name not in names() or not candidate.is_file():
-        raise UnknownDriveError(f"no catalog drive '{name}'; known: {', '.join(names())}")
-    return candidate
+    return _DRIVES.path(name)
 
 
 def load(name: str) -> Drive:
@@ -90,17 +100,4 @@ def load(name: str) -> Drive:
     the rows' speeds and torques as the map's nodes: the map reproduces the table at its
     points, and the torque limit's breakpoints (the VFD drive's base speed among them)
     are speed nodes too."""
-    return _load(path(name).stem)
-
-
-@cache
-def _load(name: str) -> Drive:
-    from dhp.drives.read import read
-
-    rating = RATINGS.get(name)
-    return read(
-        path(name),
-        rated_speed=None if rating is None else rating.rated_speed,
-        rated_torque=None if rating is None else rating.rated_torque,
-        name=name,
-    )
+    return _DRIVES.load(name)
