@@ -370,13 +370,24 @@ def test_maps_modules_say_what_they_hold_and_report_is_a_leaf():
         if name.startswith("dhp.maps") or name == "dhp._lib.tables":
             tree = ast.parse(path.read_text())
             assert ast.get_docstring(tree), f"{name} has no module docstring"
-    tree = ast.parse(_modules()["dhp.maps.report"].read_text())
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom | ast.Import):
-            names = (
-                [node.module] if isinstance(node, ast.ImportFrom) else [a.name for a in node.names]
-            )
-            assert not any(n and n.split(".")[0] == "dhp" for n in names), names
+
+    def imported(name: str) -> list[str]:
+        """The dhp modules `name` imports."""
+        found = []
+        for node in ast.walk(ast.parse(_modules()[name].read_text())):
+            if isinstance(node, ast.ImportFrom | ast.Import):
+                names = (
+                    [node.module]
+                    if isinstance(node, ast.ImportFrom)
+                    else [a.name for a in node.names]
+                )
+                found += [n for n in names if n and n.split(".")[0] == "dhp"]
+        return found
+
+    # The report imports nothing from dhp but leaves (the layout both reports share).
+    for module in imported("dhp.maps.report"):
+        assert module.startswith("dhp._lib."), module
+        assert imported(module) == [], (module, imported(module))
     # dhp.pump.unit names MapReport from the leaf, not from the reader (no import circle).
     assert "from dhp.maps.report import MapReport" in _modules()["dhp.pump.unit"].read_text()
 

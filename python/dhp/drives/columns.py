@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dhp._dhp import MapError
 from dhp._lib import tables
-from dhp.maps.columns import by_quantity
+from dhp._lib.columns import IGNORED, also_unknown, by_quantity, known, unknown
 from dhp.units import RAD_S_PER_RPM
 
 __all__ = ["IGNORED", "LOSS_GROUP", "QUANTITY_HINT", "SCHEMA", "UNITS", "quantities"]
@@ -29,7 +29,6 @@ UNITS: dict[str, tuple[str, float]] = {
     "torque_max_nm": ("torque_max", 1.0),
     "inertia_kgm2": ("inertia", 1.0),
 }
-IGNORED = frozenset({"comment", "note", "source", "curve"})
 #: The quantities a row's losses may come from, most direct first.
 LOSS_GROUP = ("loss", "power_in", "eta")
 QUANTITY_HINT = {
@@ -54,9 +53,9 @@ SCHEMA = tables.Schema(
 
 def quantities(table: tables.Table) -> dict[str, str]:
     """Quantity -> column of `table`, refusing unknown, unit-less and ambiguous columns."""
-    unknown = [c for c in table.frame.columns if c not in UNITS and c not in IGNORED]
-    if unknown:
-        column, others = unknown[0], unknown[1:]
+    strange = unknown(table, UNITS)
+    if strange:
+        column, others = strange[0], strange[1:]
         header = table.headers.get(column, column)
         stem = header.strip().lower().replace(" ", "_").split("_")[0]
         near = tables.suggest(header, UNITS)
@@ -68,16 +67,8 @@ def quantities(table: tables.Table) -> dict[str, str]:
             message = "unknown column"
             if near:
                 message += f" (did you mean {near}?)"
-        if others:
-            message += "; also unknown: " + ", ".join(table.header(c) for c in others)
-        message += (
-            "; known columns are "
-            + ", ".join(sorted(UNITS))
-            + " (and "
-            + ", ".join(sorted(IGNORED))
-            + " for text); columns={...} maps a file's own headers"
-        )
-        raise table.fail(message, column=column)
+        message += also_unknown(table, others) + known(UNITS)
+        raise table.fail(message + "; columns={...} maps a file's own headers", column=column)
     required = {q: QUANTITY_HINT[q] for q in ("speed", "torque")}
     found = by_quantity(table, UNITS, IGNORED, required)
     if not any(q in found for q in LOSS_GROUP):

@@ -1,13 +1,15 @@
 """What ingestion did with drive data: :class:`DriveReport` (ranges, fit, extrapolation).
 
-A leaf module: it imports nothing from dhp, so :mod:`dhp.drives.drive` can name the
-type without importing the reader.
+A leaf module: it imports nothing from dhp but the leaf :mod:`dhp._lib.report` (the
+layout both ingestion reports share), so :mod:`dhp.drives.drive` can name the type
+without importing the reader.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+
+from dhp._lib.report import RPM_PER_RAD_S, describe
 
 __all__ = ["DriveReport"]
 
@@ -37,15 +39,20 @@ class DriveReport:
 
     def describe(self) -> str:
         """A few lines for a human."""
-        rpm = 60 / (2 * math.pi)
-        lines = [
-            f"{self.source}: drive, {self.points} points (losses from {', '.join(self.given)})",
-            f"  data  speed {self.speed_data[0] * rpm:.0f}–{self.speed_data[1] * rpm:.0f} rpm, "
-            f"torque {self.torque_data[0]:.3g}–{self.torque_data[1]:.3g} N·m",
-            f"  fit   loss residual max {self.loss_residual_max:.3g} W, "
-            f"rms {self.loss_residual_rms:.3g} W",
-            f"  grid  {100 * self.loss_extrapolated:.0f} % of loss nodes extrapolated",
-            f"  limit torque limit from {self.torque_limit}; inertia from {self.inertia}",
+        rpm = RPM_PER_RAD_S
+        head = f"{self.source}: drive, {self.points} points (losses from {', '.join(self.given)})"
+        rows = [
+            (
+                "data",
+                f"speed {self.speed_data[0] * rpm:.0f}–{self.speed_data[1] * rpm:.0f} rpm, "
+                f"torque {self.torque_data[0]:.3g}–{self.torque_data[1]:.3g} N·m",
+            ),
+            (
+                "fit",
+                f"loss residual max {self.loss_residual_max:.3g} W, "
+                f"rms {self.loss_residual_rms:.3g} W",
+            ),
+            ("grid", f"{100 * self.loss_extrapolated:.0f} % of loss nodes extrapolated"),
+            ("limit", f"torque limit from {self.torque_limit}; inertia from {self.inertia}"),
         ]
-        lines += [f"  note  {n}" for n in self.notes]
-        return "\n".join(lines)
+        return describe(head, rows, self.notes)

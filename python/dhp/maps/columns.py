@@ -8,10 +8,9 @@ unknown, unit-less and ambiguous columns with the nearest valid name.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping
-
 from dhp._dhp import MapError
 from dhp._lib import tables
+from dhp._lib.columns import IGNORED, also_unknown, by_quantity, known, unknown
 from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, PA_PER_BAR, RAD_S_PER_RPM
 
 __all__ = [
@@ -48,7 +47,6 @@ UNITS: dict[str, tuple[str, float]] = {
     "displacement_cc_rev": ("displacement", M3RAD_PER_CC_REV),
     "displacement_m3_rad": ("displacement", 1.0),
 }
-IGNORED = frozenset({"comment", "note", "source", "curve"})
 QUANTITY_HINT = {
     "speed": "speed_rpm or speed_rad_s",
     "pressure": "pressure_bar, pressure_mpa, pressure_kpa, pressure_pa or pressure_psi",
@@ -72,40 +70,11 @@ SCHEMA = tables.Schema(
 )
 
 
-def by_quantity(
-    table: tables.Table,
-    units: Mapping[str, tuple[str, float]],
-    ignored: Collection[str],
-    required: Mapping[str, str],
-) -> dict[str, str]:
-    """Quantity -> column of `table` (whose columns are all in `units` or `ignored`),
-    refusing a quantity given twice and a `required` one missing (its hint: the
-    column names that give it). Shared by pump maps and drive maps."""
-    found: dict[str, str] = {}
-    for column in table.frame.columns:
-        if column in ignored:
-            continue
-        quantity = units[column][0]
-        if quantity in found:
-            raise table.fail(
-                f"{quantity} is given twice, also as {table.header(found[quantity])}",
-                column=column,
-            )
-        found[quantity] = column
-    for quantity, hint in required.items():
-        if quantity not in found:
-            raise table.fail(
-                f"no {quantity} column: add one of {hint}; the columns are "
-                + ", ".join(table.header(c) for c in table.frame.columns)
-            )
-    return found
-
-
 def quantities(table: tables.Table) -> dict[str, str]:
     """Quantity -> column of `table`, refusing unknown, unit-less and ambiguous columns."""
-    unknown = [c for c in table.frame.columns if c not in UNITS and c not in IGNORED]
-    if unknown:
-        column, others = unknown[0], unknown[1:]
+    strange = unknown(table, UNITS)
+    if strange:
+        column, others = strange[0], strange[1:]
         stem = column.split("_")[0]
         near = _guess(table.headers.get(column, column))
         if stem in QUANTITY_HINT:
@@ -114,20 +83,12 @@ def quantities(table: tables.Table) -> dict[str, str]:
             message = "unknown column"
         if near:
             message += f" (did you mean {near}?)"
-        if others:
-            message += "; also unknown: " + ", ".join(table.header(c) for c in others)
-        guesses = [(table.headers.get(c, c), _guess(table.headers.get(c, c))) for c in unknown]
+        message += also_unknown(table, others)
+        guesses = [(table.headers.get(c, c), _guess(table.headers.get(c, c))) for c in strange]
         shown = [f"{h!r}: {g!r}" for h, g in guesses if g is not None]
         if shown:
             message += "; rename, or map with columns={" + ", ".join(shown) + "}"
-        message += (
-            "; known columns are "
-            + ", ".join(sorted(UNITS))
-            + " (and "
-            + ", ".join(sorted(IGNORED))
-            + " for text)"
-        )
-        raise table.fail(message, column=column)
+        raise table.fail(message + known(UNITS), column=column)
     found = by_quantity(table, UNITS, IGNORED, {q: QUANTITY_HINT[q] for q in ("speed", "pressure")})
     if not any(q in found for q in FLOW_GROUP) and not any(q in found for q in TORQUE_GROUP):
         raise table.fail("no flow or torque column: add flow_lpm and/or torque_nm")

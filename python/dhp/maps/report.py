@@ -1,13 +1,15 @@
 """What ingestion did with a data file: :class:`MapReport` (ranges, fit, extrapolation).
 
-A leaf module: it imports nothing from dhp, so :mod:`dhp.pump.unit` can name the type
-without importing the reader.
+A leaf module: it imports nothing from dhp but the leaf :mod:`dhp._lib.report` (the
+layout both ingestion reports share), so :mod:`dhp.pump.unit` can name the type without
+importing the reader.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+
+from dhp._lib.report import RPM_PER_RAD_S, describe
 
 __all__ = ["MapReport"]
 
@@ -46,17 +48,27 @@ class MapReport:
 
     def describe(self) -> str:
         """A few lines for a human."""
-        rpm = 60 / (2 * math.pi)
-        lines = [
+        rpm = RPM_PER_RAD_S
+        head = (
             f"{self.source}: {self.kind} unit, {self.points} points "
-            f"({self.flow_points} flow, {self.torque_points} torque)",
-            f"  data  speed {self.speed_data[0] * rpm:.0f}–"
-            f"{self.speed_data[1] * rpm:.0f} rpm, pressure "
-            f"{self.pressure_data[0] / 1e5:.1f}–{self.pressure_data[1] / 1e5:.1f} bar",
-            f"  fit   flow residual max {self.flow_residual_max / _M3S_PER_LPM:.3g} L/min, "
-            f"torque residual max {self.torque_residual_max:.3g} N·m",
-            f"  grid  {100 * self.leakage_extrapolated:.0f} % of leakage nodes and "
-            f"{100 * self.torque_extrapolated:.0f} % of torque nodes extrapolated",
+            f"({self.flow_points} flow, {self.torque_points} torque)"
+        )
+        rows = [
+            (
+                "data",
+                f"speed {self.speed_data[0] * rpm:.0f}–{self.speed_data[1] * rpm:.0f} rpm, "
+                f"pressure {self.pressure_data[0] / 1e5:.1f}–"
+                f"{self.pressure_data[1] / 1e5:.1f} bar",
+            ),
+            (
+                "fit",
+                f"flow residual max {self.flow_residual_max / _M3S_PER_LPM:.3g} L/min, "
+                f"torque residual max {self.torque_residual_max:.3g} N·m",
+            ),
+            (
+                "grid",
+                f"{100 * self.leakage_extrapolated:.0f} % of leakage nodes and "
+                f"{100 * self.torque_extrapolated:.0f} % of torque nodes extrapolated",
+            ),
         ]
-        lines += [f"  note  {n}" for n in self.notes]
-        return "\n".join(lines)
+        return describe(head, rows, self.notes)
