@@ -9,6 +9,7 @@ Each class is tried with several members, not only the issue's examples.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import get_args
 
 import pytest
 
@@ -117,23 +118,29 @@ def test_unknown_names_are_errors_that_suggest_the_valid_one(tmp_path, text, exp
             "[designs] 'n' must be an integer or a non-empty list of integers, got '3' (a string)",
         ),
         ("[designs]\nsizes_cc = [4, 8]\nn = 2.5\n", "'n' must be an integer"),
-        ('[designs]\nsizes_cc = [4, 8]\nn = [2, "3"]\n', "'3' (a string) in it is not"),
+        ('[designs]\nsizes_cc = [4, 8]\nn = [2, "3"]\n', "; n[1] is '3' (a string)"),
         (
             '[designs]\nsizes_cc = "2,4,8"\n',
             "'sizes_cc' must be a number or a non-empty list of numbers, got '2,4,8' (a string)",
         ),
-        ("[designs]\nsizes_cc = [4, true]\n", "True (a boolean) in it is not"),
+        ("[designs]\nsizes_cc = [4, true]\n", "; sizes_cc[1] is True (a boolean)"),
         ("[designs]\nsizes_cc = [4, nan]\n", "'sizes_cc' must be a number"),
         (
             "[designs]\nsizes_cc = [4, 8]\nmax_total_cc = '20'\n",
             "'max_total_cc' must be a finite number, got '20' (a string)",
         ),
-        ("[designs]\nfamily = 3\n", "'family' must be a string, got 3 (an integer)"),
+        (
+            "[designs]\nfamily = 3\n",
+            "'family' must be one of grid, list, binary, equal, geometric, got 3 (an integer)",
+        ),
         (
             "[designs]\nfamily = 'list'\ndesigns_cc = [4, 8]\n",
             "'designs_cc' must be a non-empty list of non-empty lists of numbers",
         ),
-        ("[designs]\nfamily = 'list'\ndesigns_cc = [[4, '8']]\n", "'8' (a string) in it is not"),
+        (
+            "[designs]\nfamily = 'list'\ndesigns_cc = [[4, '8']]\n",
+            "; designs_cc[0][1] is '8' (a string)",
+        ),
         (
             "[designs]\nfamily = 'binary'\nsmallest_cc = [2]\n",
             "'smallest_cc' must be a finite number, got [2] (a list)",
@@ -143,21 +150,25 @@ def test_unknown_names_are_errors_that_suggest_the_valid_one(tmp_path, text, exp
         (SMALL + "[loads]\npressures_mpa = {a = 1}\n", "got {'a': 1} (a table)"),
         (
             SMALL + "[pump]\nspeed_range_rpm = 500\n",
-            "'speed_range_rpm' must be a list of two numbers, [low, high], got 500 (an integer)",
+            "'speed_range_rpm' must be a list of two numbers, e.g. [500, 1700], "
+            "got 500 (an integer)",
         ),
         (SMALL + "[pump]\nspeed_range_rpm = [500, 1000, 1700]\n", "list of two numbers"),
         (
             SMALL + "[pump]\nfamily = 'azpw-4'\n",
             "'family' must be a non-empty list of strings, got 'azpw-4' (a string)",
         ),
-        (SMALL + "[pump]\nfamily = ['azpw-4', 8]\n", "8 (an integer) in it is not"),
+        (SMALL + "[pump]\nfamily = ['azpw-4', 8]\n", "; family[1] is 8 (an integer)"),
         (SMALL + "[cycle]\nsource = 1\n", "'source' must be a string"),
         (SMALL + "[cycle]\nsource = 'c.csv'\nskip_rows = '2'\n", "'skip_rows' must be an integer"),
         (
             SMALL + "[cycle]\nsource = 'c.csv'\ncolumns = {a = 1}\n",
-            "'columns' must be a table of the file's headers to dhp names",
+            '\'columns\' must be a non-empty table of strings, e.g. {"Time [s]" = "t_s"}',
         ),
-        (SMALL + "[cycle]\nsource = 'c.csv'\ncolumns = ['t_s']\n", "'columns' must be a table"),
+        (
+            SMALL + "[cycle]\nsource = 'c.csv'\ncolumns = ['t_s']\n",
+            "'columns' must be a non-empty table",
+        ),
     ],
 )
 def test_wrong_types_name_the_key_the_value_and_the_type(tmp_path, text, expected):
@@ -234,10 +245,71 @@ def test_the_schema_is_explicit_and_has_one_place_for_arrays_of_tables():
     assert set(sweep_config.DIALECT) <= set(sweep_config.SCHEMA["cycle"].keys)
     assert set(sweep_config.DIALECT) <= set(sweep_config.SCHEMA["cycles"].keys)
     assert {k for keys in sweep_config.FAMILIES.values() for k in keys} < every
+    # The families and policies the semantic checks know are the values the types allow.
+    assert tuple(sweep_config.FAMILIES) == get_args(sweep_config.DesignFamily)
+    assert tuple(sweep_config.POLICY_KEYS) == get_args(sweep_config.PolicyName)
     # The array of tables is read as a list, and its keys checked.
-    found = sweep_config.tables({"cycles": [{"source": "a"}, {"source": "b"}]}, "x.toml")
-    assert [t["source"] for t in found["cycles"]] == ["a", "b"]
+    found = sweep_config.parse({"cycles": [{"source": "a"}, {"source": "b"}]}, "x.toml")
+    assert [t.source for t in found.cycles] == ["a", "b"]
     with pytest.raises(dhp.InputError, match=r"\[cycles\] unknown key 'weigth'"):
-        sweep_config.tables({"cycles": [{"source": "a", "weigth": 1}]}, "x.toml")
+        sweep_config.parse({"cycles": [{"source": "a", "weigth": 1}]}, "x.toml")
     with pytest.raises(dhp.InputError, match=r"array of tables \(\[\[cycles\]\]\)"):
-        sweep_config.tables({"cycles": {"source": "a"}}, "x.toml")
+        sweep_config.parse({"cycles": {"source": "a"}}, "x.toml")
+    with pytest.raises(
+        dhp.InputError, match=r"^x.toml: \[cycles\] 'weight' must be a finite number"
+    ):
+        sweep_config.parse({"cycles": [{"source": "a"}, {"source": "b", "weight": "2"}]}, "x.toml")
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        # TOML's nan and inf are numbers; a configuration's are finite.
+        ("[designs]\nsizes_cc = [4, inf]\n", "; sizes_cc[1] is inf (not a finite number)"),
+        (
+            "[designs]\nsizes_cc = [4]\nmax_total_cc = nan\n",
+            "[designs] 'max_total_cc' must be a finite number, got nan (not a finite number)",
+        ),
+        (SMALL + "[pump]\nspeed_range_rpm = [500, inf]\n", "'speed_range_rpm' must be a list"),
+        # A path into nested lists names the item.
+        (
+            "[designs]\nfamily = 'list'\ndesigns_cc = [[4, 8], [2, false]]\n",
+            "[designs] 'designs_cc' must be a non-empty list of non-empty lists of numbers, "
+            "e.g. [[4, 8], [2, 4, 8]], got [[4, 8], [2, False]] (a list); "
+            "designs_cc[1][1] is False (a boolean)",
+        ),
+        # Literal values: the nearest one, from the type.
+        (SMALL + "[control]\npolicy = 'cost-aware'\n", "did you mean 'cost_aware'?"),
+        (
+            SMALL + "[control]\npolicy = 1\n",
+            "'policy' must be one of greedy, min_dwell, cost_aware",
+        ),
+        (SMALL + "[cycle]\nsource = 'c.csv'\nskip_rows = 1.5\n", "'skip_rows' must be an integer"),
+    ],
+)
+def test_types_msgspec_checks_are_said_with_the_key_path(tmp_path, text, expected):
+    with pytest.raises(dhp.InputError) as info:
+        _read(tmp_path, text)
+    assert expected in str(info.value)
+    assert str(info.value).startswith(str(tmp_path / "sweep.toml") + ": ")
+    assert str(info.value).count("\n") == 0
+
+
+def test_whole_numbers_written_as_floats_are_integers(tmp_path):
+    config = _read(tmp_path, SMALL + "[cycle]\nsource = 'paper'\n")
+    assert config.cycle.options == {}
+    table = sweep_config.parse({"cycle": {"source": "c.csv", "skip_rows": 2.0}}, "x.toml")
+    spec = sweep_config._cycle(table.cycle, "x.toml", tmp_path)
+    assert spec.options == {"skip_rows": 2} and isinstance(spec.options["skip_rows"], int)
+
+
+def test_a_cycle_files_keys_make_one_file_format(tmp_path):
+    text = "[cycle]\nsource = 'c.csv'\nseparator = ';'\ndecimal = ','\nskip_rows = 1\n"
+    spec = _read(tmp_path, SMALL + text + "columns = {'Zeit' = 't_s', 'x' = ''}\n").cycle
+    assert spec.format == dhp.FileFormat(
+        separator=";", decimal=",", skip_rows=1, columns={"Zeit": "t_s", "x": None}
+    )
+    assert _read(tmp_path, SMALL + "[cycle]\nsource = 'c.csv'\n").cycle.format == (dhp.FileFormat())
+    # A value the format refuses names the file and the section, on one line.
+    with pytest.raises(dhp.InputError, match=r"sweep.toml: \[cycle\] separator= must be one"):
+        _read(tmp_path, SMALL + "[cycle]\nsource = 'c.csv'\nseparator = ';;'\n")

@@ -1,11 +1,15 @@
-"""The sweep configuration (TOML), read against an explicit schema.
+"""The sweep configuration (TOML), read into typed tables with msgspec.
 
-:data:`SCHEMA` lists every section a configuration may have, every key of each section
-and the type of its value; nothing else is read. An unknown section or key is an error
-that suggests the nearest valid name (or the section a known key belongs in), a value of
-the wrong type names the key, the value and the type expected, and a design set that
-comes out empty (an empty list, a grid whose totals filter out every design, a minimum
-above the maximum) is an error rather than an empty result. Every error is a
+:class:`SweepFile` and its tables (:class:`Designs`, :class:`CycleTable`, ...) are the
+schema: every section a configuration may have, every key of each and the type of its
+value; nothing else is read. msgspec converts the parsed TOML into them (unknown names
+refused, types strict: ``2``, not ``"2"``; ``nan`` and ``inf`` refused), and this module
+turns its error into a message: an unknown section or key suggests the nearest valid
+name (or the section a known key belongs in), a value of the wrong type names the key
+path, the value and the type expected (written from the type itself). The checks no
+type can state follow: a design set that comes out empty (a grid whose totals filter
+out every design, a minimum above the maximum), keys the chosen family or policy does
+not read, sizes and pressures that are not positive. Every error is a
 :class:`dhp.InputError` whose message starts with the file's name, on one line.
 
 A configuration (``examples/sweep.toml`` shows one)::
@@ -27,22 +31,25 @@ A configuration (``examples/sweep.toml`` shows one)::
     speed_range_rpm = [500, 1700]
     family = ["azpw-4", "azpw-5.5", "azpw-8"]
 
-A section is a :class:`Section` of :class:`Key` s in :data:`SCHEMA`; an array of tables
-(a future ``[[cycles]]`` of cycles with weights) is a ``Section(..., many=True)`` there,
-read by :func:`tables` as a list, and nothing else in this module changes.
+A section is a field of :class:`SweepFile`; an array of tables (``[[cycles]]``) is a
+``list`` of its table there. :data:`SCHEMA` is the same, by section name.
 """
-
-from __future__ import annotations
 
 import difflib
 import math
+import re
 import sys
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal, cast, get_args, get_origin, get_type_hints
+
+import msgspec
+import msgspec.inspect as mi
+from msgspec import Meta
 
 from dhp._dhp import ControlSettings, DhpError, InputError, Policy
+from dhp._lib.fileformat import FileFormat
 from dhp.cycles import paper, read
 from dhp.pump.digital import DEFAULT_SPEED_RANGE
 from dhp.sweep.designs import binary, equal, geometric, grid
@@ -51,148 +58,195 @@ from dhp.units import M3RAD_PER_CC_REV, rpm, to_rpm
 __all__ = [
     "SCHEMA",
     "CycleSpec",
-    "Key",
     "Section",
     "SweepConfig",
+    "SweepFile",
     "designs",
+    "parse",
     "read_sweep",
     "sweep_config",
-    "tables",
 ]
 
 Design = tuple[float, ...]
 
+# --- value types (msgspec reads them; messages describe them from these) ----------------
 
-# --- value types ---------------------------------------------------------------------
-
-
-class _Mismatch(Exception):
-    """A value is not of its key's type (the caller adds file, section and key); `item`
-    is the offending element when the value is a list."""
-
-    def __init__(self, item: object = None) -> None:
-        super().__init__()
-        self.item = item
-
-
-def _what(value: object) -> str:
-    """`value` as a message shows it: its TOML type and its text."""
-    kinds: list[tuple[type | tuple[type, ...], str]] = [
-        (bool, "a boolean"),
-        (str, "a string"),
-        (int, "an integer"),
-        (float, "a number"),
-        (list, "a list"),
-        (dict, "a table"),
-    ]
-    kind = next((name for t, name in kinds if isinstance(value, t)), type(value).__name__)
-    text = repr(value)
-    if len(text) > 60:
-        text = text[:57] + "..."
-    return f"{text} ({kind})"
+_MAX = sys.float_info.max
+#: A finite number (TOML's nan and inf are refused); an integer is one too.
+Number = Annotated[float, Meta(ge=-_MAX, le=_MAX)]
+#: A whole number (2 or 2.0), read as a float and used as an int.
+Integer = Annotated[float, Meta(ge=-_MAX, le=_MAX, multiple_of=1)]
+Numbers = Number | Annotated[list[Number], Meta(min_length=1)]  # one is a list of one
+Integers = Integer | Annotated[list[Integer], Meta(min_length=1)]
+Strings = Annotated[list[str], Meta(min_length=1)]
+DesignFamily = Literal["grid", "list", "binary", "equal", "geometric"]
+PolicyName = Literal["greedy", "min_dwell", "cost_aware"]
 
 
-def _number(value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _Mismatch(value)
-    if not math.isfinite(value):
-        raise _Mismatch(value)
-    return float(value)
+def _doc(text: str, **meta: Any) -> Meta:
+    return Meta(description=text, **meta)
 
 
-def _integer(value: object) -> int:
-    number = _number(value)
-    if not number.is_integer():
-        raise _Mismatch(value)
-    return int(number)
+class _Table(msgspec.Struct, forbid_unknown_fields=True, kw_only=True):
+    """A table of the configuration: its keys are its fields (absent: None)."""
 
 
-def _string(value: object) -> str:
-    if not isinstance(value, str):
-        raise _Mismatch(value)
-    return value
+class Designs(_Table):
+    """the designs to score"""
+
+    family: Annotated[DesignFamily, _doc("grid, list, binary, equal or geometric")] = "grid"
+    sizes_cc: Annotated[Numbers | None, _doc("grid: the sizes to combine, cm³/rev")] = None
+    n: Annotated[Integers | None, _doc("units per design (default 3)")] = None
+    min_total_cc: Annotated[Number | None, _doc("grid: smallest total displacement, cm³/rev")] = (
+        None
+    )
+    max_total_cc: Annotated[Number | None, _doc("grid: largest total displacement, cm³/rev")] = None
+    designs_cc: Annotated[
+        Annotated[list[Annotated[list[Number], Meta(min_length=1)]], Meta(min_length=1)] | None,
+        _doc("list: the designs, each a list of cm³/rev", examples=[[[4, 8], [2, 4, 8]]]),
+    ] = None
+    smallest_cc: Annotated[Number | None, _doc("binary: the smallest unit, cm³/rev")] = None
+    total_cc: Annotated[Number | None, _doc("equal, geometric: total displacement, cm³/rev")] = None
+    ratio: Annotated[Number | None, _doc("geometric: ratio of neighbouring sizes")] = None
 
 
-def _list_of(item: Callable[[object], Any], scalar: bool) -> Callable[[object], list[Any]]:
-    """A list of `item` s (a single one a list of one, if `scalar`); never empty."""
+class CycleTable(_Table):
+    """the duty cycle"""
 
-    def parse(value: object) -> list[Any]:
-        if not isinstance(value, list):
-            if not scalar:
-                raise _Mismatch
-            value = [value]
-        if not value:
-            raise _Mismatch
-        parsed = []
-        for v in value:
-            try:
-                parsed.append(item(v))
-            except _Mismatch as exc:
-                raise _Mismatch(v if exc.item is None else exc.item) from None
-        return parsed
-
-    return parse
-
-
-def _pair(value: object) -> tuple[float, float]:
-    numbers = _list_of(_number, scalar=False)(value)
-    if len(numbers) != 2:
-        raise _Mismatch
-    return numbers[0], numbers[1]
-
-
-def _columns(value: object) -> dict[str, str | None]:
-    """A table of the file's headers to dhp's names ("" ignores a column: TOML has no
-    null)."""
-    if not isinstance(value, dict) or not value:
-        raise _Mismatch
-    return {k: (_string(v) or None) for k, v in value.items()}
-
-
-@dataclass(frozen=True)
-class Key:
-    """One key of a section: its type (a parser and its name in messages) and meaning."""
-
-    parse: Callable[[object], Any]
-    expected: str
-    doc: str
-
-
-def _key(kind: str, doc: str) -> Key:
-    parsers: dict[str, tuple[Callable[[object], Any], str]] = {
-        "number": (_number, "a finite number"),
-        "integer": (_integer, "an integer"),
-        "string": (_string, "a string"),
-        "numbers": (_list_of(_number, scalar=True), "a number or a non-empty list of numbers"),
-        "integers": (
-            _list_of(_integer, scalar=True),
-            "an integer or a non-empty list of integers",
+    source: Annotated[str, _doc('"paper", or a cycle file beside the configuration')] = "paper"
+    separator: Annotated[str | None, _doc("the file's field separator")] = None
+    decimal: Annotated[str | None, _doc('"." or ","')] = None
+    skip_rows: Annotated[Integer | None, _doc("lines above the header")] = None
+    encoding: Annotated[str | None, _doc("the file's text encoding")] = None
+    columns: Annotated[
+        Annotated[dict[str, str], Meta(min_length=1)] | None,
+        _doc(
+            'the file\'s headers mapped to t_s, flow_lpm, ... ("" ignores a column)',
+            examples=[{"Time [s]": "t_s"}],
         ),
-        "strings": (_list_of(_string, scalar=False), "a non-empty list of strings"),
-        "pair": (_pair, "a list of two numbers, [low, high]"),
-        "designs": (
-            _list_of(_list_of(_number, scalar=False), scalar=False),
-            "a non-empty list of non-empty lists of numbers, e.g. [[4, 8], [2, 4, 8]]",
+    ] = None
+
+
+class CyclesTable(CycleTable):
+    """several duty cycles, weighted into a machine's mix (instead of [cycle])"""
+
+    weight: Annotated[Number, _doc("repetitions of this cycle in the machine's mix")] = 1.0
+
+
+class Sizing(_Table):
+    """designs scaled to the cycles"""
+
+    flow_percentile: Annotated[
+        Number | None,
+        _doc("scale each design so its largest flow covers this percentile of the cycles' flow"),
+    ] = None
+
+
+class Control(_Table):
+    """the digital controller's switching policy"""
+
+    policy: Annotated[PolicyName, _doc('"greedy" (default), "min_dwell" or "cost_aware"')] = (
+        "greedy"
+    )
+    switch_margin: Annotated[
+        Number | None,
+        _doc(f"greedy's margin, a share of power ({ControlSettings().switch_margin:g})"),
+    ] = None
+    control_period_s: Annotated[
+        Number | None,
+        _doc(f"the controller's period, s ({ControlSettings().control_period:g})"),
+    ] = None
+    dwell_s: Annotated[Number | None, _doc("min_dwell: least time on a combination, s")] = None
+    horizon_s: Annotated[Number | None, _doc("cost_aware: the horizon of the saving, s")] = None
+    switch_energy_j: Annotated[Number | None, _doc("cost_aware: a commutation's cost, J")] = None
+    optimum_penalty_j: Annotated[
+        Number | None, _doc("also each design's optimal schedule at this cost per commutation, J")
+    ] = None
+
+
+class DriveTable(_Table):
+    """the electric drive (optional; without it an ideal speed source)"""
+
+    drives: Annotated[
+        Strings | None, _doc("catalog drive names or drive map files; each design on each")
+    ] = None
+    rated_power_kw: Annotated[
+        Numbers | None, _doc("a family of sizes of each drive (dhp.drives.scaled), kW")
+    ] = None
+
+
+class Loads(_Table):
+    """the load pressures"""
+
+    pressures_mpa: Annotated[Numbers | None, _doc("load pressures, MPa (default [10, 20])")] = None
+
+
+class PumpTable(_Table):
+    """the units and the drive"""
+
+    speed_range_rpm: Annotated[
+        tuple[Number, Number] | None,
+        _doc(
+            "shaft speed range, rpm",
+            examples=[[round(to_rpm(v)) for v in DEFAULT_SPEED_RANGE]],
         ),
-        "columns": (
-            _columns,
-            'a table of the file\'s headers to dhp names, e.g. {"Time [s]" = "t_s"}',
-        ),
-    }
-    parse, expected = parsers[kind]
-    return Key(parse, expected, doc)
+    ] = None
+    family: Annotated[
+        Strings | None, _doc("catalog names or map files the units are built from")
+    ] = None
+
+
+class SweepFile(msgspec.Struct, forbid_unknown_fields=True, kw_only=True):
+    """A sweep configuration as written, its types checked (:func:`parse`)."""
+
+    designs: Designs = msgspec.field(default_factory=Designs)
+    cycle: CycleTable | None = None
+    cycles: list[CyclesTable] = []
+    sizing: Sizing = msgspec.field(default_factory=Sizing)
+    control: Control = msgspec.field(default_factory=Control)
+    drive: DriveTable = msgspec.field(default_factory=DriveTable)
+    loads: Loads = msgspec.field(default_factory=Loads)
+    pump: PumpTable = msgspec.field(default_factory=PumpTable)
 
 
 @dataclass(frozen=True)
 class Section:
-    """A table of the configuration (``many``: an array of tables, ``[[name]]``)."""
+    """A section of :class:`SweepFile`: its table and whether it is an array of tables
+    (``many``, ``[[name]]``)."""
 
-    keys: Mapping[str, Key]
-    doc: str
+    table: type[_Table]
     many: bool = False
 
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The keys it may have."""
+        return self.table.__struct_fields__
 
-# --- the schema ------------------------------------------------------------------------
+    @property
+    def doc(self) -> str:
+        """What it is for."""
+        return (self.table.__doc__ or "").strip()
+
+
+def _fields(table: type[msgspec.Struct]) -> dict[str, mi.Field]:
+    """A table's keys and their types, as msgspec sees them."""
+    return {f.name: f for f in cast(mi.StructType, mi.type_info(table)).fields}
+
+
+def _sections() -> dict[str, Section]:
+    found = {}
+    for f in _fields(SweepFile).values():
+        t, many = f.type, isinstance(f.type, mi.ListType)
+        if isinstance(t, mi.ListType):
+            t = t.item_type
+        if isinstance(t, mi.UnionType):  # an optional table: Table | None
+            t = next(m for m in t.types if isinstance(m, mi.StructType))
+        found[f.name] = Section(cast(type[_Table], cast(mi.StructType, t).cls), many)
+    return found
+
+
+#: Every section by name (derived from :class:`SweepFile`).
+SCHEMA: dict[str, Section] = _sections()
 
 #: The keys of ``[designs]`` each family reads (``family`` itself always).
 FAMILIES: dict[str, tuple[str, ...]] = {
@@ -211,109 +265,73 @@ _REQUIRED: dict[str, tuple[str, ...]] = {
 }
 #: Keys of ``[cycle]`` passed straight to :func:`dhp.cycles.read` for a file source.
 DIALECT = ("separator", "decimal", "skip_rows", "encoding", "columns")
-
-SCHEMA: dict[str, Section] = {
-    "designs": Section(
-        {
-            "family": _key("string", "grid, list, binary, equal or geometric"),
-            "sizes_cc": _key("numbers", "grid: the sizes to combine, cm³/rev"),
-            "n": _key("integers", "units per design (default 3)"),
-            "min_total_cc": _key("number", "grid: smallest total displacement, cm³/rev"),
-            "max_total_cc": _key("number", "grid: largest total displacement, cm³/rev"),
-            "designs_cc": _key("designs", "list: the designs, each a list of cm³/rev"),
-            "smallest_cc": _key("number", "binary: the smallest unit, cm³/rev"),
-            "total_cc": _key("number", "equal, geometric: total displacement, cm³/rev"),
-            "ratio": _key("number", "geometric: ratio of neighbouring sizes"),
-        },
-        "the designs to score",
-    ),
-    "cycle": Section(
-        {
-            "source": _key("string", '"paper", or a cycle file beside the configuration'),
-            "separator": _key("string", "the file's field separator"),
-            "decimal": _key("string", '"." or ","'),
-            "skip_rows": _key("integer", "lines above the header"),
-            "encoding": _key("string", "the file's text encoding"),
-            "columns": _key("columns", "the file's headers mapped to t_s, flow_lpm, ..."),
-        },
-        "the duty cycle",
-    ),
-    "cycles": Section(
-        {
-            "source": _key("string", '"paper", or a cycle file beside the configuration'),
-            "weight": _key("number", "repetitions of this cycle in the machine's mix (default 1)"),
-            "separator": _key("string", "the file's field separator"),
-            "decimal": _key("string", '"." or ","'),
-            "skip_rows": _key("integer", "lines above the header"),
-            "encoding": _key("string", "the file's text encoding"),
-            "columns": _key("columns", "the file's headers mapped to t_s, flow_lpm, ..."),
-        },
-        "several duty cycles, weighted into a machine's mix (instead of [cycle])",
-        many=True,
-    ),
-    "sizing": Section(
-        {
-            "flow_percentile": _key(
-                "number",
-                "scale each design so its largest flow covers this percentile of the "
-                "cycles' flow, in (0, 100]",
-            )
-        },
-        "designs scaled to the cycles",
-    ),
-    "control": Section(
-        {
-            "policy": _key("string", '"greedy" (default), "min_dwell" or "cost_aware"'),
-            "switch_margin": _key(
-                "number",
-                f"greedy's margin, a share of power ({ControlSettings().switch_margin:g})",
-            ),
-            "control_period_s": _key(
-                "number",
-                f"the controller's period, s ({ControlSettings().control_period:g})",
-            ),
-            "dwell_s": _key("number", "min_dwell: least time on a combination, s"),
-            "horizon_s": _key("number", "cost_aware: the horizon of the saving, s"),
-            "switch_energy_j": _key("number", "cost_aware: a commutation's cost, J"),
-            "optimum_penalty_j": _key(
-                "number", "also each design's optimal schedule at this cost per commutation, J"
-            ),
-        },
-        "the digital controller's switching policy",
-    ),
-    "drive": Section(
-        {
-            "drives": _key(
-                "strings",
-                "catalog drive names or drive map files; each design is scored on each",
-            ),
-            "rated_power_kw": _key(
-                "numbers",
-                "a family of sizes of each drive (dhp.drives.scaled), rated power in kW",
-            ),
-        },
-        "the electric drive (optional; without it an ideal speed source)",
-    ),
-    "loads": Section(
-        {"pressures_mpa": _key("numbers", "load pressures, MPa (default [10, 20])")},
-        "the load pressures",
-    ),
-    "pump": Section(
-        {
-            "speed_range_rpm": _key(
-                "pair",
-                "shaft speed range, rpm (default ["
-                + ", ".join(f"{to_rpm(v):g}" for v in DEFAULT_SPEED_RANGE)
-                + "])",
-            ),
-            "family": _key("strings", "catalog names or map files the units are built from"),
-        },
-        "the units and the drive",
-    ),
+#: The keys of ``[control]`` each policy reads (``policy``, the period and the optimum
+#: always).
+POLICY_KEYS = {
+    "greedy": ("switch_margin",),
+    "min_dwell": ("dwell_s", "switch_margin"),
+    "cost_aware": ("horizon_s", "switch_energy_j"),
 }
 
 
-# --- reading ---------------------------------------------------------------------------
+# --- messages ---------------------------------------------------------------------------
+
+
+def _what(value: object) -> str:
+    """`value` as a message shows it: its text and its TOML type."""
+    kinds: list[tuple[type | tuple[type, ...], str]] = [
+        (bool, "a boolean"),
+        (str, "a string"),
+        (int, "an integer"),
+        (float, "a number"),
+        (list, "a list"),
+        (dict, "a table"),
+    ]
+    kind = next((name for t, name in kinds if isinstance(value, t)), type(value).__name__)
+    if isinstance(value, float) and not math.isfinite(value):
+        kind = "not a finite number"
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + "..."
+    return f"{text} ({kind})"
+
+
+def _toml(value: object) -> str:
+    """`value` as TOML writes it (for examples in messages)."""
+    if isinstance(value, dict):
+        return "{" + ", ".join(f'"{k}" = {_toml(v)}' for k, v in value.items()) + "}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return f'"{value}"' if isinstance(value, str) else f"{value:g}"
+
+
+def _expected(t: mi.Type, plural: bool = False, alone: bool = True) -> str:
+    """What a value of type `t` must be, in words (``an integer or a non-empty list of
+    integers``); a number on its own is ``a finite number``."""
+    if isinstance(t, mi.Metadata):
+        examples = (t.extra_json_schema or {}).get("examples")
+        text = _expected(t.type, plural, alone)
+        return f"{text}, e.g. {_toml(examples[0])}" if examples and not plural else text
+    if isinstance(t, mi.UnionType):
+        kinds = [m for m in t.types if not isinstance(m, mi.NoneType)]
+        return " or ".join(_expected(m, plural, len(kinds) == 1) for m in kinds)
+    if isinstance(t, mi.ListType):
+        kind = "non-empty list" if t.min_length else "list"
+        noun = f"{kind}s" if plural else f"a {kind}"
+        return f"{noun} of {_expected(t.item_type, True)}"
+    if isinstance(t, mi.TupleType):
+        count = {2: "two"}.get(len(t.item_types), str(len(t.item_types)))
+        return f"a list of {count} {_expected(t.item_types[0], True)}"
+    if isinstance(t, mi.DictType):
+        kind = "non-empty table" if t.min_length else "table"
+        return f"a {kind} of {_expected(t.value_type, True)}"
+    if isinstance(t, mi.FloatType):
+        if t.multiple_of == 1:
+            return "integers" if plural else "an integer"
+        return "numbers" if plural else "a finite number" if alone else "a number"
+    if isinstance(t, mi.StrType):
+        return "strings" if plural else "a string"
+    return "tables" if plural else "a table"
 
 
 def _nearest(name: str, valid: Sequence[str]) -> str | None:
@@ -326,76 +344,99 @@ def _home(key: str) -> str | None:
     return next((name for name, s in SCHEMA.items() if key in s.keys), None)
 
 
-def tables(config: Mapping[str, Any], source: str) -> dict[str, list[Mapping[str, Any]]]:
-    """The configuration's sections, each a list of tables (one for a plain table, none
-    when absent), after refusing anything :data:`SCHEMA` does not know.
-
-    Raises :class:`dhp.InputError`: an unknown section or key (with the nearest valid
-    name), or a section that is not a table.
-    """
-    found: dict[str, list[Mapping[str, Any]]] = {name: [] for name in SCHEMA}
-    for name, value in config.items():
-        section = SCHEMA.get(name)
-        if section is None:
-            home = _home(name)
-            if home is not None:
-                raise InputError(f"{source}: '{name}' belongs in a [{home}] table")
-            near = _nearest(name, list(SCHEMA))
-            hint = f"; did you mean [{near}]?" if near else ""
-            what = f"section [{name}]" if isinstance(value, (dict, list)) else f"key '{name}'"
-            raise InputError(f"{source}: unknown {what}{hint} (sections: {', '.join(SCHEMA)})")
-        if section.many:
-            items = value if isinstance(value, list) else None
-            if items is None or not all(isinstance(t, dict) for t in items):
-                raise InputError(
-                    f"{source}: '{name}' must be an array of tables ([[{name}]]), "
-                    f"got {_what(value)}"
-                )
-        else:
-            if not isinstance(value, dict):
-                raise InputError(
-                    f"{source}: '{name}' must be a table ([{name}]), got {_what(value)}"
-                )
-            items = [value]
-        for table in items:
-            for key in table:
-                if key in section.keys:
-                    continue
-                home = _home(key)
-                if home is not None:
-                    hint = f"; '{key}' belongs in [{home}]"
-                else:
-                    near = _nearest(key, list(section.keys))
-                    hint = f"; did you mean '{near}'?" if near else ""
-                raise InputError(
-                    f"{source}: [{name}] unknown key '{key}'{hint} "
-                    f"(keys: {', '.join(section.keys)})"
-                )
-        found[name] = list(items)
-    return found
-
-
-def _value(table: Mapping[str, Any], section: str, key: str, source: str, default: Any) -> Any:
-    """`table[key]` parsed by its schema type (`default`, unparsed, when absent)."""
-    if key not in table:
-        return default
-    spec = SCHEMA[section].keys[key]
-    value = table[key]
-    try:
-        return spec.parse(value)
-    except _Mismatch as exc:
-        inner = (
-            f"; {_what(exc.item)} in it is not"
-            if isinstance(value, (list, dict)) and exc.item is not None
-            else ""
+def _unknown(name: str, section: str | None, config: Mapping[str, Any]) -> str:
+    """The message for an unknown `name` at the top (`section` None) or in a section."""
+    home = _home(name)
+    if section is None:
+        if home is not None:
+            return f"'{name}' belongs in a [{home}] table"
+        near = _nearest(name, list(SCHEMA))
+        hint = f"; did you mean [{near}]?" if near else ""
+        what = (
+            f"section [{name}]" if isinstance(config.get(name), (dict, list)) else f"key '{name}'"
         )
-        raise InputError(
-            f"{source}: [{section}] '{key}' must be {spec.expected}, got {_what(value)}{inner}"
-        ) from None
+        return f"unknown {what}{hint} (sections: {', '.join(SCHEMA)})"
+    keys = SCHEMA[section].keys
+    if home is not None:
+        hint = f"; '{name}' belongs in [{home}]"
+    else:
+        near = _nearest(name, keys)
+        hint = f"; did you mean '{near}'?" if near else ""
+    return f"[{section}] unknown key '{name}'{hint} (keys: {', '.join(keys)})"
 
 
-def _one(found: dict[str, list[Mapping[str, Any]]], name: str) -> Mapping[str, Any]:
-    return found[name][0] if found[name] else {}
+_STEP = re.compile(r"\.(\w+)|\[(\d+)\]|\[\.\.\.\]")
+
+
+def _refusal(error: msgspec.ValidationError, config: Mapping[str, Any]) -> str:
+    """msgspec's `error` (``Expected `int`, got `str` - at `$.designs.n[1]```) as this
+    module says it: the key path, the value and the type expected."""
+    what, at, path = str(error).rpartition(" - at `$")
+    if not at:
+        what, path = str(error), "`"
+    steps: list[str | int | None] = [
+        m[1] or (int(m[2]) if m[2] else None) for m in _STEP.finditer(path[:-1])
+    ]
+    unknown = re.fullmatch(r"Object contains unknown field `(.*)`", what, re.S)
+    if unknown:
+        return _unknown(unknown[1], None if not steps else str(steps[0]), config)
+    name = str(steps[0])
+    section = SCHEMA[name]
+    table = config[name]
+    rest = steps[1:]
+    if section.many and rest and isinstance(rest[0], int) and isinstance(table, list):
+        table, rest = table[rest[0]], rest[1:]
+    if not rest:
+        kind = f"an array of tables ([[{name}]])" if section.many else f"a table ([{name}])"
+        return f"'{name}' must be {kind}, got {_what(config[name])}"
+    key = str(rest[0])
+    value = table[key]
+    spec = _fields(section.table)[key]
+    literal = _choices(section.table, key)
+    if literal is not None and isinstance(value, str):
+        near = _nearest(value, literal)
+        hint = f"; did you mean '{near}'?" if near else ""
+        return f"[{name}] {key} '{value}' is not one of {', '.join(literal)}{hint}"
+    item: object = value
+    where = key
+    for step in rest[1:]:
+        if not isinstance(step, int) or not isinstance(item, list):
+            break  # a table's value: msgspec names no key
+        item, where = item[step], f"{where}[{step}]"
+    inner = f"; {where} is {_what(item)}" if item is not value else ""
+    expected = _expected(spec.type) if literal is None else "one of " + ", ".join(literal)
+    return f"[{name}] '{key}' must be {expected}, got {_what(value)}{inner}"
+
+
+def _choices(table: type[_Table], key: str) -> tuple[str, ...] | None:
+    """The values a key of literal type may take, in the order written."""
+    hint = get_type_hints(table, include_extras=True)[key]
+    while get_origin(hint) is Annotated:
+        hint = get_args(hint)[0]
+    return get_args(hint) if get_origin(hint) is Literal else None
+
+
+def parse(config: Mapping[str, Any], source: str) -> SweepFile:
+    """A parsed configuration (TOML's tables as dicts) as a :class:`SweepFile`.
+
+    Raises :class:`dhp.InputError` naming `source`: an unknown section or key (with the
+    nearest valid name), a section that is not a table, a value of the wrong type.
+    """
+    try:
+        return msgspec.convert(config, SweepFile, strict=True)
+    except msgspec.ValidationError as exc:
+        raise InputError(f"{source}: {_refusal(exc, config)}") from None
+
+
+# --- what the types cannot say ----------------------------------------------------------
+
+
+def _listed(value: float | list[float]) -> list[float]:
+    return value if isinstance(value, list) else [value]
+
+
+def _given(table: _Table) -> list[str]:
+    return [k for k in table.__struct_fields__ if getattr(table, k) is not None]
 
 
 def _positive(values: Sequence[float], where: str, unit: str) -> None:
@@ -404,20 +445,29 @@ def _positive(values: Sequence[float], where: str, unit: str) -> None:
         raise InputError(f"{where} must be positive ({unit}), got {bad[0]:g}")
 
 
+def _needed(table: _Table, key: str, where: str) -> Any:
+    """`table`'s value of `key`, which the family or policy needs."""
+    value = getattr(table, key)
+    if value is None:
+        spec = cast(mi.Metadata, _fields(type(table))[key].type)
+        doc = (spec.extra_json_schema or {})["description"]
+        raise InputError(f"{where} needs '{key}' ({doc})")
+    return value
+
+
 def designs(config: Mapping[str, Any], source: str) -> list[Design]:
     """The designs (tuples of displacements, m³/rad) a configuration's ``[designs]``
     table names; never an empty list.
 
     Raises :class:`dhp.InputError` naming `source`, the section and the key.
     """
-    table = _one(tables(config, source), "designs")
-    family = _value(table, "designs", "family", source, "grid")
+    return _designs(parse(config, source).designs, source)
+
+
+def _designs(table: Designs, source: str) -> list[Design]:
+    family = table.family
     where = f"{source}: [designs] family '{family}'"
-    if family not in FAMILIES:
-        near = _nearest(str(family), list(FAMILIES))
-        hint = f"; did you mean '{near}'?" if near else ""
-        raise InputError(f"{where} is not one of {', '.join(FAMILIES)}{hint}")
-    for key in table:
+    for key in _given(table):
         if key != "family" and key not in FAMILIES[family]:
             users = [f for f, keys in FAMILIES.items() if key in keys]
             raise InputError(
@@ -425,21 +475,15 @@ def designs(config: Mapping[str, Any], source: str) -> list[Design]:
                 f"{family} reads {', '.join(FAMILIES[family])})"
             )
     for key in _REQUIRED[family]:
-        if key not in table:
-            raise InputError(f"{where} needs '{key}' ({SCHEMA['designs'].keys[key].doc})")
-
-    def get(key: str, default: Any = None) -> Any:
-        return _value(table, "designs", key, source, default)
-
-    counts: list[int] = get("n", [3])
+        _needed(table, key, where)
+    counts = [int(k) for k in _listed(table.n if table.n is not None else 3)]
     bad = [k for k in counts if k < 1]
     if bad:
         raise InputError(f"{where}: 'n' must be at least 1 unit per design, got {bad[0]}")
-    found: list[Design]
     if family == "grid":
-        sizes: list[float] = get("sizes_cc")
+        sizes = _listed(_needed(table, "sizes_cc", where))
         _positive(sizes, f"{where}: every size in 'sizes_cc'", "cm³/rev")
-        lo, hi = get("min_total_cc"), get("max_total_cc")
+        lo, hi = table.min_total_cc, table.max_total_cc
         if lo is not None and hi is not None and lo > hi:
             raise InputError(
                 f"{where}: min_total_cc {lo:g} is above max_total_cc {hi:g}: no design fits"
@@ -453,20 +497,19 @@ def designs(config: Mapping[str, Any], source: str) -> list[Design]:
             )
         return found
     if family == "list":
-        listed: list[list[float]] = get("designs_cc")
+        listed: list[list[float]] = _needed(table, "designs_cc", where)
         for k, design in enumerate(listed):
             _positive(design, f"{where}: every size of designs_cc[{k}]", "cm³/rev")
         return [tuple(x * M3RAD_PER_CC_REV for x in design) for design in listed]
-    total = get("total_cc")
-    if total is not None:
-        _positive([total], f"{where}: 'total_cc'", "cm³/rev")
     if family == "binary":
-        smallest: float = get("smallest_cc")
+        smallest: float = _needed(table, "smallest_cc", where)
         _positive([smallest], f"{where}: 'smallest_cc'", "cm³/rev")
         return [binary(k, smallest) for k in counts]
+    total: float = _needed(table, "total_cc", where)
+    _positive([total], f"{where}: 'total_cc'", "cm³/rev")
     if family == "equal":
         return [equal(k, total) for k in counts]
-    ratio: float = get("ratio")
+    ratio: float = _needed(table, "ratio", where)
     _positive([ratio], f"{where}: 'ratio'", "a ratio of sizes")
     return [geometric(k, ratio, total) for k in counts]
 
@@ -474,25 +517,31 @@ def designs(config: Mapping[str, Any], source: str) -> list[Design]:
 @dataclass(frozen=True)
 class CycleSpec:
     """Where a sweep's cycle comes from: ``"paper"``, or a file (`path`) read by
-    :func:`dhp.cycles.read` with `options` (its dialect: separator, decimal, ...)."""
+    :func:`dhp.cycles.read` in `format` (a :class:`dhp.FileFormat` of the table's
+    `options`: separator, decimal, ...)."""
 
     source: str
     path: Path | None = None
     options: dict[str, Any] = field(default_factory=dict)
     weight: float = 1.0
+    format: FileFormat = field(default_factory=FileFormat)
 
     def load(self) -> Any:
         """The :class:`dhp.cycles.Cycle`."""
         if self.path is None:
             return paper()
-        return read(self.path, **self.options)
+        return read(self.path, format=self.format)
 
 
-def _cycle(table: Mapping[str, Any], source: str, base: Path, section: str = "cycle") -> CycleSpec:
-    name: str = _value(table, section, "source", source, "paper")
-    options = {k: _value(table, section, k, source, None) for k in DIALECT if k in table}
-    weight: float = _value(table, section, "weight", source, 1.0) if section == "cycles" else 1.0
-    if not (math.isfinite(weight) and weight > 0):
+def _cycle(table: CycleTable, source: str, base: Path, section: str = "cycle") -> CycleSpec:
+    name = table.source
+    options = {k: getattr(table, k) for k in DIALECT if getattr(table, k) is not None}
+    if "skip_rows" in options:
+        options["skip_rows"] = int(options["skip_rows"])
+    if "columns" in options:  # "" ignores a column: TOML has no null
+        options["columns"] = {k: v or None for k, v in options["columns"].items()}
+    weight = table.weight if isinstance(table, CyclesTable) else 1.0
+    if not weight > 0:
         raise InputError(
             f"{source}: [[cycles]] '{name}': 'weight' must be positive, got {weight:g}"
         )
@@ -503,16 +552,20 @@ def _cycle(table: Mapping[str, Any], source: str, base: Path, section: str = "cy
                 '(source = "paper" is built in)'
             )
         return CycleSpec(name, weight=weight)
-    return CycleSpec(name, base / name, options, weight)
+    try:
+        fmt = FileFormat(**options)
+    except InputError as exc:
+        raise InputError(f"{source}: [{section}] {exc}") from None
+    return CycleSpec(name, base / name, options, weight, fmt)
 
 
-def _cycles(found: dict[str, list[Mapping[str, Any]]], source: str, base: Path) -> list[CycleSpec]:
+def _cycles(checked: SweepFile, source: str, base: Path) -> list[CycleSpec]:
     """The cycles: one ``[cycle]`` (default the paper's) or several ``[[cycles]]``."""
-    if found["cycle"] and found["cycles"]:
+    if checked.cycle is not None and checked.cycles:
         raise InputError(f"{source}: give one [cycle] or several [[cycles]], not both")
-    if not found["cycles"]:
-        return [_cycle(_one(found, "cycle"), source, base)]
-    specs = [_cycle(t, source, base, "cycles") for t in found["cycles"]]
+    if not checked.cycles:
+        return [_cycle(checked.cycle or CycleTable(), source, base)]
+    specs = [_cycle(t, source, base, "cycles") for t in checked.cycles]
     sources = [s.source for s in specs]
     twice = sorted({s for s in sources if sources.count(s) > 1})
     if twice:
@@ -555,86 +608,66 @@ class SweepConfig:
         return self.cycles[0]
 
 
-#: The keys of ``[control]`` each policy reads (``policy``, the period and the optimum
-#: always).
-POLICY_KEYS = {
-    "greedy": ("switch_margin",),
-    "min_dwell": ("dwell_s", "switch_margin"),
-    "cost_aware": ("horizon_s", "switch_energy_j"),
-}
-
-
-def _control(table: Mapping[str, Any], source: str) -> tuple[ControlSettings, float | None]:
+def _control(table: Control, source: str) -> tuple[ControlSettings, float | None]:
     """The controller's settings (:class:`dhp.ControlSettings`) and the optimum's
     penalty a ``[control]`` table names."""
-
-    def get(key: str, default: Any) -> Any:
-        return _value(table, "control", key, source, default)
-
-    name = get("policy", "greedy")
+    name = table.policy
     where = f"{source}: [control] policy '{name}'"
-    if name not in POLICY_KEYS:
-        near = _nearest(str(name), list(POLICY_KEYS))
-        hint = f"; did you mean '{near}'?" if near else ""
-        raise InputError(f"{where} is not one of {', '.join(POLICY_KEYS)}{hint}")
-    for key in table:
+    for key in _given(table):
         always = ("policy", "optimum_penalty_j", "control_period_s")
         if key not in always and key not in POLICY_KEYS[name]:
             raise InputError(
                 f"{where} does not read '{key}' (it reads {', '.join(POLICY_KEYS[name])})"
             )
-    penalty = get("optimum_penalty_j", None)
+    penalty = table.optimum_penalty_j
     needs = {"min_dwell": ("dwell_s",), "cost_aware": ("horizon_s", "switch_energy_j")}
-    for key in needs.get(name, ()):
-        if key not in table:
-            raise InputError(f"{where} needs '{key}' ({SCHEMA['control'].keys[key].doc})")
+    given = [_needed(table, key, where) for key in needs.get(name, ())]
     try:
         if name == "min_dwell":
-            policy = Policy.min_dwell(get("dwell_s", None))
+            policy = Policy.min_dwell(*given)
         elif name == "cost_aware":
-            policy = Policy.cost_aware(get("horizon_s", None), get("switch_energy_j", None))
+            policy = Policy.cost_aware(*given)
         else:
             policy = None
         control = ControlSettings(
-            control_period=get("control_period_s", None),
-            switch_margin=get("switch_margin", None),
+            control_period=table.control_period_s,
+            switch_margin=table.switch_margin,
             policy=policy,
         )
     except InputError as exc:
         raise InputError(f"{source}: [control] {exc}") from None
-    if penalty is not None and not (math.isfinite(penalty) and penalty >= 0):
+    if penalty is not None and not penalty >= 0:
         raise InputError(f"{source}: [control] 'optimum_penalty_j' must be >= 0, got {penalty:g}")
     return control, penalty
 
 
 def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepConfig:
-    """Check a parsed sweep configuration against :data:`SCHEMA` (`source` names it in
-    messages; a cycle file is found relative to `base`).
+    """Check a parsed sweep configuration against :class:`SweepFile` (`source` names it
+    in messages; a cycle file is found relative to `base`).
 
     Raises :class:`dhp.InputError` naming `source`, the section and the key.
     """
-    found = tables(config, source)
-    chosen = designs(config, source)
-    loads = _value(_one(found, "loads"), "loads", "pressures_mpa", source, [10.0, 20.0])
+    checked = parse(config, source)
+    chosen = _designs(checked.designs, source)
+    given = checked.loads.pressures_mpa
+    loads = [10.0, 20.0] if given is None else _listed(given)
     _positive(loads, f"{source}: [loads] every pressure in 'pressures_mpa' (load_pressures)", "MPa")
-    pump = _one(found, "pump")
-    default = tuple(to_rpm(v) for v in DEFAULT_SPEED_RANGE)
-    lo, hi = _value(pump, "pump", "speed_range_rpm", source, default)
+    speeds = checked.pump.speed_range_rpm
+    lo, hi = tuple(to_rpm(v) for v in DEFAULT_SPEED_RANGE) if speeds is None else speeds
     if not 0 < lo < hi:
         raise InputError(
             f"{source}: [pump] 'speed_range_rpm' must be [low, high] with 0 < low < high "
             f"(rpm), got [{lo:g}, {hi:g}]"
         )
-    family = _value(pump, "pump", "family", source, ["azpw-4", "azpw-5.5", "azpw-8"])
-    percentile = _value(_one(found, "sizing"), "sizing", "flow_percentile", source, None)
+    family = checked.pump.family or ["azpw-4", "azpw-5.5", "azpw-8"]
+    percentile = checked.sizing.flow_percentile
     if percentile is not None and not (0 < percentile <= 100):
         raise InputError(
             f"{source}: [sizing] 'flow_percentile' must be in (0, 100], got {percentile:g}"
         )
-    control, penalty = _control(_one(found, "control"), source)
-    drive = _one(found, "drive")
-    drives = _value(drive, "drive", "drives", source, [])
-    sizes = _value(drive, "drive", "rated_power_kw", source, None)
+    control, penalty = _control(checked.control, source)
+    drives = checked.drive.drives or []
+    sizes = None if checked.drive.rated_power_kw is None else _listed(checked.drive.rated_power_kw)
     if sizes is not None:
         if not drives:
             raise InputError(f"{source}: [drive] 'rated_power_kw' needs 'drives' to scale")
@@ -644,10 +677,10 @@ def sweep_config(config: Mapping[str, Any], source: str, base: Path) -> SweepCon
         designs=chosen,
         control=control,
         optimum_penalty=penalty,
-        cycles=_cycles(found, source, base),
+        cycles=_cycles(checked, source, base),
         load_pressures=[p * 1e6 for p in loads],
         speed_range=(rpm(lo), rpm(hi)),
-        family=family,
+        family=list(family),
         flow_percentile=percentile,
         drives=list(drives),
         drive_sizes=None if sizes is None else [kw * 1e3 for kw in sizes],
@@ -658,15 +691,13 @@ def read_sweep(path: str | Path) -> SweepConfig:
     """Read and check a sweep configuration file (TOML).
 
     Raises :class:`dhp.InputError` naming the file: missing, unreadable, not TOML, or
-    not what :data:`SCHEMA` allows.
+    not what :class:`SweepFile` allows.
     """
     if sys.version_info < (3, 11):
         raise DhpError("dhp sweep needs Python >= 3.11 (tomllib)")
-    import tomllib
-
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = msgspec.toml.decode(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise InputError(f"{path}: no such sweep configuration") from None
     except IsADirectoryError:
@@ -675,6 +706,6 @@ def read_sweep(path: str | Path) -> SweepConfig:
         raise InputError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except OSError as exc:
         raise InputError(f"{path}: cannot be read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
+    except msgspec.DecodeError as exc:
         raise InputError(f"{path}: not valid TOML: {exc}") from None
     return sweep_config(data, str(path), path.parent)
