@@ -168,7 +168,8 @@ def file_format(
             f"format: expected a dhp.FileFormat (e.g. dhp.FileFormat(separator=';')), "
             f"got {type(format).__name__}"
         )
-    given = {k: deprecated.pop(k) for k in KEYWORDS if k in deprecated}
+    names = [k for k in deprecated if k in KEYWORDS]  # in the order the caller gave them
+    given = {k: deprecated.pop(k) for k in names}
     if not given:
         return format if format is not None else FileFormat()
     if format is not None:
