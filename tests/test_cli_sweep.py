@@ -86,19 +86,12 @@ def test_quiet_prints_nothing_on_stderr(tmp_path, capsys, monkeypatch):
     assert "3 designs × 2 loads" in captured.out
 
 
-def test_progress_lines_per_chunk_without_a_terminal(tmp_path, capsys, monkeypatch):
+def test_no_progress_bar_without_a_terminal(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(sweep_cli, "PROGRESS_DELAY", 0.0)
-    monkeypatch.setattr(sweep_cli, "PROGRESS_INTERVAL", 0.0)
     config = write_toml(tmp_path, "[designs]\nsizes_cc = [2, 4, 8]\nn = 2\n")  # 6 designs
     assert cli.main(["sweep", str(config), "--out", str(tmp_path / "o"), "--chunk-size", "2"]) == 0
-    lines = capsys.readouterr().err.splitlines()
-    assert lines[0].startswith("dhp sweep: 6 designs × 2 loads")
-    assert [ln.split(" designs")[0] for ln in lines[1:]] == [
-        "dhp sweep: 2/6",
-        "dhp sweep: 4/6",
-        "dhp sweep: 6/6",
-    ]
-    assert "\r" not in "".join(lines)
+    # The estimate is the one line: stderr is not a terminal, so tqdm draws no bar.
+    one_line(capsys.readouterr().err, "dhp sweep: 6 designs × 2 loads")
 
 
 class _Clock:
@@ -114,54 +107,37 @@ class _Terminal(io.StringIO):
         return True
 
 
-@pytest.mark.parametrize("steps", [[1.0, 2.5, 5.0, 12.0, 30.0, 31.0, 31.5], [0.5, 1.0, 60.0]])
-def test_progress_without_a_terminal_is_periodic_and_quiet_at_first(steps):
-    clock, stream = _Clock(), io.StringIO()
-    progress = sweep_cli.Progress(
-        "dhp sweep", "designs", stream, delay=3.0, interval=10.0, clock=clock
-    )
-    shown = []
-    for k, t in enumerate(steps, 1):
-        clock.now = 100.0 + t
-        before = stream.getvalue().count("\n")
-        progress(k, len(steps))
-        if stream.getvalue().count("\n") > before:
-            shown.append(t)
-    progress.close()
-    # Nothing before the delay; then at most one line per interval, and always the last.
-    assert all(t >= 3.0 for t in shown)
-    assert all(b - a >= 10.0 for a, b in zip(shown[:-1], shown[:-1][1:], strict=False))
-    assert shown[-1] == steps[-1]
-    assert all(ln.startswith("dhp sweep: ") for ln in stream.getvalue().splitlines())
-    assert f"{len(steps)}/{len(steps)} designs (100 %)" in stream.getvalue()
-
-
-def test_progress_on_a_terminal_rewrites_one_line():
-    clock, stream = _Clock(), _Terminal()
-    progress = sweep_cli.Progress(
-        "dhp sweep", "designs", stream, delay=1.0, interval=10.0, clock=clock
-    )
+def test_progress_on_a_terminal_is_a_tqdm_bar_rewritten_in_place():
+    stream = _Terminal()
+    progress = sweep_cli.Progress("dhp sweep", "designs", stream, delay=0.0)
+    progress.start(50)
     for k in range(1, 6):
-        clock.now = 100.0 + k
         progress(k * 10, 50)
     progress.close()
     text = stream.getvalue()
-    assert text.count("\r") == 5 and text.endswith("\n") and text.count("\n") == 1
-    assert "[" + "#" * 30 + "]" in text and "50/50 designs" in text
-    # Time counts from start(): a late start delays the first line and sets the rate.
-    late = sweep_cli.Progress("dhp sweep", "designs", io.StringIO(), delay=1.0, clock=clock)
-    clock.now += 100.0
-    late.start()
-    clock.now += 0.5
+    assert text.startswith("\r") and text.endswith("\n") and text.count("\n") == 1
+    last = text.rsplit("\r", 1)[1]
+    assert last.startswith("dhp sweep: 100%") and "50/50" in last and " designs/s]" in last
+    # Without start(), the first report starts the bar; a total that changes is followed.
+    late = sweep_cli.Progress("dhp sweep", "designs", _Terminal(), delay=0.0)
     late(1, 4)
-    assert late.stream.getvalue() == ""
-    clock.now += 1.5
     late(60, 120)
-    assert "60/120 designs (50 %), 1,800/min, 2.0 s left" in late.stream.getvalue()
-    quiet = sweep_cli.Progress("dhp sweep", "designs", _Terminal(), delay=5.0, clock=clock)
-    quiet(1, 2)
-    quiet.close()
-    assert quiet.stream.getvalue() == ""
+    late.close()
+    assert "60/120" in late.stream.getvalue()
+
+
+def test_progress_is_silent_before_its_delay_without_a_terminal_or_when_disabled():
+    for stream, kwargs in [
+        (_Terminal(), {"delay": 60.0}),  # a short run on a terminal
+        (io.StringIO(), {"delay": 0.0}),  # a log file, a pipe
+        (_Terminal(), {"delay": 0.0, "disable": True}),  # --quiet
+    ]:
+        progress = sweep_cli.Progress("dhp sweep", "designs", stream, **kwargs)
+        progress.start(2)
+        progress(1, 2)
+        progress(2, 2)
+        progress.close()
+        assert stream.getvalue() == "", kwargs
 
 
 @pytest.mark.parametrize("n", [0, 1, 7, 200, 201, 5000])

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
 import polars as pl
+from tqdm import tqdm
 
 from dhp import units as u
 from dhp._dhp import InputError
@@ -28,19 +29,18 @@ if TYPE_CHECKING:
     from dhp.pump.unit import FixedUnit
 
 
-#: Progress starts after this many seconds, and without a terminal repeats at this interval.
+#: Progress starts after this many seconds (short runs stay quiet).
 PROGRESS_DELAY = 3.0
-PROGRESS_INTERVAL = 15.0
 
 
 class Progress:
-    """Progress of a long run on a stream (stderr): on a terminal one line rewritten at
-    each update, otherwise a line every `interval` seconds; nothing for the first
-    `delay` seconds, so short runs stay quiet.
+    """Progress of a long run on a stream (stderr) as a :mod:`tqdm` bar: on a terminal
+    only (nothing when the stream is not one, or when `disable`), and nothing for the
+    first `delay` seconds.
 
-    Call it with (done, of) as :func:`dhp.sweep.run` calls its `progress`; :meth:`close`
-    ends a rewritten line. `command` starts each line (``dhp sweep``), `what` names the
-    items counted (``designs``).
+    Call it with (done, of) as :func:`dhp.sweep.run` calls its `progress`; :meth:`start`
+    begins the bar (time counts from there), :meth:`close` ends it. `command` starts the
+    line (``dhp sweep``), `what` names the items counted (``designs``).
     """
 
     def __init__(
@@ -50,54 +50,44 @@ class Progress:
         stream: TextIO | None = None,
         *,
         delay: float | None = None,
-        interval: float | None = None,
-        clock: Callable[[], float] = time.monotonic,
+        disable: bool | None = None,
     ) -> None:
         self.command = command
         self.what = what
         self.stream = sys.stderr if stream is None else stream
         self.delay = PROGRESS_DELAY if delay is None else delay
-        self.interval = PROGRESS_INTERVAL if interval is None else interval
-        self.clock = clock
-        self.started = clock()
-        self.last: float | None = None
-        self.open = False
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.disable = disable  # None: tqdm's rule, a bar on a terminal only
+        self.bar: tqdm[Any] | None = None
+
+    def start(self, total: int | None = None) -> None:
+        """Begin a bar of `total` items (time, for the delay and the rate, from now)."""
+        self._open(total)
+
+    def _open(self, total: int | None) -> tqdm[Any]:
+        self.close()
+        self.bar = tqdm(
+            total=total,
+            desc=self.command,
+            unit=f" {self.what}",
+            file=self.stream,
+            delay=self.delay,
+            disable=self.disable,
+            dynamic_ncols=True,
+        )
+        return self.bar
 
     def __call__(self, done: int, of: int) -> None:
-        """Report `done` of `of` items (shown only once the run has lasted `delay`)."""
-        now = self.clock()
-        elapsed = now - self.started
-        if elapsed < self.delay:
-            return
-        if not self.tty and self.last is not None and now - self.last < self.interval:
-            if done < of:
-                return
-        self.last = now
-        rate = done / elapsed if elapsed > 0 else 0.0
-        left = (of - done) / rate if rate > 0 else float("inf")
-        share = done / max(of, 1)
-        text = (
-            f"{done:,}/{of:,} {self.what} ({100 * share:.0f} %), {rate * 60:,.0f}/min, "
-            f"{_duration(left)} left"
-        )
-        if self.tty:
-            bar = "#" * int(30 * share)
-            print(f"\r{self.command} [{bar:<30}] {text}", end="", file=self.stream, flush=True)
-            self.open = True
-        else:
-            print(f"{self.command}: {text}", file=self.stream, flush=True)
-
-    def start(self) -> None:
-        """Count time (for the delay and the rate) from now."""
-        self.started = self.clock()
-        self.last = None
+        """Report `done` of `of` items."""
+        bar = self.bar if self.bar is not None else self._open(of)
+        if bar.total != of:
+            bar.total = of
+        bar.update(done - bar.n)
 
     def close(self) -> None:
-        """End the rewritten line, if any."""
-        if self.open:
-            print(file=self.stream, flush=True)
-            self.open = False
+        """End the bar, if any (its last state stays on the terminal)."""
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def _duration(seconds: float) -> str:
@@ -190,7 +180,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             f"{config.source}: [[cycles]]: two cycles are named {', '.join(twice)}; the mix "
             "tells cycles by name (rename a file)"
         )
-    progress = Progress("dhp sweep", "designs")
+    progress = Progress("dhp sweep", "designs", disable=True if args.quiet else None)
     try:
         return _sweep(args, config, out, cycles, family, wired, progress)
     except KeyboardInterrupt:
@@ -271,7 +261,7 @@ def _sweep(
             file=sys.stderr,
             flush=True,
         )
-    progress.start()
+    progress.start(total)
     frame = sweep.run(
         designs,
         cycles,
