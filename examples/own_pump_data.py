@@ -27,15 +27,18 @@ sheet = sheet.rename(
 sheet.write_csv("datasheet.csv", separator=";", decimal_comma=True)
 
 # Read it: the separator and the decimal commas are recognised; the headers are mapped.
-unit = dhp.maps.read(
-    "datasheet.csv",
-    displacement=u.cc_per_rev(5.5),
+own_headers = dhp.FileFormat(
     columns={
         "Drehzahl [1/min]": "speed_rpm",
         "Druck [bar]": "pressure_bar",
         "Volumenstrom [l/min]": "flow_lpm",
         "Drehmoment [Nm]": "torque_nm",
-    },
+    }
+)
+unit = dhp.maps.read(
+    "datasheet.csv",
+    displacement=u.cc_per_rev(5.5),
+    format=own_headers,
     name="my 5.5 cc gear pump",
 )
 print(unit.report.describe())

@@ -361,3 +361,24 @@ def test_the_study_passes_its_cycle_format(tmp_path, monkeypatch):
     argv = ["study", "--quasi-static", "--out", str(tmp_path / "o"), "--cycle", "c.csv"]
     assert cli.main([*argv, "--cycle-separator", ";", "--cycle-column", "Zeit [s]=t_s"]) == 2
     assert seen == [FileFormat(separator=";", columns={"Zeit [s]": "t_s"})]
+
+
+def test_no_flat_file_keyword_in_the_docs_examples_or_readme():
+    root = Path(dhp.__file__).resolve().parents[2]
+    if not (root / "docs").is_dir():
+        pytest.skip("not a source checkout")
+    # A flat keyword directly in a reader's call (not inside a FileFormat).
+    old = re.compile(r"\bread\([^()]*\b(separator|decimal|skip_rows|encoding|columns)=", re.S)
+    offenders = []
+    for path in [
+        root / "README.md",
+        *(root / "docs").rglob("*.md"),
+        *(root / "examples").glob("*.py"),
+    ]:
+        text = path.read_text(encoding="utf-8")
+        for match in old.finditer(text):
+            line = text.count("\n", 0, match.start()) + 1
+            offenders.append(f"{path.relative_to(root)}:{line}: {match.group(1)}=")
+    assert offenders == []
+    assert old.search('maps.read("x.csv", separator=";")')  # the scan finds the old form
+    assert not old.search('maps.read("x.csv", format=dhp.FileFormat(separator=";"))')
