@@ -23,12 +23,14 @@ ignored text           ``comment``, ``note``, ``source``, ``curve``
 Flow and torque may be empty on some rows (flow and torque curves are often digitised
 at different points); each loss map is fitted from the rows that have its quantity.
 
-**Files as they come.** A data sheet export needs no editing: ``columns=`` maps the
-file's own headers to these names (``{"Speed [rpm]": "speed_rpm", "Remarks": None}``),
-lines above the header are skipped (found, or ``skip_rows=``), ``;``-separated files
-with decimal commas are recognised (or ``separator=``, ``decimal=``), Excel's byte-order
-mark and CRLF line ends are fine, ``encoding=`` reads other encodings, and a leading
-pandas index column is dropped. See :mod:`dhp._lib.tables` for the exact rules.
+**Files as they come.** A data sheet export needs no editing; what cannot be found from
+the file is said with a :class:`dhp.FileFormat` (``read(path, format=...)``): its
+``columns`` map the file's own headers to these names
+(``{"Speed [rpm]": "speed_rpm", "Remarks": None}``), lines above the header are skipped
+(found, or ``skip_rows``), ``;``-separated files with decimal commas are recognised (or
+``separator``, ``decimal``), Excel's byte-order mark and CRLF line ends are fine,
+``encoding`` reads other encodings, and a leading pandas index column is dropped. See
+:mod:`dhp._lib.tables` for the exact rules.
 
 **Gridding.** Points may be scattered along a few curves. They are turned into loss
 quantities (``q_loss = ω·D − q``, ``T_loss = T − Δp·D``) and fitted on a rectilinear
