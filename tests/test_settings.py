@@ -79,7 +79,8 @@ def test_defaults_are_the_papers_controller_and_the_documented_integrator():
     # decision (these numbers are the documentation's, checked here, not copied).
     assert (control.control_period, control.switch_margin) == (0.01, 0.01)
     assert control.policy == Policy.greedy() and control.commutation == "stepped"
-    assert ControlSettings.commutations() == ["stepped", "follows_valves"]
+    assert ControlSettings.commutations() == ["stepped", "follows_valves", "coordinated"]
+    assert control.margin_bandwidth == 0.0  # the LS pump commands the demand alone
     integrator = IntegratorSettings()
     assert (integrator.rtol, integrator.atol_scale, integrator.fixed_step) == (1e-4, 1.0, None)
     options = dhp.SimulationOptions()
@@ -95,7 +96,7 @@ def test_replace_keeps_what_is_not_given_and_checks_what_is():
     with pytest.raises(dhp.InputError, match=r"^switch_margin: "):
         dwell.replace(switch_margin=1.0)
     with pytest.raises(dhp.InputError, match=r"^commutation: one of \"stepped\""):
-        ControlSettings(commutation="coordinated")
+        ControlSettings(commutation="ramped")
     with pytest.raises(dhp.InputError, match=r"^policy: expected a dhp.Policy"):
         ControlSettings(policy="greedy")  # type: ignore[arg-type]
     with pytest.raises(dhp.InputError, match=r"^control_period: expected a real number"):
@@ -272,7 +273,7 @@ def test_one_load_sensing_object_for_the_machine(pump, sensing_cycle):
     design = [(6.36e-7, 8.75e-7, 1.27e-6)]
     frame = dhp.sweep.run(design, sensing_cycle, load_sensing=wide)
     base = dhp.sweep.run(design, sensing_cycle)
-    assert frame["energy_metering_kj"][0] > base["energy_metering_kj"][0]
+    assert frame["energy_metering_j"][0] > base["energy_metering_j"][0]
     with pytest.raises(dhp.InputError, match=r"^load_sensing: only a cycle with pressures"):
         dhp.score(
             pump, cycles.Cycle(np.array([0.0, 1.0]), np.full(2, 1e-4)), 10e6, load_sensing=wide

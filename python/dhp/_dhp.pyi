@@ -402,8 +402,9 @@ class Policy:
 @final
 class ControlSettings:
     """How the controller decides: its period, the digital controller's switching
-    margin and policy, and how a commutation moves the speed. A setting not given is
-    the core's default; every one is checked by the core when made."""
+    margin and policy, how a commutation moves the speed, and the load-sensing margin
+    loop's bandwidth (0: open). A setting not given is the core's default; every one is
+    checked by the core when made."""
     def __new__(
         cls,
         *,
@@ -411,6 +412,7 @@ class ControlSettings:
         switch_margin: float | None = None,
         policy: Policy | None = None,
         commutation: str | None = None,
+        margin_bandwidth: float | None = None,
     ) -> ControlSettings: ...
     def replace(
         self,
@@ -419,6 +421,7 @@ class ControlSettings:
         switch_margin: float | None = None,
         policy: Policy | None = None,
         commutation: str | None = None,
+        margin_bandwidth: float | None = None,
     ) -> ControlSettings: ...
     @staticmethod
     def commutations() -> list[str]: ...
@@ -430,9 +433,15 @@ class ControlSettings:
     def policy(self) -> Policy: ...
     @property
     def commutation(self) -> str: ...
+    @property
+    def margin_bandwidth(self) -> float: ...
     @staticmethod
     def _restore(
-        control_period: float, switch_margin: float, policy: Policy, commutation: str
+        control_period: float,
+        switch_margin: float,
+        policy: Policy,
+        commutation: str,
+        margin_bandwidth: float,
     ) -> ControlSettings: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 

@@ -350,6 +350,12 @@ def fmu(
             f"control: the FMU's commutations step the speed at the decision "
             f"({default_control.commutation!r}); {control.commutation!r} is not exported"
         )
+    if control.margin_bandwidth != default_control.margin_bandwidth:
+        raise InputError(
+            f"control: the FMU's load-sensing pump commands the demand "
+            f"(margin_bandwidth={default_control.margin_bandwidth!r}); "
+            f"margin_bandwidth={control.margin_bandwidth!r} is not exported"
+        )
     if (integrator.fixed_step, integrator.max_step) != (
         default_integrator.fixed_step,
         default_integrator.max_step,

@@ -17,17 +17,29 @@ pub enum Commutation {
     /// The speed stays at what the units actually connected need for the demand until
     /// each valve has moved.
     FollowsValves,
+    /// Speed and valves move together: the speed serves the demand with the units that
+    /// deliver, changing when the plant's valve model says each unit starts or stops
+    /// delivering (its dead time and its spool's travel); with the drive's dynamics the
+    /// speed reference ramps instead of stepping, as fast as the drive's torque allows
+    /// and, on a drive that cannot regenerate, no faster than the pump's own torque can
+    /// brake the rotor (no power into a brake resistor).
+    Coordinated,
 }
 
 impl Commutation {
     /// Every mode, in the order of [`Self::name`]'s documentation.
-    pub const ALL: [Commutation; 2] = [Commutation::Stepped, Commutation::FollowsValves];
+    pub const ALL: [Commutation; 3] = [
+        Commutation::Stepped,
+        Commutation::FollowsValves,
+        Commutation::Coordinated,
+    ];
 
     /// The mode's name as the Python API and files spell it.
     pub fn name(self) -> &'static str {
         match self {
             Commutation::Stepped => "stepped",
             Commutation::FollowsValves => "follows_valves",
+            Commutation::Coordinated => "coordinated",
         }
     }
 
@@ -53,6 +65,11 @@ pub struct ControlSettings {
     /// How a commutation is carried out: the speed while the valves travel (plant
     /// only; the quasi-static scorer has no valve travel). Default the paper's, `Stepped`.
     pub commutation: Commutation,
+    /// Against a load-sensing load, the bandwidth (rad/s) of the loop that holds the
+    /// pump pressure on the load's wanted pressure (`crate::plant::margin`); None (the
+    /// paper's) commands the demand alone. Plant only: the scorer's pressures are
+    /// settled.
+    pub margin_bandwidth: Option<f64>,
 }
 
 impl Default for ControlSettings {
@@ -62,6 +79,7 @@ impl Default for ControlSettings {
             switch_margin: 0.01,
             policy: Policy::Greedy,
             commutation: Commutation::Stepped,
+            margin_bandwidth: None,
         }
     }
 }
@@ -71,6 +89,21 @@ impl ControlSettings {
     pub fn validate(&self) -> Result<()> {
         require_positive("control_period", self.control_period)?;
         check_margin(self.switch_margin)?;
+        if let Some(w) = self.margin_bandwidth {
+            require_positive("margin_bandwidth", w)?;
+            // The sampled loop turns unstable towards π/T.
+            if w * self.control_period > 1.0 {
+                return Err(crate::error::CoreError::invalid(
+                    "margin_bandwidth",
+                    format!(
+                        "{w} rad/s is beyond what a controller sampling every {} s can \
+                         close (at most 1/control_period = {} rad/s)",
+                        self.control_period,
+                        1.0 / self.control_period
+                    ),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -97,6 +130,8 @@ mod tests {
         assert!(bad(|s| s.control_period = f64::NAN).starts_with("control_period"));
         assert!(bad(|s| s.switch_margin = 1.0).starts_with("switch_margin"));
         assert!(bad(|s| s.switch_margin = -0.1).starts_with("switch_margin"));
+        assert!(bad(|s| s.margin_bandwidth = Some(0.0)).starts_with("margin_bandwidth"));
+        assert!(bad(|s| s.margin_bandwidth = Some(500.0)).starts_with("margin_bandwidth"));
         assert!(ControlSettings::default().validate().is_ok());
     }
 
@@ -105,6 +140,6 @@ mod tests {
         for m in Commutation::ALL {
             assert_eq!(Commutation::from_name(m.name()), Some(m));
         }
-        assert_eq!(Commutation::from_name("coordinated"), None);
+        assert_eq!(Commutation::from_name("planned"), None);
     }
 }

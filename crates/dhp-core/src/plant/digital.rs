@@ -10,9 +10,10 @@
 
 use super::arrow::ArrowLu;
 use super::circuit::{circuit_for, CircuitParams, Measures, ReliefSetting};
-use super::digital_circuit::{DigitalCircuit, DIGITAL_OFFSET, SPEED_LOOP, UNIT_STATES};
+use super::digital_circuit::{DigitalCircuit, DIGITAL_OFFSET, SPEED_LOOP, SPEED_REF, UNIT_STATES};
 use super::inputs::Inputs;
 use super::integrator::{Integrator, System};
+use super::margin::MarginLoop;
 use super::options::SimulationOptions;
 use super::reading::Reading;
 use super::recorder::{Probe, Recorder, SimulationOutput};
@@ -27,6 +28,13 @@ use crate::pump::DigitalPump;
 
 /// A spool move waiting for its valve's dead time: (time, unit, reference, ω_n).
 type Pending = (f64, usize, f64, f64);
+
+/// When a coordinated commutation expects a unit to start or stop delivering: (time,
+/// unit, delivering from then on).
+type Effective = (f64, usize, bool);
+
+/// The share of the drive's torque a coordinated speed ramp leaves to the speed loop.
+const RAMP_HEADROOM: f64 = 0.2;
 
 /// Simulates the digital pump over `cycle` in its test circuit against `load`; `params`
 /// give another circuit than the paper's (its relief valve set to the load's pressure).
@@ -60,7 +68,16 @@ pub struct DigitalPlant<'a> {
     pending: Vec<Pending>,
     y_start: Vec<f64>,
     relief: ReliefSetting,
-    speed_follows_valves: bool,
+    commutation: Commutation,
+    /// Coordinated commutations: the units' expected changes of delivery, the units
+    /// that deliver by that plan, and the end of the speed reference's ramp (s).
+    effective: Vec<Effective>,
+    delivering: u32,
+    ramp_end: f64,
+    /// The load-sensing margin loop (None: the demand is the flow command) and the
+    /// flow commanded at the last instant.
+    margin_loop: Option<MarginLoop>,
+    command: f64,
     ideal_speed: bool,
     /// Whether resting vented units are held out of the integration (off only to test
     /// that holding them changes nothing).
@@ -143,7 +160,12 @@ impl<'a> DigitalPlant<'a> {
             pending: Vec::new(),
             y_start,
             relief,
-            speed_follows_valves: opts.control.commutation == Commutation::FollowsValves,
+            commutation: opts.control.commutation,
+            effective: Vec::new(),
+            delivering: first.point.combination,
+            ramp_end: f64::INFINITY,
+            margin_loop: MarginLoop::new(opts.control.margin_bandwidth),
+            command: q0,
             ideal_speed: opts.motor_tau.is_none(),
             hold_resting: true,
         };
@@ -222,11 +244,46 @@ impl<'a> DigitalPlant<'a> {
                 true
             }
         });
+        let follows_valves = self.commutation == Commutation::FollowsValves;
+        let coordinated = self.commutation == Commutation::Coordinated;
         // With the speed following the valves, a valve that has just moved changes the
         // units that deliver: the speed for them, now rather than at the next instant.
         let mut speed_now = None;
-        if changed && self.speed_follows_valves {
+        if changed && follows_valves {
             speed_now = speed_for_connected(self.pump, circuit, inputs.demand(t), y[0]);
+        }
+        // A coordinated commutation: the units the plan expects to start or stop
+        // delivering now (their spool past the point where the unit's flow turns).
+        let mut delivery_changed = false;
+        let delivering = &mut self.delivering;
+        self.effective.retain(|&(time, unit, on)| {
+            if time <= t + 1e-12 {
+                match on {
+                    true => *delivering |= 1 << unit,
+                    false => *delivering &= !(1 << unit),
+                }
+                delivery_changed = true;
+                false
+            } else {
+                true
+            }
+        });
+        if delivery_changed {
+            let (q, p) = (self.command, y[0]);
+            speed_now = self
+                .pump
+                .serve_with(self.delivering, q, p)
+                .map(|pt| pt.speed)
+                .or(Some(circuit.speed_command));
+            if self.delivering == circuit.active {
+                // The move is complete: the combination's own decision.
+                speed_now = Some(
+                    self.controller
+                        .decision(q, p, Some(circuit.active))
+                        .point
+                        .speed,
+                );
+            }
         }
         if deciding {
             let demand = inputs.demand(t);
@@ -236,6 +293,17 @@ impl<'a> DigitalPlant<'a> {
                 circuit.metering = metering;
                 nudged = true;
             }
+            let demand = match &mut self.margin_loop {
+                Some(lp) => lp.command(
+                    t,
+                    (demand, inputs.pressure(t)),
+                    &metering,
+                    y[0],
+                    &circuit.params,
+                ),
+                None => demand,
+            };
+            self.command = demand;
             self.controller.at_time(t);
             let decision = self.controller.decide(demand, y[0]);
             let (mask, speed) = (decision.point.combination, decision.point.speed);
@@ -247,26 +315,79 @@ impl<'a> DigitalPlant<'a> {
             );
             if commuted {
                 schedule_valves(circuit, mask, t, &mut self.pending);
+                if coordinated {
+                    plan_delivery(circuit, mask, t, y, &mut self.effective);
+                }
                 circuit.active = mask;
             }
             // Valves in transit: serve the demand with the units that deliver now.
-            let in_transit = self.speed_follows_valves && connected_units(circuit) != mask;
+            let connected = match coordinated {
+                true => self.delivering,
+                false => connected_units(circuit),
+            };
+            let in_transit = (follows_valves || coordinated) && connected != mask;
             speed_now = Some(
                 in_transit
-                    .then(|| speed_for_connected(self.pump, circuit, demand, y[0]))
+                    .then(|| {
+                        (connected != 0)
+                            .then(|| self.pump.serve_with(connected, demand, y[0]))
+                            .flatten()
+                            .map(|pt| pt.speed)
+                    })
                     .flatten()
                     .unwrap_or(speed),
             );
         }
+        let ramp_ends = self.ramp_end <= t + 1e-12;
+        if ramp_ends {
+            // On the commanded speed, exactly.
+            self.ramp_end = f64::INFINITY;
+            y[SPEED_REF] = circuit.speed_command;
+            if circuit.shaft.is_none() {
+                y[3] = circuit.speed_command;
+            }
+            circuit.speed_rate = 0.0;
+            s.integrator.stale_jacobian();
+            nudged = true;
+        }
         if let Some(speed) = speed_now {
-            if speed != circuit.speed_command {
-                circuit.speed_command = speed;
-                if self.ideal_speed && circuit.shaft.is_none() {
-                    y[3] = speed;
-                    // The outlet volumes follow the flow step within microseconds:
-                    // start them there, their stored energy booked against the valves.
-                    let moved = circuit.settle_outlets(y);
-                    s.rec.energies.valve_loss -= moved;
+            let moving = circuit.speed_rate != 0.0;
+            if speed != circuit.speed_command || moving {
+                let ramped = coordinated && circuit.shaft.is_some();
+                match ramped {
+                    true => {
+                        let regenerative =
+                            circuit.drive.as_ref().is_some_and(|d| d.is_regenerative());
+                        let shaft = circuit.shaft.as_ref().expect("ramped with a shaft");
+                        let (up, down) =
+                            shaft.slopes(y[3], s.measures.pump_torque, regenerative, RAMP_HEADROOM);
+                        let from = y[SPEED_REF];
+                        let rate = if speed > from { up } else { -down };
+                        circuit.speed_command = speed;
+                        if speed == from || rate == 0.0 {
+                            // On it, or the drive has no torque to spare: a step.
+                            y[SPEED_REF] = speed;
+                            circuit.speed_rate = 0.0;
+                            self.ramp_end = f64::INFINITY;
+                        } else {
+                            circuit.speed_rate = rate;
+                            self.ramp_end = t + (speed - from) / rate;
+                        }
+                        if moving != (circuit.speed_rate != 0.0) {
+                            s.integrator.stale_jacobian();
+                        }
+                    }
+                    false => {
+                        circuit.speed_command = speed;
+                        y[SPEED_REF] = speed;
+                        if self.ideal_speed && circuit.shaft.is_none() {
+                            y[3] = speed;
+                            // The outlet volumes follow the flow step within microseconds:
+                            // start them there, their stored energy booked against the valves.
+                            let moved = circuit.settle_outlets(y);
+                            s.rec.energies.valve_loss -= moved;
+                        }
+                    }
                 }
                 nudged = true;
             }
@@ -308,12 +429,12 @@ impl Stepped for DigitalPlant<'_> {
     fn stepper_mut(&mut self) -> &mut Stepper<DigitalCircuit, Self::Solver> {
         &mut self.stepper
     }
-    /// The next valve dead time to expire.
+    /// The next valve dead time to expire, a unit expected to start or stop delivering,
+    /// or the speed reference's ramp reaching its command.
     fn next_event(&self) -> f64 {
-        self.pending
-            .iter()
-            .map(|p| p.0)
-            .fold(f64::INFINITY, f64::min)
+        let valves = self.pending.iter().map(|p| p.0);
+        let deliveries = self.effective.iter().map(|e| e.0);
+        valves.chain(deliveries).fold(self.ramp_end, f64::min)
     }
     fn on_events(&mut self, inputs: &(impl Inputs + ?Sized)) -> Result<()> {
         self.events(inputs, true)
@@ -362,6 +483,67 @@ fn schedule_valves(circuit: &DigitalCircuit, mask: u32, t: f64, pending: &mut Ve
     }
 }
 
+/// Plans when each unit a change of combination to `mask` (commanded at `t`) moves
+/// starts or stops delivering: its valve's dead time, then the time its spool, moving
+/// as the plant's valve model moves it (a second-order step from one end stop to the
+/// other), takes to pass the position where the on/off valve at the system pressure
+/// passes the unit's flow. Closing, the unit delivers only once the spool has nearly
+/// shut the valve (~16 ms of travel for the paper's valve); opening, it vents almost
+/// at once (~0.3 ms).
+fn plan_delivery(
+    circuit: &DigitalCircuit,
+    mask: u32,
+    t: f64,
+    y: &[f64],
+    effective: &mut Vec<Effective>,
+) {
+    let ov = &circuit.params.on_off;
+    let rho = circuit.params.fluid.density;
+    let (ps, omega) = (y[0], y[3]);
+    let crack = circuit.params.check.cracking_pressure;
+    for i in 0..circuit.units.len() {
+        let (was, now) = (circuit.active & (1 << i) != 0, mask & (1 << i) != 0);
+        if was == now {
+            continue;
+        }
+        // The spool position (0 open … 1 closed) below which the valve vents the
+        // unit's whole flow at the pressure the check valve opens at.
+        let q = circuit.units[i].flow(omega, (ps + crack).max(0.0)).max(0.0);
+        let full = ov.flow(0.0, ps + crack, rho);
+        let turn = if full > 0.0 {
+            (1.0 - q / full).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let (delay, wn, travelled) = match now {
+            true => (ov.delay_on, ov.natural_frequency_on, turn),
+            false => (ov.delay_off, ov.natural_frequency_off, 1.0 - turn),
+        };
+        let at = t + delay + step_reaches(travelled, wn, ov.damping_ratio);
+        effective.retain(|e| e.1 != i);
+        effective.push((at, i, now));
+    }
+}
+
+/// The time a second-order step response (natural frequency `wn`, damping ratio `zeta`
+/// in (0, 1)) from 0 first reaches `level` in [0, 1], s: bisection on the closed form
+/// up to its first crossing of 1, where it rises monotonically.
+fn step_reaches(level: f64, wn: f64, zeta: f64) -> f64 {
+    let zeta = zeta.clamp(1e-6, 1.0 - 1e-6);
+    let root = (1.0 - zeta * zeta).sqrt();
+    let wd = wn * root;
+    let response =
+        |t: f64| 1.0 - (-zeta * wn * t).exp() * ((wd * t).cos() + zeta / root * (wd * t).sin());
+    let first_one = (std::f64::consts::PI - zeta.acos()) / wd;
+    if level >= 1.0 {
+        return first_one;
+    }
+    if level <= 0.0 {
+        return 0.0;
+    }
+    bisect(0.0, first_one, |t| response(t) < level)
+}
+
 /// The circuit settled at system pressure `p0` with combination `mask` at `speed`:
 /// active units' check valves passing their flow, vented units' outlets at the pressure
 /// their open on/off valve needs to pass it.
@@ -371,6 +553,7 @@ fn settled_state(circuit: &mut DigitalCircuit, mask: u32, speed: f64, p0: f64) -
     y[0] = p0;
     y[1] = circuit.params.relief.static_opening(p0);
     y[3] = speed;
+    y[SPEED_REF] = speed;
     circuit.speed_command = speed;
     circuit.active = mask;
     for i in 0..circuit.units.len() {

@@ -3,9 +3,10 @@
 //! Per unit i: flow source `ω·D_i − q_loss,i(ω, p_i)` into an outlet volume V_o at
 //! pressure p_i, a check valve into the system volume V_s, and a normally-open on/off
 //! valve to tank. The system volume discharges through the relief valve.
-//! State: `[p_s, x_r, v_r, ω, I, (p_i, y_i, ẏ_i, c_i, ċ_i) for each unit]`: system
+//! State: `[p_s, x_r, v_r, ω, I, ω_ref, (p_i, y_i, ẏ_i, c_i, ċ_i) for each unit]`: system
 //! pressure, relief opening (m) and velocity, shaft speed, the drive's speed-loop integral
-//! (N·m; constant without drive dynamics), unit pressure, on/off spool (0 open … 1
+//! (N·m; constant without drive dynamics), the speed reference (rad/s: it steps, or
+//! ramps at [`DigitalCircuit::speed_rate`] in a coordinated commutation), unit pressure, on/off spool (0 open … 1
 //! closed) and velocity, check-valve opening (0 … 1) and velocity.
 //!
 //! Units resting vented (spool open on its stop, check valve shut, the shaft speed a
@@ -23,17 +24,22 @@ use crate::drive::Drive;
 use crate::unit::FixedUnit;
 
 pub const UNIT_STATES: usize = 5;
-pub const DIGITAL_OFFSET: usize = 5;
+pub const DIGITAL_OFFSET: usize = 6;
 /// Index of the drive's speed-loop integral in the state.
 pub const SPEED_LOOP: usize = 4;
+/// Index of the speed reference in the state.
+pub const SPEED_REF: usize = 5;
 
 /// The digital pump's circuit.
 pub struct DigitalCircuit {
     pub units: Vec<FixedUnit>,
     pub params: CircuitParams,
-    /// Commanded shaft speed and the motor time constant (None: the speed is ideal and
-    /// held as a state that only jumps at commands).
+    /// Commanded shaft speed (where the reference goes: it is there unless it ramps)
+    /// and the motor time constant (None: the speed is ideal, a state that jumps at
+    /// commands or ramps with the reference).
     pub speed_command: f64,
+    /// The reference's slope, rad/s² (0: it holds; a ramp towards `speed_command`).
+    pub speed_rate: f64,
     pub motor_tau: Option<f64>,
     /// Spool reference per unit (0 open, 1 closed) and the natural frequency it moves with.
     pub spool_ref: Vec<f64>,
@@ -61,6 +67,7 @@ impl DigitalCircuit {
             spool_wn: vec![params.on_off.natural_frequency_off; n],
             params,
             speed_command: 0.0,
+            speed_rate: 0.0,
             motor_tau,
             active: 0,
             metering: Metering::default(),
@@ -80,7 +87,7 @@ impl DigitalCircuit {
     /// its block of the iteration matrix out of every step: on a pump of many units
     /// most are vented, and the plant's cost per step grows with the units that work.
     pub fn resting_vented(&self, y: &[f64], f: &[f64]) -> u32 {
-        if self.motor_tau.is_some() || self.shaft.is_some() {
+        if self.motor_tau.is_some() || self.shaft.is_some() || self.speed_rate != 0.0 {
             return 0;
         }
         // Both valves travel 0 … 1: resting on the closed (spool: open) stop as
@@ -149,7 +156,7 @@ impl DigitalCircuit {
         match &self.shaft {
             Some(shaft) => {
                 shaft
-                    .motor_torque(y[3], self.speed_command, y[SPEED_LOOP])
+                    .motor_torque(y[3], y[SPEED_REF], y[SPEED_LOOP], self.speed_rate)
                     .1
             }
             None => pump_torque,
@@ -379,21 +386,33 @@ impl System for DigitalCircuit {
         dy[0] = beta / pr.system_volume * (into_system - out_of_system);
         let a = pr.relief.acceleration(ps, xr, vr);
         (dy[1], dy[2]) = end_stop(xr, vr, a, 0.0, pr.relief.max_opening);
+        let reference = (y[SPEED_REF], self.speed_rate);
         (dy[3], dy[SPEED_LOOP]) = match (&self.shaft, self.motor_tau) {
             (Some(shaft), _) => {
                 let load = self.pump_torque(y);
-                shaft.derivatives(omega, self.speed_command, y[SPEED_LOOP], load)
+                shaft.derivatives(omega, reference, y[SPEED_LOOP], load)
             }
-            (None, Some(tau)) => ((self.speed_command - omega) / tau, 0.0),
-            (None, None) => (0.0, 0.0),
+            (None, Some(tau)) => ((reference.0 - omega) / tau, 0.0),
+            // The ideal source is the reference.
+            (None, None) => (self.speed_rate, 0.0),
         };
+        dy[SPEED_REF] = self.speed_rate;
     }
 
     fn inert(&self, j: usize) -> bool {
         if j >= DIGITAL_OFFSET {
             return self.held & (1 << ((j - DIGITAL_OFFSET) / UNIT_STATES)) != 0;
         }
-        j == SPEED_LOOP && self.shaft.is_none()
+        // A held reference is a constant (its row is zero); the ideal source's speed
+        // is the reference itself.
+        (j == SPEED_LOOP && self.shaft.is_none())
+            || (j == SPEED_REF
+                && (self.speed_rate == 0.0 || self.shaft.is_none() && self.motor_tau.is_none()))
+    }
+
+    fn error_dim(&self) -> usize {
+        // The reference moves exactly (a constant slope): no error of its own.
+        self.dim() - 1
     }
 
     fn atol(&self, i: usize) -> f64 {
@@ -403,6 +422,7 @@ impl System for DigitalCircuit {
             2 => 1e-6,
             3 => 1e-6,
             SPEED_LOOP => 1e-3,
+            SPEED_REF => 1e-6,
             _ => match (i - DIGITAL_OFFSET) % UNIT_STATES {
                 0 => 10.0,
                 1 | 3 => 1e-6,

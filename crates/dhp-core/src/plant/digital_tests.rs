@@ -304,6 +304,87 @@ mod drive_tests {
         assert_eq!(plain.summary.energy_electrical, plain.summary.energy_in);
     }
 
+    fn with_commutation(commutation: crate::controller::Commutation) -> SimulationOptions {
+        let mut opts = SimulationOptions::default();
+        opts.control.commutation = commutation;
+        opts
+    }
+
+    #[test]
+    fn a_coordinated_commutation_burns_nothing_in_the_brake_and_closes_both_balances() {
+        // The staircase's 22 → 8 L/min step slows the shaft. Stepped, the speed loop
+        // brakes at the torque limit and the non-regenerative drive burns that power;
+        // coordinated, the reference ramps no faster than the pump's own torque brakes
+        // the rotor, so (but for the loop's small overshoot) nothing is burnt.
+        use crate::controller::Commutation;
+        let load = Load::relief(10e6).unwrap();
+        let run = |c| {
+            simulate_digital(&driven(), &staircase(), &load, None, &with_commutation(c))
+                .unwrap()
+                .summary
+        };
+        let (stepped, coordinated) = (run(Commutation::Stepped), run(Commutation::Coordinated));
+        assert!(stepped.energy_brake > 50.0, "{}", stepped.energy_brake);
+        assert!(
+            coordinated.energy_brake < 0.01 * stepped.energy_brake,
+            "{} against {}",
+            coordinated.energy_brake,
+            stepped.energy_brake
+        );
+        for s in [&stepped, &coordinated] {
+            assert!(
+                s.energy_balance_error().abs() < 1e-3,
+                "{}",
+                s.energy_balance_error()
+            );
+            assert!(
+                s.drive_balance_error().abs() < 1e-4,
+                "{}",
+                s.drive_balance_error()
+            );
+        }
+    }
+
+    #[test]
+    fn a_coordinated_speed_change_waits_for_the_unit_that_connects() {
+        // 3 → 22 L/min connects more units: their spools close after 30 ms and ~16 ms
+        // of travel. Stepped, the speed drops at the decision while they are still
+        // vented, so the pump falls short; coordinated, the speed waits for them.
+        use crate::controller::Commutation;
+        let load = Load::relief(10e6).unwrap();
+        let bare = driven().with_drive(None);
+        let run = |c| {
+            simulate_digital(&bare, &staircase(), &load, None, &with_commutation(c))
+                .unwrap()
+                .summary
+        };
+        let (stepped, coordinated) = (run(Commutation::Stepped), run(Commutation::Coordinated));
+        assert!(
+            coordinated.shortfall() < stepped.shortfall(),
+            "{} against {}",
+            coordinated.shortfall(),
+            stepped.shortfall()
+        );
+        assert_eq!(coordinated.commutations, stepped.commutations);
+    }
+
+    #[test]
+    fn the_valve_travel_times_follow_the_second_order_step() {
+        // First reaching 1: (π − acos ζ)/ω_d; early on, y ≈ (ω_n·t)²/2.
+        let (wn, zeta) = (206.9, 0.7);
+        let wd = wn * (1.0f64 - zeta * zeta).sqrt();
+        let full = step_reaches(1.0, wn, zeta);
+        assert!((full - (std::f64::consts::PI - zeta.acos()) / wd).abs() < 1e-15);
+        assert!((full - 0.01588).abs() < 1e-4, "{full}");
+        let small = step_reaches(1e-6, wn, zeta);
+        let expected = (2e-6f64).sqrt() / wn;
+        assert!(
+            (small - expected).abs() < 1e-3 * expected,
+            "{small} against {expected}"
+        );
+        assert_eq!(step_reaches(0.0, wn, zeta), 0.0);
+    }
+
     #[test]
     fn motor_tau_and_drive_dynamics_exclude_each_other() {
         let load = Load::relief(10e6).unwrap();

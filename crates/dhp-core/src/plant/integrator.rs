@@ -30,6 +30,11 @@ pub trait System {
     fn rhs(&self, y: &[f64], dy: &mut [f64]);
     /// Absolute tolerance per component (its natural scale).
     fn atol(&self, i: usize) -> f64;
+    /// How many components the error norm averages over (the last `dim − error_dim`
+    /// are exact by construction and left out).
+    fn error_dim(&self) -> usize {
+        self.dim()
+    }
     /// Puts the state back inside its bounds (spools at their end stops).
     fn project(&self, y: &mut [f64]);
     /// Whether state `j` drives no derivative for the current inputs (its Jacobian column
@@ -92,8 +97,10 @@ pub struct Integrator<L: LinearSolver> {
     /// The factors of `I − D·h·J` and the step `h` they are for (None: stale).
     lu: L,
     factored_for: Option<f64>,
-    /// `System::atol` per component (an integrator serves one system).
+    /// `System::atol` per component (an integrator serves one system), and the
+    /// components the error norm averages over.
     atol: Vec<f64>,
+    error_dim: usize,
     pub steps: usize,
     pub rejected: usize,
     /// Rejections because Newton did not converge (the rest failed the error test).
@@ -172,6 +179,7 @@ impl<L: LinearSolver> Integrator<L> {
             lu: L::default(),
             factored_for: None,
             atol: Vec::new(),
+            error_dim: 0,
             steps: 0,
             rejected: 0,
             newton_failures: 0,
@@ -236,6 +244,7 @@ impl<L: LinearSolver> Integrator<L> {
         if self.atol.len() != sys.dim() {
             let scale = self.settings.atol_scale;
             self.atol = (0..sys.dim()).map(|i| scale * sys.atol(i)).collect();
+            self.error_dim = sys.error_dim();
         }
     }
 
@@ -247,7 +256,7 @@ impl<L: LinearSolver> Integrator<L> {
             .zip(&self.atol)
             .map(|((e, y), atol)| (e / (atol + self.settings.rtol * y.abs())).powi(2))
             .sum();
-        (sum / e.len() as f64).sqrt()
+        (sum / self.error_dim as f64).sqrt()
     }
 
     /// Solves `z = c + d·h·f(z)` by modified Newton from `z` (in place). Stops when the

@@ -17,6 +17,7 @@ pub mod digital_circuit;
 pub mod inputs;
 pub mod integrator;
 pub mod linear;
+pub mod margin;
 pub mod options;
 mod reading;
 mod recorder;

@@ -62,24 +62,33 @@ impl Shaft {
     }
 
     /// The unlimited and the limited motor torque at speed `omega` for reference
-    /// `reference` and integral `integral`.
+    /// `reference`, integral `integral` and the reference's slope `slope` (rad/s²),
+    /// whose torque J·slope the loop feeds forward (a ramped reference is then tracked
+    /// without the PI's lag; 0 for a reference that steps or holds).
     #[inline]
-    pub fn motor_torque(&self, omega: f64, reference: f64, integral: f64) -> (f64, f64) {
-        let wanted = self.kp * (reference - omega) + integral;
-        let limit = self.limit.at(omega);
-        (wanted, wanted.clamp(-limit, limit))
-    }
-
-    /// (dω/dt, dI/dt) against the pump's torque `pump_torque`.
-    #[inline]
-    pub fn derivatives(
+    pub fn motor_torque(
         &self,
         omega: f64,
         reference: f64,
         integral: f64,
+        slope: f64,
+    ) -> (f64, f64) {
+        let wanted = self.kp * (reference - omega) + integral + self.inertia * slope;
+        let limit = self.limit.at(omega);
+        (wanted, wanted.clamp(-limit, limit))
+    }
+
+    /// (dω/dt, dI/dt) against the pump's torque `pump_torque`, the reference moving at
+    /// `slope` rad/s².
+    #[inline]
+    pub fn derivatives(
+        &self,
+        omega: f64,
+        (reference, slope): (f64, f64),
+        integral: f64,
         pump_torque: f64,
     ) -> (f64, f64) {
-        let (wanted, torque) = self.motor_torque(omega, reference, integral);
+        let (wanted, torque) = self.motor_torque(omega, reference, integral, slope);
         let d_omega = (torque - pump_torque) / self.inertia;
         let d_integral = self.ki * (reference - omega) + (torque - wanted) * self.tracking;
         (d_omega, d_integral)
@@ -88,6 +97,30 @@ impl Shaft {
     /// The integral that holds `pump_torque` at zero speed error (a settled start).
     pub fn settled_integral(&self, pump_torque: f64) -> f64 {
         pump_torque
+    }
+
+    /// The reference's slopes (rad/s², up, down) that the drive can follow at `omega`
+    /// against the pump's torque `pump_torque`, with a share `headroom` of the torque
+    /// left to the speed loop: up, what the torque limit leaves above the load; down,
+    /// with a drive that cannot regenerate, what the load's own torque brakes (the
+    /// motor's torque stays positive, so no power reaches a brake resistor: the rotor's
+    /// kinetic energy goes into the pump's flow), else what the limit brakes besides.
+    pub fn slopes(
+        &self,
+        omega: f64,
+        pump_torque: f64,
+        regenerative: bool,
+        headroom: f64,
+    ) -> (f64, f64) {
+        let limit = self.limit.at(omega);
+        let load = pump_torque.max(0.0);
+        let use_share = 1.0 - headroom;
+        let up = use_share * (limit - load).max(0.0) / self.inertia;
+        let down = match regenerative {
+            true => use_share * (limit + load) / self.inertia,
+            false => use_share * load / self.inertia,
+        };
+        (up, down)
     }
 
     /// Kinetic energy of the shaft at `omega`, J.
@@ -129,9 +162,9 @@ mod tests {
         let mut saturated = false;
         let h = 1e-5;
         for _ in 0..50_000 {
-            let (wanted, torque) = shaft.motor_torque(w, 150.0, i);
+            let (wanted, torque) = shaft.motor_torque(w, 150.0, i, 0.0);
             saturated |= wanted != torque;
-            let (dw, di) = shaft.derivatives(w, 150.0, i, 30.0);
+            let (dw, di) = shaft.derivatives(w, (150.0, 0.0), i, 30.0);
             w += h * dw;
             i += h * di;
             peak = peak.max(w);

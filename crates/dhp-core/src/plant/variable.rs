@@ -9,6 +9,7 @@ use super::circuit::{circuit_for, CircuitParams, Measures, ReliefSetting};
 use super::inputs::Inputs;
 use super::integrator::Integrator;
 use super::linear::DenseLu;
+use super::margin::MarginLoop;
 use super::options::SimulationOptions;
 use super::reading::Reading;
 use super::recorder::{Probe, Recorder, SimulationOutput};
@@ -49,6 +50,8 @@ pub struct VariablePlant<'a> {
     stepper: Stepper<VariableCircuit, DenseLu>,
     stored0: f64,
     relief: ReliefSetting,
+    /// The load-sensing margin loop (None: the demand is the flow command).
+    margin_loop: Option<MarginLoop>,
 }
 
 impl SteppedCircuit for VariableCircuit {
@@ -116,6 +119,7 @@ impl<'a> VariablePlant<'a> {
             stepper,
             stored0,
             relief,
+            margin_loop: MarginLoop::new(opts.control.margin_bandwidth),
         })
     }
 
@@ -177,6 +181,16 @@ impl Stepped for VariablePlant<'_> {
         )?;
         let demand = inputs.demand(t);
         let metering = self.load.at(demand, inputs.pressure(t)).metering();
+        let demand = match &mut self.margin_loop {
+            Some(lp) => lp.command(
+                t,
+                (demand, inputs.pressure(t)),
+                &metering,
+                s.y[0],
+                &s.circuit.params,
+            ),
+            None => demand,
+        };
         let decision = self.controller.decide(demand, s.y[0]);
         s.rec
             .decided(t, (decision.status(), decision.point.extrapolated), false);

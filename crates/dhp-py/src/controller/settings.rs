@@ -55,8 +55,13 @@ impl PyControlSettings {
         switch_margin: Option<f64>,
         policy: Option<PyRef<'_, PyPolicy>>,
         commutation: Option<&str>,
+        margin_bandwidth: Option<f64>,
     ) -> PyResult<Self> {
         let mut inner = base.clone();
+        if let Some(w) = margin_bandwidth {
+            // 0: the loop open (the core's None).
+            inner.margin_bandwidth = (w != 0.0).then_some(w);
+        }
         if let Some(v) = control_period {
             inner.control_period = v;
         }
@@ -77,12 +82,13 @@ impl PyControlSettings {
 #[pymethods]
 impl PyControlSettings {
     #[new]
-    #[pyo3(signature = (*, control_period=None, switch_margin=None, policy=None, commutation=None))]
+    #[pyo3(signature = (*, control_period=None, switch_margin=None, policy=None, commutation=None, margin_bandwidth=None))]
     fn new(
         control_period: Option<&Bound<'_, PyAny>>,
         switch_margin: Option<&Bound<'_, PyAny>>,
         policy: Option<&Bound<'_, PyAny>>,
         commutation: Option<&str>,
+        margin_bandwidth: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         Self::with(
             &ControlSettings::default(),
@@ -90,16 +96,18 @@ impl PyControlSettings {
             optional_real(switch_margin, "switch_margin")?,
             policy_arg(policy)?,
             commutation,
+            optional_real(margin_bandwidth, "margin_bandwidth")?,
         )
     }
     /// A copy with the given settings replaced (the others kept).
-    #[pyo3(signature = (*, control_period=None, switch_margin=None, policy=None, commutation=None))]
+    #[pyo3(signature = (*, control_period=None, switch_margin=None, policy=None, commutation=None, margin_bandwidth=None))]
     fn replace(
         &self,
         control_period: Option<&Bound<'_, PyAny>>,
         switch_margin: Option<&Bound<'_, PyAny>>,
         policy: Option<&Bound<'_, PyAny>>,
         commutation: Option<&str>,
+        margin_bandwidth: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         Self::with(
             &self.inner,
@@ -107,6 +115,7 @@ impl PyControlSettings {
             optional_real(switch_margin, "switch_margin")?,
             policy_arg(policy)?,
             commutation,
+            optional_real(margin_bandwidth, "margin_bandwidth")?,
         )
     }
     /// The names `commutation` takes.
@@ -132,6 +141,11 @@ impl PyControlSettings {
     fn commutation(&self) -> &'static str {
         self.inner.commutation.name()
     }
+    /// The load-sensing margin loop's bandwidth, rad/s (0: open, the demand alone).
+    #[getter]
+    fn margin_bandwidth(&self) -> f64 {
+        self.inner.margin_bandwidth.unwrap_or(0.0)
+    }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PyControlSettings>()
@@ -150,6 +164,7 @@ impl PyControlSettings {
             self.inner.switch_margin,
             self.policy(),
             self.commutation(),
+            self.margin_bandwidth(),
         );
         (class.getattr("_restore")?, args).into_pyobject(py)
     }
@@ -159,6 +174,7 @@ impl PyControlSettings {
         switch_margin: f64,
         policy: PyRef<'_, PyPolicy>,
         commutation: &str,
+        margin_bandwidth: f64,
     ) -> PyResult<Self> {
         Self::with(
             &ControlSettings::default(),
@@ -166,15 +182,18 @@ impl PyControlSettings {
             Some(switch_margin),
             Some(policy),
             Some(commutation),
+            Some(margin_bandwidth),
         )
     }
     fn __repr__(&self) -> String {
         format!(
-            "ControlSettings(control_period={}, switch_margin={}, policy={}, commutation={:?})",
+            "ControlSettings(control_period={}, switch_margin={}, policy={}, commutation={:?}, \
+             margin_bandwidth={})",
             self.inner.control_period,
             self.inner.switch_margin,
             self.policy().__repr__(),
-            self.commutation()
+            self.commutation(),
+            self.margin_bandwidth()
         )
     }
 }
