@@ -4,7 +4,8 @@ Every two- and three-unit design from a handful of sizes (cm³/rev) is scored ov
 paper's cycle at 10 MPa by the compiled core (quasi-statically, on all cores); designs
 that cannot serve the whole cycle are dropped; the non-dominated front of useful
 efficiency against flow resolution (the largest gap between the flows the
-combinations give at the lowest speed) is printed and drawn into pareto_sweep.png.
+combinations give at the lowest speed) is printed (in cm³/rev and L/min) and drawn
+into pareto_sweep.png.
 """
 
 from dhp import cycles, plot, sweep
@@ -15,9 +16,12 @@ frame = sweep.run(designs, cycles.paper(), load_pressures=[u.mpa(10.0)])
 print(f"{len(designs)} designs scored, {frame['covers_cycle'].sum()} cover the cycle")
 
 covering = frame.filter(frame["covers_cycle"])
-objectives = {"useful_efficiency": "max", "flow_resolution_lpm": "min"}
+objectives = {"useful_efficiency": "max", "flow_resolution_m3s": "min"}  # the frame is SI
 front = sweep.pareto(covering, objectives).sort("useful_efficiency", descending=True)
-print(front.select("displacements_cc", "useful_efficiency", "flow_resolution_lpm", "commutations"))
+shown = front.select(
+    "displacements_m3_rad", "useful_efficiency", "flow_resolution_m3s", "commutations"
+)
+print(sweep.in_display_units(shown))  # cm³/rev and L/min to read
 
 fig = plot.pareto_front(covering, front=front)
 fig.savefig("pareto_sweep.png", dpi=100)

@@ -117,7 +117,7 @@ def test_sweep_configs_choose_the_policy_and_the_optimum(tmp_path, capsys):
     assert main(["sweep", str(config), "--out", str(tmp_path / "out"), "-q"]) == 0
     assert "switching_gap_kj" in capsys.readouterr().out
     chunk = next((tmp_path / "out").glob("chunk-*.parquet"))
-    assert (pl.read_parquet(chunk)["switching_gap_kj"] >= -1e-9).all()
+    assert (pl.read_parquet(chunk)["switching_gap_j"] >= -1e-6).all()  # SI on disk
 
 
 @pytest.mark.parametrize(

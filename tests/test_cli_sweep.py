@@ -228,3 +228,41 @@ def test_ctrl_c_during_the_estimate_and_mid_sweep_then_the_hint_resumes(
     assert "finished chunks in" in err and "are reused" in err
     frame = pl.read_parquet(out / "chunk-*.parquet")
     assert frame["design_id"].n_unique() == 14 and frame.height == 28
+
+
+# --- the files are SI, what people read is in display units ----------------------------
+
+
+def test_the_chunks_are_si_and_the_table_and_mix_csv_are_in_display_units(tmp_path, capsys):
+    dhp.cycles.paper().scaled(0.5).frame().write_csv(tmp_path / "half.csv")
+    config = write_toml(
+        tmp_path,
+        SMALL
+        + '[[cycles]]\nsource = "paper"\nweight = 2\n[[cycles]]\nsource = "half.csv"\n'
+        + "[loads]\npressures_mpa = [10]\n",
+    )
+    out = tmp_path / "o"
+    assert cli.main(["sweep", str(config), "--out", str(out), "-q", "--verify", "1"]) == 0
+    printed = capsys.readouterr().out
+    for shown in ("displacements_cc", "load_pressure_mpa", "energy_in_kj", "flow_resolution_lpm"):
+        assert shown in printed
+    chunks = pl.read_parquet(out / "chunk-*.parquet").sort("design_id", "cycle")
+    assert {"displacements_m3_rad", "load_pressure_pa", "energy_in_j"} <= set(chunks.columns)
+    assert not {"displacements_cc", "load_mpa", "energy_in_kj"} & set(chunks.columns)
+    assert chunks["load_pressure_pa"].to_list() == [10e6] * 6
+    # mix.csv: the weighted sum of the chunks' rows, in kJ, MPa, L/min and cm³/rev.
+    mix = pl.read_csv(out / "mix.csv")
+    assert mix["displacements_cc"].to_list() == ["4.0 + 8.0", "2.0 + 4.0 + 8.0", "5.5 + 8.0"]
+    assert mix["load_pressure_mpa"].to_list() == [10.0] * 3
+    weights = chunks["cycle"].replace_strict({"paper": 2.0, "half": 1.0})
+    mixed = chunks.with_columns(e=weights * pl.col("energy_in_j")).group_by(
+        "design_id", maintain_order=True
+    )
+    expected = mixed.agg(pl.col("e").sum(), pl.col("flow_max_m3s").min())
+    assert mix["energy_in_kj"].to_list() == pytest.approx((expected["e"] / 1e3).to_list())
+    assert mix["flow_max_lpm"].to_list() == pytest.approx(
+        dhp.units.to_lpm(expected["flow_max_m3s"].to_numpy()).tolist(), rel=1e-15
+    )
+    verified = pl.read_csv(out / "verify.csv")["displacements_cc"][0]  # "2 + 4 + 8"
+    sizes = [[float(x) for x in d.split(" + ")] for d in mix["displacements_cc"]]
+    assert [float(x) for x in verified.split(" + ")] in sizes

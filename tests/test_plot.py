@@ -82,7 +82,7 @@ def test_sweep_figures_draw():
     frame = sweep.run(sweep.grid([2, 4, 5.5, 8], [2, 3]), load_pressures=[u.mpa(10)])
     front = sweep.pareto(
         frame.filter(pl.col("covers_cycle")),
-        {"useful_efficiency": "max", "flow_resolution_lpm": "min"},
+        {"useful_efficiency": "max", "flow_resolution_m3s": "min"},
     )
     assert front.height >= 1
     assert_drawn(plot.pareto_front(frame, front=front))
@@ -90,9 +90,10 @@ def test_sweep_figures_draw():
 
 
 def test_design_map_puts_each_design_in_its_cell():
+    designs = [[2.0, 4.0], [2.0, 8.0], [4.0, 8.0], [2.0, 4.0, 8.0]]
     frame = pl.DataFrame(
         {
-            "displacements_cc": [[2.0, 4.0], [2.0, 8.0], [4.0, 8.0], [2.0, 4.0, 8.0]],
+            "displacements_m3_rad": [[u.cc_per_rev(x) for x in d] for d in designs],
             "useful_efficiency": [0.5, 0.6, 0.7, 0.9],
         }
     )
@@ -101,6 +102,19 @@ def test_design_map_puts_each_design_in_its_cell():
     values = np.ma.filled(mesh.get_array(), np.nan).reshape(2, 2)  # rows: 4, 8; cols: 2, 4
     # (2, 4): the best of the two-unit design and the three-unit one over 8.
     np.testing.assert_array_equal(values, [[0.9, np.nan], [0.6, 0.7]])
+    # The cells are centred on the sizes in cm³/rev (x 2, 4; y 4, 8); the mark is a design
+    # (m³/rad), drawn in its cell.
+    np.testing.assert_allclose(mesh.get_coordinates()[:, :, 0][0], [1.0, 3.0, 5.0])
+    np.testing.assert_allclose(mesh.get_coordinates()[:, :, 1][:, 0], [2.0, 6.0, 10.0])
+    fig = plot.design_map(frame, mark=[u.cc_per_rev(2.0), u.cc_per_rev(8.0)])
+    star = fig.axes[0].lines[0]
+    assert (star.get_xdata()[0], star.get_ydata()[0]) == (2.0, 8.0)
+    assert star.get_label() == "design 2/8"
+    assert plot.design_map(frame).axes[0].lines[0].get_label() == "paper design 4/5.5/8"
+    # A mark in cm³/rev, as before: the same figure, with a warning.
+    with pytest.warns(DeprecationWarning, match="mark in cm³/rev is deprecated"):
+        old = plot.design_map(frame, mark=(2.0, 8.0))
+    assert old.axes[0].lines[0].get_xydata().tolist() == star.get_xydata().tolist()
     with pytest.raises(dhp.InputError, match="two- or three-unit"):
         plot.design_map(frame.head(0))
 

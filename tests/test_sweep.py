@@ -36,7 +36,10 @@ def test_a_small_grid_whose_best_design_is_known():
     base = dhp.FixedUnit.ideal(u.cc_per_rev(1.0))
     designs = [from_cc([4.0, 8.0]), from_cc([16.0]), from_cc([2.0])]
     f = sweep.run(designs, c, load_pressures=[u.mpa(10)], family=base)
-    by = {tuple(r["displacements_cc"]): r for r in f.iter_rows(named=True)}
+    by = {
+        tuple(round(u.to_cc_per_rev(x), 9) for x in r["displacements_m3_rad"]): r
+        for r in f.iter_rows(named=True)
+    }
     assert by[(4.0, 8.0)]["useful_efficiency"] == pytest.approx(1.0, rel=1e-12)
     assert by[(4.0, 8.0)]["covers_cycle"]
     # 16 cm³/rev at 500 rpm gives 8 L/min: 10 s at 6 L/min oversupplied, 10 s exact,
@@ -46,7 +49,10 @@ def test_a_small_grid_whose_best_design_is_known():
     assert by[(16.0,)]["useful_efficiency"] == pytest.approx(expected, rel=1e-9)
     # 2 cm³/rev reaches 3.4 L/min at 1700 rpm: it never covers the cycle.
     assert not by[(2.0,)]["covers_cycle"]
-    assert by[(4.0, 8.0)]["flow_resolution_lpm"] == pytest.approx(2.0, rel=1e-9)
+    assert by[(4.0, 8.0)]["flow_resolution_m3s"] == pytest.approx(u.lpm(2.0), rel=1e-9)
+    # SI: the design's own displacements, and its total, as given.
+    assert by[(4.0, 8.0)]["displacements_m3_rad"] == list(designs[0])
+    assert by[(4.0, 8.0)]["total_displacement_m3_rad"] == sum(designs[0])
 
 
 def test_pareto_on_a_known_set():
@@ -62,7 +68,7 @@ def test_the_papers_design_scores_as_the_quasi_static_study():
     f = sweep.run([design], cycles.paper(), [u.mpa(10), u.mpa(20)])
     qs = study.run(quasi_static=True).table.filter(pl.col("pump") == study.DHP)
     for load in (10.0, 20.0):
-        a = f.filter(pl.col("load_mpa") == load).row(0, named=True)
+        a = f.filter(pl.col("load_pressure_pa") == u.mpa(load)).row(0, named=True)
         b = qs.filter(pl.col("load_mpa") == load).row(0, named=True)
         assert a["cycle_efficiency"] == pytest.approx(b["cycle_efficiency"], rel=1e-9)
         assert a["mean_eta_g"] == pytest.approx(b["mean_eta_g"], rel=1e-9)
@@ -170,36 +176,47 @@ def test_optimize_beats_or_matches_the_grid():
         .agg(pl.col("useful_efficiency").mean())["useful_efficiency"]
         .max()
     )
-    found = sweep.optimize(2, bounds_cc=(1.0, 16.0), maxiter=25, seed=1)
+    found = sweep.optimize(2, bounds=(u.cc_per_rev(1.0), u.cc_per_rev(16.0)), maxiter=25, seed=1)
     assert isinstance(found, sweep.OptimizeResult)
     assert found.useful_efficiency >= grid_best - 1e-3
     assert found.rows["covers_cycle"].all()
     # The result is the design it names: its rows are that design's, and they average to
     # the efficiency reported.
-    assert found.rows["displacements_cc"][0].to_list() == pytest.approx(list(found.design_cc))
+    assert found.rows["displacements_m3_rad"][0].to_list() == list(found.design)
     assert found.rows["useful_efficiency"].mean() == pytest.approx(found.useful_efficiency)
-    assert found.design == pytest.approx(from_cc(found.design_cc))
+    assert all(u.cc_per_rev(1.0) <= d <= u.cc_per_rev(16.0) for d in found.design)
     with pytest.raises(AttributeError):
         found.useful_efficiency = 0.0  # frozen
+    # The old keyword (cm³/rev) searches the same space: the same design, with a warning.
+    with pytest.warns(DeprecationWarning, match=r"bounds_cc= is deprecated.*bounds="):
+        old = sweep.optimize(2, bounds_cc=(1.0, 16.0), maxiter=25, seed=1)
+    assert old.design == found.design
+    with pytest.warns(DeprecationWarning, match="design_cc is deprecated"):
+        assert old.design_cc == pytest.approx(tuple(u.to_cc_per_rev(d) for d in found.design))
 
 
 def test_sweep_plots():
     from dhp import plot
     from tests.figures import assert_drawn
 
-    frame = sweep.run(sweep.grid([2, 3, 4, 5.5, 8, 10], [2, 3])).filter(pl.col("load_mpa") == 10)
+    frame = sweep.run(sweep.grid([2, 3, 4, 5.5, 8, 10], [2, 3])).filter(
+        pl.col("load_pressure_pa") == 10e6
+    )
     front = sweep.pareto(
         frame.filter(pl.col("covers_cycle")),
-        {"useful_efficiency": "max", "flow_resolution_lpm": "min"},
+        {"useful_efficiency": "max", "flow_resolution_m3s": "min"},
     )
     fig = plot.pareto_front(frame, front=front)
     assert_drawn(fig)
     # Every design is a point of the scatter, and the red line is the front.
     scatter, line = fig.axes[0].collections[0], fig.axes[0].lines[0]
     assert len(scatter.get_offsets()) == frame.height
+    # Drawn in L/min (the frame is SI).
     np.testing.assert_array_equal(
-        line.get_xdata(), front.sort("flow_resolution_lpm")["flow_resolution_lpm"].to_numpy()
+        line.get_xdata(),
+        u.to_lpm(front.sort("flow_resolution_m3s")["flow_resolution_m3s"].to_numpy()),
     )
+    assert fig.axes[0].get_xlabel() == "flow_resolution [L/min]"
     assert_drawn(plot.design_map(frame))
 
 
@@ -218,5 +235,44 @@ def test_bad_sweep_arguments_are_input_errors():
         sweep.run([("a", "b")])
     with pytest.raises(dhp.InputError, match="n_units"):
         sweep.optimize(0)
-    with pytest.raises(dhp.InputError, match="bounds_cc"):
+    with pytest.raises(dhp.InputError, match="bounds: need 0 < low < high"):
+        sweep.optimize(2, bounds=(u.cc_per_rev(4.0), u.cc_per_rev(2.0)))
+    with pytest.raises(dhp.InputError, match="bounds_cc: need"), pytest.warns(DeprecationWarning):
         sweep.optimize(2, bounds_cc=(4.0, 2.0))
+    with pytest.raises(dhp.InputError, match="give one"), pytest.warns(DeprecationWarning):
+        sweep.optimize(2, bounds=(1e-6, 2e-6), bounds_cc=(1.0, 2.0))
+    with pytest.raises(TypeError, match="unexpected keyword argument 'bound'"):
+        sweep.optimize(2, bound=(1e-6, 2e-6))
+
+
+@pytest.mark.filterwarnings("ignore::dhp.ExtrapolationWarning")
+def test_frames_are_si_and_in_display_units_gives_the_units_people_read():
+    c = cycles.random(10.0, seed=3)  # with pressures: its rows have no load pressure
+    f = sweep.run([from_cc([4.0, 8.0]), from_cc([5.5])], [cycles.paper(), c], [u.mpa(10)])
+    shown = sweep.in_display_units(f)
+    renamed = {
+        "displacements_m3_rad": "displacements_cc",
+        "total_displacement_m3_rad": "total_displacement_cc",
+        "load_pressure_pa": "load_pressure_mpa",
+        "energy_in_j": "energy_in_kj",
+        "flow_resolution_m3s": "flow_resolution_lpm",
+    }
+    assert [renamed.get(c, c) for c in f.columns if c in renamed] == [
+        c for c in shown.columns if c in renamed.values()
+    ]
+    # Each value divided once, as numpy divides; nulls stay null; the rest untouched.
+    np.testing.assert_array_equal(shown["energy_in_kj"], f["energy_in_j"].to_numpy() / 1e3)
+    np.testing.assert_array_equal(
+        shown["flow_resolution_lpm"], f["flow_resolution_m3s"].to_numpy() / u.M3S_PER_LPM
+    )
+    assert shown["load_pressure_mpa"].to_list() == [10.0, None, 10.0, None]
+    assert shown["displacements_cc"].to_list() == [[4.0, 8.0], [4.0, 8.0], [5.5], [5.5]]
+    assert shown["commutations"].equals(f["commutations"])
+    assert shown["cycle_efficiency"].equals(f["cycle_efficiency"])
+    # The frame's energies are the core's figures in J.
+    pump = dhp.DigitalPump(
+        [sweep.family_unit(sweep.designs.family_units(None), d) for d in from_cc([4.0, 8.0])]
+    )
+    s = dhp.score(pump, cycles.paper(), u.mpa(10))
+    row = f.row(0, named=True)
+    assert (row["energy_in_j"], row["energy_out_j"]) == pytest.approx((s.energy_in, s.energy_out))

@@ -32,18 +32,20 @@ def frame(machine) -> pl.DataFrame:
 
 def test_a_cycle_with_pressures_is_scored_once_on_its_own_pressures(frame, machine):
     own = frame.filter(pl.col("cycle") == machine.name)
-    assert own.height == 2 and own["load_mpa"].null_count() == 2
+    assert own.height == 2 and own["load_pressure_pa"].null_count() == 2
     paper_rows = frame.filter(pl.col("cycle") == "paper")
-    assert sorted(paper_rows["load_mpa"].to_list()) == [10.0, 10.0, 20.0, 20.0]
+    assert sorted(paper_rows["load_pressure_pa"].to_list()) == [10e6, 10e6, 20e6, 20e6]
     # One scorer: the sweep's row is dhp.score's answer for the same pump and cycle.
     pump = dhp.DigitalPump([catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
         s = dhp.score(pump, machine)
     row = own.filter(pl.col("design_id") == 0).row(0, named=True)
-    assert row["energy_in_kj"] == pytest.approx(s.energy_in / 1e3, rel=1e-9)
-    assert row["energy_useful_kj"] == pytest.approx(s.energy_useful / 1e3, rel=1e-9)
-    assert row["energy_metering_kj"] == pytest.approx(s.energy_metering / 1e3, rel=1e-9)
+    # In J, as dhp.Summary has them.
+    assert row["energy_in_j"] == pytest.approx(s.energy_in, rel=1e-9)
+    assert row["energy_useful_j"] == pytest.approx(s.energy_useful, rel=1e-9)
+    assert row["energy_out_j"] == pytest.approx(s.energy_out, rel=1e-9)
+    assert row["energy_metering_j"] == pytest.approx(s.energy_metering, rel=1e-9)
     assert row["useful_efficiency"] == pytest.approx(s.useful_efficiency, rel=1e-9)
     assert row["duration_s"] == pytest.approx(machine.duration)
 
@@ -55,19 +57,26 @@ def test_the_mix_sums_the_weighted_cycles(frame, machine):
     for row in mixed.iter_rows(named=True):
         parts = frame.filter(
             (pl.col("design_id") == row["design_id"])
-            & ((pl.col("load_mpa") == row["load_mpa"]) | pl.col("load_mpa").is_null())
+            & (
+                (pl.col("load_pressure_pa") == row["load_pressure_pa"])
+                | pl.col("load_pressure_pa").is_null()
+            )
         )
         w = np.array([weights[c] for c in parts["cycle"]])
-        e_in = float((w * parts["energy_in_kj"].to_numpy()).sum())
-        e_use = float((w * parts["energy_useful_kj"].to_numpy()).sum())
+        e_in = float((w * parts["energy_in_j"].to_numpy()).sum())
+        e_use = float((w * parts["energy_useful_j"].to_numpy()).sum())
+        e_out = float((w * parts["energy_out_j"].to_numpy()).sum())
         t = w * parts["duration_s"].to_numpy()
-        assert row["energy_in_kj"] == pytest.approx(e_in, rel=1e-12)
+        assert row["energy_in_j"] == pytest.approx(e_in, rel=1e-12)
         assert row["useful_efficiency"] == pytest.approx(e_use / e_in, rel=1e-12)
+        # The delivered energy is the core's figure, summed (not rebuilt from ratios).
+        assert row["energy_out_j"] == pytest.approx(e_out, rel=1e-12)
+        assert row["cycle_efficiency"] == pytest.approx(e_out / e_in, rel=1e-12)
         assert row["duration_s"] == pytest.approx(30 * 20.0 + 2 * 60.0)
         eta = float((t * parts["mean_eta_g"].to_numpy()).sum() / t.sum())
         assert row["mean_eta_g"] == pytest.approx(eta, rel=1e-12)
         assert row["covers_cycle"] == bool(parts["covers_cycle"].all())
-        assert row["flow_max_lpm"] == pytest.approx(parts["flow_max_lpm"].min())
+        assert row["flow_max_m3s"] == pytest.approx(parts["flow_max_m3s"].min())
 
 
 @pytest.mark.parametrize(
@@ -112,10 +121,10 @@ def test_designs_sized_to_a_machine_cover_its_flow(machine):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
         f = sweep.run(scaled, big)
-    target = u.to_lpm(sweep.flow_percentile(big, 95.0))
+    target = sweep.flow_percentile(big, 95.0)
     # The sweep's flow_max is the real flow at the cycle's highest pressure: the one
     # sized() solved for, to its 0.1 %.
-    np.testing.assert_allclose(f["flow_max_lpm"].to_numpy(), target, rtol=2e-3)
+    np.testing.assert_allclose(f["flow_max_m3s"].to_numpy(), target, rtol=2e-3)
     # Above the 95th percentile the design runs out of flow for at most 5 % of the time
     # (less: the cycle's pressure is not at its highest everywhere); sized to 100 % it
     # never does.
@@ -144,7 +153,7 @@ def test_a_sweep_folder_knows_a_cycles_pressures(tmp_path, machine):
         with pytest.raises(dhp.InputError, match="different sweep"):
             sweep.run(designs, changed, out=tmp_path)
         again = sweep.run(designs, machine, out=tmp_path)  # resumes: same rows
-    assert again.height == 1 and again["load_mpa"].null_count() == 1
+    assert again.height == 1 and again["load_pressure_pa"].null_count() == 1
 
 
 def test_a_sweep_scores_under_a_chosen_policy(machine, tmp_path):
@@ -159,7 +168,7 @@ def test_a_sweep_scores_under_a_chosen_policy(machine, tmp_path):
         held = sweep.run(designs, machine, control=dhp.ControlSettings(policy=dwell), out=tmp_path)
         pump = dhp.DigitalPump([catalog.load(n) for n in ("azpw-4", "azpw-5.5", "azpw-8")])
         s = dhp.score(pump, machine, control=dhp.ControlSettings(policy=dwell))
-        assert held["energy_in_kj"][0] == pytest.approx(s.energy_in / 1e3, rel=1e-9)
+        assert held["energy_in_j"][0] == pytest.approx(s.energy_in, rel=1e-9)
         assert held["commutations"][0] == s.commutations < greedy["commutations"][0]
         with pytest.raises(dhp.InputError, match="different sweep"):
             sweep.run(designs, machine, out=tmp_path)  # the folder holds the dwell run
@@ -173,15 +182,15 @@ def test_each_design_shows_its_gap_to_its_own_optimum():
     designs = sweep.grid([4, 5.5, 8], 3, max_total_cc=24)
     paper = cycles.paper()
     f = sweep.run(designs, paper, load_pressures=[10e6], optimum_penalty=50.0)
-    assert {"optimal_energy_kj", "optimal_commutations", "switching_gap_kj"} <= set(f.columns)
+    assert {"optimal_energy_j", "optimal_commutations", "switching_gap_j"} <= set(f.columns)
     # The paper cycle's demands are all served: the optimum is the least cost there is,
     # so no policy lies below it.
     covered = f.filter(pl.col("covers_cycle"))
-    assert covered.height > 0 and (covered["switching_gap_kj"] >= -1e-9).all()
+    assert covered.height > 0 and (covered["switching_gap_j"] >= -1e-6).all()
     one = f.row(0, named=True)
-    own = one["energy_in_kj"] + 50.0 * one["commutations"] / 1e3
-    optimal = one["optimal_energy_kj"] + 50.0 * one["optimal_commutations"] / 1e3
-    assert one["switching_gap_kj"] == pytest.approx(own - optimal, abs=1e-9)
+    own = one["energy_in_j"] + 50.0 * one["commutations"]
+    optimal = one["optimal_energy_j"] + 50.0 * one["optimal_commutations"]
+    assert one["switching_gap_j"] == pytest.approx(own - optimal, abs=1e-6)
     with pytest.raises(dhp.InputError, match=r"^optimum_penalty"):
         sweep.run(designs[:1], paper, optimum_penalty=-1.0)
 
@@ -199,7 +208,7 @@ def test_with_a_drive_the_gap_is_in_the_energy_the_optimum_minimises():
         optimum_penalty=5.0,
     )
     one = f.row(0, named=True)
-    assert one["energy_electrical_kj"] > 1.05 * one["energy_in_kj"]
-    assert one["switching_gap_kj"] >= -1e-9
-    own = one["energy_electrical_kj"] + 5.0 * one["commutations"] / 1e3
-    assert one["switching_gap_kj"] <= own
+    assert one["energy_electrical_j"] > 1.05 * one["energy_in_j"]
+    assert one["switching_gap_j"] >= -1e-6
+    own = one["energy_electrical_j"] + 5.0 * one["commutations"]
+    assert one["switching_gap_j"] <= own

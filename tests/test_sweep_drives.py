@@ -31,18 +31,18 @@ def test_each_design_on_each_drive_scores_as_the_pump_alone(family, sizes):
     frame = sweep.run(DESIGNS, load_pressures=(u.mpa(10), u.mpa(20)), family=family, drives=sizes)
     assert frame.height == len(DESIGNS) * len(sizes) * 2
     for row in frame.iter_rows(named=True):
-        units = [sweep.family_unit(family, u.cc_per_rev(x)) for x in row["displacements_cc"]]
+        units = [sweep.family_unit(family, x) for x in row["displacements_m3_rad"]]
         drive = next(d for d in sizes if d.name == row["drive"])
         pump = dhp.DigitalPump(units, drive=drive)
-        s = dhp.score(pump, cycles.paper(), u.mpa(row["load_mpa"]))
-        assert row["energy_electrical_kj"] == pytest.approx(s.energy_electrical / 1e3, rel=1e-12)
-        assert row["energy_in_kj"] == pytest.approx(s.energy_in / 1e3, rel=1e-12)
-        assert row["drive_rated_kw"] == pytest.approx(drive.rated_power / 1e3)
+        s = dhp.score(pump, cycles.paper(), row["load_pressure_pa"])
+        assert row["energy_electrical_j"] == pytest.approx(s.energy_electrical, rel=1e-12)
+        assert row["energy_in_j"] == pytest.approx(s.energy_in, rel=1e-12)
+        assert row["drive_rated_w"] == drive.rated_power
         assert row["useful_wire_efficiency"] == pytest.approx(
             s.energy_useful / s.energy_electrical, rel=1e-12
         )
     # Rows by design, cycle and load; a design's drives in the order given.
-    first = frame.filter((pl.col("design_id") == 0) & (pl.col("load_mpa") == 10.0))
+    first = frame.filter((pl.col("design_id") == 0) & (pl.col("load_pressure_pa") == 10e6))
     assert first["drive"].to_list() == [d.name for d in sizes]
 
 
@@ -80,11 +80,14 @@ def test_the_mix_and_the_checkpoints_keep_the_drives(family, sizes, tmp_path):
             chunk_size=1,
         )
     mixed = sweep.mix(frame, {"paper": 2.0})
-    assert {"drive", "energy_electrical_kj", "useful_wire_efficiency"} <= set(mixed.columns)
+    assert {"drive", "energy_electrical_j", "useful_wire_efficiency"} <= set(mixed.columns)
     assert mixed.height == frame.height
-    assert mixed["energy_electrical_kj"].to_list() == pytest.approx(
-        (2 * frame["energy_electrical_kj"]).to_list()
+    assert mixed["energy_electrical_j"].to_list() == pytest.approx(
+        (2 * frame["energy_electrical_j"]).to_list()
     )
+    # One cycle in the mix: its efficiencies are the cycle's own.
+    for column in ("cycle_efficiency", "wire_to_oil_efficiency", "useful_wire_efficiency"):
+        assert mixed[column].to_list() == pytest.approx(frame[column].to_list(), rel=1e-12)
 
 
 def test_bad_drives_are_named(family):

@@ -8,6 +8,7 @@ detected and recomputed, never silently reused.
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import multiprocessing as mp
@@ -128,7 +129,7 @@ def test_random_sigkills_then_resume_give_the_uninterrupted_result(tmp_path, lon
     assert resumed.equals(long_reference)
     assert resumed["design_id"].n_unique() == len(LONG)
     assert not list(out.glob("*.tmp"))
-    on_disk = pl.read_parquet(_chunks(out)).sort(["design_id", "cycle", "load_mpa"])
+    on_disk = pl.read_parquet(_chunks(out)).sort(["design_id", "cycle", "load_pressure_pa"])
     assert on_disk.equals(long_reference)  # no stray duplicate chunk files either
 
 
@@ -173,7 +174,7 @@ def _resume_recomputes(out: Path, full: pl.DataFrame, changed: set[int]) -> None
     after = {_index(p): p for p in _chunks(out)}
     assert sorted(after) == list(range(n))
     assert all(after[i].stat().st_mtime_ns == t for i, t in stamps.items())
-    on_disk = pl.read_parquet(list(after.values())).sort(["design_id", "cycle", "load_mpa"])
+    on_disk = pl.read_parquet(list(after.values())).sort(["design_id", "cycle", "load_pressure_pa"])
     assert on_disk.equals(full)
     assert not list(out.glob("*.tmp"))
 
@@ -189,7 +190,7 @@ def _replacements(last: pl.DataFrame, first: pl.DataFrame) -> dict[str, bytes]:
         "fewer rows": _frame_bytes(last.head(5)),
         "more rows": _frame_bytes(pl.concat([last, last])),
         "another schema": _frame_bytes(last.rename({"mean_eta_g": "eta"})),
-        "a column dropped": _frame_bytes(last.drop("flow_resolution_lpm")),
+        "a column dropped": _frame_bytes(last.drop("flow_resolution_m3s")),
         "a column of another type": _frame_bytes(
             last.with_columns(pl.col("commutations").cast(pl.Float64))
         ),
@@ -278,3 +279,28 @@ def test_an_unreadable_manifest(tmp_path, finished):
     (out / "sweep.json").write_text('{"fingerpr')
     with pytest.raises(dhp.InputError, match=r"sweep\.json.*cannot be read"):
         sweep.run(SHORT, out=out, chunk_size=CHUNK)
+
+
+def test_a_folder_begun_by_dhp_before_0_3_is_refused_not_mixed(finished):
+    """Chunks of dhp < 0.3 had their columns in kJ, MPa, L/min and cm³/rev. The inputs
+    (and so the folder's fingerprint) are the same, but their rows are not this dhp's:
+    the rerun refuses the folder, naming the chunk and what to do, and leaves it as it
+    was (no chunk deleted, none recomputed into a mix of units)."""
+    out, _ = finished
+    files = _chunks(out)
+    older = sweep.in_display_units(pl.read_parquet(files[2])).rename(
+        {"load_pressure_mpa": "load_mpa", "total_displacement_cc": "total_cc"}
+    )
+    assert {"energy_in_kj", "load_mpa", "displacements_cc"} <= set(older.columns)
+    data = _frame_bytes(older)
+    files[2].unlink()
+    # Named as dhp wrote it: the digest of its bytes.
+    old = out / f"chunk-000002-{hashlib.sha256(data).hexdigest()[:16]}.parquet"
+    old.write_bytes(data)
+    before = sorted(p.name for p in out.iterdir())
+    with pytest.raises(dhp.InputError) as info:
+        sweep.run(SHORT, out=out, chunk_size=CHUNK)
+    message = str(info.value)
+    assert message.startswith(f"{old}: a chunk of dhp < 0.3")
+    assert "energy_in_kj" in message and "use another folder" in message
+    assert sorted(p.name for p in out.iterdir()) == before

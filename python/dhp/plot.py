@@ -20,6 +20,7 @@ True
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -31,7 +32,19 @@ from matplotlib.figure import Figure
 from dhp._dhp import InputError
 from dhp.pump import DigitalPump
 from dhp.pump.unit import FixedUnit, VariableUnit
-from dhp.units import bar, lpm, rpm, to_bar, to_lpm, to_mpa, to_rpm
+from dhp.sweep.columns import display_unit
+from dhp.units import (
+    M3RAD_PER_CC_REV,
+    bar,
+    cc_per_rev,
+    lpm,
+    rpm,
+    to_bar,
+    to_cc_per_rev,
+    to_lpm,
+    to_mpa,
+    to_rpm,
+)
 
 if TYPE_CHECKING:
     from dhp.plant.simulation import SimulationResult
@@ -346,49 +359,65 @@ def energy_bars(table: pl.DataFrame, *, ax: Axes | None = None) -> Figure:
     return fig
 
 
+def _shown(frame: pl.DataFrame, column: str) -> tuple[np.ndarray, str]:
+    """A sweep column's values and axis label in display units (``flow_resolution_m3s``
+    in L/min, labelled ``flow_resolution [L/min]``); other columns as they are."""
+    unit = display_unit(column)
+    if unit is None:
+        return frame[column].to_numpy(), column
+    shown, factor, symbol, _ = unit
+    return frame[column].to_numpy() / factor, f"{shown.rsplit('_', 1)[0]} [{symbol}]"
+
+
 def pareto_front(
     frame: pl.DataFrame,
-    x: str = "flow_resolution_lpm",
+    x: str = "flow_resolution_m3s",
     y: str = "useful_efficiency",
     *,
     front: pl.DataFrame | None = None,
     ax: Axes | None = None,
 ) -> Figure:
     """A sweep's designs in the (`x`, `y`) plane coloured by number of units, with the
-    non-dominated front (`front`, e.g. from :func:`dhp.sweep.pareto`) drawn over them."""
+    non-dominated front (`front`, e.g. from :func:`dhp.sweep.pareto`) drawn over them.
+    SI columns are drawn in display units (:mod:`dhp.sweep.columns`: L/min, kJ, ...)."""
     fig, (a,) = _axes_row(1, ax, width=7.0, height=4.6)
     n = frame["n_units"].to_numpy()
-    points = a.scatter(
-        frame[x].to_numpy(), frame[y].to_numpy(), c=n, s=8, cmap="viridis", alpha=0.6
-    )
+    (xs, xlabel), (ys, ylabel) = _shown(frame, x), _shown(frame, y)
+    points = a.scatter(xs, ys, c=n, s=8, cmap="viridis", alpha=0.6)
     fig.colorbar(points, ax=a, label="units")
     if front is not None and front.height:
         ordered = front.sort(x)
         a.plot(
-            ordered[x].to_numpy(), ordered[y].to_numpy(), "r.-", lw=1.5, ms=8, label="Pareto front"
+            _shown(ordered, x)[0], _shown(ordered, y)[0], "r.-", lw=1.5, ms=8, label="Pareto front"
         )
         a.legend(fontsize=8)
-    a.set(xlabel=x, ylabel=y, title="Design sweep")
+    a.set(xlabel=xlabel, ylabel=ylabel, title="Design sweep")
     a.grid(alpha=0.3)
     return fig
+
+
+#: The paper's design (4, 5.5 and 8 cm³/rev), m³/rad: what :func:`design_map` marks.
+PAPER_DESIGN = (cc_per_rev(4.0), cc_per_rev(5.5), cc_per_rev(8.0))
 
 
 def design_map(
     frame: pl.DataFrame,
     value: str = "useful_efficiency",
     *,
-    mark: Sequence[float] | None = (4.0, 5.5, 8.0),
+    mark: Sequence[float] | None = PAPER_DESIGN,
     ax: Axes | None = None,
 ) -> Figure:
     """Heat map of `value` over the design space of two- or three-unit designs: the two
-    smallest sizes on the axes (for three units, the best over the largest size), with
-    `mark` (cm³/rev, default the paper's design) drawn on it."""
+    smallest sizes on the axes in cm³/rev (for three units, the best over the largest
+    size), with the design `mark` (m³/rad, default the paper's) drawn on it.
+
+    A `mark` in cm³/rev (as before 0.3: any size above 1e-3 m³/rad, i.e. 6 283 cm³/rev)
+    still works for this release, with a :class:`DeprecationWarning`."""
     fig, (a,) = _axes_row(1, ax, width=6.4, height=5.0)
+    sizes = pl.col("displacements_m3_rad").list.eval((pl.element() / M3RAD_PER_CC_REV).round(6))
     best = (
-        frame.filter(pl.col("displacements_cc").list.len().is_in([2, 3]))
-        .group_by(
-            d1=pl.col("displacements_cc").list.get(0), d2=pl.col("displacements_cc").list.get(1)
-        )
+        frame.filter(pl.col("displacements_m3_rad").list.len().is_in([2, 3]))
+        .group_by(d1=sizes.list.get(0), d2=sizes.list.get(1))
         .agg(pl.col(value).max())
     )
     if not best.height:
@@ -402,13 +431,17 @@ def design_map(
     mesh = a.pcolormesh(xs, ys, grid_values, shading="nearest", cmap="viridis")
     fig.colorbar(mesh, ax=a, label=value)
     if mark is not None:
-        a.plot(
-            [mark[0]],
-            [mark[1]],
-            "r*",
-            ms=16,
-            label="paper design " + "/".join(f"{m:g}" for m in mark),
-        )
+        if any(m > 1e-3 for m in mark):
+            warnings.warn(
+                "plot.design_map: a mark in cm³/rev is deprecated and will be refused in "
+                "the next release; give the design in m³/rad (dhp.units.cc_per_rev)",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+            mark = [cc_per_rev(m) for m in mark]
+        cc = [round(to_cc_per_rev(m), 6) for m in mark]
+        name = "paper design" if tuple(mark) == PAPER_DESIGN else "design"
+        a.plot([cc[0]], [cc[1]], "r*", ms=16, label=f"{name} " + "/".join(f"{m:g}" for m in cc))
         a.legend(fontsize=8)
     a.set(
         xlabel="smallest unit [cm³/rev]",

@@ -282,16 +282,16 @@ def _sweep(
         # A machine's mix: the designs ranked on the weighted cycles together.
         weights = {c.name: s.weight for c, s in zip(cycles, config.cycles, strict=True)}
         table = sweep.mix(frame, weights)
-        table.with_columns(
+        # A file for people: in kJ, MPa, L/min and cm³/rev (the chunks beside it are SI).
+        sweep.in_display_units(table).with_columns(
             pl.col("displacements_cc").list.eval(pl.element().cast(pl.String)).list.join(" + ")
         ).write_csv(out / "mix.csv")
     else:
         table = frame.filter(pl.col("cycle") == cycles[0].name)
-    loads = table["load_mpa"].unique(maintain_order=True).to_list()
-    first_load = load_pressures[0] / 1e6 if load_pressures[0] / 1e6 in loads else loads[0]
-    first = table.filter(
-        pl.col("load_mpa").is_null() if first_load is None else pl.col("load_mpa") == first_load
-    )
+    at = pl.col("load_pressure_pa")
+    loads = table["load_pressure_pa"].unique(maintain_order=True).to_list()
+    first_load = load_pressures[0] if load_pressures[0] in loads else loads[0]
+    first = table.filter(at.is_null() if first_load is None else at == first_load)
     # With drives, from the wire: the useful energy per electrical energy.
     key = "useful_wire_efficiency" if wired else "useful_efficiency"
     ranked = first.filter(pl.col("covers_cycle")).sort(key, descending=True)
@@ -306,23 +306,23 @@ def _sweep(
     with pl.Config(
         tbl_rows=12, tbl_width_chars=160, tbl_hide_dataframe_shape=True, float_precision=3
     ):
-        print(
-            ranked.select(
-                "displacements_cc",
-                *[c for c in ("drive", "useful_wire_efficiency") if c in ranked.columns],
-                "load_mpa",
-                "useful_efficiency",
-                "mean_eta_g",
-                "energy_in_kj",
-                "flow_resolution_lpm",
-                "commutations",
-                *[c for c in ("switching_gap_kj",) if c in ranked.columns],
-            ).head(10)
-        )
+        shown = ranked.select(
+            "displacements_m3_rad",
+            *[c for c in ("drive", "useful_wire_efficiency") if c in ranked.columns],
+            "load_pressure_pa",
+            "useful_efficiency",
+            "mean_eta_g",
+            "energy_in_j",
+            "flow_resolution_m3s",
+            "commutations",
+            *[c for c in ("switching_gap_j",) if c in ranked.columns],
+        ).head(10)
+        print(sweep.in_display_units(shown))
     if args.verify:
         rows = []
         for r in ranked.head(args.verify).iter_rows(named=True):
-            units = [sweep.family_unit(family, u.cc_per_rev(x)) for x in r["displacements_cc"]]
+            design = r["displacements_m3_rad"]
+            units = [sweep.family_unit(family, x) for x in design]
             # Verified on the first cycle (with its own pressures when it has them).
             cycle = cycles[0]
             load = None if cycle.has_pressures else load_pressures[0]
@@ -333,12 +333,10 @@ def _sweep(
             )
             if drive is not None:
                 base = base.filter(pl.col("drive") == drive.name)
-            base = base.filter(
-                pl.col("load_mpa").is_null() if load is None else pl.col("load_mpa") == load / 1e6
-            )
+            base = base.filter(at.is_null() if load is None else at == load)
             rows.append(
                 {
-                    "displacements_cc": " + ".join(f"{x:g}" for x in r["displacements_cc"]),
+                    "displacements_cc": " + ".join(f"{u.to_cc_per_rev(x):g}" for x in design),
                     "cycle": cycle.name,
                     "quasi_static_useful": base["useful_efficiency"][0],
                     "dynamic_useful": result.summary.useful_efficiency,

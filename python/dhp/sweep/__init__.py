@@ -6,32 +6,38 @@ member's displacement its own maps, between members their loss maps blended line
 displacement, outside the family the nearest member scaled ∝ D (gear pumps of one series
 differ mostly in gear width). Every design is scored over each cycle, quasi-statically,
 by the compiled core on all cores: a flow-only cycle at every load pressure (a relief
-valve, ``load_mpa``), a cycle with pressures on its own pressures (the load-sensing load
-of :func:`dhp.simulate`, ``load_mpa`` null). :func:`mix` weighs several cycles into a
-machine's working day; :func:`sized` scales designs to a cycle's flow. Columns:
+valve, ``load_pressure_pa``), a cycle with pressures on its own pressures (the
+load-sensing load of :func:`dhp.simulate`, ``load_pressure_pa`` null). :func:`mix` weighs
+several cycles into a machine's working day; :func:`sized` scales designs to a cycle's
+flow. Columns, SI and each named with its unit (:func:`in_display_units`
+gives kJ, MPa, L/min, cm³/rev for tables and figures):
 
+- ``displacements_m3_rad`` (the design, m³/rad), ``total_displacement_m3_rad``,
+  ``n_units``, ``cycle``, ``load_pressure_pa``;
 - ``useful_efficiency`` — demanded hydraulic energy / shaft energy (a design that must
   oversupply at low flow pays for the excess it relieves);
 - ``cycle_efficiency`` — delivered hydraulic energy / shaft energy;
 - ``mean_eta_g`` — time mean of η_g while there is a demand (the paper's metric);
 - ``extrapolated_s``: time the design's operating points relied on loss maps beyond
   their data (a :class:`dhp.ExtrapolationWarning` says so when any row has it);
-- ``energy_in_kj`` (shaft energy per cycle), ``energy_useful_kj``, and under a
-  load-sensing load ``energy_metering_kj`` (lost across the metering orifice) and
-  ``energy_relief_kj`` (over the safety valve); ``duration_s`` of the cycle;
+- ``energy_in_j`` (shaft energy per cycle), ``energy_useful_j``, ``energy_out_j``
+  (delivered into the system), and under a load-sensing load ``energy_metering_j``
+  (lost across the metering orifice) and ``energy_relief_j`` (over the safety valve);
+  ``duration_s`` of the cycle: the figures of :class:`dhp.Summary`, in J;
 - ``unserved_s`` (time the demand could not be met exactly) and
   ``covers_cycle`` (no such time: filter on it before ranking, or undersized designs
   that simply cannot deliver the peak look efficient),
-  ``commutations``, ``flow_min_lpm`` / ``flow_max_lpm`` (coverage at the load),
-  ``flow_resolution_lpm`` (largest gap between the combinations' flows at the lowest
-  speed: the paper's figure 3a problem), ``total_cc``.
+  ``commutations``, ``flow_min_m3s`` / ``flow_max_m3s`` (coverage at the load),
+  ``flow_resolution_m3s`` (largest gap between the combinations' flows at the lowest
+  speed: the paper's figure 3a problem).
 
 :func:`run` can write results to a folder of Parquet chunks as they finish; a rerun
 with the same inputs skips the finished chunks (a killed sweep loses nothing finished,
 duplicates nothing, and a chunk that does not read back is recomputed). Each chunk is
 written to a ``.tmp`` file and renamed, and its name carries a digest of its bytes
 (``chunk-000012-<sha256[:16]>.parquet``): a damaged file, or one not holding that chunk's
-rows and columns, is recomputed rather than reused.
+rows and columns, is recomputed rather than reused. A folder whose chunks dhp < 0.3 wrote
+(columns in kJ, MPa, L/min, cm³/rev) is refused, not mixed with SI chunks.
 
 >>> from dhp import sweep, units
 >>> [round(units.to_cc_per_rev(d), 9) for d in sweep.binary(3, 2.0)]
@@ -41,13 +47,15 @@ rows and columns, is recomputed rather than reused.
 
 The package holds :mod:`dhp.sweep.designs` (designs and families), :mod:`dhp.sweep.run`
 (:func:`run` and its execution: chunks, resume, Dask), :mod:`dhp.sweep.sized`,
-:mod:`dhp.sweep.optimize`, :mod:`dhp.sweep.pareto`, :mod:`dhp.sweep.mix` (:func:`mix`)
-and :mod:`dhp.sweep.config` (the ``dhp sweep`` configuration file); every public name
+:mod:`dhp.sweep.optimize`, :mod:`dhp.sweep.pareto`, :mod:`dhp.sweep.mix` (:func:`mix`),
+:mod:`dhp.sweep.columns` (the columns' units and their display) and
+:mod:`dhp.sweep.config` (the ``dhp sweep`` configuration file); every public name
 is here.
 """
 
 from __future__ import annotations
 
+from dhp.sweep.columns import in_display_units
 from dhp.sweep.designs import binary, equal, family_unit, geometric, grid
 from dhp.sweep.mix import MIX as MIX  # the mix rows' cycle name, as before
 from dhp.sweep.mix import mix
@@ -64,6 +72,7 @@ __all__ = [
     "flow_percentile",
     "geometric",
     "grid",
+    "in_display_units",
     "mix",
     "optimize",
     "pareto",

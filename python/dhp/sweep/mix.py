@@ -24,11 +24,13 @@ def mix(frame: pl.DataFrame, weights: Mapping[str, float]) -> pl.DataFrame:
     it runs in the mix (repetitions; hours of it divided by its duration serve as well):
     any positive number, each cycle of the frame named once. The mix's energies,
     unserved, extrapolated and commutations are the weighted sums (J per mix), its
-    efficiencies the ratios of the summed energies, ``mean_eta_g`` the time-weighted
-    mean, ``covers_cycle`` true where every cycle is covered, ``flow_max_lpm`` the
-    smallest and ``flow_min_lpm``/``flow_resolution_lpm`` the largest over the cycles.
-    Flow-only cycles are mixed load by load, with the cycles that give their own
-    pressures (``load_mpa`` null) in every load's mix. Rows are named ``cycle = "mix"``.
+    efficiencies the ratios of the summed energies (the delivered one the core's
+    ``energy_out_j``), ``mean_eta_g`` the time-weighted mean, ``covers_cycle`` true
+    where every cycle is covered, ``flow_max_m3s`` the smallest and
+    ``flow_min_m3s``/``flow_resolution_m3s`` the largest over the cycles. Flow-only
+    cycles are mixed load by load, with the cycles that give their own pressures
+    (``load_pressure_pa`` null) in every load's mix. Rows are named ``cycle = "mix"``;
+    the columns are the frame's (SI).
     """
     names = list(dict.fromkeys(frame["cycle"].to_list()))
     unknown = sorted(set(weights) - set(names))
@@ -49,60 +51,55 @@ def mix(frame: pl.DataFrame, weights: Mapping[str, float]) -> pl.DataFrame:
     weighted = frame.with_columns(
         w=pl.col("cycle").replace_strict({k: float(v) for k, v in weights.items()})
     )
-    loads = weighted.filter(pl.col("load_mpa").is_not_null())["load_mpa"].unique().sort()
+    load = "load_pressure_pa"
+    loads = weighted.filter(pl.col(load).is_not_null())[load].unique().sort()
     parts = []
-    own = weighted.filter(pl.col("load_mpa").is_null())
-    for load in loads.to_list() or [None]:
-        at = weighted.filter(pl.col("load_mpa") == load) if load is not None else own
-        if load is not None:
-            at = pl.concat([at, own]).with_columns(load_mpa=pl.lit(load, dtype=pl.Float64))
+    own = weighted.filter(pl.col(load).is_null())
+    for value in loads.to_list() or [None]:
+        at = weighted.filter(pl.col(load) == value) if value is not None else own
+        if value is not None:
+            at = pl.concat([at, own]).with_columns(pl.lit(value, dtype=pl.Float64).alias(load))
         parts.append(at)
-    design = ["design_id", "n_units", "displacements_cc", "total_cc"]
+    design = ["design_id", "n_units", "displacements_m3_rad", "total_displacement_m3_rad"]
     wired = "drive" in frame.columns
     if wired:
-        design += ["drive", "drive_rated_kw"]
+        design += ["drive", "drive_rated_w"]
     w = pl.col("w")
-    electrical = (
-        [
-            (w * pl.col("energy_electrical_kj")).sum().alias("energy_electrical_kj"),
-            (w * pl.col("energy_drive_loss_kj")).sum().alias("energy_drive_loss_kj"),
-        ]
-        if wired
-        else []
-    )
+    summed = [
+        "energy_in_j",
+        "energy_useful_j",
+        "energy_out_j",
+        "energy_metering_j",
+        "energy_relief_j",
+        *(["energy_electrical_j", "energy_drive_loss_j"] if wired else []),
+        "unserved_s",
+        "extrapolated_s",
+        "commutations",
+    ]
     rows = (
         pl.concat(parts)
-        .group_by([*design, "load_mpa"], maintain_order=True)
+        .group_by([*design, load], maintain_order=True)
         .agg(
-            *electrical,
+            *[(w * pl.col(c)).sum().alias(c) for c in summed],
             duration_s=(w * pl.col("duration_s")).sum(),
-            energy_in_kj=(w * pl.col("energy_in_kj")).sum(),
-            energy_useful_kj=(w * pl.col("energy_useful_kj")).sum(),
-            energy_out_kj=(w * pl.col("cycle_efficiency") * pl.col("energy_in_kj")).sum(),
-            energy_metering_kj=(w * pl.col("energy_metering_kj")).sum(),
-            energy_relief_kj=(w * pl.col("energy_relief_kj")).sum(),
             eta_time=(w * pl.col("duration_s") * pl.col("mean_eta_g")).sum(),
-            unserved_s=(w * pl.col("unserved_s")).sum(),
-            extrapolated_s=(w * pl.col("extrapolated_s")).sum(),
             covers_cycle=pl.col("covers_cycle").all(),
-            commutations=(w * pl.col("commutations")).sum(),
-            flow_min_lpm=pl.col("flow_min_lpm").max(),
-            flow_max_lpm=pl.col("flow_max_lpm").min(),
-            flow_resolution_lpm=pl.col("flow_resolution_lpm").max(),
+            flow_min_m3s=pl.col("flow_min_m3s").max(),
+            flow_max_m3s=pl.col("flow_max_m3s").min(),
+            flow_resolution_m3s=pl.col("flow_resolution_m3s").max(),
         )
         .with_columns(
             cycle=pl.lit(MIX),
-            useful_efficiency=pl.col("energy_useful_kj") / pl.col("energy_in_kj"),
-            cycle_efficiency=pl.col("energy_out_kj") / pl.col("energy_in_kj"),
+            useful_efficiency=pl.col("energy_useful_j") / pl.col("energy_in_j"),
+            cycle_efficiency=pl.col("energy_out_j") / pl.col("energy_in_j"),
             mean_eta_g=pl.col("eta_time") / pl.col("duration_s"),
         )
     )
     if wired:
         rows = rows.with_columns(
-            wire_to_oil_efficiency=pl.col("energy_out_kj") / pl.col("energy_electrical_kj"),
-            useful_wire_efficiency=pl.col("energy_useful_kj") / pl.col("energy_electrical_kj"),
+            wire_to_oil_efficiency=pl.col("energy_out_j") / pl.col("energy_electrical_j"),
+            useful_wire_efficiency=pl.col("energy_useful_j") / pl.col("energy_electrical_j"),
         )
-    return rows.select(
-        [c for c in frame.columns if c in rows.columns]
-        + [c for c in rows.columns if c not in frame.columns and c not in ("eta_time",)]
-    ).sort(["design_id", "load_mpa"], nulls_last=True, maintain_order=True)
+    return rows.select([c for c in frame.columns if c in rows.columns]).sort(
+        ["design_id", load], nulls_last=True, maintain_order=True
+    )

@@ -28,7 +28,6 @@ from dhp.drives import Drive
 from dhp.pump.digital import DEFAULT_SPEED_RANGE, DEFAULT_STANDBY_SPEED
 from dhp.pump.unit import FixedUnit
 from dhp.sweep.designs import Design, checked_design, family_units
-from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM
 
 __all__ = ["run"]
 
@@ -133,42 +132,41 @@ def _score_chunk(scoring: _Scoring, designs: Sequence[Design], first_id: int) ->
         # Rows: design-major, then drive (one, an ideal source, without drives), then load.
         n, m = len(designs), len(loads) * max(len(s.drives), 1)
         ids = np.repeat(np.arange(first_id, first_id + n), m)
-        energy_in = raw["energy_in"]
         useful, delivered = raw["useful_efficiency"], raw["cycle_efficiency"]
         frames.append(
             pl.DataFrame(
                 {
                     "design_id": ids,
                     "n_units": np.repeat([len(d) for d in designs], m).astype(np.int32),
-                    "displacements_cc": [
-                        [round(x / M3RAD_PER_CC_REV, 6) for x in d]
-                        for d in designs
-                        for _ in range(m)
-                    ],
-                    "total_cc": np.repeat([sum(d) / M3RAD_PER_CC_REV for d in designs], m),
+                    "displacements_m3_rad": [list(d) for d in designs for _ in range(m)],
+                    "total_displacement_m3_rad": np.repeat([sum(d) for d in designs], m),
                     "cycle": [cycle.name] * (n * m),
                     **_drive_columns(s.drives, n, len(loads), raw),
-                    "load_mpa": pl.Series(
-                        _load_mpa(loads) * (n * max(len(s.drives), 1)), dtype=pl.Float64
+                    "load_pressure_pa": pl.Series(
+                        list(loads) * (n * max(len(s.drives), 1)), dtype=pl.Float64
                     ),
                     "duration_s": np.full(n * m, cycle.duration),
                     "useful_efficiency": useful,
                     "cycle_efficiency": delivered,
                     "mean_eta_g": raw["mean_eta_g"],
-                    "energy_in_kj": energy_in / 1e3,
-                    "energy_useful_kj": raw["energy_useful"] / 1e3,
-                    "energy_metering_kj": raw["energy_metering"] / 1e3,
-                    "energy_relief_kj": raw["energy_relief"] / 1e3,
+                    "energy_in_j": raw["energy_in"],
+                    "energy_useful_j": raw["energy_useful"],
+                    "energy_out_j": raw["energy_out"],
+                    "energy_metering_j": raw["energy_metering"],
+                    "energy_relief_j": raw["energy_relief"],
                     "unserved_s": raw["unserved_time"],
                     "extrapolated_s": raw["extrapolated_time"],
                     "covers_cycle": raw["unserved_time"] == 0.0,
                     "commutations": raw["commutations"].astype(np.int32),
-                    "flow_min_lpm": raw["flow_min"] / M3S_PER_LPM,
-                    "flow_max_lpm": raw["flow_max"] / M3S_PER_LPM,
-                    "flow_resolution_lpm": raw["flow_resolution"] / M3S_PER_LPM,
+                    "flow_min_m3s": raw["flow_min"],
+                    "flow_max_m3s": raw["flow_max"],
+                    "flow_resolution_m3s": raw["flow_resolution"],
                     **_optimum_columns(raw, s.optimum_penalty),
                 },
-                schema_overrides={"displacements_cc": pl.List(pl.Float64), "cycle": pl.String},
+                schema_overrides={
+                    "displacements_m3_rad": pl.List(pl.Float64),
+                    "cycle": pl.String,
+                },
             )
         )
     return pl.concat(frames)
@@ -181,15 +179,13 @@ def _drive_columns(
     if not drives:
         return {}
     per_design = [d.name for d in drives for _ in range(loads)]
-    rated = [
-        None if d.rated_power is None else d.rated_power / 1e3 for d in drives for _ in range(loads)
-    ]
+    rated = [d.rated_power for d in drives for _ in range(loads)]
     electrical = raw["energy_electrical"]
     return {
         "drive": per_design * n,
-        "drive_rated_kw": pl.Series(rated * n, dtype=pl.Float64),
-        "energy_electrical_kj": electrical / 1e3,
-        "energy_drive_loss_kj": raw["energy_drive_loss"] / 1e3,
+        "drive_rated_w": pl.Series(rated * n, dtype=pl.Float64),
+        "energy_electrical_j": electrical,
+        "energy_drive_loss_j": raw["energy_drive_loss"],
         "wire_to_oil_efficiency": np.divide(
             raw["energy_out"], electrical, out=np.zeros_like(electrical), where=electrical > 0
         ),
@@ -203,15 +199,15 @@ def _optimum_columns(
     raw: dict[str, np.ndarray], optimum_penalty: float | None
 ) -> dict[str, np.ndarray]:
     """Each design's own optimum (at the penalty per commutation) and its gap to it: the
-    cost energy + penalty · commutations above the optimum's, kJ, in the energy the
+    cost energy + penalty · commutations above the optimum's, J, in the energy the
     optimum minimises (what a drive draws; the shaft energy without one)."""
     if optimum_penalty is None:
         return {}
     own = raw["energy_electrical"] + optimum_penalty * raw["commutations"]
     return {
-        "optimal_energy_kj": raw["optimal_energy_in"] / 1e3,
+        "optimal_energy_j": raw["optimal_energy_in"],
         "optimal_commutations": raw["optimal_commutations"].astype(np.int32),
-        "switching_gap_kj": (own - raw["optimal_cost"]) / 1e3,
+        "switching_gap_j": own - raw["optimal_cost"],
     }
 
 
@@ -237,7 +233,7 @@ def run(
     With `drives` (:class:`dhp.drives.Drive`, e.g. a family of sizes from
     :func:`dhp.drives.scaled`), every design is scored on each drive, the controller
     minimising electrical power within the drive's torque limit: rows gain ``drive``,
-    ``drive_rated_kw``, ``energy_electrical_kj``, ``energy_drive_loss_kj``,
+    ``drive_rated_w``, ``energy_electrical_j``, ``energy_drive_loss_j``,
     ``wire_to_oil_efficiency`` and ``useful_wire_efficiency`` (useful hydraulic energy
     per electrical energy), so a sweep chooses the motor size with the units (a
     drive too small for a design shows as ``unserved_s``: torque-limited time).
@@ -248,12 +244,12 @@ def run(
     policy's help shows it; the keywords ``policy``, ``switch_margin`` and
     ``control_period`` still work for this release, with a :class:`DeprecationWarning`.
     With `optimum_penalty` (J per commutation) each design's own optimal schedule
-    (:func:`dhp.schedule`) is found too: ``optimal_energy_kj``, ``optimal_commutations``
-    and ``switching_gap_kj``, how much the policy's energy + penalty · commutations lies
+    (:func:`dhp.schedule`) is found too: ``optimal_energy_j``, ``optimal_commutations``
+    and ``switching_gap_j``, how much the policy's energy + penalty · commutations lies
     above the optimum's (a design that only looks good with perfect switching shows a
     large gap).
 
-    A cycle with pressures is scored once, on its own pressures (``load_mpa`` null),
+    A cycle with pressures is scored once, on its own pressures (``load_pressure_pa`` null),
     against the load-sensing load of `load_sensing` (a :class:`dhp.LoadSensing`; default
     the core's); `load_pressures` apply to the flow-only cycles. With `out` (a folder),
     each chunk of `chunk_size` designs is written as a Parquet file when it finishes;
@@ -335,6 +331,7 @@ def run(
                 if digest is not None and hashlib.sha256(data).hexdigest()[:16] != digest:
                     raise ValueError("contents do not match the digest in the name")
                 frame = pl.read_parquet(io.BytesIO(data))
+                older = _OLDER_COLUMNS <= set(frame.columns)
                 keys = _chunk_keys(
                     index * chunk_size,
                     len(chunks[index]),
@@ -342,11 +339,21 @@ def run(
                     load_pressures,
                     max(len(given), 1),
                 )
-                if frame.schema != schema or not frame.select(keys.columns).equals(keys):
+                if not older and (
+                    frame.schema != schema or not frame.select(keys.columns).equals(keys)
+                ):
                     raise ValueError("not the rows of this chunk")
-                done[index] = frame
             except (Exception, pl.exceptions.PanicException):
                 path.unlink()  # a torn, damaged or foreign chunk: recompute it
+                continue
+            if older:
+                raise _dhp.InputError(
+                    f"{path}: a chunk of dhp < 0.3, whose columns are in kJ, MPa, L/min and "
+                    f"cm³/rev ({', '.join(sorted(_OLDER_COLUMNS))}); this dhp writes SI "
+                    "(energy_in_j, load_pressure_pa, ...) and does not mix the two: finish "
+                    "the sweep with the dhp that began it, or use another folder"
+                )
+            done[index] = frame
 
     finished_designs = sum(len(chunks[i]) for i in done)
 
@@ -385,7 +392,7 @@ def run(
         return _score_chunk(scoring, [], 0)
     # Stable: a design's drives stay in the order given.
     frame = pl.concat([done[i] for i in sorted(done)]).sort(
-        ["design_id", "cycle", "load_mpa"], nulls_last=True, maintain_order=True
+        ["design_id", "cycle", "load_pressure_pa"], nulls_last=True, maintain_order=True
     )
     extrapolated = frame.filter(pl.col("extrapolated_s") > 0)
     if extrapolated.height:
@@ -398,6 +405,9 @@ def run(
     return frame
 
 
+#: Columns every chunk written before 0.3 has (kJ, MPa, cm³/rev): such a folder is refused.
+_OLDER_COLUMNS = frozenset({"displacements_cc", "energy_in_kj", "load_mpa"})
+
 _CHUNK_NAME = re.compile(r"chunk-(\d+)(?:-([0-9a-f]{16}))?\.parquet")
 
 
@@ -409,10 +419,6 @@ def _write_atomically(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
-def _load_mpa(loads: Sequence[float | None]) -> list[float | None]:
-    return [None if p is None else p / 1e6 for p in loads]
-
-
 def _chunk_keys(
     first_id: int,
     n: int,
@@ -420,19 +426,19 @@ def _chunk_keys(
     load_pressures: Sequence[float],
     drives: int = 1,
 ) -> pl.DataFrame:
-    """design_id, cycle and load_mpa of a chunk's rows, in the order it writes them
-    (each design on each of `drives` drives)."""
+    """design_id, cycle and load_pressure_pa of a chunk's rows, in the order it writes
+    them (each design on each of `drives` drives)."""
     ids: list[int] = []
     names: list[str] = []
-    mpa: list[float | None] = []
+    pressures: list[float | None] = []
     for c in cycles:
         loads = _cycle_loads(c, load_pressures)
         ids += np.repeat(np.arange(first_id, first_id + n), drives * len(loads)).tolist()
         names += [c.name] * (n * drives * len(loads))
-        mpa += _load_mpa(loads) * (n * drives)
+        pressures += loads * (n * drives)
     return pl.DataFrame(
-        {"design_id": ids, "cycle": names, "load_mpa": mpa},
-        schema={"design_id": pl.Int64, "cycle": pl.String, "load_mpa": pl.Float64},
+        {"design_id": ids, "cycle": names, "load_pressure_pa": pressures},
+        schema={"design_id": pl.Int64, "cycle": pl.String, "load_pressure_pa": pl.Float64},
     )
 
 
