@@ -50,7 +50,7 @@ SYNONYMS = {
     "speed_limits": "speed_range",
     "omega_range": "speed_range",
     "rpm_range": "speed_range (rad/s)",
-    "displacement_range": "bounds_cc",
+    "displacement_range": "bounds",
     "combo": "combination",
     "mask": "combination (or masks, several)",
     "units_list": "units",
