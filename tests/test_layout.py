@@ -209,8 +209,17 @@ def test_the_graph_sees_module_and_function_level_imports():
     assert "dhp.maps" in edges["dhp.catalog"]  # inside load()
     assert "dhp.plot" in edges["dhp.plant.simulation"]  # inside SimulationResult.plot()
     assert "dhp.maps.report" not in edges["dhp.pump.unit"]  # under TYPE_CHECKING
-    # importing dhp.maps.read from outside dhp.maps runs dhp.maps' __init__ too
-    assert "dhp.maps" in edges["dhp.drives.read"]
+    # importing dhp.plant.score from outside dhp.plant runs dhp.plant's __init__ too
+    assert {"dhp.plant.score", "dhp.plant"} <= edges["dhp.study.compute"]
+
+
+def test_the_readers_share_their_mechanism_through_lib():
+    # What the pump and drive readers share (dedupe, the tolerances) is in dhp._lib:
+    # neither reader imports the other.
+    edges = graph()
+    assert "dhp._lib.points" in edges["dhp.maps.read"] & edges["dhp.drives.read"]
+    assert not any(t.startswith("dhp.maps") for t in edges["dhp.drives.read"])
+    assert not any(t.startswith("dhp.drives") for t in edges["dhp.maps.read"])
 
 
 def test_the_checks_can_fail():

@@ -24,8 +24,11 @@ grid, the torque limit ``T_max(ω)`` and the rotor inertia. It comes from:
   Several loss columns may be given; where one row has two they must agree (2 % of the
   loss plus 0.1 % of the input power). An efficiency gives no loss at zero shaft power,
   so standstill and no-load rows need ``loss_*`` or ``power_in_*``. Files as they come
-  (separators, decimal commas, lines above the header, ``columns=``) are read as pump
-  maps are (:mod:`dhp._lib.tables`). The points are gridded by the same regularised least
+  (separators, decimal commas, lines above the header, the file's own headers) are read
+  as pump maps are (:mod:`dhp._lib.tables`); what cannot be found from the file is said
+  with a :class:`dhp.FileFormat` (``read(path, format=dhp.FileFormat(columns=...))``:
+  its ``columns`` map the file's own headers to dhp's names, e.g.
+  ``{"Speed [rpm]": "speed_rpm"}``). The points are gridded by the same regularised least
   squares (:func:`dhp._dhp.fit_grid`); nodes outside the data are *extrapolated* (the
   :class:`DriveReport` says how many, :meth:`Drive.extrapolated` flags evaluations).
   Refused with a :class:`dhp.MapError` naming file, line, row and column: non-finite

@@ -25,11 +25,11 @@ from dhp._dhp import DEFAULT_SMOOTHING, MapError
 from dhp._lib import tables
 from dhp._lib.checks import optional_real
 from dhp._lib.fileformat import FileFormat, file_format
+from dhp._lib.points import DUPLICATE_TOLERANCE, EFFICIENCY_ALLOWANCE, dedupe
 from dhp._lib.settings import reject_unknown
 from dhp.drives.columns import LOSS_GROUP, SCHEMA, UNITS, quantities
 from dhp.drives.drive import Drive, TorqueLimit, limit_curve
 from dhp.drives.report import DriveReport
-from dhp.maps.read import DUPLICATE_TOLERANCE, EFFICIENCY_ALLOWANCE, dedupe
 
 __all__ = [
     "AGREEMENT_TOLERANCE",

@@ -11,7 +11,7 @@ return a :class:`dhp.FixedUnit` or :class:`dhp.VariableUnit` carrying a
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +24,7 @@ from dhp import _dhp
 from dhp._dhp import MapError
 from dhp._lib import tables
 from dhp._lib.fileformat import FileFormat, file_format
+from dhp._lib.points import DUPLICATE_TOLERANCE, EFFICIENCY_ALLOWANCE, dedupe
 from dhp._lib.settings import reject_unknown
 from dhp.maps import fit
 from dhp.maps.columns import EFFICIENCIES, FLOW_GROUP, SCHEMA, TORQUE_GROUP, UNITS, quantities
@@ -32,9 +33,6 @@ from dhp.maps.report import MapReport
 from dhp.pump.unit import FixedUnit, VariableUnit
 
 __all__ = ["DUPLICATE_TOLERANCE", "EFFICIENCY_ALLOWANCE", "read", "read_frame"]
-
-EFFICIENCY_ALLOWANCE = 1e-3  # rounding in data sheets: η up to 1.001 is accepted
-DUPLICATE_TOLERANCE = 5e-3  # duplicates differing by more than 0.5 % disagree
 
 
 def read(
@@ -430,41 +428,3 @@ def _check_physical(
             row=i + 1,
             column=column,
         )
-
-
-def dedupe(
-    table: tables.Table,
-    coords: Sequence[NDArray[np.float64]],
-    present: NDArray[np.bool_],
-    values: NDArray[np.float64],
-    column: str,
-) -> tuple[tuple[list[NDArray[np.float64]], NDArray[np.float64]], int]:
-    """Merge rows at the same point; refuse the ones that disagree."""
-    rows = np.flatnonzero(present)
-    pts = [c[rows] for c in coords]
-    vals = values[rows]
-    if rows.size == 0:
-        return (pts, vals), 0
-    keys = np.round(np.stack(pts, axis=1), 9)
-    _, first, inverse, counts = np.unique(
-        keys, axis=0, return_index=True, return_inverse=True, return_counts=True
-    )
-    inverse = inverse.reshape(-1)
-    merged = int((counts - 1).sum())
-    if merged == 0:
-        return (pts, vals), 0
-    out = np.zeros(len(first))
-    np.add.at(out, inverse, vals)
-    out /= counts
-    scale = np.abs(out[inverse]).max(initial=0.0)
-    for k in np.flatnonzero(counts > 1):
-        members = np.flatnonzero(inverse == k)
-        spread = vals[members].max() - vals[members].min()
-        if spread > DUPLICATE_TOLERANCE * max(abs(out[k]), 1e-3 * scale) + 1e-300:
-            a, b = rows[members[0]] + 1, rows[members[1]] + 1
-            raise table.fail(
-                f"rows {a} and {b} give the same point different values",
-                row=int(b),
-                column=column,
-            )
-    return ([p[first] for p in pts], out), merged
