@@ -33,7 +33,7 @@ def test_study_runs_a_cycle_with_pressures_on_them(machine_csv, tmp_path, capsys
     assert "load sensing" in out
     table = pl.read_csv(tmp_path / "results.csv")
     assert set(table["load"]) == {"load sensing"} and table.height == 4
-    assert (table["energy_in_kj"] > 0).all() and (table["energy_metering_kj"] > 0).all()
+    assert (table["energy_in_j"] > 0).all() and (table["energy_metering_j"] > 0).all()
 
 
 def test_study_refuses_pressures_for_such_a_cycle(machine_csv, tmp_path, capsys):
@@ -99,7 +99,7 @@ def test_study_scales_a_machines_cycle_to_the_pumps(machine_csv, tmp_path, capsy
     # Half the flow at the same pressures: about half the work on the load for the
     # pumps that follow the demand (the fixed-speed and single-unit pumps oversupply at
     # low flow, more so on the halved cycle).
-    ratio = (half["energy_load_kj"] / full["energy_load_kj"]).to_list()
+    ratio = (half["energy_load_j"] / full["energy_load_j"]).to_list()
     by_pump = dict(zip(full["pump"].to_list(), ratio, strict=True))
     for pump in ("DHP (variable speed)", "VDP"):
         assert 0.45 < by_pump[pump] < 0.55, by_pump

@@ -73,9 +73,15 @@ def test_every_result_figure_draws(runs):
     assert_drawn(runs["variable"].plot())
     assert_drawn(plot.cycle_traces(runs["digital"], ("flow", "eta_g", "speed")))
     table = pl.DataFrame(
-        {"pump": ["A", "B", "A", "B"], "load_mpa": [10.0, 10.0, 20.0, 20.0]}
-    ).with_columns(energy_in_kj=pl.Series([1.0, 2.0, 3.0, 4.0]))
-    assert_drawn(plot.energy_bars(table))
+        {"pump": ["A", "B", "A", "B"], "load_pressure_pa": [10e6, 10e6, 20e6, 20e6]}
+    ).with_columns(energy_in_j=pl.Series([1e3, 2e3, 3e3, 4e3]))
+    bars = plot.energy_bars(table)  # a study table, SI: drawn in kJ
+    assert_drawn(bars)
+    assert [p.get_height() for p in bars.axes[0].patches] == [1.0, 2.0, 3.0, 4.0]
+    assert [t.get_text() for t in bars.axes[0].get_legend().get_texts()] == [
+        "10.0 MPa",
+        "20.0 MPa",
+    ]
 
 
 def test_sweep_figures_draw():

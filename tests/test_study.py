@@ -109,7 +109,7 @@ def test_sensitivity_moves_the_means_the_way_physics_says(dynamic):
         hit = s.filter(
             pl.col("variant").str.starts_with(variant)
             & (pl.col("pump") == pump)
-            & (pl.col("load_mpa") == load)
+            & (pl.col("load_pressure_pa") == u.mpa(load))
         )
         assert hit.height == 1, (variant, pump, load)
         return hit["mean_eta_g"][0]
@@ -122,7 +122,7 @@ def test_sensitivity_moves_the_means_the_way_physics_says(dynamic):
     for load in (10.0, 20.0):
         assert mean("VDP displacement reference", study.VDP, load) > mean("as run", study.VDP, load)
     # The table's "as run" rows are the study's own numbers.
-    row = result.table.filter((pl.col("pump") == study.DHP) & (pl.col("load_mpa") == 10.0))
+    row = result.table.filter((pl.col("pump") == study.DHP) & (pl.col("load_pressure_pa") == 10e6))
     assert mean("as run", study.DHP, 10.0) == row["mean_eta_g"][0]
 
 
@@ -153,12 +153,12 @@ def test_numbers_equal_those_of_simulate_called_directly(dynamic):
     result, _, _ = dynamic
     pump = result.pumps[study.DHP]
     direct = dhp.simulate(pump, cycles.paper(), u.mpa(20)).summary
-    row = result.table.filter((pl.col("pump") == study.DHP) & (pl.col("load_mpa") == 20.0)).row(
-        0, named=True
-    )
+    row = result.table.filter(
+        (pl.col("pump") == study.DHP) & (pl.col("load_pressure_pa") == 20e6)
+    ).row(0, named=True)
     assert row["mean_eta_g"] == direct.mean_eta_g
     assert row["cycle_efficiency"] == direct.cycle_efficiency
-    assert row["energy_in_kj"] == direct.energy_in / 1e3
+    assert row["energy_in_j"] == direct.energy_in  # SI, the summary's figure as it is
     assert row["paper_mean_eta_g"] == 0.65
 
 
@@ -166,7 +166,7 @@ def test_numbers_equal_those_of_simulate_called_directly(dynamic):
 def test_the_same_inputs_give_the_same_numbers(dynamic):
     result, _, _ = dynamic
     again = study.run(load_pressures=(u.mpa(10),), with_sensitivity=False)
-    first = result.table.filter(pl.col("load_mpa") == 10.0)
+    first = result.table.filter(pl.col("load_pressure_pa") == 10e6)
     assert again.table.select(first.columns).equals(first)
 
 
@@ -179,7 +179,7 @@ def test_quasi_static_agrees_with_the_dynamic_run(dynamic):
     quick = study.run(quasi_static=True)
     for name in (study.DHP, study.VDP):
         for load in (10.0, 20.0):
-            where = (pl.col("pump") == name) & (pl.col("load_mpa") == load)
+            where = (pl.col("pump") == name) & (pl.col("load_pressure_pa") == u.mpa(load))
             slow = result.table.filter(where).row(0, named=True)
             fast = quick.table.filter(where).row(0, named=True)
             assert fast["cycle_efficiency"] == pytest.approx(slow["cycle_efficiency"], abs=0.06)
@@ -195,7 +195,7 @@ def test_options_change_what_they_say(tmp_path):
         quasi_static=True,
         speed_range=(u.rpm(600), u.rpm(1500)),
     )
-    assert result.table["load_mpa"].to_list() == [15.0] * 4
+    assert result.table["load_pressure_pa"].to_list() == [u.mpa(15)] * 4
     assert "600–1500 rpm" in result.setup["speed range"]
     with pytest.raises(dhp.InputError, match="load_pressures"):
         study.run(load_pressures=(-1.0,), quasi_static=True)
@@ -210,7 +210,9 @@ def test_cli_study_quasi_static(tmp_path, capsys):
 
     assert main(["study", "--quasi-static", "--pressures", "10", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "report.html").exists()
-    assert "DHP (variable speed)" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "DHP (variable speed)" in out and "energy_in_kj" in out  # printed for people
+    assert "energy_in_j" in pl.read_csv(tmp_path / "results.csv").columns  # the frame, SI
 
 
 def _browser() -> str | None:
@@ -267,15 +269,14 @@ def test_a_cycle_with_pressures_runs_once_on_its_own_pressures(sensing):
     table = sensing.table
     assert sensing.load_pressures == (None,)
     assert table.height == 4 and set(table["load"]) == {"load sensing"}
-    assert table["load_mpa"].null_count() == 4
+    assert table["load_pressure_pa"].null_count() == 4
     # Energy per cycle, not only efficiency: the balance of each row as the summary's.
     for row in table.iter_rows(named=True):
         run = sensing.runs[(row["pump"], None)]
         assert run is not None
         s = run.summary
-        assert row["energy_in_kj"] == pytest.approx(s.energy_in / 1e3)
-        assert row["energy_load_kj"] == pytest.approx(s.energy_load / 1e3)
-        assert row["energy_metering_kj"] > 0 and row["energy_load_kj"] > 0
+        assert row["energy_in_j"] == s.energy_in and row["energy_load_j"] == s.energy_load
+        assert row["energy_metering_j"] > 0 and row["energy_load_j"] > 0
         # The step-cycle level figures do not exist on such a cycle.
         assert row["eta_g_low_flow"] is None and row["eta_g_high_flow"] is None
     assert set(sensing.claims["verdict"]) == {"not run"}
@@ -286,8 +287,18 @@ def test_a_cycle_with_pressures_writes_its_report(sensing, tmp_path):
     study.write(sensing, tmp_path)
     report = (tmp_path / "report.html").read_text(encoding="utf-8")
     assert "load sensing" in report and "not checked" in report
+    # The CSV files are the frames (SI); the report's tables show display units.
     results = pl.read_csv(tmp_path / "results.csv")
-    assert {"energy_in_kj", "energy_load_kj", "energy_metering_kj"} <= set(results.columns)
+    assert {"energy_in_j", "energy_load_j", "energy_metering_j"} <= set(results.columns)
+    assert results["energy_in_j"].to_list() == pytest.approx(sensing.table["energy_in_j"])
+    assert results["load_pressure_pa"].null_count() == results.height
+    header = (tmp_path / "results.md").read_text(encoding="utf-8").splitlines()[2]
+    assert "| energy_in_kj |" in header and "| load_pressure_mpa |" in header
+    assert "_j |" not in header and "<th>energy_in_kj</th>" in report
+    shown = study.in_display_units(sensing.table)
+    assert shown["energy_in_kj"].to_list() == [e / 1e3 for e in sensing.table["energy_in_j"]]
+    wire = pl.read_csv(tmp_path / "wire_to_oil.csv")
+    assert {"energy_electrical_j", "speed_rad_s"} <= set(wire.columns)
 
 
 def test_a_cycle_with_pressures_takes_no_load_pressures():
@@ -308,10 +319,10 @@ def test_the_study_compares_the_switching_policies_with_the_optimum(tmp_path):
         # cycle's demands are all served, so the scorer and the schedule price alike),
         # and a penalty never buys more commutations.
         free = optimal.filter(pl.col("policy").str.starts_with("optimal, 0 J"))
-        assert free["energy_in_kj"][0] <= online["energy_in_kj"].min() * (1 + 1e-9)
+        assert free["energy_in_j"][0] <= online["energy_in_j"].min() * (1 + 1e-9)
         by_penalty = rows.filter(pl.col("kind") == "optimal")["commutations"].to_list()
         assert by_penalty == sorted(by_penalty, reverse=True)
-        assert rows["plant_energy_in_kj"].null_count() == rows.height  # quasi-static
+        assert rows["plant_energy_in_j"].null_count() == rows.height  # quasi-static
     study.write(result, tmp_path)
     assert pl.read_csv(tmp_path / "policies.csv").height == table.height
     assert (tmp_path / "switching_front.png").exists()

@@ -28,11 +28,11 @@ def test_the_rows_cover_each_drive_model_and_load(dynamic):
     assert vdp_rows["drive"].to_list() == ["im-ie3-7.5-6p-grid", "im-ie3-7.5-vfd"]
     # The grid motor turns the VDP at its own speed; the VFD holds the study's.
     grid_speed = drives.load("im-ie3-7.5-6p-grid").rated_speed
-    assert vdp_rows["speed_rpm"][0] == pytest.approx(u.to_rpm(grid_speed))
-    assert vdp_rows["speed_rpm"][1] == pytest.approx(1050.0)
+    assert vdp_rows["speed_rad_s"][0] == grid_speed
+    assert vdp_rows["speed_rad_s"][1] == pytest.approx(u.rpm(1050.0))
     for row in wire.iter_rows(named=True):
         assert abs(row["drive_balance_error"]) < 1e-5
-        assert row["energy_electrical_kj"] > row["energy_in_kj"]
+        assert row["energy_electrical_j"] > row["energy_in_j"]
         assert row["useful_wire_efficiency"] <= row["wire_to_oil_efficiency"] + 1e-12
 
 
@@ -43,10 +43,8 @@ def test_the_ideal_source_row_is_the_shaft_run_plus_the_drives_loss(dynamic):
     units = dynamic.pumps[study.DHP].units  # type: ignore[union-attr]
     pump = dhp.DigitalPump(units, drive=drives.load("im-ie3-7.5-vfd"))
     s = dhp.simulate(pump, dynamic.cycle, u.mpa(10), drive_dynamics=False).summary
-    assert row["energy_electrical_kj"] == pytest.approx(s.energy_electrical / 1e3)
-    assert row["energy_drive_loss_kj"] == pytest.approx(
-        (s.energy_electrical - s.energy_in) / 1e3, rel=1e-9
-    )
+    assert row["energy_electrical_j"] == pytest.approx(s.energy_electrical)
+    assert row["energy_drive_loss_j"] == pytest.approx(s.energy_electrical - s.energy_in, rel=1e-9)
 
 
 def test_the_verdict_says_whether_the_advantage_holds_and_why(dynamic):

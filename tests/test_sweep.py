@@ -69,7 +69,7 @@ def test_the_papers_design_scores_as_the_quasi_static_study():
     qs = study.run(quasi_static=True).table.filter(pl.col("pump") == study.DHP)
     for load in (10.0, 20.0):
         a = f.filter(pl.col("load_pressure_pa") == u.mpa(load)).row(0, named=True)
-        b = qs.filter(pl.col("load_mpa") == load).row(0, named=True)
+        b = qs.filter(pl.col("load_pressure_pa") == u.mpa(load)).row(0, named=True)
         assert a["cycle_efficiency"] == pytest.approx(b["cycle_efficiency"], rel=1e-9)
         assert a["mean_eta_g"] == pytest.approx(b["mean_eta_g"], rel=1e-9)
 

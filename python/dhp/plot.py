@@ -30,9 +30,9 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from dhp._dhp import InputError
+from dhp._lib.display import display_unit, in_display_units
 from dhp.pump import DigitalPump
 from dhp.pump.unit import FixedUnit, VariableUnit
-from dhp.sweep.columns import display_unit
 from dhp.units import (
     M3RAD_PER_CC_REV,
     bar,
@@ -338,11 +338,13 @@ def cycle_traces(
 
 
 def energy_bars(table: pl.DataFrame, *, ax: Axes | None = None) -> Figure:
-    """Energy drawn over the cycle by each pump at each load (from a study table: its
-    ``load`` column, or ``load_mpa`` where it has none)."""
+    """Energy drawn over the cycle by each pump at each load, in kJ (from a study table,
+    SI: its ``energy_in_j`` by its ``load`` column, or ``load_pressure_pa`` where it has
+    none)."""
     fig, (a,) = _axes_row(1, ax, width=8.0, height=4.0)
+    table = in_display_units(table)
     if "load" not in table.columns:
-        table = table.with_columns(load=pl.format("{} MPa", pl.col("load_mpa")))
+        table = table.with_columns(load=pl.format("{} MPa", pl.col("load_pressure_mpa")))
     pumps = list(dict.fromkeys(table["pump"].to_list()))
     loads = list(dict.fromkeys(table["load"].to_list()))
     width = 0.8 / max(len(loads), 1)
@@ -453,9 +455,10 @@ def design_map(
 
 def switching_front(table: pl.DataFrame, *, ax: Sequence[Axes] | Axes | None = None) -> Figure:
     """Shaft energy against commutations of the digital pump's switching policies (a
-    study's ``policies`` table), one panel per load (or the Axes of `ax`, one per load):
-    the optimum's front over its penalties as a line, each policy a point, quasi-static
-    filled and in the plant open."""
+    study's ``policies`` table, SI: ``energy_in_j``, drawn in kJ), one panel per load (or
+    the Axes of `ax`, one per load): the optimum's front over its penalties as a line,
+    each policy a point, quasi-static filled and in the plant open."""
+    table = in_display_units(table)
     loads = list(dict.fromkeys(table["load"].to_list()))
     fig, axes = _axes_row(max(len(loads), 1), ax, width=5.2, height=4.0)
     markers = {"online": "o", "optimal": "s"}

@@ -59,7 +59,7 @@ def cmd_study(args: argparse.Namespace) -> int:
         progress=None if args.quiet else study.main_progress,
     )
     written = study.write(result, args.out)
-    shown = result.table.select(
+    shown = study.in_display_units(result.table).select(
         "pump",
         "load",
         "mean_eta_g",

@@ -21,6 +21,11 @@ each difference named, and a sensitivity table (:mod:`dhp.study.sensitivity`) sh
 much the choices the paper leaves open move the four means. The paper's figures are
 reported beside dhp's and never used to tune anything.
 
+The frames :func:`run` returns (and the CSV files :func:`write` writes from them) are SI,
+each column named with its unit (``energy_in_j``, ``load_pressure_pa``,
+``flow_error_rms_m3s``, ``speed_rad_s``); :func:`in_display_units` gives them in kJ, MPa,
+L/min and rpm, as ``dhp study`` prints them and the report and figures show them.
+
 By concept: :mod:`~dhp.study.pumps` (the four pumps), :mod:`~dhp.study.compute` (the runs
 and the table), :mod:`~dhp.study.claims`, :mod:`~dhp.study.sensitivity`,
 :mod:`~dhp.study.report` (files and the HTML report).
@@ -28,6 +33,7 @@ and the table), :mod:`~dhp.study.claims`, :mod:`~dhp.study.sensitivity`,
 
 from __future__ import annotations
 
+from dhp._lib.display import in_display_units
 from dhp.study.claims import PAPER, claims
 from dhp.study.compute import StudyResult, main_progress, run
 from dhp.study.pumps import DHP, DHP_FIXED, SINGLE, VDP, study_pumps
@@ -41,6 +47,7 @@ __all__ = [
     "VDP",
     "StudyResult",
     "claims",
+    "in_display_units",
     "main_progress",
     "run",
     "study_pumps",

@@ -18,6 +18,7 @@ from dhp.cycles import Cycle
 from dhp.plant.score import score
 from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.study.pumps import DHP, VDP
+from dhp.units import to_mpa
 
 __all__ = ["PAPER", "claims"]
 
@@ -38,8 +39,14 @@ DISPLACEMENT_LIMIT = 0.86  # "did not operate at more than 86 % of its maximum d
 Pump = DigitalPump | VariableDisplacementPump
 
 
+def _at_load(frame: pl.DataFrame, load: float) -> pl.Series:
+    """The rows of a study frame at the relief load of `load` MPa (its
+    ``load_pressure_pa`` in MPa, as :func:`dhp.units.to_mpa` gives it, equal to `load`)."""
+    return pl.Series(to_mpa(frame["load_pressure_pa"].cast(pl.Float64).to_numpy()) == load)
+
+
 def _value(table: pl.DataFrame, pump: str, load: float, column: str) -> float | None:
-    hit = table.filter((pl.col("pump") == pump) & (pl.col("load_mpa") == load))
+    hit = table.filter((pl.col("pump") == pump) & _at_load(table, load))
     if hit.height == 0 or hit[column][0] is None:
         return None
     return float(hit[column][0])
@@ -109,7 +116,7 @@ def claims(
             return None
         hit = sensitivity.filter(
             (pl.col("pump") == pump)
-            & (pl.col("load_mpa") == load)
+            & _at_load(sensitivity, load)
             & pl.col("variant").str.starts_with(prefix)
         )
         return float(hit["mean_eta_g"][0]) if hit.height else None

@@ -43,6 +43,9 @@ Pump = DigitalPump | VariableDisplacementPump
 class StudyResult:
     """The study's numbers, figures and the runs behind them.
 
+    The frames are SI, each column named with its unit (``energy_in_j``,
+    ``load_pressure_pa``, null on the cycle's own pressures; ``flow_error_rms_m3s``,
+    ``speed_rad_s``); :func:`dhp.study.in_display_units` gives kJ, MPa, L/min and rpm.
     ``table``: one row per pump and load. ``claims``: each of the paper's claims as a
     row (paper's value, dhp's, tolerance, verdict, cause). ``sensitivity``: the four
     means (DHP and VDP at each load) under the choices the paper leaves open.
@@ -113,7 +116,7 @@ def _row(
     row: dict[str, object] = {
         "pump": name,
         "load": load_label(load),
-        "load_mpa": None if load is None else to_mpa(load),
+        "load_pressure_pa": load,
     }
     result = None
     sensing = load_sensing if load is None else None
@@ -148,16 +151,16 @@ def _row(
         useful_efficiency=s.useful_efficiency,
         eta_g_low_flow=low_eta,
         eta_g_high_flow=high_eta,
-        flow_error_rms_lpm=None if quasi_static else to_lpm(s.flow_error_rms),
+        flow_error_rms_m3s=None if quasi_static else s.flow_error_rms,
         shortfall=s.shortfall,
         max_displacement_fraction=largest_eps,
         commutations=s.commutations,
-        energy_in_kj=s.energy_in / 1e3,
-        energy_out_kj=s.energy_out / 1e3,
-        energy_useful_kj=s.energy_useful / 1e3,
-        energy_load_kj=s.energy_load / 1e3,
-        energy_metering_kj=s.energy_metering / 1e3,
-        energy_relief_kj=s.energy_relief / 1e3,
+        energy_in_j=s.energy_in,
+        energy_out_j=s.energy_out,
+        energy_useful_j=s.energy_useful,
+        energy_load_j=s.energy_load,
+        energy_metering_j=s.energy_metering,
+        energy_relief_j=s.energy_relief,
         unserved_s=s.unserved_time,
         extrapolated_s=s.extrapolated_time,
     )

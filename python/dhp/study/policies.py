@@ -42,8 +42,8 @@ def policies(
     quasi_static: bool = False,
     load_sensing: LoadSensing | None = None,
 ) -> pl.DataFrame:
-    """One row per policy (or optimum at a penalty) and load: ``energy_in_kj`` and
-    ``commutations`` quasi-statically, ``plant_energy_in_kj`` and
+    """One row per policy (or optimum at a penalty) and load: ``energy_in_j`` (J) and
+    ``commutations`` quasi-statically, ``plant_energy_in_j`` and
     ``plant_commutations`` in the plant (null when quasi-static, or for a plan the plant
     does not follow). A load of None is the load-sensing load of `load_sensing`."""
     rows = []
@@ -79,8 +79,8 @@ def _row(
         "policy": name,
         "kind": kind,
         "load": load,
-        "energy_in_kj": energy / 1e3,
+        "energy_in_j": energy,
         "commutations": commutations,
-        "plant_energy_in_kj": None if plant is None else plant.energy_in / 1e3,
+        "plant_energy_in_j": None if plant is None else plant.energy_in,
         "plant_commutations": None if plant is None else plant.commutations,
     }

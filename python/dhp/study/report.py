@@ -1,6 +1,11 @@
 """The study's files: results, claims and sensitivity tables (CSV and Markdown), the
 figures (PNG and SVG) and one self-contained ``report.html``.
 
+The CSV files are the frames :func:`dhp.study.run` returns, SI, each column named with
+its unit (``energy_in_j``, ``load_pressure_pa``); the tables of ``results.md`` and
+``report.html`` are the same in the units people read (``energy_in_kj``,
+``load_pressure_mpa``: :func:`dhp.study.in_display_units`).
+
 Files are written into a temporary folder beside `out` and moved in when all are
 written; ``study-complete.json`` is written last, so a folder without it holds an
 interrupted or failed run.
@@ -21,6 +26,7 @@ from typing import TYPE_CHECKING
 import polars as pl
 
 from dhp import _dhp
+from dhp._lib.display import in_display_units
 from dhp.study.pumps import DHP, VDP
 from dhp.study.wire import verdict
 
@@ -62,12 +68,14 @@ def _cell(v: object) -> str:
 
 
 def _markdown(table: pl.DataFrame) -> str:
+    table = in_display_units(table)
     lines = ["| " + " | ".join(table.columns) + " |", "|" + "---|" * len(table.columns)]
     lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in table.iter_rows()]
     return "\n".join(lines)
 
 
 def _html_table(table: pl.DataFrame) -> str:
+    table = in_display_units(table)
     esc = html.escape
     head = "".join(f"<th>{esc(c)}</th>" for c in table.columns)
     rows = "".join(

@@ -78,7 +78,8 @@ def sensitivity(
     *,
     quasi_static: bool = False,
 ) -> pl.DataFrame:
-    """The variants (see the module docs) for the DHP and the VDP at each load."""
+    """The variants (see the module docs) for the DHP and the VDP at each load: the
+    four means, the shaft energy (``energy_in_j``) and the extrapolated time, SI."""
     dhp, vdp = pumps[DHP], pumps[VDP]
     assert isinstance(vdp, VariableDisplacementPump)
     other = VariableDisplacementPump(
@@ -136,11 +137,11 @@ def sensitivity(
                         "variant": name,
                         "pump": pump_name,
                         "load": "load sensing" if load is None else f"{load / 1e6:g} MPa",
-                        "load_mpa": None if load is None else load / 1e6,
+                        "load_pressure_pa": load,
                         "mean_eta_g": s.mean_eta_g,
                         "mean_eta_system": s.mean_eta_system,
                         "useful_efficiency": s.useful_efficiency,
-                        "energy_in_kj": s.energy_in / 1e3,
+                        "energy_in_j": s.energy_in,
                         "extrapolated_s": s.extrapolated_time,
                     }
                 )

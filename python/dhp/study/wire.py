@@ -67,11 +67,11 @@ def wire_to_oil(
     control: ControlSettings | None = None,
     load_sensing: LoadSensing | None = None,
 ) -> pl.DataFrame:
-    """One row per pump, drive, model and load: electrical and shaft energy (kJ), the
-    drive's loss and braking, wire-to-oil, drive and cycle efficiency, shortfall,
-    commutations and the mean drive torque as a share of the drive's rated torque. Every
-    run under `control` (a :class:`dhp.ControlSettings`; default the core's); a load of
-    None is the load-sensing load of `load_sensing`."""
+    """One row per pump, drive, model and load: electrical and shaft energy (J), the
+    drive's loss and braking, the fixed-speed pump's speed (rad/s), wire-to-oil, drive
+    and cycle efficiency, shortfall, commutations and the mean drive torque as a share of
+    the drive's rated torque. Every run under `control` (a :class:`dhp.ControlSettings`;
+    default the core's); a load of None is the load-sensing load of `load_sensing`."""
     drives = [load(name) for name in DHP_DRIVES] if drives is None else list(drives)
     motor = load(VDP_MOTOR) if vdp_motor is None else vdp_motor
     cases: list[_Case] = []
@@ -132,16 +132,14 @@ def _row(case: _Case, load_label: str, s: Summary, torque: float | None) -> dict
         "drive": case.drive.name,
         "model": case.model,
         "load": load_label,
-        "speed_rpm": (
-            to_rpm(case.machine.speed)
-            if isinstance(case.machine, VariableDisplacementPump)
-            else None
+        "speed_rad_s": (
+            case.machine.speed if isinstance(case.machine, VariableDisplacementPump) else None
         ),
-        "energy_electrical_kj": s.energy_electrical / 1e3,
-        "energy_in_kj": s.energy_in / 1e3,
-        "energy_drive_loss_kj": s.energy_drive_loss / 1e3,
-        "energy_brake_kj": s.energy_brake / 1e3,
-        "energy_useful_kj": s.energy_useful / 1e3,
+        "energy_electrical_j": s.energy_electrical,
+        "energy_in_j": s.energy_in,
+        "energy_drive_loss_j": s.energy_drive_loss,
+        "energy_brake_j": s.energy_brake,
+        "energy_useful_j": s.energy_useful,
         "wire_to_oil_efficiency": s.wire_to_oil_efficiency,
         "useful_wire_efficiency": (
             s.energy_useful / s.energy_electrical if s.energy_electrical > 0 else 0.0
@@ -157,7 +155,8 @@ def _row(case: _Case, load_label: str, s: Summary, torque: float | None) -> dict
 
 def verdict(wire: pl.DataFrame, table: pl.DataFrame) -> list[str]:
     """Plain sentences, per load: does the DHP's advantage at the shaft hold from the
-    wire, and why. `table` is the study's main table (the pumps on ideal sources).
+    wire, and why. `wire` is :func:`wire_to_oil`'s frame and `table` the study's main
+    table (the pumps on ideal sources), both SI; the sentences say rpm and kJ.
 
     The pumps deliver slightly different volumes (the VDP's uncompensated reference
     falls short), so they are compared per unit of useful hydraulic energy: electrical
@@ -176,7 +175,7 @@ def verdict(wire: pl.DataFrame, table: pl.DataFrame) -> list[str]:
         gap_wire = grid["useful_wire_efficiency"] / best["useful_wire_efficiency"] - 1
         each = ", ".join(
             f"the {r['pump']} on the {r['drive']}"
-            + ("" if r["speed_rpm"] is None else f" at {r['speed_rpm']:.0f} rpm")
+            + ("" if r["speed_rad_s"] is None else f" at {to_rpm(r['speed_rad_s']):.0f} rpm")
             + f" {r['useful_wire_efficiency']:.3f}"
             for r in pl.concat([dhp_rows, vdp_rows]).iter_rows(named=True)
         )
@@ -222,12 +221,13 @@ def verdict(wire: pl.DataFrame, table: pl.DataFrame) -> list[str]:
             why += " on average, where its no-load losses weigh"
         why += "."
         at_speed = vdp_rows.filter(pl.col("drive") != grid["drive"])
-        if at_speed.height and grid["speed_rpm"] is not None:
+        if at_speed.height and grid["speed_rad_s"] is not None:
             vfd = at_speed.row(0, named=True)
+            grid_rpm, vfd_rpm = to_rpm(grid["speed_rad_s"]), to_rpm(vfd["speed_rad_s"])
             why += (
-                f" The grid motor also sets the VDP's speed ({grid['speed_rpm']:.0f} rpm "
-                f"against {vfd['speed_rpm']:.0f}), which moves its hydraulic efficiency: "
-                f"at {vfd['speed_rpm']:.0f} rpm on the {vfd['drive']} it would reach "
+                f" The grid motor also sets the VDP's speed ({grid_rpm:.0f} rpm "
+                f"against {vfd_rpm:.0f}), which moves its hydraulic efficiency: "
+                f"at {vfd_rpm:.0f} rpm on the {vfd['drive']} it would reach "
                 f"{vfd['useful_wire_efficiency']:.3f}."
             )
         lines.append(sentence + why)
@@ -236,11 +236,11 @@ def verdict(wire: pl.DataFrame, table: pl.DataFrame) -> list[str]:
         for row in dynamic.iter_rows(named=True):
             same = ideal.filter(pl.col("drive") == row["drive"])
             if same.height:
-                moved = row["energy_electrical_kj"] / same["energy_electrical_kj"][0] - 1
+                moved = row["energy_electrical_j"] / same["energy_electrical_j"][0] - 1
                 lines.append(
                     f"At {label}, the {row['drive']}'s dynamics (inertia, speed loop, torque "
                     f"limit) change the DHP's electrical energy by {_signed(moved)} than an "
-                    f"ideal speed source (braking burnt {row['energy_brake_kj']:.2f} kJ; "
+                    f"ideal speed source (braking burnt {row['energy_brake_j'] / 1e3:.2f} kJ; "
                     f"shortfall {100 * row['shortfall']:.2f} % against "
                     f"{100 * same['shortfall'][0]:.2f} %)."
                 )

@@ -4,7 +4,7 @@ and the Parquet chunks they are written to are SI, each column named with its un
 ``drive_rated_w``); :func:`in_display_units` gives the same frame in the units people
 read (``energy_in_kj``, ``load_pressure_mpa``, ``flow_max_lpm``, ``displacements_cc``
 in cm³/rev, ``drive_rated_kw``), for the command line's tables and files and for
-figures.
+figures. The conversion is :mod:`dhp._lib.display`'s, which the study's report shares.
 
 >>> import polars as pl
 >>> in_display_units(pl.DataFrame({"energy_in_j": [1500.0], "commutations": [3]})).to_dicts()
@@ -13,53 +13,6 @@ figures.
 
 from __future__ import annotations
 
-import polars as pl
-
-from dhp.units import M3RAD_PER_CC_REV, M3S_PER_LPM, PA_PER_MPA
+from dhp._lib.display import DISPLAY_UNITS, display_unit, in_display_units
 
 __all__ = ["DISPLAY_UNITS", "display_unit", "in_display_units"]
-
-#: An SI column's unit suffix -> (the display suffix, SI per display unit, its symbol,
-#: decimals kept). Displacements are rounded to 1e-6 cm³/rev (``4 + 8``, not
-#: ``3.9999999999999996 + 8``); the rest are divided only.
-DISPLAY_UNITS: dict[str, tuple[str, float, str, int | None]] = {
-    "_j": ("_kj", 1e3, "kJ", None),
-    "_w": ("_kw", 1e3, "kW", None),
-    "_pa": ("_mpa", PA_PER_MPA, "MPa", None),
-    "_m3s": ("_lpm", M3S_PER_LPM, "L/min", None),
-    "_m3_rad": ("_cc", M3RAD_PER_CC_REV, "cm³/rev", 6),
-}
-
-
-def display_unit(column: str) -> tuple[str, float, str, int | None] | None:
-    """(its display name, SI per display unit, the unit's symbol, decimals kept) of an
-    SI column, or None for one shown as it is (a count, an efficiency, seconds)."""
-    for suffix, (shown, factor, symbol, decimals) in DISPLAY_UNITS.items():
-        if column.endswith(suffix):
-            return column[: -len(suffix)] + shown, factor, symbol, decimals
-    return None
-
-
-def in_display_units(frame: pl.DataFrame) -> pl.DataFrame:
-    """`frame` (SI, as :func:`dhp.sweep.run` returns it) with each column in a unit of
-    :data:`DISPLAY_UNITS` converted and renamed (``energy_in_j`` -> ``energy_in_kj``,
-    a list column item by item); the other columns as they are, in the same order."""
-    columns = []
-    for column in frame.get_columns():
-        unit = display_unit(column.name)
-        if unit is None:
-            columns.append(column)
-            continue
-        shown, factor, _, decimals = unit
-        if isinstance(column.dtype, pl.List):
-            items = pl.element() / factor
-            items = items if decimals is None else items.round(decimals)
-            converted = column.list.eval(items)
-        else:
-            # Divided as numpy divides (polars multiplies by 1/factor, an ulp apart from
-            # the quotient); nulls (a cycle's own pressures) stay null.
-            values = pl.Series(column.cast(pl.Float64).to_numpy() / factor)
-            converted = values if decimals is None else values.round(decimals)
-            converted = converted.set(column.is_null(), None)
-        columns.append(converted.alias(shown))
-    return pl.DataFrame(columns)
