@@ -8,6 +8,7 @@
 //! loses the same as driving at |T|; what the shaft returns reaches the grid only through
 //! a regenerative drive, else the brake resistor burns it (input 0).
 
+use crate::duty::Rating;
 use crate::error::{require_finite, require_positive, CoreError, Result};
 use crate::grid::{Axis, Grid2};
 
@@ -158,6 +159,9 @@ pub struct Drive {
     floor: Vec<f64>,
     /// Per speed node of the loss map, the most torque the limit gives from it up.
     torque_ceiling: Vec<f64>,
+    /// What it may deliver continuously and how fast it heats, where known (the duty
+    /// is reported without the terms not known, [`crate::duty`]).
+    rating: Rating,
 }
 
 impl Drive {
@@ -201,7 +205,19 @@ impl Drive {
             speed_bandwidth: DEFAULT_SPEED_BANDWIDTH,
             floor,
             torque_ceiling,
+            rating: Rating::default(),
         })
+    }
+
+    /// The drive with `rating`.
+    pub fn with_rating(mut self, rating: Rating) -> Self {
+        self.rating = rating;
+        self
+    }
+
+    /// Its rating (the parts known).
+    pub fn rating(&self) -> Rating {
+        self.rating
     }
 
     /// The drive with its speed loop's bandwidth `bandwidth` (rad/s, > 0; default
@@ -368,6 +384,14 @@ impl Drive {
             self.regenerative,
         )?
         .with_speed_bandwidth(self.speed_bandwidth)
+        .map(|d| {
+            // Rated torque × ratio at the same speed; the thermal time constant kept
+            // (a larger frame heats more slowly: the estimate errs on the safe side).
+            d.with_rating(Rating {
+                torque: self.rating.torque.map(|t| t * ratio),
+                ..self.rating
+            })
+        })
     }
 
     /// This drive and `other` in series as one (a motor and its inverter): losses added
@@ -387,6 +411,7 @@ impl Drive {
             self.regenerative && other.regenerative,
         )?
         .with_speed_bandwidth(self.speed_bandwidth.min(other.speed_bandwidth))
+        .map(|d| d.with_rating(self.rating.lower_of(&other.rating)))
     }
 }
 

@@ -26,6 +26,7 @@ pub mod cycle;
 pub mod delivery;
 pub mod demand;
 pub mod drive;
+pub mod duty;
 pub mod error;
 pub mod family;
 pub mod fixtures;

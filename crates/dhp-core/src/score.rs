@@ -7,6 +7,8 @@ use crate::controller::{settle, ControlSettings, Controller, VariableController}
 use crate::cycle::load::Load;
 use crate::cycle::Cycle;
 use crate::demand::check_cycle_flow;
+use crate::drive::Drive;
+use crate::duty::DutyAccumulator;
 use crate::error::Result;
 use crate::point::Status;
 use crate::pump::{DigitalPump, VariableDisplacementPump};
@@ -26,7 +28,7 @@ pub fn score_digital(
         &mut controller,
         cycle,
         load,
-        control.control_period,
+        (control.control_period, pump.drive()),
     ))
 }
 
@@ -45,7 +47,7 @@ pub fn score_variable(
         &mut controller,
         cycle,
         load,
-        control.control_period,
+        (control.control_period, pump.drive()),
     ))
 }
 
@@ -57,9 +59,10 @@ pub(crate) fn score_with(
     controller: &mut impl Controller,
     cycle: &Cycle,
     load: &Load,
-    period: f64,
+    (period, drive): (f64, Option<&Drive>),
 ) -> Summary {
     let mut acc = Accumulator::default();
+    let mut duty = DutyAccumulator::new(drive);
     let mut previous: Option<u32> = None;
     for hold in cycle.holds(period) {
         let (t, q) = (hold.t, hold.q);
@@ -94,8 +97,16 @@ pub(crate) fn score_with(
             point.eta_g
         };
         acc.sample(dt, q, point.flow, (eta, eta));
+        // The shaft's torque held over the hold (no dynamics: the motor gives it).
+        let torque = if point.speed > 0.0 {
+            point.power_in / point.speed
+        } else {
+            0.0
+        };
+        let limit = drive.map_or(0.0, |d| d.limit().at(point.speed));
+        duty.add((t, hold.until), (torque, torque), (limit, limit));
     }
-    let mut summary = acc.finish();
+    let mut summary = acc.finish().with_duty(duty.finish());
     // No valves: the pump outlets are the system; in steady state it all goes to the load
     // (its actuators, its metering and its relief valve).
     summary.energy_pump_out = summary.energy_out;

@@ -2,6 +2,7 @@
 //! commutations. One type for the quasi-static scorer and the plant, so their answers
 //! compare field by field.
 
+use crate::duty::Duty;
 use crate::point::Status;
 
 /// Cycle figures of one pump at one load. Energies in J, times in s, flows in m³/s.
@@ -57,9 +58,28 @@ pub struct Summary {
     pub time_by_status: [f64; Status::ALL.len()],
     /// Time the controller's operating point relied on a map beyond its data.
     pub extrapolated_time: f64,
+    /// The drive's duty ([`crate::duty`]): the motor's RMS torque, its largest RMS over
+    /// the thermal time constant (the cycle repeated; the RMS without a rating), its
+    /// peak, the peak of torque over the limit at the speed, and the time above the
+    /// rated torque (0 without a rating). With an ideal source, the pump's torque.
+    pub drive_torque_rms: f64,
+    pub drive_torque_thermal: f64,
+    pub drive_torque_peak: f64,
+    pub drive_peak_to_limit: f64,
+    pub drive_time_above_rated: f64,
 }
 
 impl Summary {
+    /// The summary with the drive's duty figures `duty`.
+    pub fn with_duty(mut self, duty: Duty) -> Self {
+        self.drive_torque_rms = duty.torque_rms;
+        self.drive_torque_thermal = duty.torque_thermal;
+        self.drive_torque_peak = duty.torque_peak;
+        self.drive_peak_to_limit = duty.peak_to_limit;
+        self.drive_time_above_rated = duty.time_above_rated;
+        self
+    }
+
     /// ∫P_out / ∫P_in: what the pump delivered into the system per shaft energy.
     pub fn cycle_efficiency(&self) -> f64 {
         ratio(self.energy_out, self.energy_in)
@@ -189,6 +209,11 @@ pub const FIGURES: &[Figure] = &[
     real("extrapolated_time", "s", "time the operating point relied on a map beyond its data", |s| s.extrapolated_time),
     real("volume_demanded", "m³", "∫q_demand dt", |s| s.volume_demanded),
     real("shortfall", "1", "share of the demanded volume not delivered", Summary::shortfall),
+    real("drive_torque_rms", "N·m", "RMS of the motor's torque over the run (the pump's with an ideal source)", |s| s.drive_torque_rms),
+    real("drive_torque_thermal", "N·m", "largest RMS torque over a window of the drive's thermal time constant, the cycle repeated (the RMS without a rating)", |s| s.drive_torque_thermal),
+    real("drive_torque_peak", "N·m", "peak |torque| of the motor", |s| s.drive_torque_peak),
+    real("drive_peak_to_limit", "1", "peak of |torque| over the drive's limit at the speed (0 without a drive)", |s| s.drive_peak_to_limit),
+    real("drive_time_above_rated", "s", "time with |torque| above the drive's rated torque (0 without a rating)", |s| s.drive_time_above_rated),
 ];
 
 fn ratio(a: f64, b: f64) -> f64 {

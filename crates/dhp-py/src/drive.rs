@@ -3,6 +3,7 @@
 use crate::arrays::{check_inputs, check_shape, flat_dyn, map_points, optional_real, slice};
 use crate::errors::{guarded, input_error, DhpErr};
 use dhp_core::drive::{Drive, TorqueLimit};
+use dhp_core::duty::Rating;
 use dhp_core::{Axis, Grid2};
 use numpy::{
     PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArrayDyn,
@@ -205,5 +206,38 @@ impl PyDrive {
     #[getter]
     fn regenerative(&self) -> bool {
         self.inner.is_regenerative()
+    }
+    /// This drive with the given parts of its rating replaced (the others kept): rated
+    /// torque (N·m), rated speed (rad/s), thermal time constant (s); each > 0.
+    #[pyo3(signature = (*, rated_torque=None, rated_speed=None, thermal_time_constant=None))]
+    fn with_rating(
+        &self,
+        rated_torque: Option<&Bound<'_, PyAny>>,
+        rated_speed: Option<&Bound<'_, PyAny>>,
+        thermal_time_constant: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let old = self.inner.rating();
+        let rating = Rating::new(
+            optional_real(rated_torque, "rated_torque")?.or(old.torque),
+            optional_real(rated_speed, "rated_speed")?.or(old.speed),
+            optional_real(thermal_time_constant, "thermal_time_constant")?
+                .or(old.thermal_time_constant),
+        )
+        .map_err(DhpErr)?;
+        Ok(PyDrive {
+            inner: Arc::new((*self.inner).clone().with_rating(rating)),
+        })
+    }
+    #[getter]
+    fn rated_torque(&self) -> Option<f64> {
+        self.inner.rating().torque
+    }
+    #[getter]
+    fn rated_speed(&self) -> Option<f64> {
+        self.inner.rating().speed
+    }
+    #[getter]
+    fn thermal_time_constant(&self) -> Option<f64> {
+        self.inner.rating().thermal_time_constant
     }
 }

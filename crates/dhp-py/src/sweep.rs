@@ -7,6 +7,7 @@ use crate::unit::PyFixedUnit;
 use dhp_core::controller::ControlSettings;
 use dhp_core::cycle::load::Load;
 use dhp_core::family::Family;
+use dhp_core::summary::{Kind, FIGURES};
 use dhp_core::sweep::{sweep as core_sweep, DesignScore};
 use dhp_core::DigitalPumpConfig;
 use numpy::PyArray1;
@@ -20,35 +21,24 @@ fn family_of(members: &[PyRef<'_, PyFixedUnit>]) -> Result<Family, DhpErr> {
     )?)
 }
 
+/// Every summary figure of the scores (the core's one list, `summary::FIGURES`; counts
+/// as whole numbers), and what the sweep adds: each design's flow range and resolution.
 fn columns<'py>(py: Python<'py>, scores: &[DesignScore]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    for figure in FIGURES {
+        let values = scores.iter().map(|s| (figure.value)(&s.summary));
+        match figure.kind {
+            Kind::Real => d.set_item(figure.name, PyArray1::from_vec(py, values.collect()))?,
+            Kind::Count => d.set_item(
+                figure.name,
+                PyArray1::from_vec(py, values.map(|v| v as u64).collect()),
+            )?,
+        }
+    }
     let col = |f: fn(&DesignScore) -> f64| PyArray1::from_vec(py, scores.iter().map(f).collect());
-    d.set_item("energy_in", col(|s| s.summary.energy_in))?;
-    d.set_item("energy_electrical", col(|s| s.summary.energy_electrical))?;
-    d.set_item("energy_drive_loss", col(|s| s.summary.energy_drive_loss))?;
-    d.set_item("energy_out", col(|s| s.summary.energy_out))?;
-    d.set_item("energy_useful", col(|s| s.summary.energy_useful))?;
-    d.set_item("energy_load", col(|s| s.summary.energy_load))?;
-    d.set_item("energy_metering", col(|s| s.summary.energy_metering))?;
-    d.set_item("energy_relief", col(|s| s.summary.energy_relief))?;
-    d.set_item("mean_eta_g", col(|s| s.summary.mean_eta_g))?;
-    d.set_item("cycle_efficiency", col(|s| s.summary.cycle_efficiency()))?;
-    d.set_item("useful_efficiency", col(|s| s.summary.useful_efficiency()))?;
-    d.set_item("unserved_time", col(|s| s.summary.unserved_time()))?;
-    d.set_item("extrapolated_time", col(|s| s.summary.extrapolated_time))?;
     d.set_item("flow_min", col(|s| s.flow_min))?;
     d.set_item("flow_max", col(|s| s.flow_max))?;
     d.set_item("flow_resolution", col(|s| s.flow_resolution))?;
-    d.set_item(
-        "commutations",
-        PyArray1::from_vec(
-            py,
-            scores
-                .iter()
-                .map(|s| s.summary.commutations as u64)
-                .collect(),
-        ),
-    )?;
     Ok(d)
 }
 

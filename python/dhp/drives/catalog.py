@@ -27,11 +27,20 @@ DATA_DIR = Path(__file__).resolve().parents[1] / "data" / "drives"
 
 @dataclass(frozen=True)
 class Rating:
-    """A shipped drive's rating (data-sheet metadata the point file does not carry)."""
+    """A shipped drive's rating (data-sheet metadata the point file does not carry).
+
+    ``thermal_time_constant`` (s) is assumed, not from a data sheet (the synthesised
+    drives have none): a typical heating time constant of a totally enclosed motor of
+    this size, 30 min for the 7.5 kW induction motor, 20 min for the 7 kW servo motor
+    (smaller frame, more copper per kilogram). It sets the window of the duty's thermal
+    torque (``Summary.drive_torque_thermal``); give your motor's own with
+    ``Drive.with_rating(thermal_time_constant=...)``.
+    """
 
     rated_speed: float  # rad/s
     rated_torque: float  # N·m
     description: str
+    thermal_time_constant: float  # s
 
 
 #: The rating of each shipped drive (the same values :mod:`dhp.synth.drives` models).
@@ -40,21 +49,25 @@ RATINGS: dict[str, Rating] = {
         1475 * RAD_S_PER_RPM,
         7500 / (1475 * RAD_S_PER_RPM),
         "IE3 4-pole 7.5 kW induction motor on a variable-frequency drive (0-1800 rpm)",
+        1800.0,
     ),
     "im-ie3-7.5-grid": Rating(
         1475 * RAD_S_PER_RPM,
         7500 / (1475 * RAD_S_PER_RPM),
         "the same IE3 motor on the 50 Hz grid, fixed speed (1430-1500 rpm band)",
+        1800.0,
     ),
     "im-ie3-7.5-6p-grid": Rating(
         970 * RAD_S_PER_RPM,
         7500 / (970 * RAD_S_PER_RPM),
         "IE3 6-pole 7.5 kW induction motor on the 50 Hz grid, fixed speed (920-1000 rpm band)",
+        1800.0,
     ),
     "pm-servo-7-inverter": Rating(
         2000 * RAD_S_PER_RPM,
         33.0,
         "permanent-magnet servo motor 33 N·m / 2000 rpm (6.9 kW) with its inverter",
+        1200.0,
     ),
 }
 
@@ -71,12 +84,15 @@ def _read(path: Path, name: str) -> Drive:
     from dhp.drives.read import read
 
     rating = RATINGS.get(name)
-    return read(
+    drive = read(
         path,
         rated_speed=None if rating is None else rating.rated_speed,
         rated_torque=None if rating is None else rating.rated_torque,
         name=name,
     )
+    if rating is None:
+        return drive
+    return drive.with_rating(thermal_time_constant=rating.thermal_time_constant)
 
 
 _DRIVES: Catalog[Drive] = Catalog(DATA_DIR, "drive", UnknownDriveError, _read)

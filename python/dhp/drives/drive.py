@@ -110,7 +110,10 @@ class Drive(Frozen):
             dynamics close around the drive's and the pump's inertia.
         rated_speed: the rated speed (rad/s), when known (metadata: the data sheet's
             rating; ``rated_power`` follows from it and ``rated_torque``).
-        rated_torque: the rated torque (N·m), when known.
+        rated_torque: the rated (continuous, S1) torque (N·m), when known: the duty
+            figures compare the motor's torque with it (``Summary.drive_time_above_rated``).
+        thermal_time_constant: the motor's heating time constant (s), when known: the
+            window of ``Summary.drive_torque_thermal``, the largest RMS torque over it.
         name: a label for tables and plots.
         report: what ingestion did (:class:`dhp.drives.DriveReport`), if it came from data.
 
@@ -118,10 +121,8 @@ class Drive(Frozen):
     naming the argument.
     """
 
-    __slots__ = ("_core", "name", "rated_speed", "rated_torque", "report")
+    __slots__ = ("_core", "name", "report")
     _core: _dhp.Drive
-    rated_speed: float | None
-    rated_torque: float | None
     report: DriveReport | None
 
     def __init__(
@@ -137,6 +138,7 @@ class Drive(Frozen):
         speed_bandwidth: float | None = None,
         rated_speed: float | None = None,
         rated_torque: float | None = None,
+        thermal_time_constant: float | None = None,
         name: str | None = None,
         report: DriveReport | None = None,
     ) -> None:
@@ -157,14 +159,12 @@ class Drive(Frozen):
             real(inertia, "inertia"),
             bool(regenerative),
             speed_bandwidth,
-        )
-        self._set(
-            _core=core,
-            name=name or "drive",
-            report=report,
-            rated_speed=_rated(rated_speed, "rated_speed"),
+        ).with_rating(
             rated_torque=_rated(rated_torque, "rated_torque"),
+            rated_speed=_rated(rated_speed, "rated_speed"),
+            thermal_time_constant=_rated(thermal_time_constant, "thermal_time_constant"),
         )
+        self._set(_core=core, name=name or "drive", report=report)
 
     @classmethod
     def _from_core(
@@ -176,40 +176,42 @@ class Drive(Frozen):
         rated_speed: float | None = None,
         rated_torque: float | None = None,
     ) -> Drive:
-        """A drive around a compiled one the core made (e.g. :meth:`combined`)."""
+        """A drive around a compiled one the core made (e.g. :meth:`combined`), with
+        the parts of its rating given replaced."""
         if not isinstance(core, _dhp.Drive):
             raise _dhp.InputError(f"core: a dhp._dhp.Drive, got {type(core).__name__}")
         drive = object.__new__(cls)
-        drive._set(
-            _core=core,
-            name=name,
-            report=report,
-            rated_speed=rated_speed,
-            rated_torque=rated_torque,
-        )
+        core = core.with_rating(rated_speed=rated_speed, rated_torque=rated_torque)
+        drive._set(_core=core, name=name, report=report)
         return drive
 
     def with_speed_bandwidth(self, speed_bandwidth: float) -> Drive:
         """A copy of this drive whose speed loop closes at `speed_bandwidth` (rad/s)."""
         return Drive._from_core(
-            self._core.with_speed_bandwidth(speed_bandwidth),
-            self.name,
-            self.report,
-            rated_speed=self.rated_speed,
-            rated_torque=self.rated_torque,
+            self._core.with_speed_bandwidth(speed_bandwidth), self.name, self.report
         )
+
+    def with_rating(
+        self,
+        *,
+        rated_speed: float | None = None,
+        rated_torque: float | None = None,
+        thermal_time_constant: float | None = None,
+    ) -> Drive:
+        """A copy of this drive with the given parts of its rating replaced (rad/s,
+        N·m, s; each > 0), the others kept."""
+        core = self._core.with_rating(
+            rated_speed=_rated(rated_speed, "rated_speed"),
+            rated_torque=_rated(rated_torque, "rated_torque"),
+            thermal_time_constant=_rated(thermal_time_constant, "thermal_time_constant"),
+        )
+        return Drive._from_core(core, self.name, self.report)
 
     def renamed(self, name: str) -> Drive:
         """A copy of this drive under another `name` (the same maps, rating and report)."""
         if not isinstance(name, str) or not name:
             raise _dhp.InputError(f"name: a non-empty string, got {name!r}")
-        return Drive._from_core(
-            self._core,
-            name,
-            self.report,
-            rated_speed=self.rated_speed,
-            rated_torque=self.rated_torque,
-        )
+        return Drive._from_core(self._core, name, self.report)
 
     # --- the tables -------------------------------------------------------------------
 
@@ -259,6 +261,21 @@ class Drive(Frozen):
         return bool(self._core.regenerative)
 
     @property
+    def rated_speed(self) -> float | None:
+        """Rated speed, rad/s, when known."""
+        return self._core.rated_speed
+
+    @property
+    def rated_torque(self) -> float | None:
+        """Rated (continuous) torque, N·m, when known."""
+        return self._core.rated_torque
+
+    @property
+    def thermal_time_constant(self) -> float | None:
+        """The motor's heating time constant, s, when known."""
+        return self._core.thermal_time_constant
+
+    @property
     def rated_power(self) -> float | None:
         """Rated shaft power ``rated_speed·rated_torque`` (W), when both are known."""
         if self.rated_speed is None or self.rated_torque is None:
@@ -291,19 +308,13 @@ class Drive(Frozen):
     def combined(self, other: Drive, *, name: str | None = None) -> Drive:
         """This drive and `other` on one shaft as one drive (a motor and its inverter):
         losses summed on the union of the grids, the lower torque limit, the inertias
-        summed, regenerative only if both are, the slower speed loop. The rating is this
-        drive's (else `other`'s)."""
+        summed, regenerative only if both are, the slower speed loop. Each part of the
+        rating is the lower of the two where both give it (the weaker part rules, the
+        faster heating), else the one given."""
         if not isinstance(other, Drive):
             raise _dhp.InputError(f"other: a dhp.drives.Drive, got {type(other).__name__}")
         core = self._core.combined(other._core)
-        return Drive._from_core(
-            core,
-            name or f"{self.name} + {other.name}",
-            rated_speed=self.rated_speed if self.rated_speed is not None else other.rated_speed,
-            rated_torque=(
-                self.rated_torque if self.rated_torque is not None else other.rated_torque
-            ),
-        )
+        return Drive._from_core(core, name or f"{self.name} + {other.name}")
 
     # --- pickling and display ---------------------------------------------------------
 
@@ -320,6 +331,7 @@ class Drive(Frozen):
             "speed_bandwidth": self.speed_bandwidth,
             "rated_speed": self.rated_speed,
             "rated_torque": self.rated_torque,
+            "thermal_time_constant": self.thermal_time_constant,
             "name": self.name,
             "report": self.report,
         }

@@ -118,6 +118,17 @@ class Summary:
     """∫q_demand dt [m³]"""
     shortfall: float
     """share of the demanded volume not delivered [1]"""
+    drive_torque_rms: float
+    """RMS of the motor's torque over the run (the pump's with an ideal source) [N·m]"""
+    drive_torque_thermal: float
+    """largest RMS torque over a window of the drive's thermal time constant, the cycle
+    repeated (the RMS without a rating) [N·m]"""
+    drive_torque_peak: float
+    """peak |torque| of the motor [N·m]"""
+    drive_peak_to_limit: float
+    """peak of |torque| over the drive's limit at the speed (0 without a drive) [1]"""
+    drive_time_above_rated: float
+    """time with |torque| above the drive's rated torque (0 without a rating) [s]"""
     # --- end of the figures ---
     time_by_status: dict[str, float] = field(default_factory=dict)
     steps: int | None = None

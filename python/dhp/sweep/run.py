@@ -192,6 +192,12 @@ def _drive_columns(
         "useful_wire_efficiency": np.divide(
             raw["energy_useful"], electrical, out=np.zeros_like(electrical), where=electrical > 0
         ),
+        # The drive's duty (dhp.Summary's drive_* figures): against its rating.
+        "drive_torque_rms_nm": raw["drive_torque_rms"],
+        "drive_torque_thermal_nm": raw["drive_torque_thermal"],
+        "drive_torque_peak_nm": raw["drive_torque_peak"],
+        "drive_peak_to_limit": raw["drive_peak_to_limit"],
+        "drive_time_above_rated_s": raw["drive_time_above_rated"],
     }
 
 
@@ -235,8 +241,11 @@ def run(
     minimising electrical power within the drive's torque limit: rows gain ``drive``,
     ``drive_rated_w``, ``energy_electrical_j``, ``energy_drive_loss_j``,
     ``wire_to_oil_efficiency`` and ``useful_wire_efficiency`` (useful hydraulic energy
-    per electrical energy), so a sweep chooses the motor size with the units (a
-    drive too small for a design shows as ``unserved_s``: torque-limited time).
+    per electrical energy) and the drive's duty (``drive_torque_rms_nm``,
+    ``drive_torque_thermal_nm``, ``drive_torque_peak_nm``, ``drive_peak_to_limit``,
+    ``drive_time_above_rated_s``: :class:`dhp.Summary`'s ``drive_*`` figures), so a
+    sweep chooses the motor size with the units (a drive too small for a design shows
+    as ``unserved_s``: torque-limited time, and as thermal torque above its rating).
 
     `control` is the controller's settings (:class:`dhp.ControlSettings`: its period,
     switching margin and policy — greedy by default, ``min_dwell`` or ``cost_aware``; a

@@ -206,6 +206,8 @@ pub struct Measures {
     /// slows down), N·m.
     pub pump_torque: f64,
     pub motor_torque: f64,
+    /// The drive's torque limit at the shaft's speed, N·m (0 without a drive).
+    pub torque_limit: f64,
     /// Electrical power drawn (the shaft power from an ideal source), the drive's loss,
     /// and braking power a non-regenerative drive burns, W.
     pub power_electrical: f64,

@@ -148,7 +148,8 @@ impl<'a> DigitalPlant<'a> {
             trace_until,
             n,
             (first.status(), first.point.extrapolated),
-        );
+        )
+        .with_duty_of(pump.drive());
         let period = opts.control.control_period;
         let mut stepper = Stepper::new(circuit, integrator, rec, y, t0, period);
         stepper.sample_start(q0);

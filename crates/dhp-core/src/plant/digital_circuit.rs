@@ -267,6 +267,7 @@ impl DigitalCircuit {
         }
         m.power_out = ps * m.flow;
         m.motor_torque = self.motor_torque(y, m.pump_torque);
+        m.torque_limit = self.drive.as_ref().map_or(0.0, |d| d.limit().at(omega));
         let power = match &self.drive {
             Some(d) => drive_power(d, omega, m.motor_torque),
             // An ideal source gives the pump's shaft power, exactly.

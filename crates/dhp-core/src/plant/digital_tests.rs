@@ -369,6 +369,55 @@ mod drive_tests {
     }
 
     #[test]
+    fn the_drive_s_duty_is_reported_and_agrees_with_the_scorer_s_when_steady() {
+        // The motor's torque never exceeds the limit in the plant (the loop clamps it);
+        // its RMS lies below its peak; on a staircase of 1 s holds the plant's RMS is
+        // the scorer's plus what the speed steps add: each accelerates the rotor at up
+        // to the 96 N·m limit for ~0.1 s, against ~27 N·m held (6 % here).
+        use crate::duty::Rating;
+        use crate::score::score_digital;
+        let load = Load::relief(10e6).unwrap();
+        let rated = driven();
+        let drive = rated.drive().unwrap().clone();
+        let rated = rated.with_drive(Some(
+            drive.with_rating(Rating::new(Some(48.0), Some(154.0), Some(600.0)).unwrap()),
+        ));
+        let opts = SimulationOptions::default();
+        let plant = simulate_digital(&rated, &staircase(), &load, None, &opts)
+            .unwrap()
+            .summary;
+        let quasi = score_digital(&rated, &staircase(), &load, &opts.control).unwrap();
+        for s in [&plant, &quasi] {
+            assert!(s.drive_torque_rms > 0.0 && s.drive_torque_rms <= s.drive_torque_peak);
+            assert!(
+                s.drive_peak_to_limit > 0.0 && s.drive_peak_to_limit <= 1.0 + 1e-9,
+                "{}",
+                s.drive_peak_to_limit
+            );
+            // A 4 s run in a 600 s window: the cycle repeated, its RMS.
+            assert!(
+                (s.drive_torque_thermal - s.drive_torque_rms).abs() < 1e-6 * s.drive_torque_rms
+            );
+        }
+        let rel = (plant.drive_torque_rms - quasi.drive_torque_rms).abs() / quasi.drive_torque_rms;
+        assert!(
+            rel < 0.1,
+            "plant {} against scorer {}",
+            plant.drive_torque_rms,
+            quasi.drive_torque_rms
+        );
+        // 22 L/min at 10 MPa needs ~40 N·m of the 48 rated: nothing above rated
+        // quasi-statically; in the plant only while the rotor accelerates at a step (at
+        // most ~0.1 s each of the four).
+        assert_eq!(quasi.drive_time_above_rated, 0.0);
+        assert!(
+            plant.drive_time_above_rated > 0.0 && plant.drive_time_above_rated < 0.4,
+            "{}",
+            plant.drive_time_above_rated
+        );
+    }
+
+    #[test]
     fn the_valve_travel_times_follow_the_second_order_step() {
         // First reaching 1: (π − acos ζ)/ω_d; early on, y ≈ (ω_n·t)²/2.
         let (wn, zeta) = (206.9, 0.7);

@@ -5,6 +5,8 @@
 use super::circuit::Measures;
 use super::inputs::Inputs;
 use super::integrator::Step;
+use crate::drive::Drive;
+use crate::duty::DutyAccumulator;
 use crate::point::Status;
 use crate::summary::{Accumulator, Summary};
 
@@ -244,6 +246,8 @@ pub(super) struct Recorder {
     /// Scratch for the interpolated state and its measures at output times.
     state: Vec<f64>,
     measures: Measures,
+    /// The drive's duty, from the motor's torque at each step's ends.
+    duty: DutyAccumulator,
 }
 
 /// What the driver reads off a state for the trace: (pressure, speed, active mask, ε).
@@ -277,7 +281,14 @@ impl Recorder {
             commutations: 0,
             state: Vec::new(),
             measures: Measures::default(),
+            duty: DutyAccumulator::new(None),
         }
+    }
+
+    /// The recorder judging the duty of `drive` (its rating, if any).
+    pub fn with_duty_of(mut self, drive: Option<&Drive>) -> Self {
+        self.duty = DutyAccumulator::new(drive);
+        self
     }
 
     /// The controller decided at `t`: the status of its demand from now on, whether its
@@ -341,6 +352,11 @@ impl Recorder {
         probe: impl Fn(&[f64]) -> Probe,
     ) {
         let demand = (inputs.demand(step.t0), inputs.demand(step.t1));
+        self.duty.add(
+            (step.t0, step.t1),
+            (start.motor_torque, end.motor_torque),
+            (start.torque_limit, end.torque_limit),
+        );
         let credited = |p: f64, t: f64| inputs.pressure(t).map_or(p, |wanted| p.min(wanted));
         self.integrate(
             step.t1 - step.t0,
@@ -441,7 +457,7 @@ impl Recorder {
                 (tr.eta_g[k], tr.eta_system[k]),
             );
         }
-        let summary = acc.finish();
+        let summary = acc.finish().with_duty(self.duty.finish());
         let (steps, rejected_steps, newton_failures, jacobians) = stats;
         SimulationOutput {
             trace: self.trace,

@@ -107,7 +107,8 @@ impl<'a> VariablePlant<'a> {
             trace_until,
             1,
             (first.status(), first.point.extrapolated),
-        );
+        )
+        .with_duty_of(pump.drive());
         let period = opts.control.control_period;
         let mut stepper = Stepper::new(circuit, integrator, rec, y, t0, period);
         stepper.sample_start(q0);

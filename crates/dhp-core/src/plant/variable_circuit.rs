@@ -50,6 +50,7 @@ impl VariableCircuit {
         load_measures(pr, &self.metering, ps, xr, &mut m);
         m.pump_torque = ps * eps * d + t_loss;
         m.motor_torque = m.pump_torque;
+        m.torque_limit = self.drive.as_ref().map_or(0.0, |d| d.limit().at(omega));
         m.power_electrical = m.power_in;
         if let Some(drive) = &self.drive {
             let power = drive_power(drive, omega, m.motor_torque);
