@@ -124,3 +124,47 @@ def test_a_sweep_on_drives_reports_their_duty(vfd) -> None:
     assert row["drive_torque_rms_nm"] == pytest.approx(s.drive_torque_rms, rel=1e-12)
     assert row["drive_time_above_rated_s"] == pytest.approx(s.drive_time_above_rated)
     assert row["drive_peak_to_limit"] == pytest.approx(s.drive_peak_to_limit)
+
+
+def test_sizing_picks_the_smallest_drive_that_meets_the_duty(paper_dhp) -> None:
+    # The paper's pump at 20 MPa: below 7.5 kW the scaled VFD cannot give the torque
+    # the big demands need (torque-limited time), although 4 kW would carry the heat.
+    base = drives.load("im-ie3-7.5-vfd")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
+        result = drives.size(
+            paper_dhp, cycles.paper(), 20e6, base=base, rated_powers=[11000, 4000, 7500, 5500]
+        )
+    assert result.drive is not None and result.drive.rated_power == pytest.approx(7500)
+    table = result.table.sort("rated_power_w")
+    assert table["rated_power_w"].to_list() == [4000.0, 5500.0, 7500.0, 11000.0]
+    assert table["meets"].to_list() == [False, False, True, True]
+    assert (table["torque_limited_s"][:2] > 0).all()
+    assert table["thermal_share"][1] < 1.0  # 5.5 kW: cool enough, but limited
+    # Each row is the scorer's summary on that drive.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
+        s = dhp.score(paper_dhp.with_drive(result.drive), cycles.paper(), 20e6)
+    assert table["torque_thermal_nm"][2] == pytest.approx(s.drive_torque_thermal, rel=1e-12)
+    # A margin can rule out what the rating alone allows.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
+        tight = drives.size(
+            paper_dhp, cycles.paper(), 20e6, candidates=[result.drive], thermal_margin=0.5
+        )
+    assert tight.drive is None
+
+
+def test_sizing_names_what_is_wrong(paper_dhp) -> None:
+    base = drives.load("im-ie3-7.5-vfd")
+    with pytest.raises(dhp.InputError, match="candidates: give a list of drives, or base="):
+        drives.size(paper_dhp, cycles.paper(), 20e6)
+    with pytest.raises(dhp.InputError, match="not both"):
+        drives.size(paper_dhp, cycles.paper(), 20e6, candidates=[base], base=base)
+    unrated = drives.Drive([0.0, 200.0], [0.0, 50.0], [[10.0, 20.0], [30.0, 60.0]])
+    with pytest.raises(dhp.InputError, match=r"candidates\[0\]: 'drive' has no rated torque"):
+        drives.size(paper_dhp, cycles.paper(), 20e6, candidates=[unrated])
+    with pytest.raises(dhp.InputError, match="thermal_margin"):
+        drives.size(paper_dhp, cycles.paper(), 20e6, candidates=[base], thermal_margin=0.0)
+    with pytest.raises(dhp.InputError, match="cycles:"):
+        drives.size(paper_dhp, [], 20e6, candidates=[base])

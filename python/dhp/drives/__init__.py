@@ -44,6 +44,9 @@ grid, the torque limit ``T_max(ω)`` and the rotor inertia. It comes from:
   :mod:`dhp.synth.drives` and read back through :func:`read`.
 - **loss tables** (:class:`Drive` itself), and :meth:`Drive.combined` for a motor and an
   inverter given separately.
+- **the size a pump's cycles need** (:func:`size`): the smallest candidate whose duty
+  (thermal torque against the rating, no torque-limited demand) meets every cycle
+  (:mod:`dhp.drives.sizing`).
 - **another size of the same design** (:func:`scaled`): torques × r, losses × r^0.7,
   inertia × r^1.5 for a power ratio r, the exponents fitted to the IE3 class minima
   and to published rotor inertias (:mod:`dhp.drives.family`).
@@ -67,6 +70,7 @@ from dhp.drives.family import (
 # The function `read` takes the package attribute from the submodule of that name.
 from dhp.drives.read import read, read_frame
 from dhp.drives.report import DriveReport
+from dhp.drives.sizing import Sizing, size
 from dhp.drives.standard import (
     CDM_POINTS,
     DEFAULT_TERMS,
@@ -92,6 +96,7 @@ __all__ = [
     "Drive",
     "DriveReport",
     "MapError",
+    "Sizing",
     "StandardLossModel",
     "TorqueLimit",
     "UnknownDriveError",
@@ -103,4 +108,5 @@ __all__ = [
     "read",
     "read_frame",
     "scaled",
+    "size",
 ]

@@ -257,6 +257,18 @@ class DigitalPump:
         enum = pl.Enum(categories)
         return pl.Series("units", categories, dtype=enum)[values.astype(np.int64).ravel()]
 
+    def with_drive(self, drive: Drive | None) -> DigitalPump:
+        """The same pump on another drive (None: an ideal speed source)."""
+        return DigitalPump(
+            list(self._units),
+            self.speed_range,
+            self.standby_speed,
+            self.speeds,
+            self.vent_pressure,
+            drive,
+            self.inertia,
+        )
+
     def __reduce__(self) -> tuple[Any, ...]:
         return (
             DigitalPump,

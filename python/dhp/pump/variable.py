@@ -109,6 +109,10 @@ class VariableDisplacementPump:
         (ea, pa), _, _ = flat_inputs(eps, p, names=("eps", "p"))
         return points_frame(self._core.evaluate_many(ea, pa), variable=True)
 
+    def with_drive(self, drive: Drive | None) -> VariableDisplacementPump:
+        """The same pump on another drive (None: an ideal speed source)."""
+        return VariableDisplacementPump(self._unit, self.speed, self.tau, self.reference, drive)
+
     def __reduce__(self) -> tuple[Any, ...]:
         return (
             VariableDisplacementPump,
