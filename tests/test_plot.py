@@ -85,7 +85,9 @@ def test_every_result_figure_draws(runs):
 
 
 def test_sweep_figures_draw():
-    frame = sweep.run(sweep.grid([2, 4, 5.5, 8], [2, 3]), load_pressures=[u.mpa(10)])
+    frame = sweep.run(
+        sweep.grid(u.cc_per_rev(np.array([2, 4, 5.5, 8])), [2, 3]), load_pressures=[u.mpa(10)]
+    )
     front = sweep.pareto(
         frame.filter(pl.col("covers_cycle")),
         {"useful_efficiency": "max", "flow_resolution_m3s": "min"},

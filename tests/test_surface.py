@@ -57,7 +57,7 @@ def test_submodules_load_on_first_access():
         import dhp
         unit = dhp.catalog.load("azpw-4")
         assert "dhp.catalog" in sys.modules and "matplotlib" not in sys.modules
-        assert dhp.sweep.grid([4, 8], 1) and dhp.units.rpm(60.0) > 6.28
+        assert dhp.sweep.grid([2e-5, 3e-5], 1) and dhp.units.rpm(60.0) > 6.28
         assert {"catalog", "plot", "study", "sweep", "synth", "units"} <= set(dir(dhp))
         dhp.plot
         assert "matplotlib" in sys.modules

@@ -17,15 +17,87 @@ from dhp import units as u
 from dhp.sweep.designs import from_cc
 
 
+def cc(*sizes: float) -> list[float]:
+    """Sizes given in cm³/rev, in m³/rad."""
+    return [u.cc_per_rev(s) for s in sizes]
+
+
 def test_families():
-    assert sweep.binary(3, 2.0) == pytest.approx(tuple(u.cc_per_rev(np.array([2.0, 4.0, 8.0]))))
-    assert sum(sweep.equal(4, 20.0)) == pytest.approx(u.cc_per_rev(20.0))
-    g = sweep.geometric(3, 1.5, 19.0)
+    # SI in (m³/rad), designs in m³/rad out.
+    assert sweep.binary(3, u.cc_per_rev(2.0)) == pytest.approx(tuple(cc(2.0, 4.0, 8.0)))
+    assert sum(sweep.equal(4, u.cc_per_rev(20.0))) == pytest.approx(u.cc_per_rev(20.0))
+    g = sweep.geometric(3, 1.5, u.cc_per_rev(19.0))
     assert g[1] / g[0] == pytest.approx(1.5) and sum(g) == pytest.approx(u.cc_per_rev(19.0))
-    assert len(sweep.grid([4, 5.5, 8], 2)) == 6  # multisets of two from three sizes
-    assert len(sweep.grid([4, 5.5, 8], [1, 2, 3])) == 3 + 6 + 10
-    bounded = sweep.grid([4, 5.5, 8], 2, min_total_cc=10, max_total_cc=13)
+    assert len(sweep.grid(cc(4, 5.5, 8), 2)) == 6  # multisets of two from three sizes
+    assert len(sweep.grid(cc(4, 5.5, 8), [1, 2, 3])) == 3 + 6 + 10
+    bounded = sweep.grid(cc(4, 5.5, 8), 2, min_total=u.cc_per_rev(10), max_total=u.cc_per_rev(13))
     assert sorted(round(sum(d) / u.cc_per_rev(1.0), 6) for d in bounded) == [11.0, 12.0]
+    # A total on a bound is in it, though the sizes' conversion rounds (4 + 8 + 8 in
+    # m³/rad is above 20 cm³/rev in m³/rad), and so is one written in decimals.
+    assert sum(cc(4, 8, 8)) > u.cc_per_rev(20)
+    assert tuple(cc(4, 8, 8)) in sweep.grid(cc(4, 5.5, 8), 3, max_total=u.cc_per_rev(20))
+    assert sweep.grid(cc(3.3, 7.1), 2, min_total=cc(10.4)[0], max_total=cc(10.4)[0]) == [
+        tuple(cc(3.3, 7.1))
+    ]
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        (lambda: sweep.binary(3, smallest_cc=2.0), lambda: sweep.binary(3, u.cc_per_rev(2.0))),
+        (lambda: sweep.binary(3, 2.0), lambda: sweep.binary(3, u.cc_per_rev(2.0))),
+        (lambda: sweep.equal(3, total_cc=20.0), lambda: sweep.equal(3, u.cc_per_rev(20.0))),
+        (lambda: sweep.equal(3, 20.0), lambda: sweep.equal(3, u.cc_per_rev(20.0))),
+        (
+            lambda: sweep.geometric(3, 1.5, total_cc=19.0),
+            lambda: sweep.geometric(3, 1.5, u.cc_per_rev(19.0)),
+        ),
+        (
+            lambda: sweep.grid(sizes_cc=[4, 5.5, 8], n=3, max_total_cc=20),
+            lambda: sweep.grid(cc(4, 5.5, 8), 3, max_total=u.cc_per_rev(20)),
+        ),
+        (
+            lambda: sweep.grid([4, 5.5, 8], [2, 3], min_total_cc=12),
+            lambda: sweep.grid(cc(4, 5.5, 8), [2, 3], min_total=u.cc_per_rev(12)),
+        ),
+    ],
+)
+def test_families_in_cc_per_rev_still_work_with_a_warning(old, new):
+    """The keywords in cm³/rev, and a displacement given in cm³/rev as before 0.3 (any
+    above 1e-3 m³/rad), give the designs they gave, with a DeprecationWarning at the
+    caller's line that names m³/rad."""
+    with pytest.warns(DeprecationWarning, match=r"m³/rad") as caught:
+        designs = old()
+    assert {w.filename for w in caught} == {__file__}
+    expected = new()
+    if isinstance(designs, list):
+        assert len(designs) == len(expected)
+        for d, e in zip(designs, expected, strict=True):
+            assert d == pytest.approx(e, rel=1e-15)
+    else:
+        assert designs == pytest.approx(expected, rel=1e-15)
+
+
+def test_families_in_cc_per_rev_give_the_designs_they_gave():
+    # Computed in cm³/rev, then converted: the designs of dhp 0.2, bit for bit.
+    with pytest.warns(DeprecationWarning):
+        assert sweep.equal(3, total_cc=20.0) == from_cc([20.0 / 3] * 3)
+        assert sweep.grid([4, 5.5, 8], 2) == [
+            from_cc(c) for c in [(4, 4), (4, 5.5), (4, 8), (5.5, 5.5), (5.5, 8), (8, 8)]
+        ]
+    with pytest.warns(DeprecationWarning, match=r"binary: the keyword smallest_cc= is deprecated"):
+        assert sweep.binary(2, smallest_cc=3.0) == from_cc([3.0, 6.0])
+
+
+def test_families_refuse_both_units_and_missing_sizes():
+    with pytest.warns(DeprecationWarning), pytest.raises(dhp.InputError, match="total, total_cc"):
+        sweep.equal(2, u.cc_per_rev(10), total_cc=10)
+    with pytest.raises(TypeError, match=r"grid\(\) missing 1 required argument: 'n'"):
+        sweep.grid(cc(4, 8))
+    with pytest.raises(TypeError, match="'smallest'"):
+        sweep.binary(3)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'size_cc'"):
+        sweep.binary(3, size_cc=2.0)
 
 
 def test_a_small_grid_whose_best_design_is_known():
@@ -82,7 +154,7 @@ def test_bad_designs_name_themselves():
 
 
 def _designs():
-    return sweep.grid([2, 3, 4, 5, 5.5, 6, 8, 10, 12], [1, 2, 3])
+    return sweep.grid(cc(2, 3, 4, 5, 5.5, 6, 8, 10, 12), [1, 2, 3])
 
 
 def test_resume_skips_finished_chunks(tmp_path):
@@ -135,7 +207,10 @@ def test_cli_sweep_with_the_example_config(tmp_path, capsys):
     assert main(["sweep", str(config), "--out", str(out), "--verify", "1"]) == 0
     frame = pl.read_parquet(out / "*.parquet")
     expected = sweep.grid(
-        [2, 3, 4, 5.5, 6, 8, 10, 12, 14], [2, 3, 4], min_total_cc=12, max_total_cc=30
+        cc(2, 3, 4, 5.5, 6, 8, 10, 12, 14),
+        [2, 3, 4],
+        min_total=u.cc_per_rev(12),
+        max_total=u.cc_per_rev(30),
     )
     assert frame.height == 2 * len(expected)
     verified = pl.read_csv(out / "verify.csv")
@@ -148,7 +223,7 @@ def test_cli_sweep_with_the_example_config(tmp_path, capsys):
 @pytest.mark.parametrize("processes", [False, pytest.param(True, marks=pytest.mark.slow)])
 def test_dask_local_cluster_gives_the_identical_frame(processes):
     distributed = pytest.importorskip("distributed")
-    designs = sweep.grid([2, 4, 5.5, 8, 12], [2, 3])
+    designs = sweep.grid(cc(2, 4, 5.5, 8, 12), [2, 3])
     local = sweep.run(designs, chunk_size=7)
     with (
         distributed.LocalCluster(
@@ -169,7 +244,7 @@ def test_pumps_and_designs_pickle_for_workers(paper_dhp):
 
 
 def test_optimize_beats_or_matches_the_grid():
-    grid_best = sweep.run(sweep.grid([1, 2, 4, 6, 8, 12, 16], 2))
+    grid_best = sweep.run(sweep.grid(cc(1, 2, 4, 6, 8, 12, 16), 2))
     grid_best = (
         grid_best.filter(pl.col("covers_cycle"))
         .group_by("design_id")
@@ -199,7 +274,7 @@ def test_sweep_plots():
     from dhp import plot
     from tests.figures import assert_drawn
 
-    frame = sweep.run(sweep.grid([2, 3, 4, 5.5, 8, 10], [2, 3])).filter(
+    frame = sweep.run(sweep.grid(cc(2, 3, 4, 5.5, 8, 10), [2, 3])).filter(
         pl.col("load_pressure_pa") == 10e6
     )
     front = sweep.pareto(

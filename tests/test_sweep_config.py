@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import get_args
 
+import numpy as np
 import pytest
 
 import dhp
@@ -32,7 +33,10 @@ def _read(tmp_path: Path, text: str) -> sweep_config.SweepConfig:
             EXAMPLE.read_text(),
             len(
                 dhp.sweep.grid(
-                    [2, 3, 4, 5.5, 6, 8, 10, 12, 14], [2, 3, 4], min_total_cc=12, max_total_cc=30
+                    u.cc_per_rev(np.array([2, 3, 4, 5.5, 6, 8, 10, 12, 14])),
+                    [2, 3, 4],
+                    min_total=u.cc_per_rev(12),
+                    max_total=u.cc_per_rev(30),
                 )
             ),
         ),
@@ -54,6 +58,21 @@ def test_valid_configurations_stay_valid(tmp_path, text, count):
     assert all(x > 0 for d in config.designs for x in d)
     assert config.load_pressures and all(p > 1e6 for p in config.load_pressures)
     assert 0 < config.speed_range[0] < config.speed_range[1]
+
+
+def test_the_keys_in_cm3_per_rev_give_the_designs_they_gave(tmp_path):
+    """The keys stay in cm³/rev; each family computes its sizes in them and converts
+    each: the designs of dhp 0.2, bit for bit. A total on a bound written in decimals
+    is in it (3.3 + 7.1 is 10.399999999999999 in floats)."""
+    from dhp.sweep.designs import from_cc
+
+    equal = _read(tmp_path, '[designs]\nfamily = "equal"\ntotal_cc = 20\nn = [3, 7]\n')
+    assert equal.designs == [from_cc([20 / 3] * 3), from_cc([20 / 7] * 7)]
+    raw = np.array([1.0, 1.5, 2.25])
+    text = '[designs]\nfamily = "geometric"\nratio = 1.5\ntotal_cc = 19\nn = 3\n'
+    assert _read(tmp_path, text).designs == [from_cc(raw / raw.sum() * 19)]
+    text = "[designs]\nsizes_cc = [3.3, 7.1]\nn = 2\nmin_total_cc = 10.4\n"
+    assert _read(tmp_path, text).designs == [from_cc([3.3, 7.1]), from_cc([7.1, 7.1])]
 
 
 def test_defaults_and_si_units(tmp_path):

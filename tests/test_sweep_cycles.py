@@ -113,7 +113,7 @@ def test_the_flow_percentile_weighs_time():
 
 def test_designs_sized_to_a_machine_cover_its_flow(machine):
     big = machine.scaled(4.0)  # 4× the catalog pumps' flow: a real machine's size
-    designs = [sweep.binary(3, 2.0), sweep.equal(2, 10.0)]
+    designs = [sweep.binary(3, u.cc_per_rev(2.0)), sweep.equal(2, u.cc_per_rev(10.0))]
     scaled = sweep.sized(designs, big, 95.0)
     for before, after in zip(designs, scaled, strict=True):
         ratios = np.asarray(after) / np.asarray(before)
@@ -179,7 +179,7 @@ def test_a_sweep_scores_under_a_chosen_policy(machine, tmp_path):
 
 
 def test_each_design_shows_its_gap_to_its_own_optimum():
-    designs = sweep.grid([4, 5.5, 8], 3, max_total_cc=24)
+    designs = sweep.grid(u.cc_per_rev(np.array([4, 5.5, 8])), 3, max_total=u.cc_per_rev(24))
     paper = cycles.paper()
     f = sweep.run(designs, paper, load_pressures=[10e6], optimum_penalty=50.0)
     assert {"optimal_energy_j", "optimal_commutations", "switching_gap_j"} <= set(f.columns)

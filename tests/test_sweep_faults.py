@@ -24,9 +24,11 @@ import pytest
 
 import dhp
 from dhp import sweep
+from dhp import units as u
 
 CHUNK = 8
-DESIGNS = sweep.grid([2, 3, 4, 5, 5.5, 6, 8, 10, 12], [1, 2, 3])  # 219 designs
+SIZES = u.cc_per_rev(np.array([2, 3, 4, 5, 5.5, 6, 8, 10, 12]))  # m³/rad
+DESIGNS = sweep.grid(SIZES, [1, 2, 3])  # 219 designs
 LONG = DESIGNS * 60  # 13 140 designs, 1 643 chunks: a few seconds of scoring here
 SHORT = DESIGNS[:216]  # 27 full chunks
 

@@ -20,7 +20,6 @@ True
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -31,6 +30,7 @@ from matplotlib.figure import Figure
 
 from dhp._dhp import InputError
 from dhp._lib.display import display_unit, in_display_units
+from dhp._lib.settings import warn_deprecated_unit
 from dhp.pump import DigitalPump
 from dhp.pump.unit import FixedUnit, VariableUnit
 from dhp.units import (
@@ -434,10 +434,11 @@ def design_map(
     fig.colorbar(mesh, ax=a, label=value)
     if mark is not None:
         if any(m > 1e-3 for m in mark):
-            warnings.warn(
-                "plot.design_map: a mark in cm³/rev is deprecated and will be refused in "
-                "the next release; give the design in m³/rad (dhp.units.cc_per_rev)",
-                DeprecationWarning,
+            warn_deprecated_unit(
+                "plot.design_map",
+                "a mark",
+                "cm³/rev",
+                "the design in m³/rad (dhp.units.cc_per_rev)",
                 stacklevel=2,
             )
             mark = [cc_per_rev(m) for m in mark]

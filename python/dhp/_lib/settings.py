@@ -22,6 +22,7 @@ __all__ = [
     "load_sensing_settings",
     "reject_unknown",
     "warn_deprecated",
+    "warn_deprecated_unit",
 ]
 
 #: The flat keywords :class:`dhp.ControlSettings` replaces: old name -> its setting.
@@ -41,6 +42,16 @@ def warn_deprecated(where: str, old: str, new: str, stacklevel: int) -> None:
     warnings.warn(
         f"{where}: the keyword {old}= is deprecated and will be removed in the next "
         f"release; pass {new} instead",
+        DeprecationWarning,
+        stacklevel=stacklevel + 1,
+    )
+
+
+def warn_deprecated_unit(where: str, what: str, unit: str, new: str, stacklevel: int) -> None:
+    """Warns that `where`'s `what`, given in `unit` as before, is deprecated for `new`."""
+    warnings.warn(
+        f"{where}: {what} in {unit} is deprecated and will be refused in the next "
+        f"release; give {new}",
         DeprecationWarning,
         stacklevel=stacklevel + 1,
     )

@@ -40,10 +40,14 @@ rows and columns, is recomputed rather than reused. A folder whose chunks dhp < 
 (columns in kJ, MPa, L/min, cm³/rev) is refused, not mixed with SI chunks.
 
 >>> from dhp import sweep, units
->>> [round(units.to_cc_per_rev(d), 9) for d in sweep.binary(3, 2.0)]
+>>> [round(units.to_cc_per_rev(d), 9) for d in sweep.binary(3, units.cc_per_rev(2.0))]
 [2.0, 4.0, 8.0]
->>> len(sweep.grid([4, 5.5, 8], 3, max_total_cc=20))  # multisets of three sizes
+>>> sizes = [units.cc_per_rev(s) for s in (4, 5.5, 8)]  # m³/rad
+>>> len(sweep.grid(sizes, 3, max_total=units.cc_per_rev(20)))  # multisets of three sizes
 8
+
+The design families take displacements in m³/rad (:mod:`dhp.sweep.designs`; cm³/rev,
+as before 0.3, still works for this release, with a :class:`DeprecationWarning`).
 
 The package holds :mod:`dhp.sweep.designs` (designs and families), :mod:`dhp.sweep.run`
 (:func:`run` and its execution: chunks, resume, Dask), :mod:`dhp.sweep.sized`,

@@ -33,6 +33,12 @@ A configuration (``examples/sweep.toml`` shows one)::
 
 A section is a field of :class:`SweepFile`; an array of tables (``[[cycles]]``) is a
 ``list`` of its table there. :data:`SCHEMA` is the same, by section name.
+
+The keys name their units (``sizes_cc``, ``pressures_mpa``, ``speed_range_rpm``), as a
+data file's columns do; what this module returns is SI, converted here: a family's
+sizes are computed in cm³/rev as written and each then converted to m³/rad
+(:func:`dhp.sweep.designs.grid_in` and its siblings), the designs dhp 0.2 gave, bit for
+bit.
 """
 
 import difflib
@@ -52,8 +58,8 @@ from dhp._dhp import ControlSettings, DhpError, InputError, Policy
 from dhp._lib.fileformat import FileFormat
 from dhp.cycles import paper, read
 from dhp.pump.digital import DEFAULT_SPEED_RANGE
-from dhp.sweep.designs import binary, equal, geometric, grid
-from dhp.units import M3RAD_PER_CC_REV, rpm, to_rpm
+from dhp.sweep.designs import CC_REV, binary_in, equal_in, from_cc, geometric_in, grid_in
+from dhp.units import rpm, to_rpm
 
 __all__ = [
     "SCHEMA",
@@ -488,7 +494,7 @@ def _designs(table: Designs, source: str) -> list[Design]:
             raise InputError(
                 f"{where}: min_total_cc {lo:g} is above max_total_cc {hi:g}: no design fits"
             )
-        found = grid(sizes, counts, min_total_cc=lo, max_total_cc=hi)
+        found = grid_in(sizes, counts, lo, hi, CC_REV)
         if not found:
             raise InputError(
                 f"{where} gives no designs: no {' or '.join(map(str, counts))} of the sizes "
@@ -500,18 +506,18 @@ def _designs(table: Designs, source: str) -> list[Design]:
         listed: list[list[float]] = _needed(table, "designs_cc", where)
         for k, design in enumerate(listed):
             _positive(design, f"{where}: every size of designs_cc[{k}]", "cm³/rev")
-        return [tuple(x * M3RAD_PER_CC_REV for x in design) for design in listed]
+        return [from_cc(design) for design in listed]
     if family == "binary":
         smallest: float = _needed(table, "smallest_cc", where)
         _positive([smallest], f"{where}: 'smallest_cc'", "cm³/rev")
-        return [binary(k, smallest) for k in counts]
+        return [binary_in(k, smallest, CC_REV) for k in counts]
     total: float = _needed(table, "total_cc", where)
     _positive([total], f"{where}: 'total_cc'", "cm³/rev")
     if family == "equal":
-        return [equal(k, total) for k in counts]
+        return [equal_in(k, total, CC_REV) for k in counts]
     ratio: float = _needed(table, "ratio", where)
     _positive([ratio], f"{where}: 'ratio'", "a ratio of sizes")
-    return [geometric(k, ratio, total) for k in counts]
+    return [geometric_in(k, ratio, total, CC_REV) for k in counts]
 
 
 @dataclass(frozen=True)
