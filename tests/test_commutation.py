@@ -103,3 +103,30 @@ def test_the_fmu_refuses_what_it_cannot_carry(paper_dhp, tmp_path) -> None:
     ):
         with pytest.raises(dhp.InputError, match="control:"):
             dhp.export.fmu(paper_dhp, tmp_path / "p.fmu", control=control)
+
+
+def test_the_shaft_outside_the_speed_range_is_flagged_and_timed(gear_units) -> None:
+    # The speed loop's overshoot and sag take the shaft out of 500-1700 rpm after the
+    # stepped speed's steps; the trace flags each sample, the summary times it (the two
+    # agree to the sampling), an ideal source never leaves, and the coordinated ramps
+    # leave it less.
+    cycle = cycles.random(20.0, seed=1)
+    timed = {}
+    for drive in (None, "im-ie3-7.5-vfd"):
+        pump = dhp.DigitalPump(gear_units, drive=drives.load(drive) if drive else None)
+        for mode in ("stepped", "coordinated"):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
+                control = dhp.ControlSettings(commutation=mode)
+                result = dhp.simulate(pump, cycle, control=control)
+            frame, s = result.frame, result.summary
+            lo, hi = pump.speed_range
+            w = frame["speed"].to_numpy()
+            flagged = frame["speed_outside"].to_numpy()
+            outside = (w < lo * (1 - 1e-9)) | (w > hi * (1 + 1e-9))
+            np.testing.assert_array_equal(flagged, outside)
+            assert s.speed_outside_time == pytest.approx(flagged.mean() * 20.0, abs=0.1)
+            timed[drive, mode] = s.speed_outside_time
+    assert timed[None, "stepped"] == 0.0 and timed[None, "coordinated"] == 0.0
+    assert timed["im-ie3-7.5-vfd", "stepped"] > 0.2
+    assert timed["im-ie3-7.5-vfd", "coordinated"] < 0.5 * timed["im-ie3-7.5-vfd", "stepped"]

@@ -67,6 +67,9 @@ pub struct Summary {
     pub drive_torque_peak: f64,
     pub drive_peak_to_limit: f64,
     pub drive_time_above_rated: f64,
+    /// Time the shaft's speed spent outside the pump's speed range (the speed loop's
+    /// overshoot or sag in the plant; 0 quasi-statically, where every command is in it).
+    pub speed_outside_time: f64,
 }
 
 impl Summary {
@@ -213,6 +216,7 @@ pub const FIGURES: &[Figure] = &[
     real("drive_torque_thermal", "N·m", "largest RMS torque over a window of the drive's thermal time constant, the cycle repeated (the RMS without a rating)", |s| s.drive_torque_thermal),
     real("drive_torque_peak", "N·m", "peak |torque| of the motor", |s| s.drive_torque_peak),
     real("drive_peak_to_limit", "1", "peak of |torque| over the drive's limit at the speed (0 without a drive)", |s| s.drive_peak_to_limit),
+    real("speed_outside_time", "s", "time the shaft's speed spent outside the pump's speed range (0 quasi-statically)", |s| s.speed_outside_time),
     real("drive_time_above_rated", "s", "time with |torque| above the drive's rated torque (0 without a rating)", |s| s.drive_time_above_rated),
 ];
 

@@ -149,7 +149,8 @@ impl<'a> DigitalPlant<'a> {
             n,
             (first.status(), first.point.extrapolated),
         )
-        .with_duty_of(pump.drive());
+        .with_duty_of(pump.drive())
+        .with_speed_range((pump.config().speed_min, pump.config().speed_max));
         let period = opts.control.control_period;
         let mut stepper = Stepper::new(circuit, integrator, rec, y, t0, period);
         stepper.sample_start(q0);

@@ -242,6 +242,7 @@ mod drive_tests {
             let len = match (column.values)(&out.trace) {
                 crate::plant::Values::Real(v) => v.len(),
                 crate::plant::Values::Mask(v) => v.len(),
+                crate::plant::Values::Flag(v) => v.len(),
             };
             assert_eq!(len, n, "{}", column.name);
         }

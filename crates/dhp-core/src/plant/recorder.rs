@@ -35,6 +35,9 @@ pub struct Trace {
     /// Electrical power the drive draws (the shaft power from an ideal source), W.
     pub power_electrical: Vec<f64>,
     pub power_out: Vec<f64>,
+    /// Whether the shaft's speed is outside the pump's speed range (the speed loop's
+    /// overshoot or sag: the maps are read beyond the range there).
+    pub speed_outside: Vec<bool>,
     /// Per unit, its flow into the system.
     pub unit_flows: Vec<Vec<f64>>,
 }
@@ -51,6 +54,7 @@ pub enum Pumps {
 pub enum Values<'a> {
     Real(&'a [f64]),
     Mask(&'a [u32]),
+    Flag(&'a [bool]),
 }
 
 /// One column of a [`Trace`] as every layer names it (the binding's dict, the Python
@@ -181,6 +185,13 @@ pub const TRACE_COLUMNS: &[Column] = &[
         pumps: Pumps::Both,
         values: |t| Values::Real(&t.power_out),
     },
+    Column {
+        name: "speed_outside",
+        unit: "flag",
+        meaning: "the shaft's speed outside the pump's speed range",
+        pumps: Pumps::Both,
+        values: |t| Values::Flag(&t.speed_outside),
+    },
 ];
 
 /// Energies over the run, J: shaft = pump losses + valve losses + relief + load work +
@@ -248,6 +259,9 @@ pub(super) struct Recorder {
     measures: Measures,
     /// The drive's duty, from the motor's torque at each step's ends.
     duty: DutyAccumulator,
+    /// The pump's speed range (rad/s) and the time the shaft spent outside it.
+    speed_range: (f64, f64),
+    outside_time: f64,
 }
 
 /// What the driver reads off a state for the trace: (pressure, speed, active mask, ε).
@@ -282,7 +296,16 @@ impl Recorder {
             state: Vec::new(),
             measures: Measures::default(),
             duty: DutyAccumulator::new(None),
+            speed_range: (f64::NEG_INFINITY, f64::INFINITY),
+            outside_time: 0.0,
         }
+    }
+
+    /// The recorder flagging the shaft's speed outside `range` (rad/s; a speed on its
+    /// ends within rounding, 1e-9 of them, is inside).
+    pub fn with_speed_range(mut self, (lo, hi): (f64, f64)) -> Self {
+        self.speed_range = (lo * (1.0 - 1e-9), hi * (1.0 + 1e-9));
+        self
     }
 
     /// The recorder judging the duty of `drive` (its rating, if any).
@@ -336,6 +359,8 @@ impl Recorder {
         tr.power_in.push(m.power_in);
         tr.power_electrical.push(m.power_electrical);
         tr.power_out.push(m.power_out);
+        let (lo, hi) = self.speed_range;
+        tr.speed_outside.push(!(lo..=hi).contains(&speed));
         for i in 0..self.units {
             tr.unit_flows[i].push(m.unit_flows[i]);
         }
@@ -357,6 +382,8 @@ impl Recorder {
             (start.motor_torque, end.motor_torque),
             (start.torque_limit, end.torque_limit),
         );
+        let speeds = (probe(step.y0).1, probe(step.y1).1);
+        self.outside_time += (step.t1 - step.t0) * share_outside(speeds, self.speed_range);
         let credited = |p: f64, t: f64| inputs.pressure(t).map_or(p, |wanted| p.min(wanted));
         self.integrate(
             step.t1 - step.t0,
@@ -457,7 +484,8 @@ impl Recorder {
                 (tr.eta_g[k], tr.eta_system[k]),
             );
         }
-        let summary = acc.finish().with_duty(self.duty.finish());
+        let mut summary = acc.finish().with_duty(self.duty.finish());
+        summary.speed_outside_time = self.outside_time;
         let (steps, rejected_steps, newton_failures, jacobians) = stats;
         SimulationOutput {
             trace: self.trace,
@@ -469,4 +497,15 @@ impl Recorder {
             jacobians,
         }
     }
+}
+
+/// The share of a step whose speed goes linearly from `w.0` to `w.1` that lies outside
+/// `range`.
+fn share_outside((a, b): (f64, f64), (lo, hi): (f64, f64)) -> f64 {
+    let (low, high) = (a.min(b), a.max(b));
+    if high == low {
+        return if (lo..=hi).contains(&low) { 0.0 } else { 1.0 };
+    }
+    let inside = (high.min(hi) - low.max(lo)).max(0.0);
+    1.0 - inside / (high - low)
 }

@@ -77,6 +77,7 @@ pub fn simulate<'py>(
             match (column.values)(&tr) {
                 Values::Real(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
                 Values::Mask(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
+                Values::Flag(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
             }
         }
         let units: Vec<_> = tr
