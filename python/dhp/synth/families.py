@@ -60,40 +60,31 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal, overload
+
+import tomllib
 
 from dhp import maps
 from dhp._dhp import InputError
 from dhp.pump.unit import FixedUnit, VariableUnit
-from dhp.synth.model import VISCOSITY, LossModel, SynthUnit
+from dhp.synth.model import LossModel, SynthUnit
 from dhp.synth.sheet import table
 from dhp.units import M3RAD_PER_CC_REV
 
 __all__ = ["FAMILIES", "UNITS", "Family", "family_of", "unit"]
 
-#: Shared model of the AZPW-type gear pumps (one frame, sizes differ by gear width).
-GEAR_MODEL = LossModel(
-    mu=VISCOSITY,
-    c_s=6.8e-9,
-    k_s=4.3e-15,
-    c_v=6.0e4,
-    k_v=0.025,
-    c_f=0.21,
-    t_0=0.35,
+#: The coefficients of both families, in their one source (``loss_models.toml`` beside
+#: this module, which the core's test fixtures embed too).
+COEFFICIENTS: dict[str, dict[str, float]] = tomllib.loads(
+    (Path(__file__).parent / "loss_models.toml").read_text(encoding="utf-8")
 )
 
+#: Shared model of the AZPW-type gear pumps (one frame, sizes differ by gear width).
+GEAR_MODEL = LossModel(**COEFFICIENTS["azpw"])
+
 #: Model of the A10VO-type axial piston pump (see the module docs for each coefficient).
-PISTON_MODEL = LossModel(
-    mu=VISCOSITY,
-    c_s=3.0e-9,
-    c_s_eps=1.0e-9,
-    c_v=2.4e5,
-    c_v_eps=5.0e4,
-    c_f=0.004,
-    c_f_eps=0.011,
-    c_h_eps=6.0e-9,
-    t_0=3.1,
-)
+PISTON_MODEL = LossModel(**COEFFICIENTS["a10vo"])
 
 
 @dataclass(frozen=True)
