@@ -36,6 +36,7 @@ CORE_DEFAULTS = [
     ("speed_bandwidth", dhp.drives.load("im-ie3-7.5-vfd").speed_bandwidth),
     ("margin", dhp.LoadSensing().margin),
     ("moving_flow", dhp.LoadSensing().moving_flow),
+    ("tau", dhp.pump.variable.DEFAULT_TAU),
 ]
 
 _NUMBER = r"([-+]?(?:\d[\d_]*\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"

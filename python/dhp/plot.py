@@ -33,6 +33,7 @@ from dhp._lib.display import display_unit, in_display_units
 from dhp._lib.settings import warn_deprecated_unit
 from dhp.pump import DigitalPump
 from dhp.pump.unit import FixedUnit, VariableUnit
+from dhp.pump.variable import DEFAULT_SPEED as VDP_SPEED
 from dhp.units import (
     M3RAD_PER_CC_REV,
     bar,
@@ -119,8 +120,9 @@ def unit_map(
         title = unit.name
     else:
         if speed is None:
-            lo, hi = report.speed_data if report else (rpm(1050), rpm(1050))
-            speed = rpm(1050.0) if lo <= rpm(1050.0) <= hi else 0.5 * (lo + hi)
+            paper = VDP_SPEED  # the paper's VDP speed, the core's default
+            lo, hi = report.speed_data if report else (paper, paper)
+            speed = paper if lo <= paper <= hi else 0.5 * (lo + hi)
         p_hi = report.pressure_data[1] if report else bar(280)
         p = np.linspace(p_hi / resolution, p_hi, resolution)
         e = np.linspace(0.02, 1.0, resolution)

@@ -450,6 +450,15 @@ pub struct PyVariableDisplacementPump {
 
 #[pymethods]
 impl PyVariableDisplacementPump {
+    /// The core's defaults of a variable pump: (shaft speed rad/s, swash-plate time
+    /// constant s), the paper's.
+    #[staticmethod]
+    fn defaults() -> (f64, f64) {
+        (
+            VariableDisplacementPump::PAPER_SPEED,
+            VariableDisplacementPump::PAPER_TAU,
+        )
+    }
     #[new]
     #[pyo3(signature = (unit, speed, tau, reference="compensated", drive=None))]
     fn new(

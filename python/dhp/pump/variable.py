@@ -15,12 +15,15 @@ from dhp._lib.arrays import flat_inputs
 from dhp._lib.checks import drive_core, real
 from dhp.pump.points import points_frame
 from dhp.pump.unit import VariableUnit
-from dhp.units import rpm
+
+#: The paper's VDP, from the core: its shaft speed (rad/s, 1050 rpm) and its swash
+#: plate's time constant (s).
+DEFAULT_SPEED, DEFAULT_TAU = _dhp.VariableDisplacementPump.defaults()
 
 if TYPE_CHECKING:
     from dhp.drives import Drive
 
-__all__ = ["VariableDisplacementPump"]
+__all__ = ["DEFAULT_SPEED", "DEFAULT_TAU", "VariableDisplacementPump"]
 
 
 class VariableDisplacementPump:
@@ -28,8 +31,9 @@ class VariableDisplacementPump:
 
     Args:
         unit: the variable unit.
-        speed: shaft speed, rad/s (default 1050 rpm).
-        tau: swash-plate time constant τ_p of Eq. 10, s (used by the plant).
+        speed: shaft speed, rad/s (default :data:`DEFAULT_SPEED`, the paper's 1050 rpm).
+        tau: swash-plate time constant τ_p of Eq. 10, s (used by the plant; default
+            :data:`DEFAULT_TAU`, the paper's 0.14 s).
         reference: how the controller sets the displacement for a demand q:
             ``"compensated"`` (ε solved against the leakage map, so the pump delivers q)
             or ``"nominal"`` (ε = q/(ω·D_max), the paper's: the leakage is not
@@ -44,8 +48,8 @@ class VariableDisplacementPump:
     def __init__(
         self,
         unit: VariableUnit,
-        speed: float = rpm(1050.0),
-        tau: float = 0.14,
+        speed: float = DEFAULT_SPEED,
+        tau: float = DEFAULT_TAU,
         reference: str = "compensated",
         drive: Drive | None = None,
     ) -> None:

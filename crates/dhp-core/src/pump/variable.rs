@@ -37,6 +37,11 @@ pub struct VariableDisplacementPump {
 }
 
 impl VariableDisplacementPump {
+    /// The paper's VDP: its shaft speed, 1050 rpm (§4: 25 L/min at ε ≈ 0.85 of 28 cm³/rev),
+    /// rad/s, and its swash plate's time constant τ_p (Eq. 10), 0.14 s.
+    pub const PAPER_SPEED: f64 = 1050.0 * std::f64::consts::PI / 30.0;
+    pub const PAPER_TAU: f64 = 0.14;
+
     pub fn new(unit: VariableUnit, speed: f64, tau: f64) -> Result<Self> {
         check_speed("speed", speed)?;
         let extent = unit.data_extent();
