@@ -25,6 +25,7 @@ from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.pump.digital import DEFAULT_SPEED_RANGE
 from dhp.pump.unit import FixedUnit, VariableUnit
 from dhp.study.claims import PAPER, claims
+from dhp.study.loads import Load, load_label
 from dhp.study.policies import policies
 from dhp.study.pumps import DHP, DHP_FIXED, VDP, study_pumps
 from dhp.study.sensitivity import sensitivity
@@ -67,16 +68,6 @@ class StudyResult:
     setup: dict[str, str] = field(default_factory=dict)
     policies: pl.DataFrame = field(default_factory=pl.DataFrame)
     wire: pl.DataFrame = field(default_factory=pl.DataFrame)
-
-
-#: A study load: a relief valve cracking at this pressure (Pa), or None for the
-#: load-sensing load on the cycle's own pressures.
-Load = float | None
-
-
-def load_label(load: Load) -> str:
-    """A load in words: ``"10 MPa"``, or ``"load sensing"`` on the cycle's pressures."""
-    return "load sensing" if load is None else f"{to_mpa(load):g} MPa"
 
 
 def _say(progress: Callable[[str], None] | None, message: str) -> None:

@@ -15,6 +15,7 @@ from dhp.cycles import Cycle
 from dhp.plant.score import score
 from dhp.plant.simulation import simulate
 from dhp.pump import DigitalPump
+from dhp.study.loads import load_label
 
 __all__ = ["PENALTIES", "POLICIES", "policies"]
 
@@ -48,7 +49,7 @@ def policies(
     does not follow). A load of None is the load-sensing load of `load_sensing`."""
     rows = []
     for load in load_pressures:
-        label = "load sensing" if load is None else f"{load / 1e6:g} MPa"
+        label = load_label(load)
         sensing = load_sensing if load is None else None
         for name, control in POLICIES:
             quasi = score(pump, cycle, load, control=control, load_sensing=sensing)

@@ -16,6 +16,7 @@ from dhp.cycles import Cycle
 from dhp.plant.score import score
 from dhp.plant.simulation import simulate
 from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.study.loads import load_label
 from dhp.study.pumps import DHP, VDP
 
 __all__ = ["low_flow_share", "retimed", "sensitivity", "with_standby"]
@@ -136,7 +137,7 @@ def sensitivity(
                     {
                         "variant": name,
                         "pump": pump_name,
-                        "load": "load sensing" if load is None else f"{load / 1e6:g} MPa",
+                        "load": load_label(load),
                         "load_pressure_pa": load,
                         "mean_eta_g": s.mean_eta_g,
                         "mean_eta_system": s.mean_eta_system,

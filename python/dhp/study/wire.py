@@ -33,6 +33,7 @@ from dhp.plant.score import score
 from dhp.plant.simulation import simulate
 from dhp.plant.summary import Summary
 from dhp.pump import DigitalPump, VariableDisplacementPump
+from dhp.study.loads import load_label
 from dhp.units import to_rpm
 
 __all__ = ["DHP_DRIVES", "VDP_MOTOR", "VDP_VFD", "verdict", "wire_to_oil"]
@@ -95,7 +96,7 @@ def wire_to_oil(
         cases.append(_Case("VDP", drive, model, on_motor))
     rows = []
     for pressure in load_pressures:
-        label = "load sensing" if pressure is None else f"{pressure / 1e6:g} MPa"
+        label = load_label(pressure)
         sensing = load_sensing if pressure is None else None
         for case in cases:
             if case.model == QUASI:
