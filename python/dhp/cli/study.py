@@ -79,9 +79,9 @@ def cmd_study(args: argparse.Namespace) -> int:
         tbl_hide_column_data_types=True,
     ):
         print(shown)
-    from dhp.study.wire import verdict
+    from dhp.study.wire import duty, verdict
 
-    for line in verdict(result.wire, result.table):
+    for line in [*verdict(result.wire, result.table), *duty(result.wire)]:
         print(line)
     print(
         f"wrote {len(written)} files to {args.out} (report: {Path(args.out) / 'report.html'}) "

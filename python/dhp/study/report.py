@@ -28,7 +28,7 @@ import polars as pl
 from dhp import _dhp
 from dhp._lib.display import in_display_units
 from dhp.study.pumps import DHP, VDP
-from dhp.study.wire import verdict
+from dhp.study.wire import duty, verdict
 
 if TYPE_CHECKING:
     from dhp.study.compute import StudyResult
@@ -165,9 +165,13 @@ def _html(result: StudyResult, images: dict[str, str]) -> str:
     wire = (
         "<h2>From the wire (electric drives)</h2><p>The DHP on each variable-speed drive "
         "(with the shaft's dynamics and with an ideal speed source) and the VDP on its "
-        "fixed-speed motor: electrical energy, wire-to-oil efficiency.</p>"
+        "fixed-speed motor: electrical energy, wire-to-oil efficiency, and each drive's "
+        "duty (its thermal torque against its rated torque, the peak against its torque "
+        "limit, the time above rated torque and outside the speed range).</p>"
         f"{_html_table(result.wire)}<ul>"
         + "".join(f"<li>{esc(line)}</li>" for line in verdict(result.wire, result.table))
+        + "</ul><h3>The drives' duty</h3><ul>"
+        + "".join(f"<li>{esc(line)}</li>" for line in duty(result.wire))
         + "</ul>"
         if result.wire.height
         else ""
@@ -264,6 +268,8 @@ def _write_into(result: StudyResult, folder: Path) -> list[str]:
     if result.wire.height:
         md += "\n## From the wire (electric drives)\n\n" + _markdown(result.wire) + "\n\n"
         md += "\n".join(f"- {line}" for line in verdict(result.wire, result.table)) + "\n"
+        md += "\n### The drives' duty\n\n"
+        md += "\n".join(f"- {line}" for line in duty(result.wire)) + "\n"
     if result.policies.height:
         md += "\n## Switching policies (DHP)\n\n" + _markdown(result.policies) + "\n"
     (folder / "results.md").write_text(md)

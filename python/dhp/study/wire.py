@@ -16,6 +16,12 @@ Rows (one per pump, drive, model and load):
 
 Quasi-statically (:func:`dhp.score`) the dynamics are not modelled and each pump has
 one row per drive.
+
+Each row also carries the drive's duty (IEC 60034-1's notions, the summary's figures):
+its thermal torque (the largest RMS torque over its thermal time constant, the cycle
+repeated) against its rated torque, the peak torque against its limit, the time above
+rated torque and, for the digital pump in the plant, the time outside its speed range;
+:func:`duty` says it in a sentence per row.
 """
 
 from __future__ import annotations
@@ -36,7 +42,7 @@ from dhp.pump import DigitalPump, VariableDisplacementPump
 from dhp.study.loads import load_label
 from dhp.units import to_rpm
 
-__all__ = ["DHP_DRIVES", "VDP_MOTOR", "VDP_VFD", "verdict", "wire_to_oil"]
+__all__ = ["DHP_DRIVES", "VDP_MOTOR", "VDP_VFD", "duty", "verdict", "wire_to_oil"]
 
 #: The digital pump's variable-speed drives (catalog names).
 DHP_DRIVES = ("im-ie3-7.5-vfd", "pm-servo-7-inverter")
@@ -71,8 +77,15 @@ def wire_to_oil(
     """One row per pump, drive, model and load: electrical and shaft energy (J), the
     drive's loss and braking, the fixed-speed pump's speed (rad/s), wire-to-oil, drive
     and cycle efficiency, shortfall, commutations and the mean drive torque as a share of
-    the drive's rated torque. Every run under `control` (a :class:`dhp.ControlSettings`;
-    default the core's); a load of None is the load-sensing load of `load_sensing`."""
+    the drive's rated torque; then the drive's duty: its rated torque
+    (``drive_rated_torque_nm``) and thermal time constant (``thermal_time_constant_s``),
+    the summary's ``drive_torque_thermal`` (``drive_torque_thermal_nm``) and its share
+    of the rated torque (``thermal_share``), ``drive_peak_to_limit``,
+    ``drive_time_above_rated`` (``drive_time_above_rated_s``; null, as the share,
+    without a rated torque), ``speed_outside_time`` (``speed_outside_s``; the digital
+    pump in the plant only, else null) and the run's ``duration_s``. Every run under
+    `control` (a :class:`dhp.ControlSettings`; default the core's); a load of None is
+    the load-sensing load of `load_sensing`."""
     drives = [load(name) for name in DHP_DRIVES] if drives is None else list(drives)
     motor = load(VDP_MOTOR) if vdp_motor is None else vdp_motor
     cases: list[_Case] = []
@@ -151,6 +164,21 @@ def _row(case: _Case, load_label: str, s: Summary, torque: float | None) -> dict
         "commutations": s.commutations,
         "mean_torque_share": None if torque is None or not rated else torque / rated,
         "drive_balance_error": s.drive_balance_error,
+        # The drive's duty (the summary's figures; see :func:`duty`).
+        "drive_rated_torque_nm": rated,
+        "thermal_time_constant_s": case.drive.thermal_time_constant,
+        "drive_torque_thermal_nm": s.drive_torque_thermal,
+        "thermal_share": s.drive_torque_thermal / rated if rated else None,
+        "drive_peak_to_limit": s.drive_peak_to_limit,
+        "drive_time_above_rated_s": s.drive_time_above_rated if rated else None,
+        # Only the digital pump has a speed range; quasi-statically the speed is the
+        # controller's, never outside it.
+        "speed_outside_s": (
+            s.speed_outside_time
+            if case.model != QUASI and isinstance(case.machine, DigitalPump)
+            else None
+        ),
+        "duration_s": s.duration,
     }
 
 
@@ -246,6 +274,61 @@ def verdict(wire: pl.DataFrame, table: pl.DataFrame) -> list[str]:
                     f"{100 * same['shortfall'][0]:.2f} %)."
                 )
     return lines
+
+
+#: A peak torque within this share of the limit has reached it (the speed loop and the
+#: search hold the torque at the limit: their peaks are 1 to rounding); an ideal speed
+#: source is not held to it, so its peak can pass it.
+AT_LIMIT = (0.999, 1.001)
+
+
+def duty(wire: pl.DataFrame) -> list[str]:
+    """One plain sentence per row of :func:`wire_to_oil`'s frame (per load, pump, drive
+    and model): does the drive carry the cycle thermally (its thermal torque, the
+    largest RMS torque over its thermal time constant with the cycle repeated, within
+    its rated torque), how long it runs above its rated torque, and does it run into its
+    torque limit; for the digital pump in the plant, the time its shaft spends outside
+    the speed range. The IEC 60034-1 duty notions, from the summaries' figures."""
+    lines = []
+    for row in wire.iter_rows(named=True):
+        what = f"At {row['load']}, the {row['pump']} on the {row['drive']} ({row['model']})"
+        share, tau = row["thermal_share"], row["thermal_time_constant_s"]
+        if share is None:
+            heat = (
+                f"RMS torque {row['drive_torque_thermal_nm']:.1f} N·m; no rated torque "
+                "given, so its heating is not checked"
+            )
+        else:
+            over = (
+                f"its {_duration(tau)} thermal time constant"
+                if tau is not None
+                else "the run (no thermal time constant given)"
+            )
+            carries = (
+                "it carries the cycle thermally"
+                if share <= 1
+                else "beyond its rating, it would overheat on this cycle"
+            )
+            heat = f"RMS torque {share:.2f} of rated over {over}: {carries}"
+            above = row["drive_time_above_rated_s"]
+            heat += f"; above rated torque {above:.1f} s of {row['duration_s']:g}"
+        peak = row["drive_peak_to_limit"]
+        if peak < AT_LIMIT[0]:
+            reach = "it stays below it"
+        elif peak <= AT_LIMIT[1]:
+            reach = "it runs into it"
+        else:
+            reach = "more than it can give (an ideal source is not held to the limit)"
+        sentence = f"{what}: {heat}; peak {peak:.2f} of its torque limit: {reach}"
+        if row["speed_outside_s"] is not None:
+            sentence += f"; outside the speed range {row['speed_outside_s']:.2f} s"
+        lines.append(sentence + ".")
+    return lines
+
+
+def _duration(seconds: float) -> str:
+    """``"30 min"``, ``"45 s"``."""
+    return f"{seconds / 60:g} min" if seconds >= 60 else f"{seconds:g} s"
 
 
 def _signed(share: float) -> str:
