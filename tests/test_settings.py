@@ -82,6 +82,10 @@ def test_defaults_are_the_papers_controller_and_the_documented_integrator():
     assert control.policy == Policy.greedy() and control.commutation == "stepped"
     assert ControlSettings.commutations() == ["stepped", "follows_valves", "coordinated"]
     assert control.margin_bandwidth == 0.0  # the LS pump commands the demand alone
+    # The paper's controller by name (the study runs it whatever the default).
+    paper = ControlSettings.paper()
+    assert (paper.control_period, paper.switch_margin, paper.commutation) == (0.01, 0.01, "stepped")
+    assert paper.policy == Policy.greedy() and paper.margin_bandwidth == 0.0
     integrator = IntegratorSettings()
     assert (integrator.rtol, integrator.atol_scale, integrator.fixed_step) == (1e-4, 1.0, None)
     options = dhp.SimulationOptions()

@@ -73,7 +73,17 @@ pub struct ControlSettings {
 }
 
 impl Default for ControlSettings {
+    /// The paper's controller ([`ControlSettings::paper`]).
     fn default() -> Self {
+        ControlSettings::paper()
+    }
+}
+
+impl ControlSettings {
+    /// The paper's controller: decisions every 10 ms, greedy with a 1 % switching
+    /// margin, the speed stepped at the decision, the load-sensing pump commanding the
+    /// demand alone. The paper's study runs it; for now it is also the default.
+    pub fn paper() -> Self {
         ControlSettings {
             control_period: 0.01,
             switch_margin: 0.01,
@@ -82,9 +92,7 @@ impl Default for ControlSettings {
             margin_bandwidth: None,
         }
     }
-}
 
-impl ControlSettings {
     /// Checks every setting that does not depend on the pump, naming the offending one.
     pub fn validate(&self) -> Result<()> {
         require_positive("control_period", self.control_period)?;

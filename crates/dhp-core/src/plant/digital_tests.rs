@@ -383,7 +383,11 @@ mod drive_tests {
         let rated = rated.with_drive(Some(
             drive.with_rating(Rating::new(Some(48.0), Some(154.0), Some(600.0)).unwrap()),
         ));
-        let opts = SimulationOptions::default();
+        // The paper's stepped speed: its steps accelerate the rotor at the limit.
+        let opts = SimulationOptions {
+            control: crate::controller::ControlSettings::paper(),
+            ..SimulationOptions::default()
+        };
         let plant = simulate_digital(&rated, &staircase(), &load, None, &opts)
             .unwrap()
             .summary;

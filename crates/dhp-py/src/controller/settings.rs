@@ -118,6 +118,15 @@ impl PyControlSettings {
             optional_real(margin_bandwidth, "margin_bandwidth")?,
         )
     }
+    /// The paper's controller (10 ms, greedy with a 1 % margin, the speed stepped at the
+    /// decision, no margin loop): what the paper's study runs; the default differs from it
+    /// only in coordinating commutations.
+    #[staticmethod]
+    fn paper() -> Self {
+        PyControlSettings {
+            inner: ControlSettings::paper(),
+        }
+    }
     /// The names `commutation` takes.
     #[staticmethod]
     fn commutations() -> Vec<&'static str> {
