@@ -13,6 +13,6 @@ __all__ = ["Load", "load_label"]
 Load = float | None
 
 
-def load_label(load: Load) -> str:
+def load_label(load_pressure: Load) -> str:
     """A load in words: ``"10 MPa"``, or ``"load sensing"`` on the cycle's pressures."""
-    return "load sensing" if load is None else f"{to_mpa(load):g} MPa"
+    return "load sensing" if load_pressure is None else f"{to_mpa(load_pressure):g} MPa"
