@@ -35,6 +35,8 @@ type Effective = (f64, usize, bool);
 
 /// The share of the drive's torque a coordinated speed ramp leaves to the speed loop.
 const RAMP_HEADROOM: f64 = 0.2;
+/// A coordinated speed ramp lasts at least this many time constants of the speed loop.
+const RAMP_LOOP_TIMES: f64 = 1.5;
 
 /// Simulates the digital pump over `cycle` in its test circuit against `load`; `params`
 /// give another circuit than the paper's (its relief valve set to the load's pressure).
@@ -364,7 +366,15 @@ impl<'a> DigitalPlant<'a> {
                         let (up, down) =
                             shaft.slopes(y[3], s.measures.pump_torque, regenerative, RAMP_HEADROOM);
                         let from = y[SPEED_REF];
-                        let rate = if speed > from { up } else { -down };
+                        // No faster than the speed loop follows: a ramp of at least
+                        // RAMP_LOOP_TIMES loop time constants, so the shaft does not
+                        // overshoot its reference (out of the range at its ends).
+                        let follow = (speed - from).abs() * shaft.bandwidth() / RAMP_LOOP_TIMES;
+                        let rate = if speed > from {
+                            up.min(follow)
+                        } else {
+                            -down.min(follow)
+                        };
                         circuit.speed_command = speed;
                         if speed == from || rate == 0.0 {
                             // On it, or the drive has no torque to spare: a step.

@@ -123,6 +123,11 @@ impl Shaft {
         (up, down)
     }
 
+    /// The speed loop's bandwidth, rad/s.
+    pub fn bandwidth(&self) -> f64 {
+        self.tracking
+    }
+
     /// Kinetic energy of the shaft at `omega`, J.
     pub fn kinetic(&self, omega: f64) -> f64 {
         0.5 * self.inertia * omega * omega
