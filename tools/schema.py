@@ -32,11 +32,13 @@ def block() -> str:
         text = f"{meaning} [{unit}]"
         if len(text) + 10 <= WIDTH:
             lines.append(f'    """{text}"""\n')
-        else:
-            wrapped = textwrap.wrap(text, WIDTH - 4)
-            lines.append(f'    """{wrapped[0]}\n')
-            lines.extend(f"    {line}\n" for line in wrapped[1:-1])
-            lines.append(f'    {wrapped[-1]}"""\n')
+            continue
+        wrapped = textwrap.wrap(text, WIDTH - 4)
+        lines.append(f'    """{wrapped[0]}\n')
+        lines.extend(f"    {line}\n" for line in wrapped[1:-1])
+        # (One line too long for the closing quotes: they go on their own.)
+        last = wrapped[-1] if len(wrapped) > 1 else ""
+        lines.append(f'    {last}"""\n')
     lines.append(END)
     return "".join(lines)
 

@@ -104,7 +104,8 @@ def size(
                 ).summary
             else:
                 s = score(on_it, cycle, load_pressure, control=control, load_sensing=load_sensing)
-            rated = float(drive.rated_torque)  # checked in _candidates
+            rated = drive.rated_torque
+            assert rated is not None  # checked in _candidates
             limited = float(s.time_by_status.get("torque_limited", 0.0))
             meets = (
                 s.drive_torque_thermal <= margin * rated

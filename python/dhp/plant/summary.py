@@ -129,7 +129,7 @@ class Summary:
     """peak of |torque| over the drive's limit at the speed (0 without a drive) [1]"""
     speed_outside_time: float
     """time the shaft's speed spent outside the pump's speed range (0 quasi-statically) [s]
-    time the shaft's speed spent outside the pump's speed range (0 quasi-statically) [s]"""
+    """
     drive_time_above_rated: float
     """time with |torque| above the drive's rated torque (0 without a rating) [s]"""
     # --- end of the figures ---
