@@ -60,6 +60,7 @@ if TYPE_CHECKING:
     from dhp.control.schedule import schedule as schedule
     from dhp.plant.simulation import SimulationResult as SimulationResult
     from dhp.plant.simulation import simulate as simulate
+    from dhp.plant.simulation import simulate_many as simulate_many
 
 #: The public submodules, imported by :func:`__getattr__` on first access.
 SUBMODULES = (
@@ -89,6 +90,7 @@ _LAZY = {
     "SimulationResult": "dhp.plant.simulation",
     "schedule": "dhp.control.schedule",
     "simulate": "dhp.plant.simulation",
+    "simulate_many": "dhp.plant.simulation",
 }
 
 __all__ = [
@@ -118,6 +120,7 @@ __all__ = [
     "schedule",
     "score",
     "simulate",
+    "simulate_many",
 ]
 
 

@@ -40,6 +40,7 @@ __all__ = [
     "schedule",
     "score",
     "simulate",
+    "simulate_many",
     "status_names",
     "summary_schema",
     "sweep",
@@ -548,6 +549,12 @@ def simulate(
     circuit: Circuit | None = None,
     load_sensing: LoadSensing | None = None,
 ) -> dict[str, Any]: ...
+def simulate_many(
+    runs: list[tuple[DigitalPump | VariableDisplacementPump, Cycle, float | None]],
+    options: SimulationOptions,
+    circuit: Circuit | None = None,
+    load_sensing: LoadSensing | None = None,
+) -> list[dict[str, Any] | DhpError]: ...
 def score(
     pump: DigitalPump | VariableDisplacementPump,
     cycle: Cycle,

@@ -51,6 +51,7 @@ fn _dhp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plant::score, m)?)?;
     m.add_function(wrap_pyfunction!(plant::relief_static_pressure, m)?)?;
     m.add_function(wrap_pyfunction!(plant::trace_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::simulate_many, m)?)?;
     m.add_function(wrap_pyfunction!(plant::summary::summary_schema, m)?)?;
     m.add_function(wrap_pyfunction!(schedule::schedule, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;

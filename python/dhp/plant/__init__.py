@@ -21,23 +21,29 @@ from dhp.plant.summary import SUMMARY_FIGURES, Summary
 
 if TYPE_CHECKING:
     from dhp.plant.simulation import TRACE_COLUMNS as TRACE_COLUMNS
+    from dhp.plant.simulation import PlantRunsError as PlantRunsError
     from dhp.plant.simulation import SimulationResult as SimulationResult
     from dhp.plant.simulation import simulate as simulate
+    from dhp.plant.simulation import simulate_many as simulate_many
 
 # Public names whose module is imported on first access: name -> module.
 _LAZY = {
     "SimulationResult": "dhp.plant.simulation",
     "TRACE_COLUMNS": "dhp.plant.simulation",
     "simulate": "dhp.plant.simulation",
+    "simulate_many": "dhp.plant.simulation",
+    "PlantRunsError": "dhp.plant.simulation",
 }
 
 __all__ = [
     "SUMMARY_FIGURES",
     "TRACE_COLUMNS",
+    "PlantRunsError",
     "SimulationResult",
     "Summary",
     "score",
     "simulate",
+    "simulate_many",
 ]
 
 

@@ -17,6 +17,7 @@ paper's; where it gives none, the choices are documented in
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -59,10 +60,12 @@ __all__ = [
     "ControlSettings",
     "IntegratorSettings",
     "LoadSensing",
+    "PlantRunsError",
     "SimulationOptions",
     "SimulationResult",
     "Summary",
     "simulate",
+    "simulate_many",
 ]
 
 
@@ -189,6 +192,21 @@ def simulate(
     )
     load = load_pressure_or_none(load_pressure)
     raw = _dhp.simulate(core_pump, core_cycle, load, options, circuit_or_default(circuit), sensing)
+    return _result(raw, pump, cycle, load, options, circuit, sensing, "dhp.simulate")
+
+
+def _result(
+    raw: dict[str, Any],
+    pump: DigitalPump | VariableDisplacementPump,
+    cycle: Cycle,
+    load: float | None,
+    options: SimulationOptions,
+    circuit: Circuit | None,
+    sensing: LoadSensing | None,
+    where: str,
+) -> SimulationResult:
+    """The compiled plant's output `raw` as a :class:`SimulationResult`, warning where
+    the maps extrapolated or the energy balance does not close."""
     trace = raw["trace"]
     kind = "digital" if isinstance(pump, DigitalPump) else "variable"
     columns: dict[str, Any] = {}
@@ -203,17 +221,93 @@ def simulate(
     summary = Summary._from_core(
         raw["summary"], steps=int(raw["steps"]), rejected_steps=int(raw["rejected_steps"])
     )
-    warn_if_extrapolated(summary.extrapolated_time, summary.duration, "dhp.simulate")
+    warn_if_extrapolated(summary.extrapolated_time, summary.duration, where)
     if abs(summary.energy_balance_error) > 1e-3:
         warnings.warn(
-            f"dhp.simulate: the energy balance closes only to {summary.energy_balance_error:.1e} "
+            f"{where}: the energy balance closes only to {summary.energy_balance_error:.1e} "
             "of the shaft energy; the integration is too coarse here (a fixed_step larger "
             "than the fast valve and outlet-volume time constants?). Use the adaptive "
             "default or a smaller step.",
             RuntimeWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
     return SimulationResult(frame, summary, pump, cycle, load, options, circuit, sensing)
+
+
+class PlantRunsError(_dhp.DhpError):
+    """Some runs of :func:`simulate_many` failed: ``errors`` maps each failed run's
+    index to its error, ``results`` holds every run's result (None where it failed)."""
+
+    def __init__(
+        self, errors: dict[int, Exception], results: list[SimulationResult | None]
+    ) -> None:
+        first = min(errors)
+        super().__init__(
+            f"{len(errors)} of {len(results)} runs failed; runs[{first}]: {errors[first]}"
+        )
+        self.errors = errors
+        self.results = results
+
+
+def simulate_many(
+    runs: Sequence[tuple[Any, ...]],
+    load_pressure: float | None = None,
+    *,
+    load_sensing: LoadSensing | None = None,
+    control: ControlSettings | None = None,
+    integrator: IntegratorSettings | None = None,
+    circuit: Circuit | None = None,
+    output_period: float | None = None,
+    drive_dynamics: bool = True,
+) -> list[SimulationResult]:
+    """Many plant runs on all cores: each of `runs` is ``(pump, cycle)`` or ``(pump,
+    cycle, load_pressure)`` (the run's own relief pressure over `load_pressure`), all
+    with the same settings (as :func:`simulate` takes them). The runs are independent,
+    so each result is, bit for bit, what :func:`simulate` gives for it alone; they come
+    back in the order given. The GIL is released while they run.
+
+    Designs × cycles × drives: build the pumps (``DigitalPump(units, drive=d)`` or
+    ``pump.with_drive(d)``) and pass every (pump, cycle) pair.
+
+    Raises :class:`PlantRunsError` if any run fails, after every run has finished: its
+    ``results`` keep the runs that succeeded, ``errors`` each failure by run index.
+    """
+    control = control_settings(control, {}, "dhp.simulate_many")
+    integrator = integrator_settings(integrator, {}, "dhp.simulate_many")
+    sensing = load_sensing_settings(load_sensing, {}, "dhp.simulate_many")
+    options = SimulationOptions(
+        control=control,
+        integrator=integrator,
+        output_period=optional_real(output_period, "output_period"),
+        drive_dynamics=bool(drive_dynamics),
+    )
+    default_load = load_pressure_or_none(load_pressure)
+    prepared = []
+    for k, run in enumerate(runs):
+        if not isinstance(run, tuple) or len(run) not in (2, 3):
+            raise _dhp.InputError(
+                f"runs[{k}]: expected (pump, cycle) or (pump, cycle, load_pressure), "
+                f"got {run!r:.60}"
+            )
+        pump, cycle = run[0], run[1]
+        load = load_pressure_or_none(run[2]) if len(run) == 3 else default_load
+        prepared.append((pump, cycle, load, (pump_core(pump), cycle_core(cycle), load)))
+    raws = _dhp.simulate_many(
+        [core for *_, core in prepared], options, circuit_or_default(circuit), sensing
+    )
+    results: list[SimulationResult | None] = []
+    errors: dict[int, Exception] = {}
+    for k, ((pump, cycle, load, _), raw) in enumerate(zip(prepared, raws, strict=True)):
+        if isinstance(raw, Exception):
+            errors[k] = raw
+            results.append(None)
+        else:
+            results.append(
+                _result(raw, pump, cycle, load, options, circuit, sensing, "dhp.simulate_many")
+            )
+    if errors:
+        raise PlantRunsError(errors, results)
+    return [r for r in results if r is not None]
 
 
 def _with_shaft(

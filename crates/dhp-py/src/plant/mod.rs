@@ -18,8 +18,8 @@ use dhp_core::controller::ControlSettings;
 use dhp_core::cycle::load::Load;
 use dhp_core::cycle::Cycle;
 use dhp_core::plant::{
-    simulate_digital, simulate_variable, CircuitParams, Pumps, SimulationOutput, Values,
-    TRACE_COLUMNS,
+    simulate_digital, simulate_many as simulate_many_core, simulate_variable, CircuitParams,
+    PlantPump, PlantRun, Pumps, SimulationOutput, Values, TRACE_COLUMNS,
 };
 use dhp_core::score::{score_digital, score_variable};
 use numpy::PyArray1;
@@ -70,29 +70,118 @@ pub fn simulate<'py>(
         } else {
             return Err(wrong_pump());
         };
-        let d = PyDict::new(py);
-        let tr = out.trace;
-        let trace = PyDict::new(py);
-        for column in TRACE_COLUMNS {
-            match (column.values)(&tr) {
-                Values::Real(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
-                Values::Mask(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
-                Values::Flag(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
+        output_dict(py, out)
+    })
+}
+
+/// A run's output as `simulate` returns it: `trace` (numpy columns), `summary`,
+/// integrator counts.
+fn output_dict(py: Python<'_>, out: SimulationOutput) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let tr = out.trace;
+    let trace = PyDict::new(py);
+    for column in TRACE_COLUMNS {
+        match (column.values)(&tr) {
+            Values::Real(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
+            Values::Mask(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
+            Values::Flag(v) => trace.set_item(column.name, PyArray1::from_slice(py, v))?,
+        }
+    }
+    let units: Vec<_> = tr
+        .unit_flows
+        .iter()
+        .map(|c| PyArray1::from_slice(py, c))
+        .collect();
+    trace.set_item("unit_flows", units)?;
+    d.set_item("trace", trace)?;
+    d.set_item("summary", summary_dict(py, &out.summary)?)?;
+    d.set_item("steps", out.steps)?;
+    d.set_item("rejected_steps", out.rejected_steps)?;
+    d.set_item("newton_failures", out.newton_failures)?;
+    d.set_item("jacobians", out.jacobians)?;
+    Ok(d)
+}
+
+/// Many plant runs on all cores (dhp-core `plant::simulate_many`): `runs` are (pump,
+/// cycle, load_pressure) with one set of options, circuit and load sensing; returns, in
+/// order, each run's dict as `simulate` gives it, or the error it raised (an exception
+/// object, not raised: the other runs' results stand).
+#[pyfunction]
+#[pyo3(signature = (runs, options, circuit=None, load_sensing=None))]
+pub fn simulate_many<'py>(
+    py: Python<'py>,
+    runs: Vec<(Bound<'py, PyAny>, PyRef<'py, PyCycle>, Option<f64>)>,
+    options: PyRef<'py, PySimulationOptions>,
+    circuit: Option<PyRef<'py, PyCircuit>>,
+    load_sensing: Option<PyRef<'py, PyLoadSensing>>,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    guarded(|| {
+        let opts = &options.inner;
+        let params = circuit.map(|c| c.inner.clone());
+        let sensing = load_sensing.map(|s| s.inner);
+        // The pumps and cycles, cloned out of Python (cheap: their maps are shared).
+        enum Owned {
+            Digital(dhp_core::DigitalPump),
+            Variable(dhp_core::VariableDisplacementPump),
+        }
+        let mut owned = Vec::with_capacity(runs.len());
+        let mut loads = Vec::with_capacity(runs.len());
+        for (k, (pump, cycle, load_pressure)) in runs.iter().enumerate() {
+            let core = if let Ok(p) = pump.cast::<PyDigitalPump>() {
+                Owned::Digital((*p.get().inner).clone())
+            } else if let Ok(p) = pump.cast::<PyVariableDisplacementPump>() {
+                Owned::Variable((*p.get().inner).clone())
+            } else {
+                return Err(input_error(format!(
+                    "runs[{k}]: expected (pump, cycle, load_pressure) with a DigitalPump or a \
+                     VariableDisplacementPump"
+                )));
+            };
+            owned.push((core, cycle.inner.clone()));
+            loads.push(Load::for_cycle(
+                params.as_ref(),
+                &cycle.inner,
+                *load_pressure,
+                sensing.as_ref(),
+            ));
+        }
+        let mut plan = Vec::with_capacity(runs.len());
+        let mut refused = vec![None; runs.len()];
+        for (k, ((pump, cycle), load)) in owned.iter().zip(loads).enumerate() {
+            match load {
+                Ok(load) => plan.push((
+                    k,
+                    PlantRun {
+                        pump: match pump {
+                            Owned::Digital(p) => PlantPump::Digital(p),
+                            Owned::Variable(p) => PlantPump::Variable(p),
+                        },
+                        cycle,
+                        load,
+                        params: params.clone(),
+                        opts,
+                    },
+                )),
+                Err(e) => refused[k] = Some(e),
             }
         }
-        let units: Vec<_> = tr
-            .unit_flows
-            .iter()
-            .map(|c| PyArray1::from_slice(py, c))
-            .collect();
-        trace.set_item("unit_flows", units)?;
-        d.set_item("trace", trace)?;
-        d.set_item("summary", summary_dict(py, &out.summary)?)?;
-        d.set_item("steps", out.steps)?;
-        d.set_item("rejected_steps", out.rejected_steps)?;
-        d.set_item("newton_failures", out.newton_failures)?;
-        d.set_item("jacobians", out.jacobians)?;
-        Ok(d)
+        let (order, plan): (Vec<usize>, Vec<PlantRun<'_>>) = plan.into_iter().unzip();
+        let outputs = crate::pool::detach(py, || simulate_many_core(&plan));
+        let mut results: Vec<Option<Result<SimulationOutput, dhp_core::CoreError>>> =
+            refused.into_iter().map(|e| e.map(Err)).collect();
+        for (k, out) in order.into_iter().zip(outputs) {
+            results[k] = Some(out);
+        }
+        results
+            .into_iter()
+            .map(|r| match r.expect("every run answered") {
+                Ok(out) => output_dict(py, out).map(Bound::into_any),
+                Err(e) => Ok(PyErr::from(DhpErr(e))
+                    .into_value(py)
+                    .into_bound(py)
+                    .into_any()),
+            })
+            .collect()
     })
 }
 
