@@ -37,11 +37,11 @@ from benches._common import machine
 
 UNITS = ("azpw-4", "azpw-5.5", "azpw-8")
 DRIVES = (None, "im-ie3-7.5-vfd", "pm-servo-7-inverter")
-PAPER = dhp.ControlSettings(commutation="stepped")
+PAPER = dhp.ControlSettings.paper()
 CONTROLLERS = {
     "paper (stepped)": PAPER,
     "follows_valves": PAPER.replace(commutation="follows_valves"),
-    "coordinated": PAPER.replace(commutation="coordinated"),
+    "coordinated (the default)": dhp.ControlSettings(),
     "coordinated, min_dwell 0.1 s": PAPER.replace(
         commutation="coordinated", policy=dhp.Policy.min_dwell(0.1)
     ),

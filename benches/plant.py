@@ -47,6 +47,10 @@ VDP_UNIT = "a10vo-28"
 TIGHT = {"rtol": 1e-9, "atol_scale": 1e-3}
 
 
+#: The paper's controller (the speed stepped), as every run of this bench before 0.3.
+PAPER = dhp.ControlSettings.paper()
+
+
 def pumps(which: list[str]) -> dict[str, dhp.DigitalPump | dhp.VariableDisplacementPump]:
     out: dict[str, dhp.DigitalPump | dhp.VariableDisplacementPump] = {}
     if "dhp" in which:
@@ -88,7 +92,9 @@ def run_case(
     time_limit: float,
 ) -> dict[str, object] | None:
     duration = cycle.duration
-    t_dhp, result = median_time(lambda: dhp.simulate(pump, cycle, load), repeat=repeat)
+    t_dhp, result = median_time(
+        lambda: dhp.simulate(pump, cycle, load, control=PAPER), repeat=repeat
+    )
     print(f"{label} at {u.to_mpa(load):g} MPa, {cycle.name} ({duration:g} s):")
     print(
         f"  dhp.simulate   : {t_dhp * 1e3:10.1f} ms  {duration / t_dhp:9.1f}× real time  "

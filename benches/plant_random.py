@@ -30,6 +30,10 @@ DHP_UNITS = ("azpw-4", "azpw-5.5", "azpw-8")
 VDP_UNIT = "a10vo-28"
 
 
+#: The paper's controller (the speed stepped), as every run of this bench before 0.3.
+PAPER = dhp.ControlSettings.paper()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=100.0, help="s")
@@ -52,7 +56,9 @@ def main() -> None:
         with warnings.catch_warnings():
             # The catalog maps extrapolate on part of this cycle; that is not what is timed.
             warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
-            seconds, result = median_time(lambda p=pump: dhp.simulate(p, cycle), args.repeat)
+            seconds, result = median_time(
+                lambda p=pump: dhp.simulate(p, cycle, control=PAPER), args.repeat
+            )
         s = result.summary
         print(
             f"{name:4} {seconds:8.3f} {cycle.duration / seconds:11.0f} {s.steps:8d} "

@@ -34,6 +34,10 @@ except ImportError:  # run as a module
     from benches._common import machine, median_time
 
 
+#: The paper's controller (the speed stepped), as every run of this bench before 0.3.
+PAPER = dhp.ControlSettings.paper()
+
+
 def pump_of(n: int) -> dhp.DigitalPump:
     base = catalog.load("azpw-8")
     sizes = [2.0 * 1.4**k for k in range(n)]
@@ -86,7 +90,8 @@ def main() -> None:
         scale = 0.95 * pump.flow_range(u.mpa(10))[1] / paper_max
         cycle = base_cycle if args.unscaled else base_cycle.scaled(scale)
         median, run = median_time(
-            lambda pump=pump, cycle=cycle: dhp.simulate(pump, cycle, u.mpa(10)), args.repeat
+            lambda pump=pump, cycle=cycle: dhp.simulate(pump, cycle, u.mpa(10), control=PAPER),
+            args.repeat,
         )
         steps = run.summary.steps or 1
         print(

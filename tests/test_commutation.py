@@ -30,9 +30,11 @@ def run(pump: dhp.DigitalPump, cycle: cycles.Cycle, commutation: str) -> dhp.Sum
         return dhp.simulate(pump, cycle, 10e6, control=control).summary
 
 
-def test_the_modes_are_named_and_the_paper_s_is_the_default() -> None:
+def test_the_modes_are_named_and_the_default_coordinates_them() -> None:
     assert dhp.ControlSettings.commutations() == ["stepped", "follows_valves", "coordinated"]
-    assert dhp.ControlSettings().commutation == "stepped"
+    assert dhp.ControlSettings().commutation == "coordinated"
+    assert dhp.ControlSettings.paper().commutation == "stepped"
+    assert dhp.ControlSettings() == dhp.ControlSettings.paper().replace(commutation="coordinated")
     with pytest.raises(dhp.InputError, match="commutation: one of"):
         dhp.ControlSettings(commutation="ramped")
 
@@ -96,13 +98,22 @@ def test_the_margin_loop_raises_the_pressure_to_the_load_faster(paper_dhp) -> No
         assert pressure(w, 3.9) == pytest.approx(15e6, rel=2e-3)
 
 
+def test_the_fmu_carries_the_commutation_it_was_given(paper_dhp, tmp_path) -> None:
+    import json
+    import zipfile
+
+    for control in (dhp.ControlSettings(), dhp.ControlSettings.paper()):
+        path = dhp.export.fmu(paper_dhp, tmp_path / "c.fmu", control=control)
+        with zipfile.ZipFile(path) as z:
+            spec = json.loads(z.read("resources/pump.json"))
+        assert spec["defaults"]["commutation"] == control.commutation
+
+
 def test_the_fmu_refuses_what_it_cannot_carry(paper_dhp, tmp_path) -> None:
-    for control in (
-        dhp.ControlSettings(commutation="coordinated"),
-        dhp.ControlSettings(margin_bandwidth=10.0),
-    ):
-        with pytest.raises(dhp.InputError, match="control:"):
-            dhp.export.fmu(paper_dhp, tmp_path / "p.fmu", control=control)
+    with pytest.raises(dhp.InputError, match="control:"):
+        dhp.export.fmu(
+            paper_dhp, tmp_path / "p.fmu", control=dhp.ControlSettings(margin_bandwidth=10.0)
+        )
 
 
 def test_the_shaft_outside_the_speed_range_is_flagged_and_timed(gear_units) -> None:

@@ -152,9 +152,14 @@ def test_motor_lag_smooths_the_speed(paper_dhp):
 
 def test_fixed_step_mode_agrees_with_adaptive(paper_dhp):
     window = cycles.Cycle(np.array([5.0, 6.0, 7.0]), u.lpm(np.array([2.0, 5.0, 5.0])))
-    adaptive = dhp.simulate(paper_dhp, window, u.mpa(10))
+    paper = dhp.ControlSettings.paper()  # its speed steps: the hardest case for BDF2
+    adaptive = dhp.simulate(paper_dhp, window, u.mpa(10), control=paper)
     fixed = dhp.simulate(
-        paper_dhp, window, u.mpa(10), integrator=dhp.IntegratorSettings(fixed_step=2e-5)
+        paper_dhp,
+        window,
+        u.mpa(10),
+        control=paper,
+        integrator=dhp.IntegratorSettings(fixed_step=2e-5),
     )
     a, f = adaptive.frame["pressure"].to_numpy(), fixed.frame["pressure"].to_numpy()
     assert np.sqrt(np.mean((a - f) ** 2)) / f.mean() < 1e-3

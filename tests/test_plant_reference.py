@@ -15,6 +15,9 @@ import dhp
 from dhp import cycles
 from tests.reference import plant as reference
 
+#: The reference port runs the paper's controller (the speed stepped at the decision).
+PAPER = dhp.ControlSettings.paper()
+
 TIGHT = {"rtol": 1e-9, "atol_scale": 1e-3}
 WINDOW = (5.5, 7.5)
 TOLERANCE = 5e-3  # RMS of the pressure difference / mean reference pressure
@@ -47,7 +50,7 @@ def dhp_reference(paper_dhp) -> reference.ReferenceResult:
 @pytest.mark.slow
 def test_dhp_matches_the_reference_through_a_commutation(paper_dhp, dhp_reference):
     cycle, load, ref = _window(), 20e6, dhp_reference
-    result = dhp.simulate(paper_dhp, cycle, load)
+    result = dhp.simulate(paper_dhp, cycle, load, control=PAPER)
     # The window really switches units, and both controllers made the same decisions.
     assert result.summary.commutations >= 1
     assert ref.commutations == result.summary.commutations
@@ -65,7 +68,11 @@ def test_dhp_converges_to_the_reference_at_its_tolerances(paper_dhp, dhp_referen
     # its own size.
     ref = dhp_reference
     result = dhp.simulate(
-        paper_dhp, _window(), 20e6, integrator=dhp.IntegratorSettings(rtol=1e-9, atol_scale=1e-3)
+        paper_dhp,
+        _window(),
+        20e6,
+        control=PAPER,
+        integrator=dhp.IntegratorSettings(rtol=1e-9, atol_scale=1e-3),
     )
     assert _compare(result, ref) < 1e-6
     diff = result.frame["pressure"].to_numpy() - ref.pressure

@@ -105,9 +105,10 @@ def test_a_speed_that_follows_the_valves_cuts_what_switching_costs(paper_dhp, ma
     # serves the demand better (less shortfall, smaller flow error) with less energy.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dhp.ExtrapolationWarning)
-        stepped = dhp.simulate(paper_dhp, machine).summary
+        paper = dhp.ControlSettings.paper()
+        stepped = dhp.simulate(paper_dhp, machine, control=paper).summary
         followed = dhp.simulate(
-            paper_dhp, machine, control=dhp.ControlSettings(commutation="follows_valves")
+            paper_dhp, machine, control=paper.replace(commutation="follows_valves")
         ).summary
     assert abs(followed.energy_balance_error) < 1e-4
     assert followed.energy_in < 0.99 * stepped.energy_in  # 2.5 % here

@@ -15,8 +15,13 @@ from dhp.control.switching import switching_costs
 @pytest.fixture(scope="module")
 def table(paper_dhp):
     # 5.5 and 8 cm³/rev alone and together, where the first two trade places.
+    # The paper's stepped speed: what its switches cost (dhp's default costs less).
     return switching_costs(
-        paper_dhp, [6e6, 10e6], [u.lpm(3.5), u.lpm(4.5)], combinations=[0b010, 0b100, 0b110]
+        paper_dhp,
+        [6e6, 10e6],
+        [u.lpm(3.5), u.lpm(4.5)],
+        combinations=[0b010, 0b100, 0b110],
+        control=dhp.ControlSettings.paper(),
     )
 
 

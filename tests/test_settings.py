@@ -74,12 +74,12 @@ def test_the_literal_scan_finds_a_copy(tmp_path):
     assert _literal_copies("switch_margin", 0.02, tmp_path) == []
 
 
-def test_defaults_are_the_papers_controller_and_the_documented_integrator():
+def test_defaults_are_the_papers_controller_coordinated_and_the_documented_integrator():
     control = ControlSettings()
-    # The paper's controller: 100 Hz, greedy with a 1 % margin, the speed stepped at the
-    # decision (these numbers are the documentation's, checked here, not copied).
+    # The paper's controller, 100 Hz, greedy with a 1 % margin, with its commutations
+    # coordinated (these numbers are the documentation's, checked here, not copied).
     assert (control.control_period, control.switch_margin) == (0.01, 0.01)
-    assert control.policy == Policy.greedy() and control.commutation == "stepped"
+    assert control.policy == Policy.greedy() and control.commutation == "coordinated"
     assert ControlSettings.commutations() == ["stepped", "follows_valves", "coordinated"]
     assert control.margin_bandwidth == 0.0  # the LS pump commands the demand alone
     # The paper's controller by name (the study runs it whatever the default).
@@ -199,10 +199,8 @@ def test_the_fmu_and_the_table_refuse_what_they_cannot_carry(pump, tmp_path):
     plan = ControlSettings(policy=Policy.min_dwell(0.2))
     with pytest.raises(dhp.InputError, match=r"^control: the FMU runs the greedy controller"):
         dhp.export.fmu(pump, tmp_path / "p.fmu", control=plan)
-    with pytest.raises(dhp.InputError, match=r"^control: the FMU's commutations"):
-        dhp.export.fmu(
-            pump, tmp_path / "p.fmu", control=ControlSettings(commutation="follows_valves")
-        )
+    with pytest.raises(dhp.InputError, match=r"^control: the FMU's load-sensing pump"):
+        dhp.export.fmu(pump, tmp_path / "p.fmu", control=ControlSettings(margin_bandwidth=5.0))
     with pytest.raises(dhp.InputError, match=r"^integrator: the FMU takes"):
         dhp.export.fmu(pump, tmp_path / "p.fmu", integrator=IntegratorSettings(fixed_step=1e-3))
     with pytest.raises(dhp.InputError, match=r"^control: a table holds the greedy"):

@@ -14,6 +14,7 @@ import pytest
 import dhp
 from dhp import cycles, study
 from dhp import units as u
+from dhp.study.policies import POLICIES
 from tests.figures import assert_drawn, ink_fraction
 
 FIGURES = {
@@ -152,7 +153,9 @@ def test_an_interrupted_study_never_looks_complete(dynamic, tmp_path, monkeypatc
 def test_numbers_equal_those_of_simulate_called_directly(dynamic):
     result, _, _ = dynamic
     pump = result.pumps[study.DHP]
-    direct = dhp.simulate(pump, cycles.paper(), u.mpa(20)).summary
+    # The study runs the paper's controller.
+    paper = dhp.ControlSettings.paper()
+    direct = dhp.simulate(pump, cycles.paper(), u.mpa(20), control=paper).summary
     row = result.table.filter(
         (pl.col("pump") == study.DHP) & (pl.col("load_pressure_pa") == 20e6)
     ).row(0, named=True)
@@ -314,7 +317,7 @@ def test_the_study_compares_the_switching_policies_with_the_optimum(tmp_path):
         rows = table.filter(pl.col("load") == load)
         online = rows.filter(pl.col("kind") == "online")
         optimal = rows.filter(pl.col("kind") == "optimal").sort("commutations")
-        assert online.height == 4 and optimal.height == 5
+        assert online.height == len(POLICIES) == 5 and optimal.height == 5
         # The optimum without a penalty uses no more energy than any policy (the paper
         # cycle's demands are all served, so the scorer and the schedule price alike),
         # and a penalty never buys more commutations.

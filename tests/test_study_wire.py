@@ -14,6 +14,9 @@ from dhp import cycles, drives, study
 from dhp import units as u
 from dhp.study.wire import DYNAMIC, IDEAL, QUASI, duty, verdict
 
+#: The study runs the paper's controller.
+PAPER = dhp.ControlSettings.paper()
+
 
 @pytest.fixture(scope="module")
 def dynamic() -> study.StudyResult:
@@ -43,7 +46,7 @@ def test_the_ideal_source_row_is_the_shaft_run_plus_the_drives_loss(dynamic):
     ).row(0, named=True)
     units = dynamic.pumps[study.DHP].units  # type: ignore[union-attr]
     pump = dhp.DigitalPump(units, drive=drives.load("im-ie3-7.5-vfd"))
-    s = dhp.simulate(pump, dynamic.cycle, u.mpa(10), drive_dynamics=False).summary
+    s = dhp.simulate(pump, dynamic.cycle, u.mpa(10), control=PAPER, drive_dynamics=False).summary
     assert row["energy_electrical_j"] == pytest.approx(s.energy_electrical)
     assert row["energy_drive_loss_j"] == pytest.approx(s.energy_electrical - s.energy_in, rel=1e-9)
 
@@ -138,7 +141,9 @@ def test_the_duty_columns_are_the_summaries_figures(dynamic):
     for model, drive_dynamics in ((DYNAMIC, True), (IDEAL, False)):
         row = dynamic.wire.filter((pl.col("model") == model) & (pl.col("drive") == vfd.name))
         row_ = row.row(0, named=True)
-        s = dhp.simulate(pump, dynamic.cycle, u.mpa(10), drive_dynamics=drive_dynamics).summary
+        s = dhp.simulate(
+            pump, dynamic.cycle, u.mpa(10), control=PAPER, drive_dynamics=drive_dynamics
+        ).summary
         assert row_["drive_torque_thermal_nm"] == pytest.approx(s.drive_torque_thermal, rel=1e-9)
         assert row_["drive_peak_to_limit"] == pytest.approx(s.drive_peak_to_limit, rel=1e-9)
         assert row_["drive_time_above_rated_s"] == pytest.approx(

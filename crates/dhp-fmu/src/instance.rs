@@ -2,7 +2,7 @@
 //! and inputs, and once initialised its [`Model`]. Every method returns what went wrong
 //! as a message; [`crate::fmi3`] logs it and turns it into `fmi3Error`.
 
-use dhp_core::controller::ControlSettings;
+use dhp_core::controller::{Commutation, ControlSettings};
 use dhp_core::cycle::load::Load;
 use dhp_core::plant::{CircuitParams, Held, Reading, Settings, SimulationOptions};
 
@@ -225,6 +225,11 @@ impl Instance {
             Pump::Digital(spec.build(p.speed_min, p.speed_max, p.standby_speed)?)
         };
         let core = |e: dhp_core::CoreError| e.to_string();
+        let commutation = match &self.spec.defaults.commutation {
+            None => Commutation::Stepped,
+            Some(name) => Commutation::from_name(name)
+                .ok_or_else(|| format!("commutation: no mode named {name:?}"))?,
+        };
         let load = if p.load_sensing {
             let circuit = CircuitParams::paper(p.relief_pressure);
             Load::load_sensing_of(&circuit, p.margin, p.relief_pressure).map_err(core)?
@@ -235,7 +240,8 @@ impl Instance {
             control: ControlSettings {
                 control_period: p.control_period,
                 switch_margin: p.switch_margin,
-                ..ControlSettings::default()
+                commutation,
+                ..ControlSettings::paper()
             },
             output_period: p.control_period,
             integrator: Settings {

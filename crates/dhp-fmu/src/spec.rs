@@ -43,6 +43,11 @@ pub struct Defaults {
     pub load_sensing: bool,
     pub margin: f64,
     pub relief_pressure: f64,
+    /// How the controller carries out a commutation, by name (`Commutation::name`);
+    /// absent in FMUs written before it was carried: the paper's "stepped", which they
+    /// ran.
+    #[serde(default)]
+    pub commutation: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -68,12 +68,15 @@ def switching_cost(
     *,
     settle: float = 1.5,
     circuit: Circuit | None = None,
+    control: ControlSettings | None = None,
 ) -> SwitchingCost:
     """The plant's cost of switching `pump` from `from_combination` to `to_combination`
     (bit masks, as frames and :meth:`dhp.Policy.follow` name them) at demand `q` (m³/s)
     and pump pressure `p` (Pa, above the load-sensing margin), with `settle` s after the
     switch for the circuit to come back to steady state (the 5 L system volume of the
-    paper's circuit takes about a second).
+    paper's circuit takes about a second), run by `control`'s controller (its policy
+    replaced by the plan; default dhp's, whose commutations are coordinated:
+    ``ControlSettings.paper()`` measures the paper's stepped speed).
 
     Raises :class:`dhp.InputError` when a combination cannot serve the demand there (it
     would not be what runs), or for bad arguments.
@@ -93,13 +96,21 @@ def switching_cost(
             raise InputError(f"{name}: a combination bit mask (int), got {mask!r}")
     if pump.best_many([q], [p])["status"][0] != "feasible":
         raise InputError(f"q: the pump cannot serve {q:g} m³/s at {p:g} Pa")
-    return _measure(pump, int(from_combination), int(to_combination), q, p, settle, circuit)
+    run = _runner(pump, q, p, settle, circuit, control)
+    return _measure(pump, int(from_combination), int(to_combination), q, p, settle, circuit, run)
 
 
 Run = Callable[[int, int], tuple[Summary, np.ndarray, np.ndarray]]
 
 
-def _runner(pump: DigitalPump, q: float, p: float, settle: float, circuit: Circuit | None) -> Run:
+def _runner(
+    pump: DigitalPump,
+    q: float,
+    p: float,
+    settle: float,
+    circuit: Circuit | None,
+    control: ControlSettings | None = None,
+) -> Run:
     """Plant runs at one demand: the plan a-then-b (a = b: steady), each run once."""
     duration = BEFORE + settle
     cycle = Cycle(
@@ -116,9 +127,8 @@ def _runner(pump: DigitalPump, q: float, p: float, settle: float, circuit: Circu
             plan = Policy.follow([0.0, BEFORE], [a, b])
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ExtrapolationWarning)
-                result = simulate(
-                    pump, cycle, control=ControlSettings(policy=plan), circuit=circuit
-                )
+                base = ControlSettings() if control is None else control
+                result = simulate(pump, cycle, control=base.replace(policy=plan), circuit=circuit)
             frame = result.frame
             done[(a, b)] = (result.summary, frame["t"].to_numpy(), frame["active"].to_numpy())
         return done[(a, b)]
@@ -238,11 +248,13 @@ def switching_costs(
     combinations: Sequence[int] | None = None,
     settle: float = 1.5,
     circuit: Circuit | None = None,
+    control: ControlSettings | None = None,
 ) -> SwitchingCostTable:
     """Measure :func:`switching_cost` for every ordered pair of `combinations` (bit masks;
     default all of the pump's) at every node of `pressures` (Pa) × `flows` (m³/s), both
-    increasing with at least two values, where both combinations serve the demand. The
-    steady runs are shared between the pairs of a node."""
+    increasing with at least two values, where both combinations serve the demand, by
+    `control`'s controller (as :func:`switching_cost`). The steady runs are shared
+    between the pairs of a node."""
     if not isinstance(pump, DigitalPump):
         raise InputError(f"pump: expected a dhp.DigitalPump, got {type(pump).__name__}")
     axes = {}
@@ -256,7 +268,7 @@ def switching_costs(
     rows = []
     for p in axes["pressures"]:
         for q in axes["flows"]:
-            run = _runner(pump, float(q), float(p), settle, circuit)
+            run = _runner(pump, float(q), float(p), settle, circuit, control)
             for a, b in itertools.permutations(masks, 2):
                 try:
                     c = _measure(pump, a, b, float(q), float(p), settle, circuit, run)

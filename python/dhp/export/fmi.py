@@ -318,8 +318,10 @@ def fmu(
     load-sensing load with its margin and its safety valve at its relief pressure (the
     FMU knows no cycle to derive one from: :data:`FMU_RELIEF_PRESSURE` when not given).
     The
-    FMU runs the greedy controller with the paper's stepped speed: another policy or
-    commutation in `control` is refused, as is a fixed step or another largest step in
+    FMU runs the greedy controller with `control`'s commutations (dhp's default, the
+    speed and valves coordinated, or the paper's stepped speed: ``ControlSettings.paper()``;
+    an FMU written before 0.3 runs the stepped speed); another policy or a closed margin
+    loop in `control` is refused, as is a fixed step or another largest step in
     `integrator`. The keywords ``switch_margin``, ``control_period``, ``rtol``,
     ``atol_scale``, ``margin`` and ``relief_pressure`` still work for this release, with
     a :class:`DeprecationWarning`.
@@ -344,11 +346,6 @@ def fmu(
         raise InputError(
             f"control: the FMU runs the greedy controller; policy {control.policy!r} is not "
             "exported"
-        )
-    if control.commutation != default_control.commutation:
-        raise InputError(
-            f"control: the FMU's commutations step the speed at the decision "
-            f"({default_control.commutation!r}); {control.commutation!r} is not exported"
         )
     if control.margin_bandwidth != default_control.margin_bandwidth:
         raise InputError(
@@ -410,6 +407,7 @@ def fmu(
             "load_sensing": sensing_on,
             "margin": float(margin),
             "relief_pressure": float(relief_pressure),
+            "commutation": control.commutation,
         },
     }
     spec["variables"] = [

@@ -198,7 +198,7 @@ def run(
     paper's figure set. The same inputs give the same numbers.
 
     `control` is the controller the table's and the wire-to-oil runs use (a
-    :class:`dhp.ControlSettings`; default the core's, the paper's controller); the setup
+    :class:`dhp.ControlSettings`; default the paper's, ``ControlSettings.paper()``, not dhp's default, so the paper's study stays the paper's); the setup
     names it. The policies table compares its own set of controllers. A cycle with
     pressures runs against the load-sensing load of `load_sensing` (a
     :class:`dhp.LoadSensing`; default the core's) in the table, the policies and the
@@ -207,7 +207,10 @@ def run(
     from dhp import plot
 
     started = time.perf_counter()
-    control = control_settings(control, {}, "dhp.study.run")
+    # The paper's study runs the paper's controller unless told otherwise.
+    control = control_settings(
+        ControlSettings.paper() if control is None else control, {}, "dhp.study.run"
+    )
     load_sensing = load_sensing_settings(load_sensing, {}, "dhp.study.run", names=())
     cycle = cycle or paper()
     units = (
@@ -281,7 +284,7 @@ def run(
             )
         if with_sensitivity:
             _say(progress, "sensitivity to the choices the paper leaves open")
-            varied = sensitivity(pumps, cycle, loads, quasi_static=quasi_static)
+            varied = sensitivity(pumps, cycle, loads, quasi_static=quasi_static, control=control)
         else:
             varied = pl.DataFrame()
     table = pl.DataFrame(rows, infer_schema_length=None)
@@ -362,9 +365,13 @@ def run(
 
 
 def _controller_setup(control: ControlSettings) -> str:
-    """The controller the study ran, in words (the paper's when it is the default)."""
-    paper_like = control == ControlSettings()
-    name = "the paper's (the core's default)" if paper_like else "as given"
+    """The controller the study ran, in words."""
+    if control == ControlSettings.paper():
+        name = "the paper's (ControlSettings.paper())"
+    elif control == ControlSettings():
+        name = "dhp's default (ControlSettings())"
+    else:
+        name = "as given"
     return (
         f"{name}: {control.policy!r} with a {100 * control.switch_margin:g} % switching "
         f"margin, every {1e3 * control.control_period:g} ms, commutations "

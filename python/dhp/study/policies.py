@@ -19,15 +19,16 @@ from dhp.study.loads import load_label
 
 __all__ = ["PENALTIES", "POLICIES", "policies"]
 
-_DEFAULT = ControlSettings()
-#: The online controllers compared: the default, two policies that weigh a switch, and
-#: the default with the speed following the valves (a plant setting; the scorer has no
-#: valves).
+_PAPER = ControlSettings.paper()
+#: The online controllers compared: the paper's, two policies that weigh a switch, the
+#: paper's with the speed following the valves, and dhp's default (the speed and valves
+#: coordinated). Commutations are a plant setting; the scorer has no valves.
 POLICIES: tuple[tuple[str, ControlSettings], ...] = (
-    (f"greedy, {100 * _DEFAULT.switch_margin:g} % margin", _DEFAULT),
-    ("min_dwell 0.5 s", _DEFAULT.replace(policy=Policy.min_dwell(0.5))),
-    ("cost_aware 0.5 s, 50 J", _DEFAULT.replace(policy=Policy.cost_aware(0.5, 50.0))),
-    ("greedy, speed follows the valves", _DEFAULT.replace(commutation="follows_valves")),
+    (f"greedy, {100 * _PAPER.switch_margin:g} % margin", _PAPER),
+    ("min_dwell 0.5 s", _PAPER.replace(policy=Policy.min_dwell(0.5))),
+    ("cost_aware 0.5 s, 50 J", _PAPER.replace(policy=Policy.cost_aware(0.5, 50.0))),
+    ("greedy, speed follows the valves", _PAPER.replace(commutation="follows_valves")),
+    ("greedy, coordinated (dhp's default)", ControlSettings()),
 )
 #: Penalties per commutation (J) of the optimum's energy–commutations front; the plant
 #: follows the plans of those in :data:`FOLLOWED`.

@@ -78,9 +78,13 @@ def sensitivity(
     load_pressures: Sequence[float | None],
     *,
     quasi_static: bool = False,
+    control: ControlSettings | None = None,
 ) -> pl.DataFrame:
     """The variants (see the module docs) for the DHP and the VDP at each load: the
-    four means, the shaft energy (``energy_in_j``) and the extrapolated time, SI."""
+    four means, the shaft energy (``energy_in_j``) and the extrapolated time, SI; each
+    run with the study's controller `control` (default the paper's), but where a
+    variant changes it."""
+    control = ControlSettings.paper() if control is None else control
     dhp, vdp = pumps[DHP], pumps[VDP]
     assert isinstance(vdp, VariableDisplacementPump)
     other = VariableDisplacementPump(
@@ -104,7 +108,7 @@ def sensitivity(
         ),
         (
             "no switching margin (greedy at every instant)",
-            {"control": ControlSettings(switch_margin=0.0)},
+            {"control": control.replace(switch_margin=0.0)},
             {DHP},
         ),
         (f"VDP displacement reference '{other.reference}'", {"pump": other}, {VDP}),
@@ -128,7 +132,8 @@ def sensitivity(
             for load in load_pressures:
                 pump = dhp if pump_name == DHP else change.get("pump", vdp)
                 run_cycle = change.get("cycle", cycle)
-                settings = {k: v for k, v in change.items() if k not in ("pump", "cycle")}
+                settings = {"control": control}
+                settings.update((k, v) for k, v in change.items() if k not in ("pump", "cycle"))
                 if quasi_static:
                     s = score(pump, run_cycle, load, **settings)
                 else:

@@ -63,7 +63,8 @@ pub struct ControlSettings {
     /// with the margin).
     pub policy: Policy,
     /// How a commutation is carried out: the speed while the valves travel (plant
-    /// only; the quasi-static scorer has no valve travel). Default the paper's, `Stepped`.
+    /// only; the quasi-static scorer has no valve travel). Default `Coordinated`; the
+    /// paper's is `Stepped` ([`ControlSettings::paper`]).
     pub commutation: Commutation,
     /// Against a load-sensing load, the bandwidth (rad/s) of the loop that holds the
     /// pump pressure on the load's wanted pressure (`crate::plant::margin`); None (the
@@ -73,16 +74,24 @@ pub struct ControlSettings {
 }
 
 impl Default for ControlSettings {
-    /// The paper's controller ([`ControlSettings::paper`]).
+    /// The paper's controller with its commutations coordinated: the measured best of
+    /// the controllers dhp has (`benches/controllers.py`, docs/switching.md). On a drive
+    /// it burns next to nothing in the brake and needs 11–15 points less wire energy per
+    /// useful joule than the paper's stepped speed, with no more shortfall; with an ideal
+    /// source it is within a point of `FollowsValves`, with less shortfall. The
+    /// quasi-static scorer has no valve travel: its answers are the paper's controller's.
     fn default() -> Self {
-        ControlSettings::paper()
+        ControlSettings {
+            commutation: Commutation::Coordinated,
+            ..ControlSettings::paper()
+        }
     }
 }
 
 impl ControlSettings {
     /// The paper's controller: decisions every 10 ms, greedy with a 1 % switching
     /// margin, the speed stepped at the decision, the load-sensing pump commanding the
-    /// demand alone. The paper's study runs it; for now it is also the default.
+    /// demand alone. The paper's study runs it.
     pub fn paper() -> Self {
         ControlSettings {
             control_period: 0.01,
