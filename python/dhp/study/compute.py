@@ -197,9 +197,10 @@ def run(
     the 6-pole IE3 motor on the grid; skipped with ``with_drives=False``) and the
     paper's figure set. The same inputs give the same numbers.
 
-    `control` is the controller the table's and the wire-to-oil runs use (a
-    :class:`dhp.ControlSettings`; default the paper's, ``ControlSettings.paper()``, not dhp's default, so the paper's study stays the paper's); the setup
-    names it. The policies table compares its own set of controllers. A cycle with
+    `control` is the controller the table's, the sensitivity's and the wire-to-oil runs
+    use (a :class:`dhp.ControlSettings`; default the paper's, ``ControlSettings.paper()``,
+    not dhp's default, so the paper's study stays the paper's); the setup names it. The
+    policies table compares its own set of controllers. A cycle with
     pressures runs against the load-sensing load of `load_sensing` (a
     :class:`dhp.LoadSensing`; default the core's) in the table, the policies and the
     wire-to-oil runs.

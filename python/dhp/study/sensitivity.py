@@ -132,7 +132,7 @@ def sensitivity(
             for load in load_pressures:
                 pump = dhp if pump_name == DHP else change.get("pump", vdp)
                 run_cycle = change.get("cycle", cycle)
-                settings = {"control": control}
+                settings: dict[str, Any] = {"control": control}
                 settings.update((k, v) for k, v in change.items() if k not in ("pump", "cycle"))
                 if quasi_static:
                     s = score(pump, run_cycle, load, **settings)
