@@ -74,13 +74,15 @@ def size(
         cycles: one cycle or several; each must run on `pump` (a flow-only cycle needs
             `load_pressure`, as :func:`dhp.score` does).
         load_pressure: the relief valve's pressure for flow-only cycles, Pa.
-        candidates: the drives to choose from; or
-        base, rated_powers: one design `base` scaled to each rated power (W).
+        candidates: the drives to choose from (or `base` and `rated_powers`).
+        base: one design to scale to each of `rated_powers` instead of `candidates`.
+        rated_powers: the rated powers (W) `base` is scaled to.
         thermal_margin: the share of the rated torque the thermal torque may reach
             (1: the rating itself; 0.9 keeps 10 % in hand).
         plant: judge under full dynamics (:func:`dhp.simulate`: acceleration torques
             and the speed loop) instead of quasi-statically (:func:`dhp.score`).
-        control, load_sensing: as for :func:`dhp.score` / :func:`dhp.simulate`.
+        control: the controller's settings, as for :func:`dhp.score` / :func:`dhp.simulate`.
+        load_sensing: the load-sensing settings, as for :func:`dhp.score`.
 
     Raises :class:`dhp.InputError` naming what is missing or wrong: no candidates, both
     kinds given, a candidate without a rated torque, a bad margin.
