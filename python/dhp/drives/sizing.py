@@ -21,6 +21,7 @@ with the figures that decided.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -96,7 +97,12 @@ def size(
         raise InputError(f"thermal_margin: a share of the rated torque in (0, 10], got {margin}")
     rows: list[dict[str, Any]] = []
     chosen: Drive | None = None
-    for drive in sorted(drives, key=lambda d: d.rated_power or float(d.rated_torque or 0.0)):
+
+    # Smallest first: by rated power, by rated torque where no speed is rated (checked).
+    def size_of(d: Drive) -> tuple[float, float]:
+        return (math.inf if d.rated_power is None else d.rated_power, d.rated_torque or 0.0)
+
+    for drive in sorted(drives, key=size_of):
         on_it = pump.with_drive(drive)
         meets_all = True
         for cycle in runs:

@@ -274,11 +274,8 @@ impl<'a> DigitalPlant<'a> {
         });
         if delivery_changed {
             let (q, p) = (self.command, y[0]);
-            speed_now = self
-                .pump
-                .serve_with(self.delivering, q, p)
-                .map(|pt| pt.speed)
-                .or(Some(circuit.speed_command));
+            speed_now =
+                speed_serving(self.pump, self.delivering, q, p).or(Some(circuit.speed_command));
             if self.delivering == circuit.active {
                 // The move is complete: the combination's own decision.
                 speed_now = Some(
@@ -332,12 +329,7 @@ impl<'a> DigitalPlant<'a> {
             let in_transit = (follows_valves || coordinated) && connected != mask;
             speed_now = Some(
                 in_transit
-                    .then(|| {
-                        (connected != 0)
-                            .then(|| self.pump.serve_with(connected, demand, y[0]))
-                            .flatten()
-                            .map(|pt| pt.speed)
-                    })
+                    .then(|| speed_serving(self.pump, connected, demand, y[0]))
                     .flatten()
                     .unwrap_or(speed),
             );
@@ -471,9 +463,15 @@ fn speed_for_connected(
     q: f64,
     p: f64,
 ) -> Option<f64> {
-    match connected_units(circuit) {
+    speed_serving(pump, connected_units(circuit), q, p)
+}
+
+/// The speed at which units `mask` serve demand `q` at pressure `p`, if they can (none
+/// when no unit is in `mask`).
+fn speed_serving(pump: &DigitalPump, mask: u32, q: f64, p: f64) -> Option<f64> {
+    match mask {
         0 => None,
-        connected => pump.serve_with(connected, q, p).map(|pt| pt.speed),
+        units => pump.serve_with(units, q, p).map(|pt| pt.speed),
     }
 }
 

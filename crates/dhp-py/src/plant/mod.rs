@@ -25,6 +25,7 @@ use dhp_core::score::{score_digital, score_variable};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Arc;
 
 fn wrong_pump() -> PyErr {
     input_error("pump: expected a DigitalPump or a VariableDisplacementPump")
@@ -119,25 +120,25 @@ pub fn simulate_many<'py>(
         let opts = &options.inner;
         let params = circuit.map(|c| c.inner.clone());
         let sensing = load_sensing.map(|s| s.inner);
-        // The pumps and cycles, cloned out of Python (cheap: their maps are shared).
+        // The pumps shared with Python (their Arcs), the cycles borrowed from it.
         enum Owned {
-            Digital(dhp_core::DigitalPump),
-            Variable(dhp_core::VariableDisplacementPump),
+            Digital(Arc<dhp_core::DigitalPump>),
+            Variable(Arc<dhp_core::VariableDisplacementPump>),
         }
         let mut owned = Vec::with_capacity(runs.len());
         let mut loads = Vec::with_capacity(runs.len());
         for (k, (pump, cycle, load_pressure)) in runs.iter().enumerate() {
             let core = if let Ok(p) = pump.cast::<PyDigitalPump>() {
-                Owned::Digital((*p.get().inner).clone())
+                Owned::Digital(p.get().inner.clone())
             } else if let Ok(p) = pump.cast::<PyVariableDisplacementPump>() {
-                Owned::Variable((*p.get().inner).clone())
+                Owned::Variable(p.get().inner.clone())
             } else {
                 return Err(input_error(format!(
                     "runs[{k}]: expected (pump, cycle, load_pressure) with a DigitalPump or a \
                      VariableDisplacementPump"
                 )));
             };
-            owned.push((core, cycle.inner.clone()));
+            owned.push((core, &cycle.inner));
             loads.push(Load::for_cycle(
                 params.as_ref(),
                 &cycle.inner,
